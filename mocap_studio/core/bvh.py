@@ -1,0 +1,361 @@
+"""BVH reading and writing.
+
+The hierarchy is parsed line by line (it is small and errors must name the line); the motion block,
+which is nearly all of a file, is converted to floats by numpy in one call.
+"""
+
+from __future__ import annotations
+
+import io
+import re
+from pathlib import Path
+
+import numpy as np
+
+from .atomic import atomic_write_text
+from .errors import BvhError
+from .recording import DEFAULT_FRAME_TIME, Recording
+from .skeleton import BVH_TO_SHORT, SHORT_TO_BVH, Joint, Skeleton
+
+_FRAMES_RE = re.compile(r"^Frames\s*:\s*(\S+)\s*$", re.IGNORECASE)
+_FRAME_TIME_RE = re.compile(r"^Frame\s+Time\s*:\s*(\S*)\s*$", re.IGNORECASE)
+
+
+def read_bvh(path: str | Path) -> Recording:
+    """Read a BVH file; raise :class:`BvhError` naming the file and line for anything malformed."""
+    path = Path(path)
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise BvhError(f"cannot read file: {exc.strerror or exc}", path) from None
+    return parse_bvh(_decode(data, path), source=path)
+
+
+def _decode(data: bytes, path) -> str:
+    nul = data.find(b"\x00")
+    if nul >= 0:
+        raise BvhError("binary content (NUL byte), not a BVH text file", path, data.count(b"\n", 0, nul) + 1)
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        raise BvhError("binary or non-UTF-8 content, not a BVH text file", path, line) from None
+
+
+class _OpenBlock:
+    __slots__ = ("kind", "name", "line", "offset", "channels", "has_channels", "joint_index", "parent", "end_sites")
+
+    def __init__(self, kind, name, line, parent):
+        self.kind, self.name, self.line, self.parent = kind, name, line, parent
+        self.offset = None
+        self.channels = ()
+        self.has_channels = False
+        self.joint_index = None
+        self.end_sites = []
+
+
+def parse_bvh(text: str, source: str | Path | None = None) -> Recording:
+    src = Path(source) if source is not None else None
+    where = str(source) if source is not None else "<bvh>"
+    lines = text.splitlines()
+    if not any(line.strip() for line in lines):
+        raise BvhError("empty file", where)
+
+    motion_line = None
+    for i, line in enumerate(lines):
+        if line.strip().upper() == "MOTION":
+            motion_line = i
+            break
+    skeleton = _parse_hierarchy(lines, motion_line, where)
+    if motion_line is None:
+        raise BvhError("no MOTION section", where, len(lines))
+    motion, frame_time, warnings = _parse_motion(lines, motion_line, skeleton.channel_count, where)
+    return Recording(skeleton=skeleton, frame_time=frame_time, motion=motion, source=src, warnings=warnings)
+
+
+def _parse_hierarchy(lines: list[str], motion_line: int | None, where: str) -> Skeleton:
+    end = motion_line if motion_line is not None else len(lines)
+    blocks: list[_OpenBlock] = []
+    stack: list[_OpenBlock] = []
+    pending: _OpenBlock | None = None
+    seen_header = False
+    root_done = False
+
+    def fail(msg, i):
+        raise BvhError(msg, where, i + 1)
+
+    for i in range(end):
+        tokens = lines[i].split()
+        if not tokens:
+            continue
+        if not seen_header:
+            if tokens[0].upper() != "HIERARCHY":
+                fail(f"expected HIERARCHY, found {tokens[0]!r} (no HIERARCHY section)", i)
+            seen_header = True
+            continue
+        opens = tokens[-1] == "{" and tokens[0] != "{"
+        if opens:
+            tokens = tokens[:-1]
+        keyword = tokens[0]
+        upper = keyword.upper()
+        if pending is not None and upper != "{":
+            fail(f"expected '{{' after {pending.kind} {pending.name!r}", i)
+        if upper in ("ROOT", "JOINT"):
+            if len(tokens) < 2:
+                fail(f"{keyword} without a name", i)
+            if upper == "ROOT" and (stack or root_done):
+                fail("more than one ROOT, or ROOT inside a joint", i)
+            if upper == "JOINT" and (not stack or stack[-1].kind == "End Site"):
+                fail("JOINT outside a ROOT or inside an End Site (unbalanced braces?)", i)
+            parent = stack[-1] if stack else None
+            pending = _OpenBlock(upper, " ".join(tokens[1:]), i, parent)
+        elif upper == "END":
+            if len(tokens) < 2 or tokens[1].upper() != "SITE":
+                fail(f"expected 'End Site', found {' '.join(tokens)!r}", i)
+            if not stack or stack[-1].kind == "End Site":
+                fail("End Site outside a joint (unbalanced braces?)", i)
+            pending = _OpenBlock("End Site", "End Site", i, stack[-1])
+        elif upper == "{":
+            if pending is None:
+                fail("'{' without ROOT, JOINT or End Site before it", i)
+            if len(tokens) > 1:
+                fail(f"unexpected {' '.join(tokens[1:])!r} after '{{'", i)
+            opens = True
+        elif upper == "OFFSET":
+            if not stack:
+                fail("OFFSET outside a joint", i)
+            block = stack[-1]
+            if block.offset is not None:
+                fail(f"second OFFSET in {block.name!r}", i)
+            if len(tokens) != 4:
+                fail(f"OFFSET needs 3 numbers, found {len(tokens) - 1}", i)
+            block.offset = tuple(_number(t, "OFFSET value", where, i) for t in tokens[1:])
+        elif upper == "CHANNELS":
+            if not stack or stack[-1].kind == "End Site":
+                fail("CHANNELS outside a joint", i)
+            block = stack[-1]
+            if block.has_channels:
+                fail(f"second CHANNELS in {block.name!r}", i)
+            if len(tokens) < 2:
+                fail("CHANNELS without a count", i)
+            try:
+                count = int(tokens[1])
+            except ValueError:
+                fail(f"CHANNELS count {tokens[1]!r} is not a whole number", i)
+            names = tokens[2:]
+            if count != len(names):
+                fail(f"CHANNELS says {count} but lists {len(names)} names", i)
+            short = []
+            for name in names:
+                if name not in BVH_TO_SHORT:
+                    fail(f"unknown channel name {name!r}", i)
+                short.append(BVH_TO_SHORT[name])
+            if len(set(short)) != len(short):
+                fail("a channel is listed twice", i)
+            block.channels = tuple(short)
+            block.has_channels = True
+        elif upper == "}":
+            if not stack:
+                fail("unbalanced braces: '}' closes nothing", i)
+            if len(tokens) > 1:
+                fail(f"unexpected {' '.join(tokens[1:])!r} after '}}'", i)
+            block = stack.pop()
+            if block.offset is None:
+                fail(f"{block.kind} {block.name!r} has no OFFSET", block.line)
+            if block.kind == "End Site":
+                block.parent.end_sites.append(block.offset)
+            if block.kind == "ROOT":
+                root_done = True
+            continue
+        else:
+            fail(f"unexpected {keyword!r} in HIERARCHY", i)
+
+        if opens:
+            if pending is None:
+                fail("'{' without ROOT, JOINT or End Site before it", i)
+            block = pending
+            pending = None
+            if block.kind != "End Site":
+                # Joints are numbered when opened, so the order is the file's pre-order,
+                # which is also the order of the motion columns.
+                block.joint_index = len(blocks)
+                blocks.append(block)
+            stack.append(block)
+
+    if not seen_header:
+        raise BvhError("no HIERARCHY section", where, 1)
+    if pending is not None:
+        raise BvhError(f"expected '{{' after {pending.kind} {pending.name!r}", where, pending.line + 1)
+    if stack:
+        block = stack[-1]
+        raise BvhError(
+            f"unbalanced braces: '{{' of {block.kind} {block.name!r} is never closed", where, block.line + 1
+        )
+    if not blocks:
+        raise BvhError("no ROOT in HIERARCHY", where, end)
+    return _build_skeleton(blocks, where)
+
+
+def _build_skeleton(blocks: list[_OpenBlock], where) -> Skeleton:
+    joints = []
+    for block in blocks:
+        parent = block.parent.joint_index if block.parent is not None else -1
+        joints.append(
+            Joint(
+                name=block.name,
+                parent=parent,
+                offset=block.offset,
+                channels=block.channels,
+                end_sites=tuple(block.end_sites),
+            )
+        )
+    try:
+        return Skeleton(tuple(joints))
+    except ValueError as exc:
+        raise BvhError(str(exc), where) from None
+
+
+def _number(token: str, what: str, where, i) -> float:
+    try:
+        value = float(token)
+    except ValueError:
+        raise BvhError(f"{what} {token!r} is not a number", where, i + 1) from None
+    if not np.isfinite(value):
+        raise BvhError(f"{what} {token!r} is not finite", where, i + 1)
+    return value
+
+
+def _parse_motion(lines: list[str], motion_line: int, channels: int, where):
+    warnings: list[str] = []
+    i = motion_line + 1
+    n = len(lines)
+    while i < n and not lines[i].strip():
+        i += 1
+    if i >= n:
+        raise BvhError("MOTION without 'Frames:' line (truncated file?)", where, motion_line + 1)
+    match = _FRAMES_RE.match(lines[i].strip())
+    if not match:
+        raise BvhError(f"expected 'Frames: N', found {lines[i].strip()[:40]!r}", where, i + 1)
+    try:
+        declared = int(match.group(1))
+    except ValueError:
+        raise BvhError(f"Frames value {match.group(1)!r} is not a whole number", where, i + 1) from None
+    if declared < 0:
+        raise BvhError(f"Frames value {declared} is negative", where, i + 1)
+    frames_line = i
+    i += 1
+    while i < n and not lines[i].strip():
+        i += 1
+    frame_time = None
+    if i < n:
+        match = _FRAME_TIME_RE.match(lines[i].strip())
+        if match:
+            raw = match.group(1)
+            try:
+                frame_time = float(raw)
+            except ValueError:
+                raise BvhError(f"Frame Time {raw!r} is not a number", where, i + 1) from None
+            if not np.isfinite(frame_time):
+                raise BvhError(f"Frame Time {raw!r} is not finite", where, i + 1)
+            i += 1
+    if frame_time is None:
+        warnings.append(f"no Frame Time; using {DEFAULT_FRAME_TIME} s (100 Hz)")
+        frame_time = DEFAULT_FRAME_TIME
+    elif frame_time <= 0:
+        warnings.append(f"Frame Time {frame_time:g} is not positive; using {DEFAULT_FRAME_TIME} s (100 Hz)")
+        frame_time = DEFAULT_FRAME_TIME
+
+    # Blank lines between frames carry nothing; keep each frame's line number for errors.
+    rows, numbers = [], []
+    for k in range(i, n):
+        row = lines[k].split()
+        if row:
+            rows.append(row)
+            numbers.append(k + 1)
+    lengths = np.fromiter((len(r) for r in rows), dtype=np.int64, count=len(rows))
+    bad = np.flatnonzero(lengths != channels)
+    if bad.size:
+        k = int(bad[0])
+        raise BvhError(
+            f"frame line has {lengths[k]} values, expected {channels} (one per channel)", where, numbers[k]
+        )
+    if len(rows) != declared:
+        raise BvhError(
+            f"'Frames: {declared}' but {len(rows)} frame lines follow (truncated file?)", where, frames_line + 1
+        )
+    if channels == 0:
+        motion = np.zeros((declared, 0))
+    else:
+        try:
+            motion = np.array(rows, dtype=np.float64) if rows else np.zeros((0, channels))
+        except ValueError:
+            raise _non_numeric(rows, numbers, where) from None
+    finite = np.isfinite(motion)
+    if not finite.all():
+        k, c = (int(v) for v in np.argwhere(~finite)[0])
+        raise BvhError(f"value {rows[k][c]!r} in column {c + 1} is not finite", where, numbers[k])
+    return motion, frame_time, warnings
+
+
+def _non_numeric(rows, numbers, where) -> BvhError:
+    for k, row in enumerate(rows):
+        for c, token in enumerate(row):
+            try:
+                float(token)
+            except ValueError:
+                return BvhError(f"value {token[:40]!r} in column {c + 1} is not a number", where, numbers[k])
+    return BvhError("motion values are not numbers", where)
+
+
+def format_bvh(recording: Recording, precision: int = 6) -> str:
+    """The BVH text of a recording: tabs for indentation, one frame a line."""
+    skeleton = recording.skeleton
+    children: dict[int, list[int]] = {i: [] for i in range(len(skeleton.joints))}
+    for i, joint in enumerate(skeleton.joints):
+        if joint.parent >= 0:
+            children[joint.parent].append(i)
+    out = ["HIERARCHY"]
+
+    def fmt(values):
+        return " ".join(_fmt_number(v) for v in values)
+
+    def emit(index: int, depth: int):
+        joint = skeleton.joints[index]
+        pad = "\t" * depth
+        out.append(f"{pad}{'ROOT' if joint.parent < 0 else 'JOINT'} {joint.name}")
+        out.append(f"{pad}{{")
+        out.append(f"{pad}\tOFFSET {fmt(joint.offset)}")
+        if joint.channels:
+            names = " ".join(SHORT_TO_BVH[c] for c in joint.channels)
+            out.append(f"{pad}\tCHANNELS {len(joint.channels)} {names}")
+        for child in children[index]:
+            emit(child, depth + 1)
+        for site in joint.end_sites:
+            out.append(f"{pad}\tEnd Site")
+            out.append(f"{pad}\t{{")
+            out.append(f"{pad}\t\tOFFSET {fmt(site)}")
+            out.append(f"{pad}\t}}")
+        out.append(f"{pad}}}")
+
+    emit(0, 0)
+    out.append("MOTION")
+    out.append(f"Frames: {recording.frames}")
+    out.append(f"Frame Time: {_fmt_number(recording.frame_time, 9)}")
+    buffer = io.StringIO()
+    buffer.write("\n".join(out))
+    buffer.write("\n")
+    if recording.frames and recording.motion.shape[1]:
+        np.savetxt(buffer, recording.motion, fmt=f"%.{precision}f", delimiter=" ")
+    return buffer.getvalue()
+
+
+def _fmt_number(value: float, digits: int = 6) -> str:
+    text = f"{float(value):.{digits}f}".rstrip("0").rstrip(".")
+    return "0" if text in ("-0", "") else text
+
+
+def write_bvh(recording: Recording, path: str | Path, precision: int = 6) -> None:
+    """Write atomically: the file is complete or untouched."""
+    if not np.isfinite(recording.motion).all():
+        raise ValueError("cannot write a recording with NaN or infinite values")
+    atomic_write_text(path, format_bvh(recording, precision))

@@ -1,0 +1,50 @@
+"""A recording: a skeleton and its motion, frames × channels."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+from .skeleton import Skeleton
+
+DEFAULT_FRAME_TIME = 0.01  # the suit records at 100 Hz
+
+
+@dataclass
+class Recording:
+    skeleton: Skeleton
+    frame_time: float
+    motion: np.ndarray  # (frames, channels), degrees and file lengths
+    source: Path | None = None
+    warnings: list[str] = field(default_factory=list)
+
+    def __post_init__(self):
+        self.motion = np.asarray(self.motion, dtype=np.float64)
+        if self.motion.ndim != 2 or self.motion.shape[1] != self.skeleton.channel_count:
+            raise ValueError(
+                f"motion has shape {self.motion.shape}, expected (frames, {self.skeleton.channel_count})"
+            )
+
+    @property
+    def frames(self) -> int:
+        return self.motion.shape[0]
+
+    @property
+    def duration(self) -> float:
+        return self.frames * self.frame_time
+
+    @property
+    def channel_names(self) -> list[str]:
+        return self.skeleton.channel_names
+
+    @property
+    def name(self) -> str:
+        return self.source.stem if self.source is not None else "recording"
+
+    def channel(self, name: str) -> np.ndarray:
+        return self.motion[:, self.skeleton.channel_index(name)]
+
+    def with_motion(self, motion: np.ndarray, **changes) -> "Recording":
+        return replace(self, motion=np.asarray(motion, dtype=np.float64), warnings=list(self.warnings), **changes)
