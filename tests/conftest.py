@@ -1,0 +1,52 @@
+"""Shared fixtures: the real recordings beside the repo, and the generated demo dataset."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+SHARED_DATA = REPO.parent / "shared" / "data"
+REAL_SESSION1 = SHARED_DATA / "shorin_ryu" / "session1"
+REAL_SESSION2 = SHARED_DATA / "shorin_ryu" / "session2"
+
+
+def require_real_data() -> Path:
+    if not REAL_SESSION1.is_dir():
+        pytest.skip(f"real recordings not found at {SHARED_DATA} (the shared/ folder beside the repo)")
+    return SHARED_DATA
+
+
+@pytest.fixture(scope="session")
+def shared_data() -> Path:
+    return require_real_data()
+
+
+@pytest.fixture(scope="session")
+def real_session1() -> Path:
+    require_real_data()
+    return REAL_SESSION1
+
+
+@pytest.fixture(scope="session")
+def real_session2() -> Path:
+    require_real_data()
+    if not REAL_SESSION2.is_dir():
+        pytest.skip(f"{REAL_SESSION2} not found")
+    return REAL_SESSION2
+
+
+@pytest.fixture(scope="session")
+def demo_dataset(tmp_path_factory) -> Path:
+    """The demo dataset, generated once per test run by the project's own generator."""
+    from mocap_studio.core.demo_data import write_demo_dataset
+
+    out = tmp_path_factory.mktemp("demo") / "demo"
+    write_demo_dataset(out, seed=0)
+    return out
+
+
+def has_display() -> bool:
+    return bool(os.environ.get("DISPLAY")) or os.environ.get("QT_QPA_PLATFORM") == "offscreen"
