@@ -1,0 +1,192 @@
+"""LA -- linear averaging with a local-level state-space model (SPEC §4).
+
+Per channel the K preprocessed recordings z (L, K) are observations of one random-walk state.
+q (state variance) and h (observation variance: one shared value, or h_1..h_K with
+``shared_variance=False``) are fitted by maximum likelihood with scipy's BFGS on the
+log-variances (as KFAS ``fitSSM``); the exact-diffuse log-likelihood is the one statsmodels
+computes (see ``mocap_studio.kernels.kalman``). The template is the smoothed state and its
+smoothed variance gives an uncertainty band.
+
+Numerical choices:
+- the objective is -loglik / L (statsmodels also scales by the number of observations) and
+  its gradient is taken by central differences in the log-variances;
+- observation variances are parameterised as h = floor + exp(theta) with
+  floor = 1e-10 x the data's variance scale, so that identical recordings (they occur in the
+  real data) do not drive h to 0 and the likelihood to infinity; the floor is far below any
+  meaningful variance and does not change fitted values on ordinary data;
+- a channel whose values are all equal returns that value with variance 0, q = h = 0 and
+  loglik = +inf (degenerate likelihood), converged=True, iterations=0.
+"""
+
+from __future__ import annotations
+
+import os
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import minimize
+
+from mocap_studio.kernels.kalman import (
+    local_level_objective_kernel,
+    local_level_smooth_kernel,
+)
+
+__all__ = ["LocalLevelFit", "fit_local_level", "la_average", "la_average_many"]
+
+
+@dataclass
+class LocalLevelFit:
+    mean: np.ndarray  # (L,) smoothed state = the template channel
+    var: np.ndarray  # (L,) smoothed state variance
+    q: float  # state (random-walk) variance
+    h: np.ndarray  # (K,) observation variances (all equal when shared)
+    loglik: float  # exact-diffuse log-likelihood at (q, h)
+    converged: bool
+    iterations: int
+    shared_variance: bool = True
+
+
+def _as_obs(z) -> np.ndarray:
+    z = np.asarray(z, dtype=np.float64)
+    if z.ndim == 1:
+        z = z[:, None]
+    if z.ndim != 2 or z.shape[0] < 1 or z.shape[1] < 1:
+        raise ValueError(f"z must be (L, K) with L, K >= 1; got shape {z.shape}")
+    if np.any(np.isinf(z)):
+        raise ValueError("z contains infinite values")
+    if np.all(np.isnan(z)):
+        raise ValueError("z holds no observed values")
+    return np.ascontiguousarray(z)
+
+
+def _start_values(z: np.ndarray, shared: bool):
+    """Moment-based start: h from the cross-sectional spread, q from the differences of the
+    cross-sectional mean (var(diff zbar) ~ q + 2 h / K)."""
+    length, k = z.shape
+    with np.errstate(all="ignore"):
+        zbar = np.nanmean(z, axis=1)
+        dev = z - zbar[:, None]
+        if k > 1:
+            hk = np.nanmean(dev * dev, axis=0) * k / (k - 1)
+            h_shared = float(np.nanmean(hk))
+        else:
+            hk = np.array([np.nan])
+            h_shared = np.nan
+        dz = np.diff(zbar)
+        vd = float(np.nanvar(dz)) if np.sum(np.isfinite(dz)) > 1 else np.nan
+    if not np.isfinite(vd):
+        vd = 0.0
+    if k == 1 or not np.isfinite(h_shared):
+        h_shared = vd / 3.0
+        hk = np.full(k, h_shared)
+        q0 = vd / 3.0
+    else:
+        q0 = vd - 2.0 * h_shared / k
+    scale = max(vd, h_shared, float(np.nanvar(z)) * 1e-6, 0.0)
+    if not scale > 0.0:
+        return None
+    q0 = max(q0, 0.05 * vd, 1e-6 * scale)
+    h_shared = max(h_shared, 1e-6 * scale)
+    hk = np.where(np.isfinite(hk), np.maximum(hk, 1e-6 * scale), h_shared)
+    if shared:
+        theta0 = np.log([q0, h_shared])
+    else:
+        theta0 = np.concatenate([[np.log(q0)], np.log(hk)])
+    return theta0, scale
+
+
+def _unpack(theta, k, shared, floor):
+    q = float(np.exp(theta[0]))
+    if shared:
+        h = np.full(k, floor + np.exp(theta[1]))
+    else:
+        h = floor + np.exp(theta[1:])
+    return q, np.ascontiguousarray(h)
+
+
+def _constant_fit(z, shared) -> LocalLevelFit:
+    length, k = z.shape
+    value = float(np.nanmean(z))
+    return LocalLevelFit(
+        mean=np.full(length, value),
+        var=np.zeros(length),
+        q=0.0,
+        h=np.zeros(k),
+        loglik=float("inf"),
+        converged=True,
+        iterations=0,
+        shared_variance=shared,
+    )
+
+
+def fit_local_level(z, *, shared_variance=True, maxiter=500, gtol=1e-6) -> LocalLevelFit:
+    """Maximum-likelihood local-level fit (BFGS on log-variances) and smoothed state.
+
+    z: (L, K) -- L samples of K recordings (NaN = missing). shared_variance=True fits
+    (q, h) with one h for all recordings; False fits (q, h_1..h_K).
+    """
+    z = _as_obs(z)
+    length, k = z.shape
+    start = _start_values(z, shared_variance)
+    if start is None:
+        return _constant_fit(z, shared_variance)
+    theta0, scale = start
+    floor = 1e-10 * scale
+    n_obs = float(length)
+    shift = float(np.log(scale))
+    shared = bool(shared_variance)
+
+    lo = shift - 80.0
+    hi = shift + 60.0
+    eps = 1e-5
+
+    def fun(theta):
+        grad = np.empty(theta.shape[0])
+        f = local_level_objective_kernel(z, theta, shared, floor, n_obs, lo, hi, eps, grad)
+        return f, grad
+
+    res = minimize(fun, theta0, jac=True, method="BFGS",
+                   options={"maxiter": int(maxiter), "gtol": float(gtol)})
+    theta = res.x
+    # a "precision loss" stop at the optimum counts as converged when the gradient is small
+    converged = bool(res.success) or bool(np.max(np.abs(fun(theta)[1])) < 1e-4)
+    q, h = _unpack(theta, k, shared, floor)
+    mean = np.empty(length)
+    var = np.empty(length)
+    ll = local_level_smooth_kernel(z, q, h, mean, var)
+    return LocalLevelFit(
+        mean=mean,
+        var=var,
+        q=q,
+        h=h,
+        loglik=float(ll),
+        converged=converged,
+        iterations=int(res.nit),
+        shared_variance=shared,
+    )
+
+
+def la_average(z, *, shared_variance=True, **kw) -> LocalLevelFit:
+    """LA template of one channel: alias of :func:`fit_local_level`."""
+    return fit_local_level(z, shared_variance=shared_variance, **kw)
+
+
+def la_average_many(stack, *, shared_variance=True, n_jobs=None, **kw) -> list[LocalLevelFit]:
+    """LA for many channels: stack (C, L, K) -> one LocalLevelFit per channel.
+
+    Channels run in a thread pool (the likelihood kernels release the GIL).
+    """
+    arr = np.asarray(stack, dtype=np.float64)
+    if arr.ndim != 3:
+        raise ValueError(f"stack must be (C, L, K); got shape {arr.shape}")
+    c = arr.shape[0]
+
+    def run(ch):
+        return fit_local_level(arr[ch], shared_variance=shared_variance, **kw)
+
+    workers = max(1, min(c, os.cpu_count() or 1)) if n_jobs is None else max(1, int(n_jobs))
+    if workers == 1 or c <= 1:
+        return [run(ch) for ch in range(c)]
+    with ThreadPoolExecutor(max_workers=workers) as ex:
+        return list(ex.map(run, range(c)))
