@@ -1,0 +1,130 @@
+"""The playback clock of the 3D review: which frame is shown, driven by elapsed time.
+
+Qt-free on purpose: the widget feeds it wall-clock intervals, the video export feeds it
+1/fps per output frame, and tests feed it whatever they like, so 1× is real time everywhere.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+MIN_SPEED = 0.05
+MAX_SPEED = 2.0
+DEFAULT_SPEED = 0.25  # the paper's expert watched the templates at a quarter of real time
+SPEED_PRESETS = (0.05, 0.1, 0.25, 0.5, 1.0, 2.0)
+
+
+def clamp_speed(speed: float) -> float:
+    if not math.isfinite(speed):
+        raise ValueError(f"speed must be a number, got {speed!r}")
+    return min(MAX_SPEED, max(MIN_SPEED, float(speed)))
+
+
+class PlaybackClock:
+    """Position on a shared time axis of ``frames`` frames, ``frame_time`` seconds apart.
+
+    The position is kept in fractional frames so that slow speeds (0.05× advances one frame in
+    0.2 s at 100 Hz) accumulate exactly instead of rounding every tick down to nothing.
+    """
+
+    def __init__(self, frames: int = 1, frame_time: float = 0.01, *, speed: float = DEFAULT_SPEED, loop: bool = True):
+        self._position = 0.0
+        self.playing = False
+        self.loop = loop
+        self.speed = speed
+        self.reset(frames, frame_time)
+
+    def reset(self, frames: int, frame_time: float) -> None:
+        """A new time axis (another group); keeps speed and loop, clamps the frame into range."""
+        if frames < 1:
+            raise ValueError("a time axis needs at least one frame")
+        if not (frame_time > 0 and math.isfinite(frame_time)):
+            raise ValueError(f"frame time must be positive, got {frame_time!r}")
+        self.frames = int(frames)
+        self.frame_time = float(frame_time)
+        self._position = float(min(self.frame, self.frames - 1)) if hasattr(self, "frames") else 0.0
+
+    @property
+    def speed(self) -> float:
+        return self._speed
+
+    @speed.setter
+    def speed(self, value: float) -> None:
+        self._speed = clamp_speed(value)
+
+    @property
+    def frame(self) -> int:
+        return int(math.floor(self._position + 1e-9))
+
+    @property
+    def position(self) -> float:
+        """Fractional frame position (for tests and smooth scrubbing)."""
+        return self._position
+
+    @property
+    def time(self) -> float:
+        """Seconds from the first frame on the recordings' own time axis."""
+        return self.frame * self.frame_time
+
+    @property
+    def duration(self) -> float:
+        return self.frames * self.frame_time
+
+    @property
+    def last_frame(self) -> int:
+        return self.frames - 1
+
+    def set_frame(self, frame: int) -> int:
+        self._position = float(min(max(int(frame), 0), self.last_frame))
+        return self.frame
+
+    def play(self) -> None:
+        if not self.loop and self.frame >= self.last_frame:
+            self._position = 0.0  # pressing play at the end of a non-looping run starts over
+        self.playing = True
+
+    def pause(self) -> None:
+        self.playing = False
+
+    def toggle(self) -> bool:
+        self.pause() if self.playing else self.play()
+        return self.playing
+
+    def step(self, n: int = 1) -> int:
+        """Move by whole frames; wraps when looping, stops at the ends otherwise."""
+        target = self.frame + int(n)
+        if self.loop:
+            target %= self.frames
+        return self.set_frame(target)
+
+    def advance(self, dt_seconds: float) -> int:
+        """Let ``dt_seconds`` of wall time pass at the current speed; returns the frame now shown."""
+        if not self.playing or dt_seconds <= 0:
+            return self.frame
+        position = self._position + dt_seconds * self.speed / self.frame_time
+        if position > self.last_frame + 1 - 1e-9 or (not self.loop and position >= self.last_frame):
+            if self.loop:
+                position = math.fmod(position, self.frames)
+            else:
+                position = float(self.last_frame)
+                self.playing = False
+        self._position = position
+        return self.frame
+
+
+def output_frame_count(frames: int, frame_time: float, fps: float, speed: float) -> int:
+    """Frames of a video of the whole time axis: duration × fps / speed, at least one."""
+    if fps <= 0:
+        raise ValueError(f"fps must be positive, got {fps!r}")
+    if speed <= 0:
+        raise ValueError(f"speed must be positive, got {speed!r}")
+    return max(1, int(round(frames * frame_time * fps / speed)))
+
+
+def output_frame_schedule(frames: int, frame_time: float, fps: float, speed: float) -> np.ndarray:
+    """Which recording frame each video frame shows: output frame i is at i/fps · speed seconds."""
+    count = output_frame_count(frames, frame_time, fps, speed)
+    seconds = np.arange(count) * (speed / fps)
+    return np.minimum(np.floor(seconds / frame_time + 1e-9).astype(np.int64), frames - 1)
