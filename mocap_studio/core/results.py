@@ -31,6 +31,7 @@ class AveragingParameters:
     dtw_window: int | None = None  # Sakoe–Chiba half-width for NA, None = no band
     median_window: int = 5  # LCAC median filter
     outlier_factor: float = 3.0  # flagging: recording RMSD > factor × group median
+    outlier_floor: float = 10.0  # flagging: ...and more than this many degrees
     lcac: str = "off"  # "off" | "flagged": apply LCAC to every flagged channel
 
     def __post_init__(self):
@@ -130,6 +131,7 @@ class GroupResult:
     stages: dict[str, ChannelStages]  # channel -> raw / corrected / rescaled (K, L)
     sources: list[Recording]  # each recording resampled to L frames (raw values): shared time axis
     curves: dict[str, dict[str, np.ndarray]]  # method -> channel -> (L,) template as displayed (unwrapped)
+    unedited_curves: dict[str, dict[str, np.ndarray]]  # the same before any LCAC edit
     la_variance: dict[str, np.ndarray]  # channel -> (L,) smoothed state variance
     metrics: dict[str, dict[str, ChannelMetrics]]  # method -> channel -> metrics of the current template
     flags: list[Flag] = field(default_factory=list)  # automatic
