@@ -195,13 +195,125 @@ def dba_nd_kernel(series, initial, max_iter, tol, window, history):
 
 
 @njit(nogil=True, cache=True)
-def dba_channel_kernel(series, init_index, max_iter, tol, window, out_avg, history):
+def _align_accumulate_sq1_1d(avg, s, window, g, sums, counts):
+    """Squared-cost, symmetric1 DTW alignment (the DBA of Petitjean 2011 / tslearn):
+    g[i, j] = (a_i - s_j)^2 + min(g[i-1, j-1], g[i, j-1], g[i-1, j]). Accumulates the aligned
+    samples into sums/counts and returns the accumulated squared cost."""
+    n = avg.shape[0]
+    m = s.shape[0]
+    for i in range(n):
+        if window < 0:
+            jlo = 0
+            jhi = m - 1
+        else:
+            jlo = max(0, i - window)
+            jhi = min(m - 1, i + window)
+        ai = avg[i]
+        for j in range(0, jlo):
+            g[i, j] = np.inf
+        for j in range(jhi + 1, m):
+            g[i, j] = np.inf
+        for j in range(jlo, jhi + 1):
+            d = ai - s[j]
+            c = d * d
+            if i == 0 and j == 0:
+                g[i, j] = c
+                continue
+            best = np.inf
+            if i > 0 and j > 0:
+                best = g[i - 1, j - 1]
+            if j > 0 and g[i, j - 1] < best:
+                best = g[i, j - 1]
+            if i > 0 and g[i - 1, j] < best:
+                best = g[i - 1, j]
+            g[i, j] = best + c
+    i = n - 1
+    j = m - 1
+    sums[i] += s[j]
+    counts[i] += 1.0
+    while i > 0 or j > 0:
+        if i == 0:
+            j -= 1
+        elif j == 0:
+            i -= 1
+        else:
+            bi = i - 1
+            bj = j - 1
+            best = g[i - 1, j - 1]
+            if g[i - 1, j] < best:
+                best = g[i - 1, j]
+                bi = i - 1
+                bj = j
+            if g[i, j - 1] < best:
+                bi = i
+                bj = j - 1
+            i = bi
+            j = bj
+        sums[i] += s[j]
+        counts[i] += 1.0
+    return g[n - 1, m - 1]
+
+
+@njit(nogil=True, cache=True)
+def dba_sq1_1d_kernel(series, initial, max_iter, tol, window, best, best_cost):
+    """Second DBA candidate: squared-cost symmetric1 alignments with the mean update (a true
+    majorise-minimise descent on its own cost), iterates scored under OUR cost (symmetric2,
+    abs). Starts from ``initial``; updates ``best`` in place when an iterate beats
+    ``best_cost``. Returns (best_cost, updates, improved)."""
+    k = series.shape[0]
+    m = series.shape[1]
+    n = initial.shape[0]
+    avg = initial.copy()
+    g = np.empty((n, m))
+    sums = np.empty(n)
+    counts = np.empty(n)
+    prev = np.inf
+    it = 0
+    improved = False
+    while it < max_iter:
+        sums[:] = 0.0
+        counts[:] = 0.0
+        c2 = 0.0
+        for s in range(k):
+            c2 += _align_accumulate_sq1_1d(avg, series[s], window, g, sums, counts)
+        # tslearn's rule for this phase: the mean squared cost changes by less than tol
+        if prev < np.inf and abs(prev - c2) / k < tol:
+            break
+        prev = c2
+        for i in range(n):
+            avg[i] = sums[i] / counts[i]
+        it += 1
+        cost = 0.0
+        for s in range(k):
+            cost += dtw_distance_1d_kernel(avg, series[s], window, 0)
+        if cost < best_cost:
+            best_cost = cost
+            best[:] = avg
+            improved = True
+    return best_cost, it, improved
+
+
+@njit(nogil=True, cache=True)
+def dba_best_1d_kernel(series, initial, max_iter, tol, window, history, refine):
+    """The spec's DBA (abs/symmetric2 alignments, mean update); with ``refine`` also the
+    squared-cost candidate from the same start; the best average under our cost wins."""
+    best, cost, it, n_eval = dba_1d_kernel(series, initial, max_iter, tol, window, history)
+    if refine:
+        cost2, it2, improved = dba_sq1_1d_kernel(series, initial, max_iter, tol, window, best, cost)
+        if improved:
+            cost = cost2
+            it = it2
+    return best, cost, it, n_eval
+
+
+@njit(nogil=True, cache=True)
+def dba_channel_kernel(series, init_index, max_iter, tol, window, out_avg, history, refine):
     """One channel of dba_many: medoid start when init_index < 0. Writes out_avg; returns
     (cost, iterations, medoid_or_init_index)."""
     if init_index < 0:
         init_index = medoid_index_1d_kernel(series, window)
-    best, cost, it, n_eval = dba_1d_kernel(
-        series, series[init_index].copy(), max_iter, tol, window, history
+    best, cost, it, n_eval = dba_best_1d_kernel(
+        series, series[init_index].copy(), max_iter, tol, window, history, refine
     )
     out_avg[:] = best
     return cost, it, init_index
@@ -246,7 +358,8 @@ def medoid_index(series, *, window=None) -> int:
     return int(medoid_index_nd_kernel(arr, w))
 
 
-def dba(series, initial, *, max_iter=50, tol=1e-5, window=None, return_history=False):
+def dba(series, initial, *, max_iter=50, tol=1e-5, window=None, refine=True,
+        return_history=False):
     """DTW barycenter averaging from ``initial``.
 
     Returns (average, final total cost, iterations): the best average seen (never one whose
@@ -277,7 +390,8 @@ def dba(series, initial, *, max_iter=50, tol=1e-5, window=None, return_history=F
         )
     history = np.empty(max_iter + 1)
     if arr.ndim == 2:
-        best, cost, it, n_eval = dba_1d_kernel(arr, init, max_iter, tol, w, history)
+        best, cost, it, n_eval = dba_best_1d_kernel(arr, init, max_iter, tol, w, history,
+                                                    bool(refine))
     else:
         best, cost, it, n_eval = dba_nd_kernel(arr, init, max_iter, tol, w, history)
     if return_history:
@@ -290,7 +404,7 @@ def _n_workers(n_tasks):
 
 
 def dba_many(stack, initial_indices=None, *, max_iter=50, tol=1e-5, window=None, n_jobs=None,
-             return_init=False):
+             refine=True, return_init=False):
     """DBA for many channels: stack (C, K, L) -> (averages (C, L), costs (C,), iterations (C,)).
 
     Channels run in parallel threads over the nogil kernels (``n_jobs`` threads, default all
@@ -327,7 +441,7 @@ def dba_many(stack, initial_indices=None, *, max_iter=50, tol=1e-5, window=None,
     def run(ch):
         history = np.empty(max_iter + 1)
         cost, it, idx = dba_channel_kernel(
-            arr[ch], int(init_idx[ch]), max_iter, tol, w, averages[ch], history
+            arr[ch], int(init_idx[ch]), max_iter, tol, w, averages[ch], history, bool(refine)
         )
         costs[ch] = cost
         iters[ch] = it

@@ -1,0 +1,103 @@
+"""LA maximum-likelihood fit against statsmodels (SPEC §4)."""
+
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from mocap_studio.core.la import LocalLevelFit, fit_local_level, la_average, la_average_many
+from mocap_studio.kernels.kalman import local_level_loglik, local_level_smooth
+
+from test_kalman import LocalLevelSM  # noqa: E402  (same oracle model)
+
+DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data"
+
+
+def _data(seed, length, k, scales=None):
+    rng = np.random.default_rng(seed)
+    x = np.cumsum(rng.normal(0, 2.0, length)) - 40
+    s = rng.uniform(0.5, 3, k) if scales is None else np.asarray(scales)
+    return x[:, None] + rng.normal(size=(length, k)) * s
+
+
+def _sm_fit(z, shared, start):
+    model = LocalLevelSM(z, shared=shared)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = model.fit(start_params=start, method="bfgs", maxiter=1000, disp=False,
+                        gtol=1e-8)
+    return res
+
+
+def _check_against_statsmodels(z, shared):
+    fit = fit_local_level(z, shared_variance=shared)
+    assert isinstance(fit, LocalLevelFit) and fit.converged
+    start = np.r_[fit.q, fit.h[:1]] * 1.5 if shared else np.r_[fit.q, fit.h] * 1.5
+    ref = _sm_fit(z, shared, start)
+    assert fit.loglik >= ref.llf - 1e-6
+    assert fit.loglik == pytest.approx(ref.llf, rel=1e-3)
+    ours = np.r_[fit.q, fit.h[:1]] if shared else np.r_[fit.q, fit.h]
+    np.testing.assert_allclose(ours, ref.params, rtol=0.03)
+    # reported loglik / smoothed state are those of the kernels at the fitted parameters
+    assert fit.loglik == pytest.approx(local_level_loglik(z, fit.q, fit.h), rel=1e-12)
+    mean, var = local_level_smooth(z, fit.q, fit.h)
+    np.testing.assert_allclose(fit.mean, mean)
+    np.testing.assert_allclose(fit.var, var)
+    return fit
+
+
+@pytest.mark.parametrize("shared", [True, False])
+@pytest.mark.parametrize("seed,length,k", [(0, 100, 5), (1, 150, 10), (2, 60, 3)])
+def test_fit_matches_statsmodels(shared, seed, length, k):
+    _check_against_statsmodels(_data(seed, length, k), shared)
+
+
+@pytest.mark.real_data
+def test_fit_matches_statsmodels_real():
+    folder = DATA / "shorin_ryu" / "session1" / "empi_left"
+    if not folder.is_dir():
+        pytest.skip(f"real recordings not found at {DATA.resolve()}")
+    from mocap_studio.core.bvh import read_bvh
+
+    recs = [read_bvh(p) for p in sorted(folder.glob("*.bvh"))]
+    length = max(r.motion.shape[0] for r in recs)
+    for name in ("LeftArm.Rz", "Hips.Rx"):
+        cols = []
+        for r in recs:
+            x = r.channel(name)
+            cols.append(x[np.rint(np.arange(length) * (len(x) - 1) / (length - 1)).astype(int)])
+        _check_against_statsmodels(np.array(cols).T, shared=True)
+
+
+def test_constant_and_identical_channels():
+    z = np.full((40, 4), 12.5)
+    fit = fit_local_level(z)
+    assert np.all(fit.mean == 12.5) and np.all(fit.var == 0) and fit.q == 0
+    assert not np.any(np.isnan(fit.mean))
+    # identical recordings that vary in time: no NaN, template = the recording
+    x = np.cumsum(np.random.default_rng(0).normal(size=50))
+    z = np.repeat(x[:, None], 3, axis=1)
+    for shared in (True, False):
+        fit = fit_local_level(z, shared_variance=shared)
+        assert np.all(np.isfinite(fit.mean)) and np.all(np.isfinite(fit.var))
+        np.testing.assert_allclose(fit.mean, x, atol=1e-3)
+    # one recording duplicated inside a varied group (happens in the real data)
+    z = _data(3, 80, 4)
+    z[:, 3] = z[:, 0]
+    fit = fit_local_level(z, shared_variance=False)
+    assert np.all(np.isfinite(fit.mean)) and np.all(np.isfinite(fit.var))
+
+
+def test_many_and_alias():
+    stack = np.array([_data(s, 70, 4) for s in range(5)])
+    fits = la_average_many(stack)
+    assert len(fits) == 5
+    for c in range(5):
+        single = la_average(stack[c])
+        np.testing.assert_array_equal(fits[c].mean, single.mean)
+        assert fits[c].q == single.q
+    fits = la_average_many(stack, shared_variance=False)
+    assert all(f.h.shape == (4,) for f in fits)
