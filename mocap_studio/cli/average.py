@@ -1,0 +1,163 @@
+"""`mocap-studio average PATH`: templates and a JSON report for every technique group under PATH."""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+from ..core.bvh import write_bvh
+from ..core.csvio import write_csv
+from ..core.dataset import scan_dataset
+from ..core.engine import average_group
+from ..core.errors import MocapInputError
+from ..core.metrics import format_table1
+from ..core.report import build_report, failed_group_report, group_report, write_report
+from ..core.results import AveragingParameters
+from .progress import ProgressBar
+
+METHOD_CHOICES = {"la": ("la",), "na": ("na",), "both": ("la", "na")}
+
+
+def add_arguments(parser):
+    parser.add_argument("path", help="a technique group folder, or any folder above groups")
+    add_averaging_arguments(parser)
+    parser.add_argument("--out", default="templates", metavar="DIR",
+                        help="where OUT/<group path>/template_la.bvh and template_na.bvh go (default: ./templates)")
+    parser.add_argument("--report", metavar="FILE", help="write the JSON report here")
+    parser.add_argument("--csv", action="store_true", help="also write the templates as CSV")
+    parser.add_argument("--skip-bad-files", action="store_true",
+                        help="average the readable recordings of a group that has unreadable or mismatched files "
+                        "(by default such a group fails, so no template silently leaves a recording out)")
+    parser.add_argument("--quiet", action="store_true", help="print nothing but errors")
+
+
+def add_averaging_arguments(parser):
+    parser.add_argument("--method", choices=tuple(METHOD_CHOICES), default="both")
+    parser.add_argument("--channels", choices=("all", "paper16"), default="all",
+                        help="channel set: every rotation channel, or the paper's 16 joints × 3")
+    parser.add_argument("--lcac", choices=("off", "flagged"), default="off",
+                        help="apply the last-chance correction to every flagged channel")
+    parser.add_argument("--correction-tolerance", type=float, default=120.0, metavar="DEG", help="τc of Alg. 2")
+    parser.add_argument("--rescaling-tolerance", type=float, default=300.0, metavar="DEG", help="τr of Alg. 3")
+    parser.add_argument("--reference", type=int, default=1, metavar="N", help="reference recording, 1-based")
+    parser.add_argument("--robust", action="store_true", help="LA with one observation variance per recording")
+    parser.add_argument("--dba-iterations", type=int, default=50, metavar="N")
+    parser.add_argument("--dba-tolerance", type=float, default=1e-5, metavar="REL")
+    parser.add_argument("--window", type=int, default=None, metavar="N", help="Sakoe–Chiba band for NA's DTW")
+
+
+def parameters_from(args) -> AveragingParameters:
+    try:
+        return AveragingParameters(
+            methods=METHOD_CHOICES[args.method],
+            channel_set=args.channels,
+            correction_tolerance=args.correction_tolerance,
+            rescaling_tolerance=args.rescaling_tolerance,
+            reference=args.reference - 1,
+            shared_variance=not args.robust,
+            dba_max_iter=args.dba_iterations,
+            dba_tol=args.dba_tolerance,
+            dtw_window=args.window,
+            lcac=args.lcac,
+        )
+    except ValueError as exc:
+        raise MocapInputError(str(exc)) from None
+
+
+def average_dataset(path: Path, parameters: AveragingParameters, *, skip_bad_files=False,
+                    on_group_done=None, progress=None) -> tuple[list[dict], list, dict]:
+    """Average every group; returns (group reports, results of the groups that worked, timing)."""
+    if not path.is_dir():
+        raise MocapInputError("not a folder", path)
+    dataset = scan_dataset(path)
+    if not dataset.groups:
+        raise MocapInputError("no BVH recordings in this folder or below", path)
+    reports, results = [], []
+    started = time.perf_counter()
+    for index, group in enumerate(dataset.groups):
+        file_errors = [e.to_json() for e in group.errors]
+        try:
+            if file_errors and not skip_bad_files:
+                raise MocapInputError(
+                    f"{len(file_errors)} unreadable or mismatched file(s); fix them or use --skip-bad-files"
+                )
+            if skip_bad_files and file_errors:
+                group.errors = []
+                group.warnings += [f"left out: {e['file']}: {e['message']}" for e in file_errors]
+
+            def step(done, total, message, _index=index):
+                if progress is not None:
+                    progress(_index + done / max(total, 1), f"{group.path}: {message}")
+
+            result = average_group(group, parameters, progress=step)
+        except MocapInputError as exc:
+            errors = file_errors if not skip_bad_files else []
+            if not (file_errors and not skip_bad_files):
+                errors.append({"file": None, "line": None, "message": exc.describe()})
+            else:
+                errors.append({"file": None, "line": None, "message": exc.message})
+            reports.append(failed_group_report(group, errors))
+        else:
+            reports.append(group_report(result))
+            results.append(result)
+            if on_group_done is not None:
+                on_group_done(result)
+        if progress is not None:
+            progress(index + 1, group.path)
+    timing = {"total_seconds": time.perf_counter() - started, "groups": len(dataset.groups)}
+    return reports, results, timing
+
+
+def run(args) -> int:
+    path = Path(args.path)
+    if not path.exists():
+        raise MocapInputError("no such folder", path)
+    parameters = parameters_from(args)
+    out = Path(args.out)
+    written: list[Path] = []
+    finished: list[str] = []
+
+    def save_templates(result):
+        folder = out / result.group_path
+        for method in result.methods:
+            template = result.template(method)
+            write_bvh(template, folder / f"template_{method}.bvh")
+            written.append(folder / f"template_{method}.bvh")
+            if args.csv:
+                write_csv(template, folder / f"template_{method}.csv")
+                written.append(folder / f"template_{method}.csv")
+        finished.append(result.group_path)
+
+    groups_total = len(scan_group_count(path))
+    bar = ProgressBar(groups_total, "averaging")
+    try:
+        reports, _, timing = average_dataset(
+            path, parameters, skip_bad_files=args.skip_bad_files, on_group_done=save_templates,
+            progress=lambda done, message: bar.update(done, message),
+        )
+    except KeyboardInterrupt:
+        bar.close()
+        done = ", ".join(finished) if finished else "none"
+        print(f"mocap-studio average: interrupted; groups finished and written: {done}", file=sys.stderr)
+        return 130
+    bar.close()
+    report = build_report(str(path), args.method, args.channels, reports, timing)
+    if args.report:
+        write_report(report, args.report)
+    failed = [g for g in reports if g["errors"] and not g["channels"]]
+    if not args.quiet:
+        print(f"averaged {len(reports) - len(failed)} of {len(reports)} groups in {timing['total_seconds']:.2f} s; "
+              f"templates in {out}" + (f"; report {args.report}" if args.report else ""))
+        print(format_table1(report["summary"], with_paper=False))
+    for g in failed:
+        for e in g["errors"]:
+            where = e["file"] + (f":{e['line']}" if e.get("line") else "") + ": " if e.get("file") else ""
+            print(f"mocap-studio average: {g['path']}: {where}{e['message']}", file=sys.stderr)
+    return 1 if failed else 0
+
+
+def scan_group_count(path: Path) -> list[Path]:
+    from ..core.dataset import find_group_directories
+
+    return find_group_directories(path)
