@@ -230,3 +230,27 @@ def test_metric_matrix_and_table1_follow_the_results(workspace):
     values = matrix[np.isfinite(matrix)]
     assert summary["rmsd_la"]["max"] == pytest.approx(values.max())
     assert summary["rmsd_la"]["median"] == pytest.approx(np.median(values))
+
+
+def test_export_templates_and_report_carry_the_lcac_edit(workspace, tmp_path):
+    import json
+
+    from mocap_studio.core.angles import wrap
+    from mocap_studio.core.bvh import read_bvh
+    from mocap_studio.core.csvio import read_csv
+
+    result = workspace.average_now(GROUP)
+    [edit] = workspace.apply_lcac(["Chest.Rz"], targets=("na",))
+    written = workspace.export_templates(tmp_path / "out", "bvh")
+    assert [p.name for p in written] == ["template_la.bvh", "template_na.bvh"]
+    na = read_bvh(tmp_path / "out" / "template_na.bvh")
+    np.testing.assert_allclose(na.channel("Chest.Rz"), wrap(result.curves["na"]["Chest.Rz"]), atol=1e-5)
+    csv_paths = workspace.export_templates(tmp_path / "csv", "csv")
+    la = read_csv(csv_paths[0], result.skeleton_template.skeleton)
+    np.testing.assert_allclose(la.motion, result.template("la").motion, atol=1e-5)
+    workspace.set_note("fine")
+    report = json.loads(workspace.export_report(tmp_path / "report.json").read_text())
+    [group] = report["groups"]
+    chest = next(c for c in group["channels"] if c["name"] == "Chest.Rz")
+    assert chest["lcac"][0]["companion"] == edit.companion
+    assert report["review"]["note"] == "fine"

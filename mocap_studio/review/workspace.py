@@ -627,6 +627,49 @@ class Workspace:
                 cells[f"{metric}_{method}"] = [v for v in matrix.ravel() if math.isfinite(v)]
         return table1(cells)
 
+    # ----------------------------------------------------------------- export
+    def export_templates(self, folder: str | Path, fmt: str = "bvh", group_path: str | None = None) -> list[Path]:
+        """Write the group's templates (with its LCAC edits) as template_<method>.<fmt>; atomic."""
+        from ..core.bvh import write_bvh
+        from ..core.csvio import write_csv
+
+        writers = {"bvh": write_bvh, "csv": write_csv}
+        if fmt not in writers:
+            raise MocapInputError(f"export format must be bvh or csv, not {fmt!r}")
+        group_path = group_path or self.current_group
+        result = self._require_result(group_path)
+        folder = Path(folder)
+        written = []
+        for method in result.methods:
+            path = folder / f"template_{method}.{fmt}"
+            try:
+                writers[fmt](result.template(method), path)
+            except OSError as exc:
+                raise MocapInputError(f"cannot write: {exc.strerror or exc}", path) from None
+            written.append(path)
+        self.log(f"{group_path}: wrote {', '.join(str(p) for p in written)}")
+        return written
+
+    def export_report(self, path: str | Path, group_path: str | None = None) -> Path:
+        """The group's report JSON (the same shape as ``mocap-studio average`` writes)."""
+        from ..core.report import build_report, group_report, write_report
+
+        group_path = group_path or self.current_group
+        result = self._require_result(group_path)
+        errors = [e.to_json() for e in self.group(group_path).errors]
+        method = "both" if len(result.methods) == 2 else result.methods[0]
+        report = build_report(
+            str(self.dataset.root), method, result.parameters.channel_set, [group_report(result, errors)], dict(result.timings)
+        )
+        report["review"] = {"status": self.status(group_path), "note": self.note(group_path)}
+        path = Path(path)
+        try:
+            write_report(report, path)
+        except OSError as exc:
+            raise MocapInputError(f"cannot write: {exc.strerror or exc}", path) from None
+        self.log(f"{group_path}: wrote the report {path}")
+        return path
+
     # ----------------------------------------------------------------- session
     def _save(self) -> None:
         if self.autosave and self.session is not None:
