@@ -7,6 +7,14 @@ samples aligned to it. The total cost of an average is the sum of the DTW distan
 to it. Iteration stops when the total cost falls by less than ``tol`` relative (this includes a
 rise), or after ``max_iter`` updates. The mean update does not minimise the symmetric2/abs cost,
 so the cost is not guaranteed to fall: the best average seen is returned.
+
+Because that abs-cost DBA often stalls in a worse average than the classic squared-cost DBA
+(tslearn's, Petitjean's original), ``refine=True`` (default, 1-D) also runs the squared-cost,
+symmetric1 DBA from the same start with the same iteration cap (stop: mean squared cost
+changes by less than tol, tslearn's rule) and scores its iterates under OUR cost; the best
+average under our cost over both runs is returned (``iterations`` = updates of the run that
+produced it). The 1-D kernels align all K series in one batched pass (innermost loop over
+the series). Multivariate (K, L, d) input uses the plain abs-cost DBA only.
 """
 
 from __future__ import annotations
@@ -87,6 +95,251 @@ def _align_accumulate_1d(avg, s, window, g, lc, sums, counts):
         sums[i] += s[j]
         counts[i] += 1.0
     return dist
+
+
+@njit(nogil=True, cache=True, inline="always")
+def _band_lims(i, m, window):
+    if window < 0:
+        return 0, m - 1
+    jlo = i - window
+    if jlo < 0:
+        jlo = 0
+    jhi = i + window
+    if jhi > m - 1:
+        jhi = m - 1
+    return jlo, jhi
+
+
+@njit(nogil=True, cache=True)
+def _fill_batch(avg, xt, window, squared, g):
+    """Accumulated costs of avg (n,) against all K series at once: xt (m, K), g (n, m, K).
+    squared=False: symmetric2 with |a - x| (the DTW of kernels.dtw, identical arithmetic);
+    squared=True: symmetric1 with (a - x)^2 (tslearn's DBA). The innermost loop runs over
+    the K series, which the compiler vectorises."""
+    n = avg.shape[0]
+    m = xt.shape[0]
+    kk = xt.shape[1]
+    for i in range(n):
+        jlo, jhi = _band_lims(i, m, window)
+        ai = avg[i]
+        for j in range(0, jlo):
+            for k in range(kk):
+                g[i, j, k] = np.inf
+        for j in range(jhi + 1, m):
+            for k in range(kk):
+                g[i, j, k] = np.inf
+        j0 = jlo
+        if i == 0:
+            for k in range(kk):
+                d = ai - xt[0, k]
+                g[0, 0, k] = d * d if squared else abs(d)
+            for j in range(1, jhi + 1):
+                for k in range(kk):
+                    d = ai - xt[j, k]
+                    c = d * d if squared else abs(d)
+                    g[0, j, k] = g[0, j - 1, k] + c
+            continue
+        if j0 == 0:
+            for k in range(kk):
+                d = ai - xt[0, k]
+                c = d * d if squared else abs(d)
+                g[i, 0, k] = g[i - 1, 0, k] + c
+            j0 = 1
+        if squared:
+            for j in range(j0, jhi + 1):
+                for k in range(kk):
+                    d = ai - xt[j, k]
+                    c = d * d
+                    v = g[i - 1, j - 1, k]
+                    t = g[i - 1, j, k]
+                    v = t if t < v else v
+                    t = g[i, j - 1, k]
+                    v = t if t < v else v
+                    g[i, j, k] = v + c
+        else:
+            for j in range(j0, jhi + 1):
+                for k in range(kk):
+                    c = abs(ai - xt[j, k])
+                    v = g[i - 1, j - 1, k] + 2.0 * c
+                    t = g[i - 1, j, k] + c
+                    v = t if t < v else v
+                    t = g[i, j - 1, k] + c
+                    v = t if t < v else v
+                    g[i, j, k] = v
+
+
+@njit(nogil=True, cache=True)
+def _backtrack_accumulate(avg, xt, g, k, squared, sums, counts):
+    """Walk series k's path back from (n-1, m-1), adding aligned samples to sums/counts.
+    Ties: symmetric2/abs as dtw-python (diagonal, (i, j-1), (i-1, j)); symmetric1/squared
+    diagonal, (i-1, j), (i, j-1)."""
+    n = avg.shape[0]
+    m = xt.shape[0]
+    i = n - 1
+    j = m - 1
+    sums[i] += xt[j, k]
+    counts[i] += 1.0
+    while i > 0 or j > 0:
+        if i == 0:
+            j -= 1
+        elif j == 0:
+            i -= 1
+        elif squared:
+            best = g[i - 1, j - 1, k]
+            bi = i - 1
+            bj = j - 1
+            if g[i - 1, j, k] < best:
+                best = g[i - 1, j, k]
+                bi = i - 1
+                bj = j
+            if g[i, j - 1, k] < best:
+                bi = i
+                bj = j - 1
+            i = bi
+            j = bj
+        else:
+            c = abs(avg[i] - xt[j, k])
+            best = g[i - 1, j - 1, k] + 2.0 * c
+            bi = i - 1
+            bj = j - 1
+            t = g[i, j - 1, k] + c
+            if t < best:
+                best = t
+                bi = i
+                bj = j - 1
+            t = g[i - 1, j, k] + c
+            if t < best:
+                bi = i - 1
+                bj = j
+            i = bi
+            j = bj
+        sums[i] += xt[j, k]
+        counts[i] += 1.0
+
+
+@njit(nogil=True, cache=True)
+def _total_distance_batch(avg, xt, window, prev, cur):
+    """Sum over the K series of the symmetric2/abs DTW distance to avg (two rows (m, K))."""
+    n = avg.shape[0]
+    m = xt.shape[0]
+    kk = xt.shape[1]
+    for i in range(n):
+        jlo, jhi = _band_lims(i, m, window)
+        ai = avg[i]
+        if jlo > 0:
+            for k in range(kk):
+                cur[jlo - 1, k] = np.inf
+        if i == 0:
+            for k in range(kk):
+                cur[0, k] = abs(ai - xt[0, k])
+            for j in range(1, jhi + 1):
+                for k in range(kk):
+                    cur[j, k] = cur[j - 1, k] + abs(ai - xt[j, k])
+        else:
+            j0 = jlo
+            if j0 == 0:
+                for k in range(kk):
+                    cur[0, k] = prev[0, k] + abs(ai - xt[0, k])
+                j0 = 1
+            for j in range(j0, jhi + 1):
+                for k in range(kk):
+                    c = abs(ai - xt[j, k])
+                    v = prev[j - 1, k] + 2.0 * c
+                    t = prev[j, k] + c
+                    v = t if t < v else v
+                    t = cur[j - 1, k] + c
+                    v = t if t < v else v
+                    cur[j, k] = v
+        prev, cur = cur, prev
+    total = 0.0
+    for k in range(kk):
+        total += prev[m - 1, k]
+    return total
+
+
+@njit(nogil=True, cache=True)
+def _final_costs(g, m, out):
+    n = g.shape[0]
+    total = 0.0
+    for k in range(g.shape[2]):
+        out[k] = g[n - 1, m - 1, k]
+        total += out[k]
+    return total
+
+
+@njit(nogil=True, cache=True)
+def dba_batch_kernel(series, initial, max_iter, tol, window, history, refine):
+    """1-D DBA with every series aligned in one batched pass per iteration.
+
+    Phase 1 (SPEC §5): symmetric2/abs alignments, mean update, stop when the total cost
+    falls by less than tol relative, best average kept. Phase 2 (refine): squared-cost
+    symmetric1 alignments with the mean update from the same start (tslearn's DBA, whose
+    stop rule -- mean squared cost changing by less than tol -- it shares), each iterate
+    scored under our cost; the best average under our cost over both phases is returned.
+    Returns (best, best_cost, updates of the phase that produced best, n_evals of phase 1)."""
+    kk = series.shape[0]
+    m = series.shape[1]
+    n = initial.shape[0]
+    xt = np.ascontiguousarray(series.T)
+    g = np.empty((n, m, kk))
+    prev_row = np.full((m, kk), np.inf)
+    cur_row = np.full((m, kk), np.inf)
+    per = np.empty(kk)
+    sums = np.empty(n)
+    counts = np.empty(n)
+    avg = initial.copy()
+    best = initial.copy()
+    best_cost = np.inf
+    prev_cost = np.inf
+    it = 0
+    n_eval = 0
+    while True:
+        if it >= max_iter:
+            cost = _total_distance_batch(avg, xt, window, prev_row, cur_row)
+        else:
+            _fill_batch(avg, xt, window, False, g)
+            cost = _final_costs(g, m, per)
+        history[n_eval] = cost
+        n_eval += 1
+        if cost < best_cost:
+            best_cost = cost
+            best[:] = avg
+        if it >= max_iter:
+            break
+        if prev_cost < np.inf and (prev_cost - cost) <= tol * prev_cost:
+            break
+        prev_cost = cost
+        sums[:] = 0.0
+        counts[:] = 0.0
+        for k in range(kk):
+            _backtrack_accumulate(avg, xt, g, k, False, sums, counts)
+        for i in range(n):
+            avg[i] = sums[i] / counts[i]
+        it += 1
+    best_it = it
+    if refine:
+        avg[:] = initial
+        prev2 = np.inf
+        it2 = 0
+        while it2 < max_iter:
+            _fill_batch(avg, xt, window, True, g)
+            c2 = _final_costs(g, m, per)
+            if prev2 < np.inf and abs(prev2 - c2) / kk < tol:
+                break
+            prev2 = c2
+            sums[:] = 0.0
+            counts[:] = 0.0
+            for k in range(kk):
+                _backtrack_accumulate(avg, xt, g, k, True, sums, counts)
+            for i in range(n):
+                avg[i] = sums[i] / counts[i]
+            it2 += 1
+            cost = _total_distance_batch(avg, xt, window, prev_row, cur_row)
+            if cost < best_cost:
+                best_cost = cost
+                best[:] = avg
+                best_it = it2
+    return best, best_cost, best_it, n_eval
 
 
 @njit(nogil=True, cache=True)
@@ -312,7 +565,7 @@ def dba_channel_kernel(series, init_index, max_iter, tol, window, out_avg, histo
     (cost, iterations, medoid_or_init_index)."""
     if init_index < 0:
         init_index = medoid_index_1d_kernel(series, window)
-    best, cost, it, n_eval = dba_best_1d_kernel(
+    best, cost, it, n_eval = dba_batch_kernel(
         series, series[init_index].copy(), max_iter, tol, window, history, refine
     )
     out_avg[:] = best
@@ -390,8 +643,8 @@ def dba(series, initial, *, max_iter=50, tol=1e-5, window=None, refine=True,
         )
     history = np.empty(max_iter + 1)
     if arr.ndim == 2:
-        best, cost, it, n_eval = dba_best_1d_kernel(arr, init, max_iter, tol, w, history,
-                                                    bool(refine))
+        best, cost, it, n_eval = dba_batch_kernel(arr, init, max_iter, tol, w, history,
+                                                  bool(refine))
     else:
         best, cost, it, n_eval = dba_nd_kernel(arr, init, max_iter, tol, w, history)
     if return_history:
