@@ -42,6 +42,7 @@ class SceneSkeleton:
     offset: np.ndarray = field(default_factory=lambda: np.zeros(3))
     color: tuple[float, float, float] = SOURCE_COLOR
     visible: bool = True
+    legend_label: str = ""  # longer name for the legend ("LA (Kalman)"); the label stays short above the head
 
     @property
     def is_template(self) -> bool:
@@ -146,7 +147,8 @@ class ReviewScene:
             self.skeletons.append(
                 SceneSkeleton(
                     key=method,
-                    label=METHOD_LABELS.get(method, method.upper()),
+                    label=method.upper(),
+                    legend_label=METHOD_LABELS.get(method, method.upper()),
                     role="template",
                     recording=recording,
                     pose=_pose(recording),

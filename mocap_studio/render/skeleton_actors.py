@@ -1,0 +1,427 @@
+"""PyVista drawing of a review scene: bone tubes, joint spheres, floor grid, labels, legend.
+
+Every skeleton owns two meshes built once; showing another frame rewrites their point (and
+normal) arrays in place, so playback never creates an actor and costs one numpy pass per
+skeleton. The same renderer serves the Qt viewer (a pyvistaqt QtInteractor is a Plotter) and
+the off-screen video export.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pyvista as pv
+
+from ..review.scene import (
+    DEVIATION_COLORMAP,
+    NO_DEVIATION_COLOR,
+    SOURCE_COLOR,
+    UP,
+    ReviewScene,
+    SceneSkeleton,
+)
+
+BACKGROUND_BOTTOM = "#1c2026"
+BACKGROUND_TOP = "#3b434d"
+FLOOR_COLOR = "#262b31"
+GRID_COLOR = "#5b6570"
+TEXT_COLOR = "#e6e9ed"
+DEVIATION_BONE_COLOR = (0.82, 0.84, 0.86)
+SOURCE_OPACITY = 0.38
+CAMERA_PRESETS = ("front", "side", "top", "free")
+DEVIATION_TITLE = "Joint deviation from the sources (°)"
+DEVIATION_JOINT_SCALE = 1.45
+
+
+def _unit_ring(sides: int) -> np.ndarray:
+    theta = np.linspace(0.0, 2 * np.pi, sides, endpoint=False)
+    return np.stack([np.cos(theta), np.sin(theta)], axis=1)
+
+
+def _unit_sphere(resolution: int) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices (centred exactly on the origin) and VTK face array of a UV sphere."""
+    sphere = pv.Sphere(radius=1.0, theta_resolution=resolution, phi_resolution=resolution)
+    points = np.asarray(sphere.points, dtype=np.float64)
+    points -= points.mean(axis=0)
+    points /= np.linalg.norm(points, axis=1, keepdims=True)
+    return points, np.asarray(sphere.faces)
+
+
+class SkeletonMesh:
+    """Tubes for the bones and spheres for the points of one skeleton, rewritten in place."""
+
+    def __init__(
+        self,
+        bones: np.ndarray,
+        point_count: int,
+        *,
+        bone_radius: float,
+        joint_radius: float,
+        end_site_from: int,
+        sides: int = 10,
+        sphere_resolution: int = 10,
+    ):
+        self.bones = np.asarray(bones, dtype=np.int64).reshape(-1, 2)
+        self.point_count = int(point_count)
+        self.bone_radius = float(bone_radius)
+        self.ring = _unit_ring(sides)
+        b, s = len(self.bones), sides
+        # tube of bone i: ring at the parent (rows i·2s … i·2s+s−1), ring at the child after it
+        quads = []
+        for i in range(b):
+            base = i * 2 * s
+            for k in range(s):
+                k2 = (k + 1) % s
+                quads.append([4, base + k, base + k2, base + s + k2, base + s + k])
+        self.bones_mesh = pv.PolyData(np.zeros((max(b, 1) * 2 * s, 3)), np.asarray(quads, dtype=np.int64).ravel() if quads else None)
+        self.bones_mesh.point_data["Normals"] = np.zeros((max(b, 1) * 2 * s, 3))
+        self.bones_mesh.point_data.active_normals_name = "Normals"
+
+        unit, faces = _unit_sphere(sphere_resolution)
+        n = len(unit)
+        radii = np.full(self.point_count, joint_radius)
+        radii[end_site_from:] *= 0.7  # End Sites are tips, not joints
+        self._unit_offsets = (unit[None, :, :] * radii[:, None, None]).reshape(-1, 3)
+        self._sphere_offsets = self._unit_offsets
+        self._sphere_vertices = n
+        face_blocks = faces.reshape(-1, 4)  # pv.Sphere is all triangles: [3, a, b, c]
+        all_faces = np.concatenate(
+            [np.column_stack([face_blocks[:, 0], face_blocks[:, 1:] + j * n]) for j in range(self.point_count)]
+        )
+        self.joints_mesh = pv.PolyData(np.zeros((self.point_count * n, 3)), all_faces.ravel())
+        self.joints_mesh.point_data["Normals"] = np.tile(unit, (self.point_count, 1))
+        self.joints_mesh.point_data.active_normals_name = "Normals"
+        self.joints_mesh.point_data["deviation"] = np.zeros(self.point_count * n)
+        self.joints_mesh.point_data.active_scalars_name = "deviation"
+
+    def update(self, positions: np.ndarray) -> None:
+        """Move every vertex to the pose ``positions`` (P, 3); no new arrays reach VTK."""
+        positions = np.asarray(positions, dtype=np.float64)
+        centres = np.repeat(positions, self._sphere_vertices, axis=0)
+        self.joints_mesh.points[:] = centres + self._sphere_offsets
+        self.joints_mesh.GetPoints().Modified()
+        if len(self.bones):
+            start, end = positions[self.bones[:, 0]], positions[self.bones[:, 1]]
+            axis = end - start
+            length = np.linalg.norm(axis, axis=1, keepdims=True)
+            direction = np.where(length > 1e-9, axis / np.maximum(length, 1e-12), UP)
+            helper = np.where(np.abs(direction[:, 1:2]) < 0.9, UP, np.array([1.0, 0.0, 0.0]))
+            u = np.cross(helper, direction)
+            u /= np.linalg.norm(u, axis=1, keepdims=True)
+            v = np.cross(direction, u)
+            radial = self.ring[None, :, 0:1] * u[:, None, :] + self.ring[None, :, 1:2] * v[:, None, :]  # (B, s, 3)
+            ring_start = start[:, None, :] + self.bone_radius * radial
+            ring_end = end[:, None, :] + self.bone_radius * radial
+            points = np.concatenate([ring_start, ring_end], axis=1).reshape(-1, 3)
+            normals = np.concatenate([radial, radial], axis=1).reshape(-1, 3)
+            self.bones_mesh.points[:] = points
+            self.bones_mesh.point_data["Normals"][:] = normals
+            self.bones_mesh.GetPoints().Modified()
+            self.bones_mesh.GetPointData().GetNormals().Modified()
+
+    def set_joint_scale(self, factor: float) -> None:
+        """Grow the spheres (deviation colouring needs bigger dots to be read); applied on the next update."""
+        self._sphere_offsets = self._unit_offsets * float(factor)
+
+    def set_point_values(self, values: np.ndarray) -> None:
+        """Per skeleton point scalars (deviation) spread over that point's sphere."""
+        self.joints_mesh.point_data["deviation"][:] = np.repeat(np.asarray(values, dtype=np.float64), self._sphere_vertices)
+        self.joints_mesh.GetPointData().GetArray("deviation").Modified()
+
+    def joint_centres(self) -> np.ndarray:
+        """(P, 3) centre of every sphere as it is in the mesh now (what is drawn)."""
+        return np.asarray(self.joints_mesh.points).reshape(self.point_count, self._sphere_vertices, 3).mean(axis=1)
+
+
+class SkeletonActors:
+    """One scene skeleton on a plotter: its meshes, their two actors and its label."""
+
+    def __init__(self, plotter: pv.Plotter, skeleton: SceneSkeleton, size: float):
+        self.skeleton = skeleton
+        template = skeleton.is_template
+        pose = skeleton.pose
+        self.mesh = SkeletonMesh(
+            pose.bones,
+            pose.positions.shape[1],
+            bone_radius=size * (0.016 if template else 0.008),
+            joint_radius=size * (0.026 if template else 0.013),
+            end_site_from=pose.joint_count,
+            sides=12 if template else 8,
+            sphere_resolution=12 if template else 8,
+        )
+        self.mesh.update(skeleton.positions(0))
+        opacity = 1.0 if template else SOURCE_OPACITY
+        style = dict(smooth_shading=True, opacity=opacity, reset_camera=False, pickable=False)
+        if template:
+            style.update(specular=0.35, specular_power=20, ambient=0.18)
+        else:
+            style.update(ambient=0.3)
+        self.bones_actor = plotter.add_mesh(self.mesh.bones_mesh, color=skeleton.color, **style)
+        self.joints_actor = plotter.add_mesh(
+            self.mesh.joints_mesh,
+            color=skeleton.color,
+            scalars="deviation",
+            cmap=DEVIATION_COLORMAP,
+            clim=(0.0, 1.0),
+            nan_color=NO_DEVIATION_COLOR,
+            show_scalar_bar=False,
+            **style,
+        )
+        self.joints_actor.mapper.scalar_visibility = False
+        self.label_actor = plotter.add_point_labels(
+            skeleton.label_position()[None, :],
+            [skeleton.label],
+            font_size=15 if template else 12,
+            bold=template,
+            text_color=_hex(skeleton.color) if template else TEXT_COLOR,
+            shape_color="#15181c",
+            shape_opacity=0.55,
+            show_points=False,
+            always_visible=True,
+            margin=4,
+            reset_camera=False,
+            name=f"label-{skeleton.key}",
+        )
+        self.actors = [self.bones_actor, self.joints_actor, self.label_actor]
+
+    def set_visible(self, visible: bool) -> None:
+        for actor in self.actors:
+            actor.SetVisibility(bool(visible))
+
+    def set_deviation(self, values: np.ndarray | None, limits: tuple[float, float] | None = None) -> None:
+        """Colour the joints by ``values`` on ``limits`` (None: the skeleton's own colour)."""
+        mapper = self.joints_actor.mapper
+        if values is None:
+            mapper.scalar_visibility = False
+            self.bones_actor.prop.color = self.skeleton.color
+            self.mesh.set_joint_scale(1.0)
+            return
+        self.mesh.set_joint_scale(DEVIATION_JOINT_SCALE)
+        self.mesh.set_point_values(values)
+        mapper.scalar_range = limits
+        mapper.scalar_visibility = True
+        self.bones_actor.prop.color = DEVIATION_BONE_COLOR
+
+
+def _hex(rgb) -> str:
+    return "#" + "".join(f"{int(round(255 * c)):02x}" for c in rgb)
+
+
+class SceneRenderer:
+    """Draws a ReviewScene on a plotter and moves it frame by frame in place."""
+
+    def __init__(self, plotter: pv.Plotter, scene: ReviewScene, *, legend: bool = True, overlay: bool = True):
+        self.plotter = plotter
+        self.scene = scene
+        self.frame = 0
+        self.deviation_mode = "off"
+        low, high = scene.bounds()
+        self.size = float(max(high[1] - low[1], 1e-6))  # the performers' height sets tube and sphere sizes
+        plotter.set_background(BACKGROUND_BOTTOM, top=BACKGROUND_TOP)
+        self.extra_actors = self._add_floor()
+        self.skeletons = {s.key: SkeletonActors(plotter, s, self.size) for s in scene.skeletons}
+        if legend:
+            self.extra_actors.append(self._add_legend())
+        self.overlay_actor = None
+        if overlay:
+            self.overlay_actor = plotter.add_text(" ", position=(0.012, 0.955), viewport=True, font_size=10, color=TEXT_COLOR, name="frame-info")
+            self.extra_actors.append(self.overlay_actor)
+        self.scalar_bar = None
+        self.speed = None
+        for key, actors in self.skeletons.items():
+            actors.set_visible(self.scene.skeleton(key).visible)
+        self.set_frame(0)
+
+    # ----- fixed furniture -------------------------------------------------------------------
+    def _add_floor(self) -> list:
+        """A floor with a grid on the scene's own axes (across the rows, along the performers' facing)."""
+        prints = [self.scene.footprint(s) for s in self.scene.skeletons]
+        a0, a1 = min(p.across[0] for p in prints), max(p.across[1] for p in prints)
+        f0, f1 = min(p.forward[0] for p in prints), max(p.forward[1] for p in prints)
+        spacing = _nice_spacing(max(a1 - a0, f1 - f0) / 14)
+        margin = 1.5 * spacing
+        a0, a1 = _floor_to(a0 - margin, spacing), _ceil_to(a1 + margin, spacing)
+        f0, f1 = _floor_to(f0 - margin, spacing), _ceil_to(f1 + margin, spacing)
+        across, forward = self.scene.across, self.scene.facing
+
+        def world(a, f, lift=0.0):
+            return a * across + f * forward + lift * UP
+
+        below = -0.003 * self.size  # the plane sits a hair under the grid lines so they never flicker
+        corners = np.array([world(a0, f0, below), world(a1, f0, below), world(a1, f1, below), world(a0, f1, below)])
+        plane = pv.PolyData(corners, np.array([4, 0, 1, 2, 3]))
+        segments = [(world(a, f0), world(a, f1)) for a in np.arange(a0, a1 + spacing / 2, spacing)]
+        segments += [(world(a0, f), world(a1, f)) for f in np.arange(f0, f1 + spacing / 2, spacing)]
+        points = np.asarray(segments, dtype=np.float64).reshape(-1, 3)
+        n = len(segments)
+        lines = np.column_stack([np.full(n, 2), np.arange(0, 2 * n, 2), np.arange(1, 2 * n, 2)])
+        grid = pv.PolyData(points, lines=lines.ravel())
+        self.floor_spacing = spacing
+        return [
+            self.plotter.add_mesh(plane, color=FLOOR_COLOR, ambient=0.7, diffuse=0.3, specular=0.0, reset_camera=False, pickable=False),
+            self.plotter.add_mesh(grid, color=GRID_COLOR, line_width=1, opacity=0.7, reset_camera=False, pickable=False),
+        ]
+
+    def _add_legend(self):
+        entries = [[t.legend_label or t.label, t.color] for t in self.scene.templates]
+        if self.scene.sources:
+            count = len(self.scene.sources)
+            entries.append([f"Sources X1–X{count}" if count > 1 else "Source X1", SOURCE_COLOR])
+        return self.plotter.add_legend(
+            entries, bcolor="#15181c", border=False, size=(0.17, 0.035 + 0.03 * len(entries)), loc="upper right", face="circle",
+        )  # fmt: skip
+
+    # ----- frame, visibility, colouring ----------------------------------------------------------
+    def set_frame(self, frame: int) -> None:
+        self.frame = min(max(int(frame), 0), self.scene.frames - 1)
+        for key, actors in self.skeletons.items():
+            if actors.skeleton.visible:
+                actors.mesh.update(actors.skeleton.positions(self.frame))
+        if self.deviation_mode == "frame":
+            self._apply_deviation()
+        self._update_overlay()
+
+    def set_speed_label(self, speed: float | None) -> None:
+        self.speed = speed
+        self._update_overlay()
+
+    def _update_overlay(self) -> None:
+        if self.overlay_actor is None:
+            return
+        seconds = self.frame * self.scene.frame_time
+        text = f"frame {self.frame + 1} / {self.scene.frames}   t = {seconds:.2f} s"
+        if self.speed is not None:
+            text += f"   {self.speed:g}×"
+        self.overlay_actor.SetInput(text)
+
+    def set_visible(self, key: str, visible: bool) -> None:
+        skeleton = self.scene.skeleton(key)
+        skeleton.visible = bool(visible)
+        actors = self.skeletons[key]
+        if visible:
+            actors.mesh.update(skeleton.positions(self.frame))  # hidden skeletons are not kept up to date
+        actors.set_visible(visible)
+
+    def refresh_template(self, method: str) -> None:
+        """Re-read a template skeleton's pose from the scene (after ReviewScene.replace_template)."""
+        actors = self.skeletons[method]
+        actors.mesh.update(actors.skeleton.positions(self.frame))
+        if self.deviation_mode != "off":
+            self._apply_deviation()
+
+    def set_deviation_mode(self, mode: str) -> None:
+        if mode not in ("off", "frame", "overall"):
+            raise ValueError(f"deviation mode must be off, frame or overall, got {mode!r}")
+        self.deviation_mode = mode
+        self._apply_deviation()
+
+    def _apply_deviation(self) -> None:
+        templates = [self.skeletons[t.key] for t in self.scene.templates]
+        if self.deviation_mode == "off":
+            for actors in templates:
+                actors.set_deviation(None)
+                actors.mesh.update(actors.skeleton.positions(self.frame))
+            if self.scalar_bar is not None:
+                self.scalar_bar.SetVisibility(False)
+            return
+        limits = self.scene.deviation_range(self.deviation_mode)
+        frame = self.frame if self.deviation_mode == "frame" else None
+        for actors in templates:
+            actors.set_deviation(self.scene.joint_deviation(actors.skeleton.key, frame), limits)
+            actors.mesh.update(actors.skeleton.positions(self.frame))
+        self._show_scalar_bar(templates[0].joints_actor.mapper if templates else None)
+
+    def _show_scalar_bar(self, mapper) -> None:
+        if mapper is None:
+            return
+        title = DEVIATION_TITLE + (", this frame" if self.deviation_mode == "frame" else ", all frames")
+        if self.scalar_bar is None:
+            self.scalar_bar = self.plotter.add_scalar_bar(
+                title=title, mapper=mapper, n_labels=5, fmt="%.0f", color=TEXT_COLOR, vertical=False,
+                position_x=0.3, position_y=0.035, width=0.4, height=0.09, title_font_size=13, label_font_size=11,
+            )  # fmt: skip
+            self.scalar_bar.SetTextPositionToPrecedeScalarBar()  # numbers under the bar, clear of the title
+        else:
+            self.scalar_bar.SetTitle(title)
+        self.scalar_bar.SetVisibility(True)
+
+    # ----- cameras ---------------------------------------------------------------------------
+    def apply_camera(self, preset: str) -> None:
+        """Front (facing the performers), side (from their left), top; "free" leaves the camera alone."""
+        if preset not in CAMERA_PRESETS:
+            raise ValueError(f"camera preset must be one of {CAMERA_PRESETS}, got {preset!r}")
+        if preset == "free":
+            return
+        forward, across = self.scene.facing, self.scene.across
+        if preset == "front":
+            direction, up = forward + 0.28 * UP, UP  # a little above eye level, as a coach stands
+        elif preset == "side":
+            direction, up = across + 0.2 * UP, UP
+        else:
+            direction, up = UP, -forward  # looking down, the performers' front at the bottom
+        direction = direction / np.linalg.norm(direction)
+        up = up - (up @ direction) * direction
+        up /= np.linalg.norm(up)
+        right = np.cross(direction, up) * -1.0
+        points = self._all_points()
+        centre = 0.5 * (points.min(axis=0) + points.max(axis=0))
+        rel = points - centre
+        half_width = np.abs(rel @ right).max()
+        half_height = np.abs(rel @ up).max()
+        half_depth = np.abs(rel @ direction).max()
+        camera = self.plotter.camera
+        tan_half = math.tan(math.radians(camera.view_angle) / 2)
+        width, height = self.plotter.window_size
+        aspect = width / max(height, 1)
+        distance = 1.08 * max(half_height / tan_half, half_width / (tan_half * aspect)) + half_depth
+        camera.focal_point = tuple(centre)
+        camera.position = tuple(centre + distance * direction)
+        camera.up = tuple(up)
+        self.plotter.reset_camera_clipping_range()
+
+    def _all_points(self) -> np.ndarray:
+        """Every skeleton point over the take (every few frames is enough to frame the camera)."""
+        step = max(1, self.scene.frames // 40)
+        return np.concatenate(
+            [(s.pose.positions[::step] + s.offset).reshape(-1, 3) for s in self.scene.skeletons]
+            + [np.array([s.label_position() for s in self.scene.skeletons])]
+        )
+
+    def camera_state(self):
+        return self.plotter.camera_position
+
+    def restore_camera(self, state) -> None:
+        if state is not None:
+            self.plotter.camera_position = state
+            self.plotter.reset_camera_clipping_range()
+
+    def remove(self) -> None:
+        for actors in self.skeletons.values():
+            for actor in actors.actors:
+                self.plotter.remove_actor(actor, render=False)
+        for actor in self.extra_actors:
+            self.plotter.remove_actor(actor, render=False)
+        if self.scalar_bar is not None:
+            self.plotter.remove_scalar_bar(render=False)
+            self.scalar_bar = None
+        self.skeletons = {}
+        self.extra_actors = []
+
+
+def _nice_spacing(raw: float) -> float:
+    """1, 2 or 5 times a power of ten, at least ``raw``."""
+    raw = max(raw, 1e-9)
+    power = 10 ** math.floor(math.log10(raw))
+    for factor in (1, 2, 5, 10):
+        if factor * power >= raw:
+            return factor * power
+    return 10 * power
+
+
+def _floor_to(value: float, step: float) -> float:
+    return math.floor(value / step) * step
+
+
+def _ceil_to(value: float, step: float) -> float:
+    return math.ceil(value / step) * step
