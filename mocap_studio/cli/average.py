@@ -48,6 +48,8 @@ def add_averaging_arguments(parser):
 
 
 def parameters_from(args) -> AveragingParameters:
+    if args.reference < 1:
+        raise MocapInputError(f"--reference counts from 1, got {args.reference}")
     try:
         return AveragingParameters(
             methods=METHOD_CHOICES[args.method],
@@ -92,11 +94,10 @@ def average_dataset(path: Path, parameters: AveragingParameters, *, skip_bad_fil
 
             result = average_group(group, parameters, progress=step)
         except MocapInputError as exc:
+            # the report is per group already: the message need not repeat the group's path
+            message = exc.message if exc.file in (None, group.path) else exc.describe()
             errors = file_errors if not skip_bad_files else []
-            if not (file_errors and not skip_bad_files):
-                errors.append({"file": None, "line": None, "message": exc.describe()})
-            else:
-                errors.append({"file": None, "line": None, "message": exc.message})
+            errors.append({"file": None, "line": None, "message": message})
             reports.append(failed_group_report(group, errors))
         else:
             reports.append(group_report(result))

@@ -42,6 +42,8 @@ class AveragingParameters:
             raise ValueError(f"lcac must be 'off' or 'flagged', got {self.lcac!r}")
         if self.median_window < 1 or self.median_window % 2 == 0:
             raise ValueError("median_window must be a positive odd number")
+        if self.reference < 0:
+            raise ValueError("reference must be a recording index ≥ 0")
         if self.dba_max_iter < 1 or self.dba_tol < 0:
             raise ValueError("dba_max_iter must be ≥ 1 and dba_tol ≥ 0")
 

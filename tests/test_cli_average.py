@@ -1,0 +1,113 @@
+"""`mocap-studio average` and `evaluate`: files, report shape, exit codes, nothing half-written."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from mocap_studio.core.bvh import read_bvh, write_bvh
+
+from test_engine import synthetic_group
+
+REPORT_CHANNEL_KEYS = {"name", "rmsd_la", "rmsd_na", "dtwn_la", "dtwn_na", "flags", "lcac"}
+
+
+def cli(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "mocap_studio", *map(str, args)], capture_output=True, text=True, cwd=cwd)
+
+
+@pytest.fixture()
+def dataset(tmp_path):
+    root = tmp_path / "data"
+    for name, flip in (("kicks/clean", ()), ("kicks/flipped", (1, 3))):
+        for i, rec in enumerate(synthetic_group(5, seed=len(name), flip=flip)):
+            write_bvh(rec, root / name / f"sample{i}.bvh")
+    return root
+
+
+def test_average_writes_templates_and_report(dataset, tmp_path):
+    out, report = tmp_path / "out", tmp_path / "report.json"
+    proc = cli("average", dataset, "--method", "both", "--out", out, "--report", report, "--csv")
+    assert proc.returncode == 0, proc.stderr
+    data = json.loads(report.read_text())
+    assert data["root"] == str(dataset) and data["method"] == "both" and data["channels"] == "all"
+    assert [g["path"] for g in data["groups"]] == ["kicks/clean", "kicks/flipped"]
+    for g in data["groups"]:
+        assert g["recordings"] and g["frames"] and g["errors"] == []
+        assert all(REPORT_CHANNEL_KEYS <= set(c) for c in g["channels"])
+        for method in ("la", "na"):
+            template = read_bvh(out / g["path"] / f"template_{method}.bvh")
+            assert template.frames == g["frames"]
+            assert (out / g["path"] / f"template_{method}.csv").exists()
+    for key in ("rmsd_la", "rmsd_na", "dtwn_la", "dtwn_na"):
+        assert set(data["summary"][key]) == {"max", "min", "mean", "sd", "median"}
+    flipped = data["groups"][1]["channels"]
+    assert any(c["flags"] for c in flipped if c["name"] == "Arm.Rz")
+    assert not list(out.rglob("*.part"))
+
+
+def test_one_method_reports_null_for_the_other(dataset, tmp_path):
+    report = tmp_path / "r.json"
+    assert cli("average", dataset / "kicks" / "clean", "--method", "la", "--out", tmp_path / "o", "--report", report).returncode == 0
+    data = json.loads(report.read_text())
+    assert data["groups"][0]["path"] == "."
+    channel = data["groups"][0]["channels"][0]
+    assert channel["rmsd_na"] is None and channel["rmsd_la"] is not None
+    assert data["summary"]["rmsd_na"] is None
+    assert (tmp_path / "o" / "template_la.bvh").exists() and not (tmp_path / "o" / "template_na.bvh").exists()
+
+
+def test_lcac_flagged_records_edits_with_metrics_before(dataset, tmp_path):
+    report = tmp_path / "r.json"
+    assert cli("average", dataset, "--lcac", "flagged", "--out", tmp_path / "o", "--report", report).returncode == 0
+    channels = {c["name"]: c for c in json.loads(report.read_text())["groups"][1]["channels"]}
+    edit = channels["Arm.Rz"]["lcac"][0]
+    assert edit["metrics_before"]["la"]["rmsd"] > channels["Arm.Rz"]["rmsd_la"]
+    assert edit["metrics_after"]["la"]["rmsd"] == pytest.approx(channels["Arm.Rz"]["rmsd_la"])
+
+
+def test_a_failing_group_is_reported_and_the_rest_go_on(dataset, tmp_path):
+    (dataset / "kicks" / "clean" / "sample2.bvh").write_text("HIERARCHY\nROOT Hips\n{\n")
+    lonely = dataset / "stances" / "alone"
+    lonely.mkdir(parents=True)
+    write_bvh(synthetic_group(1)[0], lonely / "sample0.bvh")
+    report = tmp_path / "r.json"
+    proc = cli("average", dataset, "--out", tmp_path / "o", "--report", report)
+    assert proc.returncode == 1
+    groups = {g["path"]: g for g in json.loads(report.read_text())["groups"]}
+    assert groups["kicks/clean"]["errors"][0]["file"] == "kicks/clean/sample2.bvh"
+    assert "at least 2" in groups["stances/alone"]["errors"][0]["message"]
+    assert groups["kicks/flipped"]["errors"] == [] and groups["kicks/flipped"]["channels"]
+    assert "Traceback" not in proc.stderr and "sample2.bvh" in proc.stderr
+    assert not (tmp_path / "o" / "kicks" / "clean").exists()
+    skip = cli("average", dataset / "kicks", "--out", tmp_path / "o2", "--skip-bad-files")
+    assert skip.returncode == 0 and (tmp_path / "o2" / "clean" / "template_la.bvh").exists()
+
+
+@pytest.mark.parametrize("args", [("--method", "xx"), ("--channels", "legs"), ("--reference", "0")])
+def test_bad_arguments_exit_2(dataset, tmp_path, args):
+    proc = cli("average", dataset, "--out", tmp_path / "o", *args)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+
+
+def test_missing_folder_exit_2(tmp_path):
+    proc = cli("average", tmp_path / "nothing")
+    assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1
+
+
+def test_evaluate_prints_table1_and_writes_heatmaps(dataset, tmp_path):
+    report = tmp_path / "r.json"
+    cli("average", dataset, "--out", tmp_path / "o", "--report", report)
+    proc = cli("evaluate", report, "--figures", tmp_path / "figs")
+    assert proc.returncode == 0, proc.stderr
+    assert "61.76" in proc.stdout and "mean ± SD" in proc.stdout
+    pngs = sorted(p.name for p in (tmp_path / "figs").glob("*.png"))
+    assert pngs == ["heatmap_dtwn_la.png", "heatmap_dtwn_na.png", "heatmap_rmsd_la.png", "heatmap_rmsd_na.png"]
+    bad = tmp_path / "bad.json"
+    bad.write_text("{not json")
+    proc = cli("evaluate", bad)
+    assert proc.returncode == 2 and "bad.json:1" in proc.stderr
