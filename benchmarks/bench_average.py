@@ -1,0 +1,64 @@
+"""Wall time of `mocap-studio average SESSION --method both`: one-off JIT compile, then warm.
+
+    python benchmarks/bench_average.py [SESSION_DIR] [--channels paper16|all]
+
+The cold run uses an empty numba cache folder (NUMBA_CACHE_DIR), so it includes compiling every
+kernel; the warm runs reuse that cache, as a user's second run does. Each run is a fresh process,
+so interpreter start-up and imports are included: this is what a user waits for.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+DEFAULT = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "shorin_ryu" / "session1"
+
+
+def timed_run(session: Path, channels: str, cache: str, out: str) -> float:
+    env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+    t0 = time.perf_counter()
+    subprocess.run(
+        [sys.executable, "-m", "mocap_studio", "average", str(session), "--method", "both",
+         "--channels", channels, "--out", out, "--quiet"],
+        check=True, env=env,
+    )  # fmt: skip
+    return time.perf_counter() - t0
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("session", nargs="?", default=str(DEFAULT))
+    parser.add_argument("--channels", default="paper16", choices=("paper16", "all"))
+    parser.add_argument("--repeats", type=int, default=3)
+    args = parser.parse_args()
+    session = Path(args.session)
+    if not session.is_dir():
+        print(f"skipped: {session} not found (the shared/ data folder is absent)")
+        return 0
+    with tempfile.TemporaryDirectory() as cache, tempfile.TemporaryDirectory() as out:
+        cold = timed_run(session, args.channels, cache, out)
+        warm = [timed_run(session, args.channels, cache, out) for _ in range(args.repeats)]
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-c", "import mocap_studio.core.engine"], check=True,
+                       env=dict(os.environ, NUMBA_CACHE_DIR=cache))
+        imports = time.perf_counter() - t0
+    print(f"mocap-studio average {session.name} --method both --channels {args.channels} "
+          f"({os.cpu_count()} cores)")
+    print("| run | wall time (s) |")
+    print("|---|---|")
+    print(f"| first run (compiles the kernels) | {cold:.2f} |")
+    print(f"| warm (median of {args.repeats}) | {statistics.median(warm):.2f} |")
+    print(f"| of which start-up and imports | {imports:.2f} |")
+    print(f"one-off compile time ≈ {cold - statistics.median(warm):.2f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
