@@ -1,0 +1,518 @@
+"""The synthetic demo dataset: karate techniques on the suit's skeleton, with their ground truth.
+
+Every technique group is one canonical motion (key poses joined by monotone cubic interpolation)
+performed ten times. A repetition is the canonical motion under a smooth nonlinear monotone time
+warp, lasting within ±15 % of the nominal duration, with small per-channel offsets and sensor
+noise. ``manifest.json`` keeps the truth: the canonical curve of every rotation channel sampled at
+the group's common length, and the channel groups where the paper's angle correction was made to
+fail on purpose.
+
+Two things make the files behave like the suit's:
+
+* The angles are written wrapped into [−180, 180), so a channel that moves through ±180 jumps by
+  about 360 in the file. The side kick is performed facing the back of the room; the suit writes
+  that heading in the Euler branch where Hips.Rz sits at 180 plus the lateral lean, so Hips.Rz
+  (and Hips.Ry) wrap in every repetition. Alg. 2 and 3 (SPEC §3) repair that.
+* Near gimbal lock (the middle angle of Zrotation·Yrotation·Xrotation close to ±90) an inertial
+  suit's solver may switch to the other Euler branch: the same rotation written as
+  (z+180, 180−y, x+180). In the side kick the thigh abducts to about 88°, and in a minority of
+  the repetitions the solver flips for as long as the thigh stays past 80°. The outer and inner
+  angles jump by 180, which Alg. 2 (a jump counts only from beyond +τc to beyond −τc) and Alg. 3
+  (only differences beyond τr = 300) leave alone, so LA averages two branches, while the circular
+  mean of sin/cos (what LCAC relies on) still recovers the majority branch.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy.interpolate import PchipInterpolator
+
+from .angles import wrap
+from .bvh import format_bvh
+from .errors import MocapInputError
+from .recording import Recording
+from .skeleton import Joint, Skeleton
+
+DEMO_VERSION = 1
+GENERATOR = "mocap-studio demo-data"
+MANIFEST_NAME = "manifest.json"
+FRAME_TIME = 0.01  # the suit records at 100 Hz
+REPETITIONS = 10
+DURATION_SPREAD = 0.12  # repetitions last within ±12 % of nominal (the brief allows ±15 %)
+HIP_HEIGHT = 93.25843  # Hips.Dy of the real recordings: the root stays put, the legs carry the body
+ROTATION_ORDER = ("Rz", "Ry", "Rx")  # Zrotation Yrotation Xrotation, as the suit writes them
+ROUND_DIGITS = 6
+
+# The suit's hierarchy as in the real recordings (shorin_ryu): name, parent, offset, End Sites.
+# Joint frames are Z-up; Hips.Rx ≈ −90 stands the body up in the world's Y-up frame, facing +Z.
+SUIT_HIERARCHY = (
+    ("Hips", None, (0.0, 0.0, 0.0), ()),
+    ("LeftThigh", "Hips", (8.409438, 0.0, -5.917753), ()),
+    ("LeftLeg", "LeftThigh", (0.0, 0.0, -42.358652), ()),
+    ("LeftFoot", "LeftLeg", (0.0, 0.0, -39.357303), ()),
+    ("RightThigh", "Hips", (-8.409438, 0.0, -5.917753), ()),
+    ("RightLeg", "RightThigh", (0.0, 0.0, -42.358652), ()),
+    ("RightFoot", "RightLeg", (0.0, 0.0, -39.357303), ()),
+    ("SpineLow", "Hips", (0.0, 0.0, 4.719101), ()),
+    ("SpineMid", "SpineLow", (0.0, 0.0, 12.899191), ()),
+    ("Chest", "SpineMid", (0.0, 0.0, 12.899191), ()),
+    ("LeftShoulder", "Chest", (7.550562, 1.41573, 9.438202), ()),
+    ("LeftArm", "LeftShoulder", (9.155056, 0.0, 4.247191), ()),
+    ("LeftForearm", "LeftArm", (0.0, 0.0, 25.771955), ()),
+    ("LeftHand", "LeftForearm", (0.0, 0.0, 25.197169), ()),
+    ("RightShoulder", "Chest", (-7.550562, 1.41573, 9.438202), ()),
+    ("RightArm", "RightShoulder", (-9.155056, 0.0, 4.247191), ()),
+    ("RightForearm", "RightArm", (0.0, 0.0, -25.771955), ()),
+    ("RightHand", "RightForearm", (0.0, 0.0, -25.197169), ()),
+    ("Neck", "Chest", (0.0, 0.0, 15.101124), ()),
+    ("Head", "Neck", (0.0, 0.0, 11.325843), ((0.0, 0.0, 14.157303),)),
+)
+
+
+def suit_skeleton() -> Skeleton:
+    names = [name for name, *_ in SUIT_HIERARCHY]
+    joints = []
+    for name, parent, offset, end_sites in SUIT_HIERARCHY:
+        channels = ("Dx", "Dy", "Dz") + ROTATION_ORDER if parent is None else ROTATION_ORDER
+        joints.append(
+            Joint(
+                name=name,
+                parent=-1 if parent is None else names.index(parent),
+                offset=offset,
+                channels=channels,
+                end_sites=end_sites,
+            )
+        )
+    return Skeleton(tuple(joints))
+
+
+# Fighting guard (kamae), the pose every technique starts from. Angles in degrees; a channel not
+# listed is 0. Left upper arm: at 0 it points up (its child offsets are +Z), so ~135 about X
+# brings it forward and down; the right arm hangs at 0, so −45 does the same.
+GUARD = {
+    "Hips.Rx": -88.0,
+    "LeftThigh.Rz": 8.0, "LeftThigh.Ry": -6.0, "LeftThigh.Rx": -8.0,
+    "LeftLeg.Rx": 12.0,
+    "RightThigh.Rz": -8.0, "RightThigh.Ry": 6.0, "RightThigh.Rx": -4.0,
+    "RightLeg.Rx": 10.0,
+    "LeftFoot.Rx": -4.0, "RightFoot.Rx": -4.0,
+    "SpineLow.Rx": 2.0, "SpineMid.Rx": 1.5, "Chest.Rx": 1.0,
+    "LeftShoulder.Rz": -6.0, "LeftShoulder.Ry": 4.0,
+    "LeftArm.Rz": 10.0, "LeftArm.Ry": -20.0, "LeftArm.Rx": 140.0,
+    "LeftForearm.Rz": 20.0, "LeftForearm.Rx": -95.0,
+    "LeftHand.Rz": 10.0,
+    "RightShoulder.Rz": 6.0, "RightShoulder.Ry": -4.0,
+    "RightArm.Rz": -10.0, "RightArm.Ry": 20.0, "RightArm.Rx": -40.0,
+    "RightForearm.Rz": -20.0, "RightForearm.Rx": -95.0,
+    "RightHand.Rz": -10.0,
+    "Neck.Rx": -2.0, "Head.Rx": -3.0,
+}  # fmt: skip
+
+
+@dataclass(frozen=True)
+class GimbalFlip:
+    """The suit's solver switches Euler branch while |joint.Ry| stays beyond ``threshold``."""
+
+    joint: str
+    threshold: float
+    recordings: tuple[int, int] = (3, 4)  # how many of the ten repetitions flip (reference never)
+
+
+@dataclass(frozen=True)
+class Technique:
+    path: str
+    name: str
+    nominal_frames: int
+    keys: tuple[tuple[float, dict], ...]  # (u in [0, 1], channels that change at this key)
+    facing_back: bool = False
+    flip: GimbalFlip | None = None
+
+
+TECHNIQUES = (
+    Technique(
+        path="kicks/mae_geri_right",
+        name="mae geri (front snap kick), right leg",
+        nominal_frames=150,
+        keys=(
+            (0.0, {}),
+            (0.12, {}),
+            (0.30, {"RightThigh.Rx": -95.0, "RightThigh.Ry": 2.0, "RightLeg.Rx": 118.0, "RightFoot.Rx": 25.0,
+                    "Hips.Rx": -84.0, "LeftLeg.Rx": 18.0, "Chest.Rx": -3.0}),
+            (0.38, {"RightThigh.Rx": -98.0, "RightLeg.Rx": 8.0, "RightFoot.Rx": 35.0}),
+            (0.46, {"RightThigh.Rx": -96.0, "RightLeg.Rx": 10.0}),
+            (0.56, {"RightThigh.Rx": -92.0, "RightLeg.Rx": 115.0, "RightFoot.Rx": 20.0}),
+            (0.80, {"RightThigh.Rx": -4.0, "RightThigh.Ry": 6.0, "RightLeg.Rx": 10.0, "RightFoot.Rx": -4.0,
+                    "Hips.Rx": -88.0, "LeftLeg.Rx": 12.0, "Chest.Rx": 1.0}),
+            (1.0, {}),
+        ),
+    ),
+    Technique(
+        path="punches/tsuki_right",
+        name="choku tsuki (straight punch), right fist",
+        nominal_frames=110,
+        keys=(
+            (0.0, {"RightArm.Rx": 25.0, "RightArm.Ry": 12.0, "RightArm.Rz": 0.0,
+                   "RightForearm.Rx": -100.0, "RightForearm.Rz": 60.0,
+                   "LeftArm.Rx": 92.0, "LeftArm.Ry": 8.0, "LeftArm.Rz": -12.0,
+                   "LeftForearm.Rx": -5.0, "LeftForearm.Rz": -40.0}),
+            (0.18, {}),
+            (0.40, {"RightArm.Rx": -88.0, "RightArm.Ry": -2.0, "RightArm.Rz": 12.0,
+                    "RightForearm.Rx": -4.0, "RightForearm.Rz": -40.0,
+                    "LeftArm.Rx": 205.0, "LeftArm.Ry": -12.0, "LeftArm.Rz": 0.0,
+                    "LeftForearm.Rx": -100.0, "LeftForearm.Rz": 60.0,
+                    "Chest.Rz": 8.0, "SpineMid.Rz": 5.0, "Hips.Ry": 6.0}),
+            (0.55, {}),
+            (0.82, {"RightArm.Rx": 25.0, "RightArm.Ry": 12.0, "RightArm.Rz": 0.0,
+                    "RightForearm.Rx": -100.0, "RightForearm.Rz": 60.0,
+                    "LeftArm.Rx": 92.0, "LeftArm.Ry": 8.0, "LeftArm.Rz": -12.0,
+                    "LeftForearm.Rx": -5.0, "LeftForearm.Rz": -40.0,
+                    "Chest.Rz": 0.0, "SpineMid.Rz": 0.0, "Hips.Ry": 0.0}),
+            (1.0, {}),
+        ),
+    ),
+    Technique(
+        path="blocks/gedan_barai_left",
+        name="gedan barai (downward sweep), left arm",
+        nominal_frames=120,
+        keys=(
+            (0.0, {}),
+            (0.10, {}),
+            (0.35, {"LeftArm.Rx": 95.0, "LeftArm.Ry": 0.0, "LeftArm.Rz": -45.0,
+                    "LeftForearm.Rx": -130.0, "LeftForearm.Rz": 0.0,
+                    "RightArm.Rx": -60.0, "RightForearm.Rx": -10.0, "Chest.Rz": -10.0}),
+            (0.50, {"LeftArm.Rx": 165.0, "LeftArm.Ry": -30.0, "LeftArm.Rz": 10.0,
+                    "LeftForearm.Rx": -8.0, "LeftForearm.Rz": -10.0,
+                    "RightArm.Rx": 25.0, "RightArm.Ry": 12.0, "RightForearm.Rx": -100.0,
+                    "Chest.Rz": 12.0, "SpineMid.Rz": 6.0}),
+            (0.70, {}),
+            (0.92, {"LeftArm.Rz": 10.0, "LeftArm.Ry": -20.0, "LeftArm.Rx": 140.0,
+                    "LeftForearm.Rz": 20.0, "LeftForearm.Rx": -95.0,
+                    "RightArm.Rz": -10.0, "RightArm.Ry": 20.0, "RightArm.Rx": -40.0, "RightForearm.Rx": -95.0,
+                    "Chest.Rz": 0.0, "SpineMid.Rz": 0.0}),
+            (1.0, {}),
+        ),
+    ),
+    Technique(
+        path="stances/kiba_dachi",
+        name="kiba dachi (horse stance), stepping down from a natural stance",
+        nominal_frames=180,
+        keys=(
+            (0.0, {}),
+            (0.15, {}),
+            # the hips drop by as much as the bent, spread legs shorten: the feet stay on the floor
+            (0.60, {"Hips.Dy": 70.8,
+                    "LeftThigh.Ry": -30.0, "LeftThigh.Rx": -50.0, "LeftThigh.Rz": 20.0, "LeftLeg.Rx": 50.0,
+                    "RightThigh.Ry": 30.0, "RightThigh.Rx": -50.0, "RightThigh.Rz": -20.0, "RightLeg.Rx": 50.0,
+                    "LeftFoot.Rx": -20.0, "RightFoot.Rx": -20.0}),
+            (1.0, {}),
+        ),
+    ),
+    Technique(
+        path="kicks/yoko_geri_left",
+        name="yoko geri (side kick), left leg, performed facing the back of the room",
+        nominal_frames=160,
+        facing_back=True,
+        flip=GimbalFlip(joint="LeftThigh", threshold=80.0),
+        keys=(
+            (0.0, {}),
+            (0.10, {}),
+            (0.26, {"LeftThigh.Rx": -85.0, "LeftThigh.Ry": -20.0, "LeftThigh.Rz": 20.0, "LeftLeg.Rx": 115.0,
+                    "Hips.Rz": 3.0, "Hips.Ry": -10.0}),
+            (0.36, {"LeftThigh.Rx": -32.0, "LeftThigh.Ry": -86.0, "LeftThigh.Rz": 34.0, "LeftLeg.Rx": 6.0,
+                    "Hips.Rz": -14.0, "Hips.Ry": -45.0, "RightThigh.Ry": 12.0}),
+            (0.68, {"LeftThigh.Rx": -28.0, "LeftThigh.Ry": -88.0, "LeftThigh.Rz": 36.0, "LeftLeg.Rx": 8.0,
+                    "Hips.Rz": -12.0, "Hips.Ry": -42.0}),
+            (0.78, {"LeftThigh.Rx": -80.0, "LeftThigh.Ry": -25.0, "LeftThigh.Rz": 20.0, "LeftLeg.Rx": 110.0,
+                    "Hips.Rz": 2.0, "Hips.Ry": -10.0, "RightThigh.Ry": 6.0}),
+            (0.92, {"LeftThigh.Rx": -8.0, "LeftThigh.Ry": -6.0, "LeftThigh.Rz": 8.0, "LeftLeg.Rx": 12.0,
+                    "Hips.Rz": 0.0, "Hips.Ry": 0.0}),
+            (1.0, {}),
+        ),
+    ),
+)
+
+
+def other_euler_branch(z, y, x):
+    """The same Rz·Ry·Rx rotation in the other Euler branch: (z+180, 180−y, x+180)."""
+    return np.asarray(z) + 180.0, 180.0 - np.asarray(y), np.asarray(x) + 180.0
+
+
+class CanonicalMotion:
+    """A technique's canonical motion: every channel of the suit as a smooth function of u ∈ [0, 1]."""
+
+    def __init__(self, technique: Technique, skeleton: Skeleton):
+        self.technique = technique
+        self.skeleton = skeleton
+        names = skeleton.channel_names
+        pose = np.zeros(len(names))
+        pose[skeleton.channel_index("Hips.Dy")] = HIP_HEIGHT
+        for channel, value in GUARD.items():
+            pose[skeleton.channel_index(channel)] = value
+        key_u, key_poses = [], []
+        for u, changes in technique.keys:
+            pose = pose.copy()
+            for channel, value in changes.items():
+                pose[skeleton.channel_index(channel)] = value
+            key_u.append(u)
+            key_poses.append(pose)
+        # PCHIP: smooth, and never overshoots a key pose (no knee bending backwards between keys)
+        self._curves = PchipInterpolator(np.array(key_u), np.array(key_poses), axis=0)
+        self._hips = [skeleton.channel_index(f"Hips.{axis}") for axis in ROTATION_ORDER]
+
+    def __call__(self, u: np.ndarray) -> np.ndarray:
+        """Motion matrix (len(u), channels), rotations unwrapped in degrees."""
+        motion = self._curves(np.clip(np.asarray(u, dtype=np.float64), 0.0, 1.0))
+        if self.technique.facing_back:
+            # heading +180 about the vertical (Hips.Ry in this skeleton), written in the branch the
+            # suit uses for it: Hips.Rz = 180 + lean, Hips.Ry = −(hip turn), Hips.Rx = 180 + pitch
+            z, y, x = (motion[:, i] for i in self._hips)
+            flipped = other_euler_branch(z, y + 180.0, x)
+            for i, values in zip(self._hips, flipped):
+                motion[:, i] = values
+        return motion
+
+
+@dataclass(frozen=True)
+class Repetition:
+    file: str
+    motion: np.ndarray  # (frames, channels) as written, rotations wrapped
+    warp: tuple[float, float]
+    noise: float
+    flipped_frames: tuple[int, int] | None  # [start, stop) written in the other Euler branch
+
+
+def time_warp(frames: int, warp: tuple[float, float]) -> np.ndarray:
+    """u = w(v) at v = frame / (frames − 1): w(0) = 0, w(1) = 1, w' = 1 + Σ a_j cos(jπv) > 0."""
+    v = np.linspace(0.0, 1.0, frames)
+    a1, a2 = warp
+    return v + a1 * np.sin(np.pi * v) / np.pi + a2 * np.sin(2.0 * np.pi * v) / (2.0 * np.pi)
+
+
+def _repetitions(technique: Technique, canonical: CanonicalMotion, rng: np.random.Generator) -> list[Repetition]:
+    skeleton = canonical.skeleton
+    rotation = np.array([name.rsplit(".", 1)[1].startswith("R") for name in skeleton.channel_names])
+    flipping: set[int] = set()
+    if technique.flip is not None:
+        low, high = technique.flip.recordings
+        count = int(rng.integers(low, high + 1))
+        # never the reference (sample0): the failure is the paper's, not a badly chosen reference
+        flipping = {int(k) for k in rng.choice(np.arange(1, REPETITIONS), size=count, replace=False)}
+    out = []
+    for k in range(REPETITIONS):
+        frames = int(round(technique.nominal_frames * (1.0 + rng.uniform(-DURATION_SPREAD, DURATION_SPREAD))))
+        warp = (float(rng.uniform(-0.08, 0.08)), float(rng.uniform(-0.06, 0.06)))
+        noise = float(rng.uniform(0.3, 0.8))
+        offsets = np.where(rotation, np.clip(rng.normal(0.0, 0.8, rotation.size), -2.0, 2.0), 0.0)
+        clean = canonical(time_warp(frames, warp)) + offsets
+        motion = clean + np.where(rotation, rng.normal(0.0, noise, clean.shape), 0.0)
+        flipped_frames = None
+        if k in flipping:
+            joint = technique.flip.joint
+            columns = [skeleton.channel_index(f"{joint}.{axis}") for axis in ROTATION_ORDER]
+            near_lock = np.flatnonzero(np.abs(clean[:, columns[1]]) > technique.flip.threshold)
+            if near_lock.size:
+                start, stop = int(near_lock[0]), int(near_lock[-1]) + 1
+                segment = motion[start:stop]
+                z, y, x = other_euler_branch(*(segment[:, c] for c in columns))
+                for c, values in zip(columns, (z, y, x)):
+                    segment[:, c] = values
+                flipped_frames = (start, stop)
+        motion[:, rotation] = wrap(motion[:, rotation])
+        out.append(Repetition(f"sample{k}.bvh", motion, warp, noise, flipped_frames))
+    return out
+
+
+def _crosses_180(curve: np.ndarray) -> bool:
+    return bool(np.any(np.diff(np.floor((curve + 180.0) / 360.0)) != 0))
+
+
+def _rounded(values) -> list[float]:
+    return [round(float(v), ROUND_DIGITS) + 0.0 for v in values]  # + 0.0: no "-0.0" in the manifest
+
+
+def _group_files(technique: Technique, seed: int, index: int) -> tuple[dict[str, bytes], dict, dict | None]:
+    """The group's BVH files, its manifest entry and its correction-failure entry."""
+    skeleton = suit_skeleton()
+    canonical = CanonicalMotion(technique, skeleton)
+    rng = np.random.default_rng([seed, index])
+    repetitions = _repetitions(technique, canonical, rng)
+    files = {
+        rep.file: format_bvh(Recording(skeleton, FRAME_TIME, rep.motion)).encode("ascii") for rep in repetitions
+    }
+    length = max(rep.motion.shape[0] for rep in repetitions)
+    truth_motion = canonical(np.linspace(0.0, 1.0, length))
+    truth = {
+        name: _rounded(truth_motion[:, i])
+        for i, name in enumerate(skeleton.channel_names)
+        if name in set(skeleton.rotation_channel_names)
+    }
+    entry = {
+        "path": technique.path,
+        "technique": technique.name,
+        "nominal_frames": technique.nominal_frames,
+        "frames": length,
+        "frame_time": FRAME_TIME,
+        "facing_back": technique.facing_back,
+        "channels_crossing_180": [name for name in truth if _crosses_180(truth_motion[:, skeleton.channel_index(name)])],
+        "recordings": [
+            {
+                "file": rep.file,
+                "frames": int(rep.motion.shape[0]),
+                "time_warp": _rounded(rep.warp),
+                "noise_deg": round(rep.noise, ROUND_DIGITS),
+                "flipped_frames": list(rep.flipped_frames) if rep.flipped_frames else None,
+            }
+            for rep in repetitions
+        ],
+        "root_translation": {
+            name: _rounded(truth_motion[:, skeleton.channel_index(name)]) for name in ("Hips.Dx", "Hips.Dy", "Hips.Dz")
+        },
+        "truth": truth,
+    }
+    failures = None
+    flipped = [rep.file for rep in repetitions if rep.flipped_frames]
+    if technique.flip is not None and flipped:
+        joint, threshold = technique.flip.joint, technique.flip.threshold
+        failures = [
+            {
+                "group": technique.path,
+                "channel": f"{joint}.{axis}",
+                "mechanism": (
+                    f"gimbal flip: while |{joint}.Ry| > {threshold:g} (near gimbal lock during the fast "
+                    f"extension) the rotation is written as (z+180, 180-y, x+180), the same pose; the "
+                    f"~180 jumps are below Alg. 2's wrap test and Alg. 3's tolerance"
+                ),
+                "recordings": flipped,
+            }
+            for axis in ("Rz", "Rx")
+        ]
+    return files, entry, failures
+
+
+def _json(value, indent: int = 0) -> str:
+    """JSON with one line per key but every list of numbers on one line (a readable manifest)."""
+    pad, inner = "  " * indent, "  " * (indent + 1)
+    if isinstance(value, dict):
+        if not value:
+            return "{}"
+        items = [f"{inner}{json.dumps(k)}: {_json(v, indent + 1)}" for k, v in value.items()]
+        return "{\n" + ",\n".join(items) + "\n" + pad + "}"
+    if isinstance(value, list) and value and not all(isinstance(v, (int, float)) for v in value):
+        return "[\n" + ",\n".join(inner + _json(v, indent + 1) for v in value) + "\n" + pad + "]"
+    return json.dumps(value, separators=(", ", ": "))
+
+
+def demo_files(seed: int = 0) -> dict[str, bytes]:
+    """Every file of the demo dataset, relative path → bytes (manifest.json included)."""
+    files: dict[str, bytes] = {}
+    groups, failures = [], []
+    for index, technique in enumerate(TECHNIQUES):
+        group_files, entry, group_failures = _group_files(technique, seed, index)
+        files.update({f"{technique.path}/{name}": data for name, data in group_files.items()})
+        groups.append(entry)
+        failures.extend(group_failures or [])
+    manifest = {
+        "generator": GENERATOR,
+        "version": DEMO_VERSION,
+        "seed": seed,
+        "frame_time": FRAME_TIME,
+        "groups": groups,
+        "correction_failures": failures,
+    }
+    files[MANIFEST_NAME] = (_json(manifest) + "\n").encode("utf-8")
+    return files
+
+
+def read_manifest(root: str | Path) -> dict | None:
+    """The manifest of a demo dataset folder, or None when the folder holds none."""
+    try:
+        manifest = json.loads((Path(root) / MANIFEST_NAME).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    if not isinstance(manifest, dict) or manifest.get("generator") != GENERATOR:
+        return None
+    return manifest
+
+
+def _check_seed(seed) -> None:
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise MocapInputError(f"the demo seed must be a whole number, 0 or more; got {seed!r}")
+
+
+def _check_target(out: Path) -> None:
+    if out.exists() and not out.is_dir():
+        raise MocapInputError("exists and is not a folder; the demo dataset needs a folder", out)
+    if out.is_dir() and any(out.iterdir()) and read_manifest(out) is None:
+        raise MocapInputError(
+            f"folder is not empty and is not a demo dataset (no {MANIFEST_NAME} from {GENERATOR}); "
+            "choose a new or empty folder",
+            out,
+        )
+
+
+def _write_file(path: Path, data: bytes) -> None:
+    # plain writes: the staging folder is invisible until it is renamed into place as a whole
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_bytes(data)
+
+
+def write_demo_dataset(out: str | Path, seed: int = 0) -> Path:
+    """Write the demo dataset into ``out`` (new, empty, or a previous demo dataset, which is replaced).
+
+    Everything is written into a hidden sibling folder first and renamed into place, so an
+    interrupted run leaves either the old folder or the complete new one.
+    """
+    out = Path(out)
+    _check_seed(seed)
+    _check_target(out)
+    files = demo_files(seed)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".part", dir=out.parent))
+    try:
+        for relative, data in files.items():
+            _write_file(staging / relative, data)
+        for directory in [staging, *(p for p in staging.rglob("*") if p.is_dir())]:
+            os.chmod(directory, 0o755)  # mkdtemp makes the folder private; a dataset is not
+        if out.exists():
+            retired = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".old", dir=out.parent))
+            os.replace(out, retired / out.name)
+            os.replace(staging, out)
+            shutil.rmtree(retired, ignore_errors=True)
+        else:
+            os.replace(staging, out)
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+    return out
+
+
+def demo_cache_folder(seed: int = 0) -> Path:
+    base = os.environ.get("XDG_CACHE_HOME", "")
+    # the XDG spec: a relative XDG_CACHE_HOME is invalid and must be ignored
+    root = Path(base) if base and Path(base).is_absolute() else Path.home() / ".cache"
+    return root / "mocap-studio" / f"demo-v{DEMO_VERSION}-seed{seed}"
+
+
+def ensure_demo_dataset(seed: int = 0) -> Path:
+    """The demo dataset in the user's cache folder, generated when missing or incomplete."""
+    _check_seed(seed)
+    folder = demo_cache_folder(seed)
+    manifest = read_manifest(folder)
+    complete = (
+        manifest is not None
+        and manifest.get("version") == DEMO_VERSION
+        and manifest.get("seed") == seed
+        and all(
+            (folder / group["path"] / recording["file"]).is_file()
+            for group in manifest.get("groups", [])
+            for recording in group.get("recordings", [])
+        )
+    )
+    return folder if complete else write_demo_dataset(folder, seed)
