@@ -1,0 +1,78 @@
+"""`mocap-studio video GROUP_PATH --out FILE.mp4 [--speed 0.25] [--fps 30] [--method la|na|both] [--size 800x600]`.
+
+Averages one technique group and renders its sources and templates off screen, without a window.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from ..core.errors import MocapInputError
+from ..review.playback import DEFAULT_SPEED
+
+METHOD_CHOICES = {"la": ("la",), "na": ("na",), "both": ("la", "na")}
+
+
+def add_arguments(parser):
+    parser.add_argument("group", metavar="GROUP_PATH", help="a folder of BVH recordings of one technique")
+    parser.add_argument("--out", required=True, metavar="FILE", help="output video, .mp4 or .gif")
+    parser.add_argument("--speed", type=float, default=DEFAULT_SPEED, help="playback speed, 0.05–2 (default %(default)s)")
+    parser.add_argument("--fps", type=float, default=30, help="video frames per second (default %(default)s)")
+    parser.add_argument("--method", choices=sorted(METHOD_CHOICES), default="both", help="templates to show (default both)")
+    parser.add_argument("--size", default="800x600", help="WIDTHxHEIGHT in pixels (default %(default)s)")
+    parser.add_argument("--camera", choices=("front", "side", "top"), default="front", help="camera preset (default front)")
+    parser.add_argument("--arrangement", choices=("row", "arc"), default="row", help="how the sources stand behind")
+    parser.add_argument(
+        "--deviation", choices=("off", "frame", "overall"), default="off",
+        help="colour template joints by their deviation from the sources",
+    )  # fmt: skip
+    parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
+
+
+def run(args) -> int:
+    from ..core.dataset import load_group
+    from ..core.engine import average_group
+    from ..core.results import AveragingParameters
+    from ..render.video import check_size, parse_size, video_format
+    from ..review.scene import ReviewScene
+
+    group_dir = Path(args.group)
+    if not group_dir.is_dir():
+        raise MocapInputError("not a folder of recordings", group_dir)
+    out = Path(args.out)
+    suffix = video_format(out)
+    size = parse_size(args.size)
+    check_size(size, suffix)
+    methods = METHOD_CHOICES[args.method]
+
+    group = load_group(group_dir)
+    if not group.recordings:
+        raise MocapInputError("no readable BVH recording in this folder", group_dir)
+    for warning in group.warnings:
+        _say(args, f"warning: {warning}")
+    _say(args, f"averaging {len(group.recordings)} recordings ({', '.join(m.upper() for m in methods)}) …")
+    result = average_group(group, AveragingParameters(methods=methods))
+    scene = ReviewScene.from_result(result, methods=methods, arrangement=args.arrangement)
+
+    from ..render.video import render_video
+
+    interactive = sys.stderr.isatty()
+
+    def progress(done: int, total: int) -> None:
+        if interactive and (done == total or done % 10 == 0):
+            _say(args, f"\rrendering frame {done}/{total}", end="")
+
+    count = render_video(
+        scene, out, speed=args.speed, fps=args.fps, size=size, camera=args.camera,
+        deviation=args.deviation, progress=None if args.quiet else progress,
+    )  # fmt: skip
+    if interactive:
+        _say(args, "")
+    print(f"{out}: {count} frames, {size[0]}x{size[1]}, {args.fps:g} fps, {args.speed:g}× speed")
+    return 0
+
+
+def _say(args, text: str, end: str = "\n") -> None:
+    if not args.quiet:
+        print(text, file=sys.stderr, end=end, flush=True)
