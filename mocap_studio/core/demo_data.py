@@ -47,6 +47,9 @@ FRAME_TIME = 0.01  # the suit records at 100 Hz
 REPETITIONS = 10
 DURATION_SPREAD = 0.12  # repetitions last within ±12 % of nominal (the brief allows ±15 %)
 HIP_HEIGHT = 93.25843  # Hips.Dy of the real recordings: the root stays put, the legs carry the body
+# time-warp coefficients a_1, a_2 of w(v) = v + Σ a_j sin(jπv)/(jπ): a repetition runs up to
+# about 3 % of its duration ahead of or behind the canonical timing
+WARP_AMPLITUDE = np.array([0.08, 0.06])
 ROTATION_ORDER = ("Rz", "Ry", "Rx")  # Zrotation Yrotation Xrotation, as the suit writes them
 ROUND_DIGITS = 6
 
@@ -225,7 +228,10 @@ TECHNIQUES = (
             (0.10, {}),
             (0.26, {"LeftThigh.Rx": -85.0, "LeftThigh.Ry": -20.0, "LeftThigh.Rz": 20.0, "LeftLeg.Rx": 115.0,
                     "Hips.Rz": 3.0, "Hips.Ry": -10.0}),
-            (0.36, {"LeftThigh.Rx": -32.0, "LeftThigh.Ry": -86.0, "LeftThigh.Rz": 34.0, "LeftLeg.Rx": 6.0,
+            # the thigh turns out first, then abducts into gimbal lock while the knee snaps straight
+            (0.32, {"LeftThigh.Rx": -32.0, "LeftThigh.Ry": -62.0, "LeftThigh.Rz": 34.0, "LeftLeg.Rx": 60.0,
+                    "Hips.Rz": -8.0, "Hips.Ry": -30.0}),
+            (0.37, {"LeftThigh.Ry": -86.0, "LeftLeg.Rx": 6.0,
                     "Hips.Rz": -14.0, "Hips.Ry": -45.0, "RightThigh.Ry": 12.0}),
             (0.68, {"LeftThigh.Rx": -28.0, "LeftThigh.Ry": -88.0, "LeftThigh.Rz": 36.0, "LeftLeg.Rx": 8.0,
                     "Hips.Rz": -12.0, "Hips.Ry": -42.0}),
@@ -304,10 +310,14 @@ def _repetitions(technique: Technique, canonical: CanonicalMotion, rng: np.rando
         count = int(rng.integers(low, high + 1))
         # never the reference (sample0): the failure is the paper's, not a badly chosen reference
         flipping = {int(k) for k in rng.choice(np.arange(1, REPETITIONS), size=count, replace=False)}
+    # Warp coefficients are centred over the repetitions: the canonical timing (the truth) is then
+    # the repetitions' average timing, as a template's should be, not the timing of a lucky draw.
+    warps = rng.uniform(-1.0, 1.0, (REPETITIONS, 2)) * WARP_AMPLITUDE
+    warps -= warps.mean(axis=0)
     out = []
     for k in range(REPETITIONS):
         frames = int(round(technique.nominal_frames * (1.0 + rng.uniform(-DURATION_SPREAD, DURATION_SPREAD))))
-        warp = (float(rng.uniform(-0.08, 0.08)), float(rng.uniform(-0.06, 0.06)))
+        warp = (float(warps[k, 0]), float(warps[k, 1]))
         noise = float(rng.uniform(0.3, 0.8))
         offsets = np.where(rotation, np.clip(rng.normal(0.0, 0.8, rotation.size), -2.0, 2.0), 0.0)
         clean = canonical(time_warp(frames, warp)) + offsets
@@ -483,8 +493,13 @@ def write_demo_dataset(out: str | Path, seed: int = 0) -> Path:
         if out.exists():
             retired = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".old", dir=out.parent))
             os.replace(out, retired / out.name)
-            os.replace(staging, out)
-            shutil.rmtree(retired, ignore_errors=True)
+            try:
+                os.replace(staging, out)
+            except BaseException:
+                os.replace(retired / out.name, out)  # put the previous dataset back
+                raise
+            finally:
+                shutil.rmtree(retired, ignore_errors=True)
         else:
             os.replace(staging, out)
     except BaseException:
