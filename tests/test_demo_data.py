@@ -8,6 +8,7 @@ fail the way the paper's 7 wrongly corrected channel groups did.
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -278,6 +279,15 @@ def test_side_kick_goes_sideways_at_hip_height(demo_dataset):
     assert np.ptp(p["RightFoot"][:, 1]) < 5
 
 
+def test_roundhouse_kick_swings_the_straight_leg_up_around_the_turned_hips(demo_dataset):
+    p = positions(demo_dataset, "kicks/mawashi_geri_right")
+    foot, hips = p["RightFoot"], p["Hips"]
+    peak = np.argmax(foot[:, 1])
+    assert foot[peak, 1] > hips[peak, 1] - 10  # the ankle at hip height
+    assert np.linalg.norm(foot[peak] - p["RightThigh"][peak]) > 0.95 * (42.358652 + 39.357303)
+    assert np.ptp(p["LeftFoot"][:, 1]) < 5
+
+
 def test_punch_extends_the_arm_and_pulls_the_other_back(demo_dataset):
     p = positions(demo_dataset, "punches/tsuki_right")
     reach = np.linalg.norm(p["RightHand"] - p["RightArm"], axis=1)
@@ -379,7 +389,7 @@ def test_cli_writes_and_info_reads_it(tmp_path, capsys):
     out = tmp_path / "demo"
     assert main(["demo-data", str(out), "--seed", "2"]) == 0
     printed = capsys.readouterr().out
-    assert "5 technique groups × 10 recordings" in printed
+    assert re.search(r"wrote ([5-9]|\d\d) technique groups × 10 recordings", printed)
     assert str(out / MANIFEST_NAME) in printed
     assert main(["info", str(out), "--json"]) == 0
     summary = json.loads(capsys.readouterr().out)

@@ -15,8 +15,9 @@ Two things make the files behave like the suit's:
   (and Hips.Ry) wrap in every repetition. Alg. 2 and 3 (SPEC §3) repair that.
 * Near gimbal lock (the middle angle of Zrotation·Yrotation·Xrotation close to ±90) an inertial
   suit's solver may switch to the other Euler branch: the same rotation written as
-  (z+180, 180−y, x+180). In the side kick the thigh abducts to about 88°, and in a minority of
-  the repetitions the solver flips for as long as the thigh stays past 80°. The outer and inner
+  (z+180, 180−y, x+180). In the side kick and in the roundhouse kick the thigh abducts to about
+  87°, and in a minority of the repetitions (3 or 4 of 10, never the reference sample0) the
+  solver flips for as long as the thigh stays past 80°. The outer and inner
   angles jump by 180, which Alg. 2 (a jump counts only from beyond +τc to beyond −τc) and Alg. 3
   (only differences beyond τr = 300) leave alone, so LA averages two branches, while the circular
   mean of sin/cos (what LCAC relies on) still recovers the majority branch.
@@ -239,6 +240,31 @@ TECHNIQUES = (
                     "Hips.Rz": 2.0, "Hips.Ry": -10.0, "RightThigh.Ry": 6.0}),
             (0.92, {"LeftThigh.Rx": -8.0, "LeftThigh.Ry": -6.0, "LeftThigh.Rz": 8.0, "LeftLeg.Rx": 12.0,
                     "Hips.Rz": 0.0, "Hips.Ry": 0.0}),
+            (1.0, {}),
+        ),
+    ),
+    Technique(
+        path="kicks/mawashi_geri_right",
+        name="mawashi geri (roundhouse kick), right leg",
+        nominal_frames=140,
+        flip=GimbalFlip(joint="RightThigh", threshold=80.0),
+        keys=(
+            (0.0, {}),
+            (0.12, {}),
+            # the knee comes up sideways, the thigh turned in first; then the abduction reaches
+            # gimbal lock (RightThigh.Ry ≈ 87) and stays there through the snap and the re-chamber
+            (0.28, {"RightThigh.Rz": -35.0, "RightThigh.Ry": 60.0, "RightThigh.Rx": -40.0, "RightLeg.Rx": 120.0,
+                    "RightFoot.Rx": 20.0, "Hips.Ry": -30.0, "Hips.Rz": -5.0, "LeftThigh.Rz": 20.0,
+                    "LeftLeg.Rx": 18.0}),
+            (0.34, {"RightThigh.Ry": 86.0}),
+            (0.42, {"RightThigh.Ry": 87.0, "RightLeg.Rx": 8.0, "RightFoot.Rx": 35.0,
+                    "Hips.Ry": -60.0, "Hips.Rz": -12.0, "LeftThigh.Rz": 35.0, "Chest.Rz": 10.0}),
+            (0.52, {"RightLeg.Rx": 12.0}),
+            (0.60, {"RightThigh.Ry": 86.0, "RightLeg.Rx": 115.0, "RightFoot.Rx": 20.0,
+                    "Hips.Ry": -35.0, "Hips.Rz": -5.0, "LeftThigh.Rz": 20.0, "Chest.Rz": 0.0}),
+            (0.68, {"RightThigh.Ry": 55.0}),
+            (0.86, {"RightThigh.Rz": -8.0, "RightThigh.Ry": 6.0, "RightThigh.Rx": -4.0, "RightLeg.Rx": 10.0,
+                    "RightFoot.Rx": -4.0, "Hips.Ry": 0.0, "Hips.Rz": 0.0, "LeftThigh.Rz": 8.0, "LeftLeg.Rx": 12.0}),
             (1.0, {}),
         ),
     ),
