@@ -1,0 +1,1 @@
+"""The review workspace GUI (PySide6). Only imported when the window opens: the core never loads Qt."""

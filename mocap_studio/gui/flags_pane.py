@@ -1,0 +1,271 @@
+"""Flagged channels: reasons, manual flag/unflag, LCAC on a selection, and the edits with Undo."""
+
+from __future__ import annotations
+
+from PySide6.QtCore import Qt, Signal
+from PySide6.QtWidgets import (
+    QAbstractItemView,
+    QComboBox,
+    QFormLayout,
+    QGroupBox,
+    QHBoxLayout,
+    QHeaderView,
+    QLabel,
+    QListWidget,
+    QListWidgetItem,
+    QPushButton,
+    QSpinBox,
+    QTreeWidget,
+    QTreeWidgetItem,
+    QVBoxLayout,
+    QWidget,
+)
+
+from ..core.results import GroupResult
+
+DEFAULT_COMPANION = "default"
+TARGET_CHOICES = (("LA and NA", ("la", "na")), ("LA only", ("la",)), ("NA only", ("na",)))
+KIND_LABELS = {
+    "residual_jump": "jump",
+    "period_disagreement": "period",
+    "outlier": "outlier",
+    "manual": "by hand",
+}
+
+
+class FlagsPane(QWidget):
+    channelSelected = Signal(str)
+    flagRequested = Signal(list, object)  # channels, True | False | None
+    lcacRequested = Signal(list, object, tuple, int)  # channels, companion or None, targets, median window
+    undoRequested = Signal(object)  # LcacEdit
+    redoRequested = Signal()
+
+    def __init__(self, parent: QWidget | None = None):
+        super().__init__(parent)
+        self._result: GroupResult | None = None
+        self._current_channel: str | None = None
+        self._default_companion = None  # callable(channel) -> str
+
+        self.summary = QLabel("No group averaged")
+        self.summary.setWordWrap(True)
+        self.flag_list = QTreeWidget()
+        self.flag_list.setHeaderLabels(["Channel", "Why"])
+        self.flag_list.setSelectionMode(QAbstractItemView.ExtendedSelection)
+        self.flag_list.setRootIsDecorated(False)
+        self.flag_list.setUniformRowHeights(True)
+        self.flag_list.setWordWrap(False)
+        self.flag_list.header().setSectionResizeMode(0, QHeaderView.ResizeToContents)
+        self.flag_list.header().setStretchLastSection(True)
+        self.flag_list.setMinimumHeight(120)
+
+        self.flag_button = QPushButton("Flag current")
+        self.flag_button.setToolTip("flag the channel shown in the plots by hand")
+        self.unflag_button = QPushButton("Unflag")
+        self.unflag_button.setToolTip("remove the selected channels from the flagged list (kept in the session)")
+        self.clear_button = QPushButton("Automatic")
+        self.clear_button.setToolTip("forget the manual choice for the selected channels")
+        flag_row = QHBoxLayout()
+        for button in (self.flag_button, self.unflag_button, self.clear_button):
+            flag_row.addWidget(button)
+
+        self.companion = QComboBox()
+        self.companion.setToolTip("the other rotation channel of the joint that LCAC aligns with (SPEC §6)")
+        self.targets = QComboBox()
+        for label, targets in TARGET_CHOICES:
+            self.targets.addItem(label, targets)
+        self.median_window = QSpinBox(minimum=1, maximum=99, singleStep=2, value=5)
+        self.apply_button = QPushButton("Apply LCAC")
+        self.apply_button.setStyleSheet("font-weight: bold;")
+        lcac_form = QFormLayout()
+        lcac_form.addRow("Companion", self.companion)
+        lcac_form.addRow("Target", self.targets)
+        lcac_form.addRow("Median window", self.median_window)
+        lcac_box = QGroupBox("Last-chance angle correction")
+        lcac_layout = QVBoxLayout(lcac_box)
+        lcac_layout.addLayout(lcac_form)
+        lcac_layout.addWidget(self.apply_button)
+
+        self.edit_list = QListWidget()
+        self.edit_list.setMinimumHeight(70)
+        self.edit_list.setHorizontalScrollBarPolicy(Qt.ScrollBarAlwaysOff)
+        self.edit_list.setToolTip("LCAC edits of this group, oldest first; each can be undone on its own")
+        self.undo_last_button = QPushButton("Undo last")
+        self.redo_button = QPushButton("Redo")
+        edit_row = QHBoxLayout()
+        edit_row.addWidget(self.undo_last_button)
+        edit_row.addWidget(self.redo_button)
+
+        layout = QVBoxLayout(self)
+        layout.setContentsMargins(4, 4, 4, 4)
+        layout.addWidget(self.summary)
+        layout.addWidget(self.flag_list, 3)
+        layout.addLayout(flag_row)
+        layout.addWidget(lcac_box)
+        layout.addWidget(QLabel("Edits"))
+        layout.addWidget(self.edit_list, 2)
+        layout.addLayout(edit_row)
+
+        self.flag_list.itemSelectionChanged.connect(self._selection_changed)
+        self.flag_list.currentItemChanged.connect(self._current_changed)
+        self.flag_button.clicked.connect(self._flag_current)
+        self.unflag_button.clicked.connect(lambda: self._flag_selected(False))
+        self.clear_button.clicked.connect(lambda: self._flag_selected(None))
+        self.apply_button.clicked.connect(self._apply)
+        self.undo_last_button.clicked.connect(self._undo_last)
+        self.redo_button.clicked.connect(self.redoRequested)
+        self.set_result(None)
+
+    def set_default_companion(self, function) -> None:
+        self._default_companion = function
+
+    # ------------------------------------------------------------------ content
+    def set_result(self, result: GroupResult | None, can_redo: bool = False) -> None:
+        selected = set(self.selected_channels())
+        self._result = result
+        self.flag_list.blockSignals(True)
+        self.flag_list.clear()
+        if result is None:
+            self.summary.setText("No group averaged. Average it to see its flagged channels.")
+        else:
+            flagged = result.flagged_channels()
+            self.summary.setText(
+                f"{len(flagged)} of {len(result.channels)} channels flagged in {result.group_path}"
+                + ("" if flagged else " — flag one by hand if the 3D view shows a problem")
+            )
+            for channel in flagged:
+                reasons = [(KIND_LABELS.get(f.kind, f.kind), f.reason) for f in result.flags_of(channel)]
+                if channel in result.manual_flags:
+                    reasons.append(("by hand", "flagged by hand"))
+                short = ", ".join(dict.fromkeys(k for k, _ in reasons))
+                item = QTreeWidgetItem([channel, short + ": " + reasons[0][1] if reasons else ""])
+                item.setData(0, Qt.UserRole, channel)
+                item.setToolTip(1, "\n".join(r for _, r in reasons))
+                item.setToolTip(0, "\n".join(r for _, r in reasons))
+                self.flag_list.addTopLevelItem(item)
+                if channel in selected:
+                    item.setSelected(True)
+        self.flag_list.blockSignals(False)
+        self._fill_edits()
+        self._update_buttons(can_redo)
+        self._fill_companions()
+
+    def _fill_edits(self) -> None:
+        self.edit_list.clear()
+        if self._result is None:
+            return
+        for edit in self._result.edits:
+            targets = "+".join(t.upper() for t in edit.targets)
+            changes = []
+            for method in edit.targets:
+                before, after = edit.metrics_before.get(method), edit.metrics_after.get(method)
+                if before is not None and after is not None:
+                    changes.append(f"{method.upper()} {before.rmsd:.2f}° → {after.rmsd:.2f}°")
+            row = QWidget()
+            label = QLabel(
+                f"<b>{edit.channel}</b> ← {edit.companion} ({targets})<br>"
+                f"<span style='color:#555'>RMSD {', '.join(changes)}</span>"
+            )
+            label.setWordWrap(True)
+            label.setToolTip(f"median window {edit.median_window}, reference X{edit.reference + 1}")
+            undo = QPushButton("Undo")
+            undo.setToolTip(f"undo the LCAC of {edit.channel}")
+            undo.clicked.connect(lambda _checked=False, e=edit: self.undoRequested.emit(e))
+            line = QHBoxLayout(row)
+            line.setContentsMargins(4, 2, 4, 2)
+            line.addWidget(label, 1)
+            line.addWidget(undo)
+            item = QListWidgetItem()
+            item.setData(Qt.UserRole, edit.channel)
+            item.setSizeHint(row.sizeHint())
+            self.edit_list.addItem(item)
+            self.edit_list.setItemWidget(item, row)
+
+    def _update_buttons(self, can_redo: bool) -> None:
+        has = self._result is not None
+        chosen = bool(self.selected_channels() or self._current_channel)
+        self.apply_button.setEnabled(has and chosen)
+        self.flag_button.setEnabled(has and self._current_channel is not None)
+        self.unflag_button.setEnabled(has and bool(self.selected_channels()))
+        self.clear_button.setEnabled(has and bool(self.selected_channels()))
+        self.undo_last_button.setEnabled(has and bool(self._result.edits))
+        self.redo_button.setEnabled(has and can_redo)
+
+    def set_current_channel(self, channel: str | None) -> None:
+        """The channel shown in the plots: the target of LCAC when nothing is selected here."""
+        self._current_channel = channel
+        self.flag_list.blockSignals(True)
+        for i in range(self.flag_list.topLevelItemCount()):
+            item = self.flag_list.topLevelItem(i)
+            if item.data(0, Qt.UserRole) == channel and not self.selected_channels():
+                self.flag_list.setCurrentItem(item)
+        self.flag_list.blockSignals(False)
+        self._fill_companions()
+        self._update_buttons(self.redo_button.isEnabled())
+
+    def selected_channels(self) -> list[str]:
+        return [item.data(0, Qt.UserRole) for item in self.flag_list.selectedItems()]
+
+    def lcac_channels(self) -> list[str]:
+        return self.selected_channels() or ([self._current_channel] if self._current_channel else [])
+
+    def select_channels(self, channels: list[str]) -> None:
+        for i in range(self.flag_list.topLevelItemCount()):
+            item = self.flag_list.topLevelItem(i)
+            item.setSelected(item.data(0, Qt.UserRole) in channels)
+
+    def _fill_companions(self) -> None:
+        """Companion choices of the first channel to correct; "default" picks per channel."""
+        self.companion.blockSignals(True)
+        previous = self.companion.currentData()
+        self.companion.clear()
+        channels = self.lcac_channels()
+        if self._result is not None and channels:
+            first = channels[0]
+            default = ""
+            if self._default_companion is not None:
+                try:
+                    default = self._default_companion(first)
+                except Exception:  # noqa: BLE001 - a joint without siblings: LCAC will say so
+                    default = ""
+            label = f"default ({default})" if len(channels) == 1 and default else "default per channel (SPEC §6)"
+            self.companion.addItem(label, None)
+            joint = first.rsplit(".", 1)[0]
+            skeleton = self._result.skeleton_template.skeleton
+            for axis in ("Rx", "Ry", "Rz"):
+                candidate = f"{joint}.{axis}"
+                if candidate != first and candidate in skeleton.channel_names:
+                    self.companion.addItem(candidate, candidate)
+            index = self.companion.findData(previous)
+            self.companion.setCurrentIndex(max(index, 0))
+        self.companion.blockSignals(False)
+
+    # ------------------------------------------------------------------ actions
+    def _selection_changed(self) -> None:
+        self._fill_companions()
+        self._update_buttons(self.redo_button.isEnabled())
+
+    def _current_changed(self, item, _previous) -> None:
+        if item is not None:
+            self.channelSelected.emit(item.data(0, Qt.UserRole))
+
+    def _flag_current(self) -> None:
+        if self._current_channel:
+            self.flagRequested.emit([self._current_channel], True)
+
+    def _flag_selected(self, flagged) -> None:
+        channels = self.selected_channels()
+        if channels:
+            self.flagRequested.emit(channels, flagged)
+
+    def _apply(self) -> None:
+        channels = self.lcac_channels()
+        if not channels:
+            return
+        window = self.median_window.value()
+        if window % 2 == 0:
+            window += 1
+        self.lcacRequested.emit(channels, self.companion.currentData(), tuple(self.targets.currentData()), window)
+
+    def _undo_last(self) -> None:
+        if self._result is not None and self._result.edits:
+            self.undoRequested.emit(self._result.edits[-1])

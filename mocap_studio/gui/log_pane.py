@@ -1,0 +1,30 @@
+"""The log: what the workspace did and every error, with the time, so nothing fails silently."""
+
+from __future__ import annotations
+
+import html
+import time
+
+from PySide6.QtWidgets import QPlainTextEdit, QWidget
+
+LEVEL_COLORS = {"info": "#202020", "warning": "#9a6b00", "error": "#c0141e", "debug": "#707070"}
+
+
+class LogPane(QPlainTextEdit):
+    def __init__(self, parent: QWidget | None = None):
+        super().__init__(parent)
+        self.setReadOnly(True)
+        self.setMaximumBlockCount(5000)
+        self.setLineWrapMode(QPlainTextEdit.NoWrap)
+        self.entries: list[tuple[str, str]] = []  # (level, message) for tests and the smoke check
+
+    def add(self, level: str, message: str) -> None:
+        self.entries.append((level, message))
+        stamp = time.strftime("%H:%M:%S")
+        color = LEVEL_COLORS.get(level, LEVEL_COLORS["info"])
+        prefix = "" if level == "info" else f"{level.upper()}: "
+        text = html.escape(prefix + message).replace("\n", "<br>")
+        self.appendHtml(f'<span style="color:#808080">{stamp}</span> <span style="color:{color}">{text}</span>')
+
+    def errors(self) -> list[str]:
+        return [m for level, m in self.entries if level == "error"]

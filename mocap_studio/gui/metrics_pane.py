@@ -1,0 +1,214 @@
+"""Metrics: the selected group's RMSD and DTWn per channel, and Table 1 with the heatmaps of the
+whole dataset (Figs. 11–14). Clicking a cell opens that group and channel."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pyqtgraph as pg
+from PySide6.QtCore import Qt, Signal
+from PySide6.QtGui import QBrush, QColor
+from PySide6.QtWidgets import (
+    QAbstractItemView,
+    QComboBox,
+    QHBoxLayout,
+    QHeaderView,
+    QLabel,
+    QPushButton,
+    QSplitter,
+    QTableWidget,
+    QTableWidgetItem,
+    QTabWidget,
+    QVBoxLayout,
+    QWidget,
+)
+
+from ..core.metrics import PAPER_TABLE1
+from ..core.results import GroupResult
+
+METRIC_COLUMNS = (("rmsd", "la"), ("rmsd", "na"), ("dtwn", "la"), ("dtwn", "na"))
+HEATMAP_CHOICES = {f"{m.upper()} {a.upper()}": (m, a) for m, a in METRIC_COLUMNS}
+STATISTICS = (("max", "max"), ("min", "min"), ("mean", "mean ± SD"), ("median", "median"))
+
+
+class NumberItem(QTableWidgetItem):
+    """Sorts by value, not by text."""
+
+    def __init__(self, value: float | None, digits: int = 2):
+        super().__init__("—" if value is None or not math.isfinite(value) else f"{value:.{digits}f}")
+        self.value = value if value is not None and math.isfinite(value) else -math.inf
+        self.setTextAlignment(Qt.AlignRight | Qt.AlignVCenter)
+
+    def __lt__(self, other):
+        if isinstance(other, NumberItem):
+            return self.value < other.value
+        return super().__lt__(other)
+
+
+class MetricsPane(QWidget):
+    cellActivated = Signal(str, str)  # group, channel
+    averageAllRequested = Signal()
+
+    def __init__(self, parent: QWidget | None = None):
+        super().__init__(parent)
+        self._rows: list[str] = []
+        self._columns: list[str] = []
+        self._matrix_source = None  # callable(metric, method) -> rows, columns, matrix
+        self.tabs = QTabWidget()
+
+        self.group_label = QLabel("No group averaged")
+        self.group_table = QTableWidget(0, 6)
+        self.group_table.setHorizontalHeaderLabels(["Channel", "RMSD LA", "RMSD NA", "DTWn LA", "DTWn NA", "Flag"])
+        self.group_table.setSortingEnabled(True)
+        self.group_table.setEditTriggers(QAbstractItemView.NoEditTriggers)
+        self.group_table.setSelectionBehavior(QAbstractItemView.SelectRows)
+        self.group_table.verticalHeader().setVisible(False)
+        self.group_table.verticalHeader().setDefaultSectionSize(20)
+        self.group_table.horizontalHeader().setSectionResizeMode(QHeaderView.ResizeToContents)
+        self.group_table.horizontalHeader().setStretchLastSection(True)
+        group_page = QWidget()
+        group_layout = QVBoxLayout(group_page)
+        group_layout.setContentsMargins(2, 2, 2, 2)
+        group_layout.addWidget(self.group_label)
+        group_layout.addWidget(self.group_table)
+        self.tabs.addTab(group_page, "This group")
+
+        self.table1 = QTableWidget(4, 4)
+        self.table1.setHorizontalHeaderLabels([f"{m.upper()} {a.upper()}" for m, a in METRIC_COLUMNS])
+        self.table1.setVerticalHeaderLabels([label for _, label in STATISTICS])
+        self.table1.setEditTriggers(QAbstractItemView.NoEditTriggers)
+        self.table1.horizontalHeader().setSectionResizeMode(QHeaderView.Stretch)
+        self.table1.setToolTip("in brackets: the paper's Table 1 (28 techniques × 48 channels, another athlete)")
+        self.table1.setMaximumHeight(150)
+        self.dataset_label = QLabel("Average groups to fill Table 1 and the heatmaps")
+        self.heatmap_choice = QComboBox()
+        self.heatmap_choice.addItems(list(HEATMAP_CHOICES))
+        self.average_all_button = QPushButton("Average all")
+        self.heatmap = QTableWidget(0, 0)
+        self.heatmap.setEditTriggers(QAbstractItemView.NoEditTriggers)
+        self.heatmap.horizontalHeader().setDefaultSectionSize(34)
+        self.heatmap.verticalHeader().setDefaultSectionSize(18)
+        self.heatmap.setToolTip("click a cell to open that group and channel")
+        top = QHBoxLayout()
+        top.addWidget(self.dataset_label, 1)
+        top.addWidget(QLabel("Heatmap"))
+        top.addWidget(self.heatmap_choice)
+        top.addWidget(self.average_all_button)
+        dataset_page = QWidget()
+        dataset_layout = QVBoxLayout(dataset_page)
+        dataset_layout.setContentsMargins(2, 2, 2, 2)
+        dataset_layout.addLayout(top)
+        splitter = QSplitter(Qt.Vertical)
+        splitter.addWidget(self.table1)
+        splitter.addWidget(self.heatmap)
+        dataset_layout.addWidget(splitter)
+        self.tabs.addTab(dataset_page, "Dataset: Table 1 and heatmaps")
+
+        layout = QVBoxLayout(self)
+        layout.setContentsMargins(0, 0, 0, 0)
+        layout.addWidget(self.tabs)
+
+        self.group_table.cellClicked.connect(self._group_cell_clicked)
+        self.heatmap.cellClicked.connect(self._heatmap_clicked)
+        self.heatmap_choice.currentTextChanged.connect(lambda _t: self.refresh_dataset())
+        self.average_all_button.clicked.connect(self.averageAllRequested)
+        self._group_path: str | None = None
+        self._table1_source = None
+
+    def set_sources(self, matrix_source, table1_source) -> None:
+        self._matrix_source = matrix_source
+        self._table1_source = table1_source
+
+    # ------------------------------------------------------------------ this group
+    def set_result(self, result: GroupResult | None) -> None:
+        self.group_table.setSortingEnabled(False)
+        self.group_table.setRowCount(0)
+        self._group_path = result.group_path if result else None
+        if result is None:
+            self.group_label.setText("No group averaged")
+            self.group_table.setSortingEnabled(True)
+            return
+        flagged = set(result.flagged_channels())
+        self.group_label.setText(
+            f"{result.group_path}: mean over the {len(result.recording_names)} recordings of each channel (degrees)"
+        )
+        self.group_table.setRowCount(len(result.channels))
+        for row, channel in enumerate(result.channels):
+            name = QTableWidgetItem(channel)
+            name.setData(Qt.UserRole, channel)
+            self.group_table.setItem(row, 0, name)
+            for column, (metric, method) in enumerate(METRIC_COLUMNS, start=1):
+                value = result.metrics.get(method, {}).get(channel)
+                self.group_table.setItem(row, column, NumberItem(getattr(value, metric) if value else None))
+            mark = QTableWidgetItem("⚑" if channel in flagged else "")
+            if channel in flagged:
+                mark.setForeground(QBrush(QColor(190, 20, 40)))
+            self.group_table.setItem(row, 5, mark)
+        self.group_table.setSortingEnabled(True)
+
+    def _group_cell_clicked(self, row: int, _column: int) -> None:
+        item = self.group_table.item(row, 0)
+        if item is not None and self._group_path is not None:
+            self.cellActivated.emit(self._group_path, item.data(Qt.UserRole))
+
+    # ------------------------------------------------------------------ dataset
+    def refresh_dataset(self) -> None:
+        if self._matrix_source is None:
+            return
+        summary = self._table1_source() if self._table1_source else {}
+        for column, (metric, method) in enumerate(METRIC_COLUMNS):
+            key = f"{metric}_{method}"
+            cell = summary.get(key)
+            paper = PAPER_TABLE1.get(key, {})
+            for row, (stat, _label) in enumerate(STATISTICS):
+                if cell is None:
+                    text = "—"
+                elif stat == "mean":
+                    text = f"{cell['mean']:.2f} ± {cell['sd']:.2f}"
+                else:
+                    text = f"{cell[stat]:.2f}"
+                if paper:
+                    p = f"{paper['mean']:.2f} ± {paper['sd']:.2f}" if stat == "mean" else f"{paper[stat]:.2f}"
+                    text += f"  ({p})"
+                item = QTableWidgetItem(text)
+                item.setTextAlignment(Qt.AlignCenter)
+                self.table1.setItem(row, column, item)
+        metric, method = HEATMAP_CHOICES[self.heatmap_choice.currentText()]
+        rows, columns, matrix = self._matrix_source(metric, method)
+        self._rows, self._columns = rows, columns
+        self.dataset_label.setText(
+            f"{len(rows)} averaged group(s) × {len(columns)} channels (in brackets: the paper)"
+            if rows else "Average groups to fill Table 1 and the heatmaps"
+        )
+        self._fill_heatmap(rows, columns, matrix, metric)
+
+    def _fill_heatmap(self, rows: list[str], columns: list[str], matrix: np.ndarray, metric: str) -> None:
+        self.heatmap.clear()
+        self.heatmap.setRowCount(len(rows))
+        self.heatmap.setColumnCount(len(columns))
+        self.heatmap.setVerticalHeaderLabels(rows)
+        self.heatmap.setHorizontalHeaderLabels([c.replace(".", "\n") for c in columns])
+        finite = matrix[np.isfinite(matrix)] if matrix.size else np.array([])
+        # as in the figures: clip the colours at the 98th percentile so a few bad cells do not flatten the rest
+        top = float(np.percentile(finite, 98)) if finite.size else 1.0
+        colormap = pg.colormap.get("viridis")
+        for i in range(len(rows)):
+            for j in range(len(columns)):
+                value = matrix[i, j]
+                item = QTableWidgetItem("" if not np.isfinite(value) else f"{value:.1f}")
+                item.setTextAlignment(Qt.AlignCenter)
+                item.setToolTip(f"{rows[i]} · {columns[j]}: {metric.upper()} {value:.2f}°")
+                if np.isfinite(value):
+                    fraction = min(1.0, value / top) if top > 0 else 0.0
+                    color = colormap.map(fraction, mode="qcolor")
+                    item.setBackground(QBrush(color))
+                    item.setForeground(QBrush(QColor("black") if fraction > 0.6 else QColor("white")))
+                self.heatmap.setItem(i, j, item)
+        font = self.heatmap.font()
+        font.setPointSizeF(max(6.0, font.pointSizeF() * 0.8))
+        self.heatmap.setFont(font)
+
+    def _heatmap_clicked(self, row: int, column: int) -> None:
+        if row < len(self._rows) and column < len(self._columns):
+            self.cellActivated.emit(self._rows[row], self._columns[column])

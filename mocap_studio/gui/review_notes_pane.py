@@ -1,0 +1,69 @@
+"""A group's review status (to review, approved, needs work) and the expert's free-text note."""
+
+from __future__ import annotations
+
+from PySide6.QtCore import QTimer, Signal
+from PySide6.QtWidgets import QButtonGroup, QHBoxLayout, QLabel, QPlainTextEdit, QRadioButton, QVBoxLayout, QWidget
+
+from ..review.session import REVIEW_STATUSES
+
+NOTE_SAVE_DELAY_MS = 400  # typing is saved this long after the last key, and on leaving the field
+
+
+class ReviewNotesPane(QWidget):
+    statusChosen = Signal(str)
+    noteEdited = Signal(str)
+
+    def __init__(self, parent: QWidget | None = None):
+        super().__init__(parent)
+        self.group_label = QLabel("No group selected")
+        self.buttons = QButtonGroup(self)
+        row = QHBoxLayout()
+        self.status_buttons: dict[str, QRadioButton] = {}
+        for status in REVIEW_STATUSES:
+            button = QRadioButton(status)
+            self.buttons.addButton(button)
+            self.status_buttons[status] = button
+            row.addWidget(button)
+        row.addStretch(1)
+        self.note = QPlainTextEdit()
+        self.note.setPlaceholderText("Remarks on this technique: what looks wrong, what was repaired, what to re-record…")
+        layout = QVBoxLayout(self)
+        layout.setContentsMargins(4, 4, 4, 4)
+        layout.addWidget(self.group_label)
+        layout.addLayout(row)
+        layout.addWidget(self.note, 1)
+        self._timer = QTimer(self, singleShot=True, interval=NOTE_SAVE_DELAY_MS)
+        self._timer.timeout.connect(self.flush)
+        self._loading = False
+        self.buttons.buttonClicked.connect(lambda button: self.statusChosen.emit(button.text()))
+        self.note.textChanged.connect(self._typed)
+        self.note.installEventFilter(self)
+        self.setEnabled(False)
+
+    def set_review(self, group: str | None, status: str, note: str) -> None:
+        self.flush()
+        self._loading = True
+        self.setEnabled(group is not None)
+        self.group_label.setText(f"<b>{group}</b>" if group else "No group selected")
+        button = self.status_buttons.get(status)
+        if button is not None:
+            button.setChecked(True)
+        if self.note.toPlainText() != note:
+            self.note.setPlainText(note)
+        self._loading = False
+
+    def _typed(self) -> None:
+        if not self._loading:
+            self._timer.start()
+
+    def flush(self) -> None:
+        """Hand pending typing to the workspace now (it saves the session)."""
+        if self._timer.isActive():
+            self._timer.stop()
+            self.noteEdited.emit(self.note.toPlainText())
+
+    def eventFilter(self, watched, event):
+        if watched is self.note and event.type() == event.Type.FocusOut:
+            self.flush()
+        return super().eventFilter(watched, event)

@@ -1,0 +1,157 @@
+"""The technique tree: dataset → folders → groups → recordings, with counts, states and problems."""
+
+from __future__ import annotations
+
+from PySide6.QtCore import Qt, Signal
+from PySide6.QtGui import QBrush, QColor
+from PySide6.QtWidgets import QHeaderView, QStyle, QTreeWidget, QTreeWidgetItem, QWidget
+
+from ..review.workspace import GroupState, TreeNode, Workspace
+
+NAME, SIZE, STATE, REVIEW = range(4)
+PATH_ROLE = Qt.UserRole
+KIND_ROLE = Qt.UserRole + 1
+STATE_COLORS = {
+    GroupState.NOT_AVERAGED: QColor(110, 110, 110),
+    GroupState.RUNNING: QColor(30, 100, 200),
+    GroupState.AVERAGED: QColor(20, 130, 60),
+    GroupState.FLAGGED: QColor(200, 90, 0),
+    GroupState.STALE: QColor(150, 120, 0),
+    GroupState.ERROR: QColor(190, 20, 30),
+}
+
+
+class TechniqueTree(QTreeWidget):
+    groupActivated = Signal(str)  # a group (or one of its recordings) was clicked
+
+    def __init__(self, workspace: Workspace, parent: QWidget | None = None):
+        super().__init__(parent)
+        self._workspace = workspace
+        self._group_items: dict[str, QTreeWidgetItem] = {}
+        self.setHeaderLabels(["Technique", "Size", "State", "Review"])
+        self.setUniformRowHeights(True)
+        self.setAlternatingRowColors(True)
+        header = self.header()
+        for column in (NAME, SIZE, STATE, REVIEW):
+            header.setSectionResizeMode(column, QHeaderView.ResizeToContents)
+        header.setStretchLastSection(False)
+        self.setIndentation(14)
+        self.currentItemChanged.connect(self._current_changed)
+        style = self.style()
+        self._icons = {
+            "dataset": style.standardIcon(QStyle.SP_DriveHDIcon),
+            "folder": style.standardIcon(QStyle.SP_DirIcon),
+            "group": style.standardIcon(QStyle.SP_DirOpenIcon),
+            "recording": style.standardIcon(QStyle.SP_FileIcon),
+            "error": style.standardIcon(QStyle.SP_MessageBoxCritical),
+            "warning": style.standardIcon(QStyle.SP_MessageBoxWarning),
+        }
+
+    def rebuild(self) -> None:
+        self.blockSignals(True)
+        self.clear()
+        self._group_items.clear()
+        tree = self._workspace.tree
+        if tree is not None:
+            top = self._add(None, tree)
+            self.addTopLevelItem(top)
+            top.setExpanded(True)
+            for item in self._walk(top):
+                if item.data(0, KIND_ROLE) == "folder":
+                    item.setExpanded(True)
+        self.blockSignals(False)
+        for group in self._group_items:
+            self.update_group(group)
+        if self._workspace.current_group:
+            self.select_group(self._workspace.current_group)
+
+    def _walk(self, item: QTreeWidgetItem):
+        yield item
+        for i in range(item.childCount()):
+            yield from self._walk(item.child(i))
+
+    def _add(self, parent: QTreeWidgetItem | None, node: TreeNode) -> QTreeWidgetItem:
+        item = QTreeWidgetItem(parent) if parent is not None else QTreeWidgetItem()
+        item.setText(NAME, node.name)
+        item.setData(0, PATH_ROLE, node.group or node.path)
+        item.setData(0, KIND_ROLE, node.kind)
+        icon = self._icons.get(node.kind, self._icons["folder"])
+        tooltip = [node.path]
+        if node.kind in ("dataset", "folder"):
+            item.setText(SIZE, f"{node.recording_count} rec.")
+            tooltip.append(f"{node.group_count} technique groups, {node.recording_count} recordings")
+        elif node.kind == "group":
+            size = f"{node.recording_count} rec."
+            if node.broken_count:
+                size += f" · {node.broken_count} broken"
+            item.setText(SIZE, size)
+            self._group_items[node.path] = item
+        elif node.kind == "recording":
+            item.setText(SIZE, f"{node.frames} frames")
+        else:  # broken
+            item.setText(SIZE, "unreadable")
+            item.setForeground(NAME, QBrush(QColor(190, 20, 30)))
+            item.setForeground(SIZE, QBrush(QColor(190, 20, 30)))
+        if node.errors:
+            icon = self._icons["error"]
+            tooltip += node.errors
+        if node.warnings:
+            if not node.errors:
+                icon = self._icons["warning"]
+            tooltip += node.warnings
+        item.setIcon(NAME, icon)
+        item.setToolTip(NAME, "\n".join(tooltip))
+        item.setToolTip(SIZE, "\n".join(tooltip))
+        for child in node.children:
+            self._add(item, child)
+        return item
+
+    def update_group(self, group_path: str) -> None:
+        """Refresh the state, edits and review columns of a group row."""
+        item = self._group_items.get(group_path)
+        if item is None:
+            return
+        workspace = self._workspace
+        state = workspace.group_state(group_path)
+        label = workspace.group_state_label(group_path)
+        edits = workspace.edits(group_path)
+        if edits:
+            label += f" ✎{len(edits)}"
+        item.setText(STATE, label)
+        item.setForeground(STATE, QBrush(STATE_COLORS[state]))
+        lines = [f"state: {label}"]
+        if state is GroupState.ERROR:
+            lines.append(workspace.group_error(group_path) or "")
+        flagged = workspace.flagged_channels(group_path)
+        if flagged:
+            lines.append("flagged: " + ", ".join(flagged))
+        for edit in edits:
+            lines.append(f"LCAC {edit.channel} (companion {edit.companion}, {'+'.join(t.upper() for t in edit.targets)})")
+        item.setToolTip(STATE, "\n".join(lines))
+        if state is GroupState.ERROR:
+            item.setIcon(NAME, self._icons["error"])
+        status = workspace.status(group_path) if workspace.session else ""
+        item.setText(REVIEW, status)
+        item.setForeground(
+            REVIEW,
+            QBrush({"approved": QColor(20, 130, 60), "needs work": QColor(190, 20, 30)}.get(status, QColor(110, 110, 110))),
+        )
+        note = workspace.note(group_path) if workspace.session else ""
+        item.setToolTip(REVIEW, note or "no note")
+
+    def select_group(self, group_path: str) -> None:
+        item = self._group_items.get(group_path)
+        if item is not None and self.currentItem() is not item:
+            self.blockSignals(True)
+            self.setCurrentItem(item)
+            self.blockSignals(False)
+            self.scrollToItem(item)
+
+    def group_item(self, group_path: str) -> QTreeWidgetItem | None:
+        return self._group_items.get(group_path)
+
+    def _current_changed(self, item: QTreeWidgetItem | None, _previous) -> None:
+        if item is None:
+            return
+        if item.data(0, KIND_ROLE) in ("group", "recording", "broken"):
+            self.groupActivated.emit(item.data(0, PATH_ROLE))

@@ -1,0 +1,73 @@
+"""What an empty window shows: open a folder, a recent dataset, or the demo dataset."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from PySide6.QtCore import Qt, Signal
+from PySide6.QtWidgets import QHBoxLayout, QLabel, QListWidget, QListWidgetItem, QPushButton, QVBoxLayout, QWidget
+
+
+class WelcomePane(QWidget):
+    openFolderRequested = Signal()
+    openDemoRequested = Signal()
+    openPathRequested = Signal(str)
+
+    def __init__(self, parent: QWidget | None = None):
+        super().__init__(parent)
+        title = QLabel("<h1>MoCap Studio</h1>")
+        blurb = QLabel(
+            "Average repeated motion-capture recordings of a technique into full-body templates "
+            "(LA: Kalman-filter averaging, NA: DTW barycenter averaging), find the channels where "
+            "the angle unwrapping went wrong and repair them with the last-chance angle correction."
+            "<br><br>Open a dataset folder: every folder holding BVH recordings is a technique group. "
+            "You can also drop a folder on this window."
+        )
+        blurb.setWordWrap(True)
+        blurb.setMaximumWidth(620)
+        self.open_button = QPushButton("Open folder…")
+        self.demo_button = QPushButton("Open demo dataset")
+        for button in (self.open_button, self.demo_button):
+            button.setMinimumHeight(34)
+            button.setMinimumWidth(180)
+        buttons = QHBoxLayout()
+        buttons.addWidget(self.open_button)
+        buttons.addWidget(self.demo_button)
+        buttons.addStretch(1)
+        self.recent = QListWidget()
+        self.recent.setMaximumWidth(620)
+        self.recent.setMaximumHeight(220)
+        self.recent.setToolTip("double-click to open")
+        self.recent_label = QLabel("<b>Recent datasets</b>")
+
+        column = QVBoxLayout()
+        column.addStretch(1)
+        column.addWidget(title)
+        column.addWidget(blurb)
+        column.addSpacing(12)
+        column.addLayout(buttons)
+        column.addSpacing(18)
+        column.addWidget(self.recent_label)
+        column.addWidget(self.recent)
+        column.addStretch(2)
+        outer = QHBoxLayout(self)
+        outer.addStretch(1)
+        outer.addLayout(column, 3)
+        outer.addStretch(1)
+
+        self.open_button.clicked.connect(self.openFolderRequested)
+        self.demo_button.clicked.connect(self.openDemoRequested)
+        self.recent.itemActivated.connect(lambda item: self.openPathRequested.emit(item.data(Qt.UserRole)))
+
+    def set_recent(self, paths: list[str]) -> None:
+        self.recent.clear()
+        for path in paths:
+            item = QListWidgetItem(f"{Path(path).name}   —   {path}")
+            item.setData(Qt.UserRole, path)
+            if not Path(path).is_dir():
+                item.setToolTip("this folder is not there any more")
+                item.setForeground(Qt.gray)
+            self.recent.addItem(item)
+        visible = bool(paths)
+        self.recent.setVisible(visible)
+        self.recent_label.setVisible(visible)
