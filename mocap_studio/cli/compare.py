@@ -37,7 +37,7 @@ def run(args) -> int:
 def text_report(c: Comparison) -> str:
     lines = [
         f"{c.recording_name} against {c.template_name}",
-        f"  aligned by DTW over the joint rotations (DTWn {c.alignment_distance:.4f}); "
+        f"  aligned by DTW over the joint rotations (mean posture distance {c.alignment_distance:.4f}); "
         f"{c.frames} frames at {1 / c.frame_time:g} Hz; joints: {c.joint_set}",
         "",
         "Joints by mean angular deviation after alignment (degrees):",
@@ -45,6 +45,12 @@ def text_report(c: Comparison) -> str:
     ]
     for name, mean in c.ranking():
         lines.append(f"  {name:<16}{mean:>8.1f}{c.joint_max[c.joints.index(name)]:>8.1f}")
+    if c.root is not None:
+        lines += [
+            "",
+            f"Body orientation ({c.root}, facing fixed on the opening frames): "
+            f"mean {c.root_deviation.mean():.1f}°, max {c.root_deviation.max():.1f}°",
+        ]
     if c.moments:
         lines += ["", "Moments of largest deviation:"]
         for m in c.moments:

@@ -1,9 +1,16 @@
 """Compare a recording (a student's) with a template (a master's), joint by joint, after DTW.
 
-Alignment: symmetric2 DTW with Euclidean local cost over the posture of every frame, written as
-the local rotation matrices of the non-root joints (9 numbers each). Matrices rather than Euler
-angles because two Euler triples can describe one rotation and a wrap-around would look like a
-huge error; the Frobenius distance of two rotations grows monotonically with the angle between
+Alignment: DTW with Euclidean local cost over the posture of every frame, written as the local
+rotation matrices of the non-root joints (9 numbers each). The step pattern is the asymmetric
+one that gives every recording frame exactly one template frame (the template may hold still or
+advance by up to two frames per recording frame, more only when it is over twice as long), and
+the cost is the sum over recording frames. With symmetric2, a stretch where the student holds a
+wrong posture costs less when the path runs through it vertically (weight 1 instead of 2), so
+the template would freeze exactly where the student errs; here every recording frame weighs
+the same whatever the path, and the deviation read off the alignment is the student's own.
+
+Rotation matrices rather than Euler angles because two Euler triples can describe one rotation
+and a wrap-around would look like a huge error; the Frobenius distance of two rotations grows monotonically with the angle between
 them. The root's rotation is the whole body's orientation in the room; it is left out of the
 alignment and, for its deviation, the student is first turned about the vertical (BVH's Y axis)
 so as to face where the master faces over the opening frames (a student facing another wall
@@ -29,7 +36,7 @@ from ..core.errors import MocapInputError
 from ..core.kinematics import joint_rotations
 from ..core.recording import Recording
 from ..core.skeleton import ROTATION_SUFFIXES
-from ..kernels.dtw import dtw_path
+from scipy.spatial.distance import cdist
 
 DEFAULT_MOMENTS = 5
 JOINT_SETS = ("paper16", "all")
@@ -42,8 +49,8 @@ class Moment:
     frame: int  # recording frame
     template_frame: int
     time: float  # seconds into the recording
-    deviation: float  # mean over joints at this frame, degrees
-    joint: str  # the joint that deviates most at this frame
+    deviation: float  # mean over the joint angles (root left out) at this frame, degrees
+    joint: str  # the joint angle that deviates most at this frame
     joint_deviation: float
 
     def to_json(self) -> dict:
@@ -59,14 +66,15 @@ class Moment:
 
 @dataclass
 class Comparison:
-    joints: list[str]  # joints with rotation channels, skeleton order
+    joints: list[str]  # reported joints with rotation channels, skeleton order (the root first)
     frame_time: float  # the recording's
-    path: np.ndarray  # (P, 2) DTW path of (recording frame, template frame)
-    warp: np.ndarray  # (N,) template frame shown with each recording frame
+    warp: np.ndarray  # (N,) template frame aligned with each recording frame
+    alignment_cost: np.ndarray  # (N,) posture distance at each recording frame after alignment
     deviation: np.ndarray  # (N, J) degrees
-    alignment_distance: float  # DTWn of the posture sequences
+    alignment_distance: float  # mean posture distance per recording frame after alignment
     moments: list[Moment] = field(default_factory=list)
     joint_set: str = "paper16"
+    root: str | None = None  # the root joint when reported: the body's orientation, not a joint angle
     template_name: str = "template"
     recording_name: str = "recording"
 
@@ -83,14 +91,29 @@ class Comparison:
         return self.deviation.max(axis=0)
 
     @property
+    def articulations(self) -> list[int]:
+        """Columns of the joint angles proper: every reported joint but the root."""
+        return [i for i, name in enumerate(self.joints) if name != self.root] or list(range(len(self.joints)))
+
+    @property
     def over_time(self) -> np.ndarray:
-        """(N,) mean deviation over joints at each recording frame."""
-        return self.deviation.mean(axis=1)
+        """(N,) mean deviation of the joint angles (root left out) at each recording frame."""
+        return self.deviation[:, self.articulations].mean(axis=1)
 
     def ranking(self) -> list[tuple[str, float]]:
-        """Joints from the largest mean deviation to the smallest."""
-        order = np.argsort(-self.joint_mean, kind="stable")
-        return [(self.joints[i], float(self.joint_mean[i])) for i in order]
+        """Joint angles from the largest mean deviation to the smallest; the root's orientation
+        is not a joint angle and is reported on its own (``root_deviation``)."""
+        columns = self.articulations
+        means = self.joint_mean[columns]
+        order = np.argsort(-means, kind="stable")
+        return [(self.joints[columns[i]], float(means[i])) for i in order]
+
+    @property
+    def root_deviation(self) -> np.ndarray | None:
+        """(N,) deviation of the body's orientation (root), heading fixed on the opening frames."""
+        if self.root is None:
+            return None
+        return self.deviation[:, self.joints.index(self.root)]
 
     def to_json(self) -> dict:
         return {
@@ -98,12 +121,17 @@ class Comparison:
             "recording": self.recording_name,
             "frame_time": self.frame_time,
             "frames": self.frames,
-            "alignment_dtwn": self.alignment_distance,
+            "alignment_distance": self.alignment_distance,
             "joint_set": self.joint_set,
             "joints": [
                 {"joint": name, "mean": round(mean, 4), "max": round(float(self.joint_max[self.joints.index(name)]), 4)}
                 for name, mean in self.ranking()
             ],
+            "root": None if self.root is None else {
+                "joint": self.root,
+                "mean": round(float(self.root_deviation.mean()), 4),
+                "max": round(float(self.root_deviation.max()), 4),
+            },
             "moments": [m.to_json() for m in self.moments],
             "over_time": [round(float(v), 4) for v in self.over_time],
             "warp": [int(v) for v in self.warp],
@@ -129,17 +157,38 @@ def best_heading(source: np.ndarray, target: np.ndarray) -> np.ndarray:
     return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
 
 
-def warp_from_path(path: np.ndarray, frames: int) -> np.ndarray:
-    """For each recording frame, the middle one of the template frames DTW matched to it."""
-    warp = np.empty(frames, dtype=np.int64)
-    order = np.argsort(path[:, 0], kind="stable")
-    rows, cols = path[order, 0], path[order, 1]
-    starts = np.searchsorted(rows, np.arange(frames), side="left")
-    ends = np.searchsorted(rows, np.arange(frames), side="right")
-    for i in range(frames):
-        matched = cols[starts[i]:ends[i]]
-        warp[i] = matched[(len(matched) - 1) // 2]
-    return warp
+def align_to_template(recording: np.ndarray, template: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Asymmetric DTW: the warp w (N,) from recording frames to template frames with w(0) = 0,
+    w(N−1) = M−1, steps w(i) − w(i−1) in 0..max_step, minimising Σ_i ‖recording_i − template_w(i)‖.
+
+    Returns (warp, cost per recording frame). Among equal costs the diagonal step wins.
+    """
+    cost = cdist(recording, template)  # (N, M) Euclidean
+    n, m = cost.shape
+    if n == 1:
+        return np.zeros(1, dtype=np.int64), cost[:, 0].copy()
+    max_step = max(2, -(-(m - 1) // (n - 1)))
+    total = np.full((n, m), np.inf)
+    step = np.zeros((n, m), dtype=np.int8)
+    total[0, 0] = cost[0, 0]
+    for i in range(1, n):
+        previous = total[i - 1]
+        best = np.full(m, np.inf)
+        best[1:] = previous[:-1]
+        choice = np.ones(m, dtype=np.int8)
+        for s in [0] + list(range(2, max_step + 1)):
+            shifted = previous if s == 0 else np.concatenate([np.full(s, np.inf), previous[:-s]])
+            better = shifted < best
+            best = np.where(better, shifted, best)
+            choice[better] = s
+        total[i] = cost[i] + best
+        step[i] = choice
+    warp = np.empty(n, dtype=np.int64)
+    j = m - 1
+    for i in range(n - 1, -1, -1):
+        warp[i] = j
+        j -= int(step[i, j]) if i > 0 else 0
+    return warp, cost[np.arange(n), warp]
 
 
 def reported_joints(recording: Recording, joint_set: str = "paper16") -> list[int]:
@@ -170,7 +219,6 @@ def compare_recordings(
     recording: Recording,
     *,
     moments: int = DEFAULT_MOMENTS,
-    window: int | None = None,
     joints: str = "paper16",
 ) -> Comparison:
     """Align ``recording`` to ``template`` by DTW and measure every joint's deviation."""
@@ -183,8 +231,7 @@ def compare_recordings(
     posture_joints = [j for j in reported_joints(recording, "all") if j != root] or [root]
     posture_t = np.concatenate([rot_t[j].reshape(template.frames, 9) for j in posture_joints], axis=1)
     posture_r = np.concatenate([rot_r[j].reshape(recording.frames, 9) for j in posture_joints], axis=1)
-    distance, path = dtw_path(posture_r, posture_t, window=window)
-    warp = warp_from_path(path, recording.frames)
+    warp, frame_cost = align_to_template(posture_r, posture_t)
     deviation = np.empty((recording.frames, len(joints)))
     for column, j in enumerate(joints):
         aligned_template = rot_t[j][warp]
@@ -199,11 +246,12 @@ def compare_recordings(
     result = Comparison(
         joints=names,
         frame_time=recording.frame_time,
-        path=path,
         warp=warp,
+        alignment_cost=frame_cost,
         deviation=deviation,
-        alignment_distance=distance / (recording.frames + template.frames),
+        alignment_distance=float(frame_cost.mean()),
         joint_set=joint_set if len(joints) < len(reported_joints(recording, "all")) else "all",
+        root=recording.skeleton.joints[root].name if root in joints else None,
         template_name=template.name,
         recording_name=recording.name,
     )
@@ -225,8 +273,9 @@ def largest_moments(comparison: Comparison, count: int = DEFAULT_MOMENTS) -> lis
         if all(abs(int(frame) - c) >= separation for c in chosen):
             chosen.append(int(frame))
     out = []
+    columns = comparison.articulations
     for frame in chosen:
-        worst = int(np.argmax(comparison.deviation[frame]))
+        worst = columns[int(np.argmax(comparison.deviation[frame, columns]))]
         out.append(
             Moment(
                 frame=frame,
