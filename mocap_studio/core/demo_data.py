@@ -336,10 +336,13 @@ def _repetitions(technique: Technique, canonical: CanonicalMotion, rng: np.rando
         count = int(rng.integers(low, high + 1))
         # never the reference (sample0): the failure is the paper's, not a badly chosen reference
         flipping = {int(k) for k in rng.choice(np.arange(1, REPETITIONS), size=count, replace=False)}
-    # Warp coefficients are centred over the repetitions: the canonical timing (the truth) is then
-    # the repetitions' average timing, as a template's should be, not the timing of a lucky draw.
-    warps = rng.uniform(-1.0, 1.0, (REPETITIONS, 2)) * WARP_AMPLITUDE
-    warps -= warps.mean(axis=0)
+    # Warp coefficients are spread evenly over [−1, 1] (shuffled, jittered) and centred: the
+    # canonical timing (the truth) is the repetitions' average timing, as a template's should be,
+    # and no repetition is an accidental timing outlier against a lucky cluster of the others.
+    spread = np.linspace(-1.0, 1.0, REPETITIONS)
+    warps = np.stack([rng.permutation(spread) for _ in WARP_AMPLITUDE], axis=1)
+    warps += rng.uniform(-0.1, 0.1, warps.shape)
+    warps = (warps - warps.mean(axis=0)) * WARP_AMPLITUDE
     out = []
     for k in range(REPETITIONS):
         frames = int(round(technique.nominal_frames * (1.0 + rng.uniform(-DURATION_SPREAD, DURATION_SPREAD))))
