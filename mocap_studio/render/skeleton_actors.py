@@ -355,7 +355,7 @@ class SceneRenderer:
             return
         forward, across = self.scene.facing, self.scene.across
         if preset == "front":
-            direction, up = forward + 0.28 * UP, UP  # a little above eye level, as a coach stands
+            direction, up = forward + 0.42 * UP, UP  # from a little above, so the back row shows over the templates
         elif preset == "side":
             direction, up = across + 0.2 * UP, UP
         else:
@@ -407,6 +407,17 @@ class SceneRenderer:
             self.scalar_bar = None
         self.skeletons = {}
         self.extra_actors = []
+
+
+def project_to_display(plotter: pv.Plotter, points: np.ndarray) -> np.ndarray:
+    """(N, 2) display pixels (origin bottom left) where the active camera shows world ``points``."""
+    renderer = plotter.renderer
+    out = np.empty((len(points), 2))
+    for i, point in enumerate(np.asarray(points, dtype=np.float64)):
+        renderer.SetWorldPoint(*point, 1.0)
+        renderer.WorldToDisplay()
+        out[i] = renderer.GetDisplayPoint()[:2]
+    return out
 
 
 def _nice_spacing(raw: float) -> float:

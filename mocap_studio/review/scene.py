@@ -125,6 +125,7 @@ class ReviewScene:
         source_labels: list[str] | None = None,
         arrangement: str = "row",
         gap_ratio: float = 0.15,
+        row_gap_ratio: float = 0.6,
     ):
         if arrangement not in ARRANGEMENTS:
             raise ValueError(f"arrangement must be one of {ARRANGEMENTS}, got {arrangement!r}")
@@ -138,6 +139,7 @@ class ReviewScene:
         self.frame_time = first.frame_time
         self.arrangement = arrangement
         self.gap_ratio = gap_ratio
+        self.row_gap_ratio = row_gap_ratio  # templates stand well in front so they do not hide sources
         labels = source_labels or [f"X{i + 1}" for i in range(len(sources))]
         self.skeletons: list[SceneSkeleton] = [
             SceneSkeleton(key=f"X{i + 1}", label=labels[i], role="source", recording=r, pose=_pose(r))
@@ -203,12 +205,13 @@ class ReviewScene:
         a, f = points @ self.across, points @ self.facing
         return Footprint((float(a.min()), float(a.max())), (float(f.min()), float(f.max())))
 
-    def _gap(self) -> float:
+    def _typical_size(self) -> float:
         sizes = [max(self.footprint(s, False).width, self.footprint(s, False).depth) for s in self.skeletons]
-        return self.gap_ratio * max(max(sizes), 1e-6)
+        return max(max(sizes), 1e-6)
 
     def _place(self) -> None:
-        gap = self._gap()
+        gap = self.gap_ratio * self._typical_size()
+        row_gap = max(gap, self.row_gap_ratio * self._typical_size())
         raw = {s.key: self.footprint(s, placed=False) for s in self.skeletons}
         # front row: templates side by side, centred on the origin, their front edge at forward 0
         targets: dict[str, tuple[float, float]] = {}  # key -> (across centre, forward centre)
@@ -223,9 +226,9 @@ class ReviewScene:
         back = self.sources
         if back:
             if self.arrangement == "row" or not front:
-                self._place_row(back, raw, gap, -front_depth - gap, targets)
+                self._place_row(back, raw, gap, -front_depth - row_gap, targets)
             else:
-                self._place_arc(back, raw, gap, front_width, front_depth, targets)
+                self._place_arc(back, raw, gap, row_gap, front_width, front_depth, targets)
         lowest = min(s.pose.positions[..., 1].min() for s in self.skeletons)
         for s in self.skeletons:
             centre = raw[s.key].centre
@@ -242,11 +245,11 @@ class ReviewScene:
             targets[s.key] = (cursor + fp.width / 2, front_edge - depth / 2)
             cursor += fp.width + gap
 
-    def _place_arc(self, back, raw, gap, front_width, front_depth, targets) -> None:
+    def _place_arc(self, back, raw, gap, row_gap, front_width, front_depth, targets) -> None:
         """An audience around the templates: centres on a circle about the front row's centre."""
         radii = [raw[s.key].radius for s in back]
         centre_forward = -front_depth / 2
-        clearance = math.hypot(front_width / 2, front_depth / 2) + max(radii) + gap
+        clearance = math.hypot(front_width / 2, front_depth / 2) + max(radii) + row_gap
         max_span = math.radians(150.0)
 
         def span(radius: float) -> list[float]:

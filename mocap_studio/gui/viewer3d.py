@@ -1,0 +1,456 @@
+"""The 3D review pane: sources and templates as animated skeletons, with playback controls.
+
+A thin widget over three Qt-free pieces: the playback clock (``review.playback``), the scene
+model (``review.scene``) and the renderer (``render.skeleton_actors``). Where no OpenGL context
+can exist (``QT_QPA_PLATFORM=offscreen``, a broken driver) the pane says so in words and keeps
+its clock and controls working, so frame synchronisation with the channel plots still holds.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from PySide6.QtCore import Qt, QTimer, Signal
+from PySide6.QtGui import QAction, QGuiApplication
+from PySide6.QtWidgets import (
+    QButtonGroup,
+    QCheckBox,
+    QComboBox,
+    QDoubleSpinBox,
+    QFileDialog,
+    QHBoxLayout,
+    QLabel,
+    QMenu,
+    QMessageBox,
+    QProgressDialog,
+    QPushButton,
+    QSizePolicy,
+    QSlider,
+    QToolButton,
+    QVBoxLayout,
+    QWidget,
+)
+
+from ..core.errors import MocapInputError
+from ..core.results import GroupResult
+from ..review.playback import DEFAULT_SPEED, MAX_SPEED, MIN_SPEED, PlaybackClock
+from ..review.scene import ReviewScene
+
+NO_GL_PLATFORMS = {"offscreen", "minimal", "vnc"}  # Qt platforms that cannot host a VTK render window
+TICK_MS = 15
+TEMPLATE_MODES = (("LA and NA side by side", ("la", "na")), ("LA only", ("la",)), ("NA only", ("na",)))
+COLOUR_MODES = (("Skeleton colours", "off"), ("Deviation at this frame", "frame"), ("Deviation over all frames", "overall"))
+CAMERA_BUTTONS = (("Front", "front"), ("Side", "side"), ("Top", "top"), ("Free", "free"))
+
+
+def opengl_unavailable_reason() -> str | None:
+    """Why a 3D view cannot start here, or None when an OpenGL context can be created."""
+    platform = QGuiApplication.platformName()
+    if platform in NO_GL_PLATFORMS:
+        return f"no OpenGL context (Qt platform '{platform}')"
+    try:
+        from PySide6.QtGui import QOffscreenSurface, QOpenGLContext
+    except ImportError:
+        return "no OpenGL context (Qt was built without OpenGL)"
+    context = QOpenGLContext()
+    if not context.create():
+        return "no OpenGL context (the graphics driver refused one)"
+    surface = QOffscreenSurface()
+    surface.create()
+    ok = surface.isValid() and context.makeCurrent(surface)
+    if ok:
+        context.doneCurrent()
+    return None if ok else "no OpenGL context (cannot make one current)"
+
+
+class SkeletonViewer(QWidget):
+    frameChanged = Signal(int)  # emitted whenever the shown frame changes (playback, slider, step)
+
+    def __init__(self, parent: QWidget | None = None):
+        super().__init__(parent)
+        self.playback = PlaybackClock()
+        self._result: GroupResult | None = None
+        self._scene: ReviewScene | None = None
+        self._renderer = None
+        self._plotter = None
+        self._shown_frame = 0
+        self._camera_preset = "front"
+        self._camera_placed = False
+        self._template_methods: tuple[str, ...] = ("la", "na")
+        self._colour_mode = "off"
+        self._hidden_sources: set[int] = set()
+        self._last_tick = None
+        self._unavailable_reason: str | None = None
+
+        layout = QVBoxLayout(self)
+        layout.setContentsMargins(0, 0, 0, 0)
+        layout.setSpacing(4)
+        self._view_area = self._create_view()
+        layout.addWidget(self._view_area, 1)
+        layout.addLayout(self._create_transport())
+        layout.addLayout(self._create_options())
+
+        self._timer = QTimer(self)
+        self._timer.setInterval(TICK_MS)
+        self._timer.timeout.connect(self._tick)
+        self._update_controls()
+
+    # ----- construction -------------------------------------------------------------------------
+    def _create_view(self) -> QWidget:
+        reason = opengl_unavailable_reason()
+        if reason is None:
+            try:
+                from pyvistaqt import QtInteractor
+
+                self._plotter = QtInteractor(self, auto_update=False, multi_samples=4)
+                self._plotter.set_background("#1c2026", top="#3b434d")
+                return self._plotter
+            except Exception as exc:  # any VTK/GL failure must leave a usable window behind
+                self._plotter = None
+                reason = f"no OpenGL context ({type(exc).__name__}: {exc})"
+        self._unavailable_reason = reason
+        message = QLabel(f"3D view unavailable: {reason}.\nThe plots, flags and exports still work.")
+        message.setObjectName("viewer3dUnavailable")
+        message.setAlignment(Qt.AlignCenter)
+        message.setWordWrap(True)
+        message.setStyleSheet("QLabel { background: #2b3036; color: #e6e9ed; padding: 24px; font-size: 13px; }")
+        message.setSizePolicy(QSizePolicy.Expanding, QSizePolicy.Expanding)
+        return message
+
+    def _create_transport(self) -> QHBoxLayout:
+        row = QHBoxLayout()
+        row.setContentsMargins(6, 0, 6, 0)
+        self.step_back_button = QToolButton(text="◀|", toolTip="Previous frame (←)")
+        self.step_back_button.clicked.connect(lambda: self.step(-1))
+        self.play_button = QToolButton(text="▶", toolTip="Play / pause (space)")
+        self.play_button.setMinimumWidth(34)
+        self.play_button.clicked.connect(self.toggle_play)
+        self.step_button = QToolButton(text="|▶", toolTip="Next frame (→)")
+        self.step_button.clicked.connect(lambda: self.step(1))
+        self.slider = QSlider(Qt.Horizontal)
+        self.slider.setRange(0, 0)
+        self.slider.valueChanged.connect(self.set_frame)
+        self.frame_label = QLabel("—")
+        self.frame_label.setMinimumWidth(170)
+        self.speed_box = QDoubleSpinBox(suffix="×", decimals=2, singleStep=0.05, toolTip="Playback speed; 1× is real time")
+        self.speed_box.setRange(MIN_SPEED, MAX_SPEED)
+        self.speed_box.setValue(DEFAULT_SPEED)
+        self.speed_box.valueChanged.connect(self.set_speed)
+        self.loop_box = QCheckBox("Loop", checked=True)
+        self.loop_box.toggled.connect(self._set_loop)
+        for widget in (self.step_back_button, self.play_button, self.step_button):
+            row.addWidget(widget)
+        row.addWidget(self.slider, 1)
+        row.addWidget(self.frame_label)
+        row.addWidget(QLabel("Speed"))
+        row.addWidget(self.speed_box)
+        row.addWidget(self.loop_box)
+        return row
+
+    def _create_options(self) -> QHBoxLayout:
+        row = QHBoxLayout()
+        row.setContentsMargins(6, 0, 6, 4)
+        row.addWidget(QLabel("Camera"))
+        self.camera_buttons = QButtonGroup(self)
+        self.camera_buttons.setExclusive(True)
+        for text, preset in CAMERA_BUTTONS:
+            button = QPushButton(text, checkable=True, checked=preset == self._camera_preset)
+            button.setProperty("preset", preset)
+            button.setMaximumWidth(64)
+            button.setToolTip("Orbit with the mouse" if preset == "free" else f"{text} view of the whole scene")
+            self.camera_buttons.addButton(button)
+            row.addWidget(button)
+        self.camera_buttons.buttonClicked.connect(lambda b: self.set_camera(b.property("preset")))
+        row.addSpacing(12)
+        self.template_box = QComboBox(toolTip="Which templates stand in front")
+        for text, methods in TEMPLATE_MODES:
+            self.template_box.addItem(text, methods)
+        self.template_box.currentIndexChanged.connect(lambda i: self.set_templates(self.template_box.itemData(i)))
+        row.addWidget(self.template_box)
+        self.colour_box = QComboBox(toolTip="Colour template joints by mean angular deviation from the sources")
+        for text, mode in COLOUR_MODES:
+            self.colour_box.addItem(text, mode)
+        self.colour_box.currentIndexChanged.connect(lambda i: self.set_colour_mode(self.colour_box.itemData(i)))
+        row.addWidget(self.colour_box)
+        self.sources_button = QToolButton(text="Sources", toolTip="Show or hide source recordings")
+        self.sources_button.setPopupMode(QToolButton.InstantPopup)
+        self.sources_menu = QMenu(self.sources_button)
+        self.sources_button.setMenu(self.sources_menu)
+        row.addWidget(self.sources_button)
+        row.addStretch(1)
+        self.export_button = QPushButton("Export video…", toolTip="Render the scene to MP4 or GIF at the current speed")
+        self.export_button.clicked.connect(self._ask_export_video)
+        row.addWidget(self.export_button)
+        return row
+
+    # ----- public API (the main window's) --------------------------------------------------------
+    def available(self) -> bool:
+        return self._plotter is not None
+
+    def unavailable_reason(self) -> str | None:
+        return self._unavailable_reason
+
+    @property
+    def renderer(self):
+        """The SceneRenderer drawing the current group (None without a group or without OpenGL)."""
+        return self._renderer
+
+    @property
+    def scene(self) -> ReviewScene | None:
+        return self._scene
+
+    def set_result(self, result: GroupResult | None) -> None:
+        camera = self._renderer.camera_state() if self._renderer is not None else None
+        if self._renderer is not None:
+            self._renderer.remove()
+            self._renderer = None
+        self._result, self._scene = result, None
+        if result is None:
+            self.pause()
+            self._rebuild_sources_menu()
+            self._update_controls()
+            self._render()
+            return
+        self._scene = ReviewScene.from_result(result)
+        self._hidden_sources = set()
+        self.playback.reset(result.frames, result.frame_time)
+        if self._plotter is not None:
+            from ..render.skeleton_actors import SceneRenderer
+
+            self._renderer = SceneRenderer(self._plotter, self._scene, overlay=False)  # the frame label says it
+        self._apply_template_visibility()
+        if self._renderer is not None:
+            self._renderer.set_deviation_mode(self._colour_mode if self._scene.templates else "off")
+            if self._camera_placed and camera is not None:
+                self._renderer.restore_camera(camera)  # the camera keeps its place from group to group
+            else:
+                self._renderer.apply_camera(self._camera_preset if self._camera_preset != "free" else "front")
+                self._camera_placed = True
+        self._rebuild_sources_menu()
+        self._update_controls()
+        self._show(self.playback.frame, force=True)
+
+    def refresh_templates(self) -> None:
+        """The templates changed (LCAC edit or undo): new poses for the same skeletons, in place."""
+        if self._result is None or self._scene is None:
+            return
+        for template in self._scene.templates:
+            self._scene.replace_template(template.key, self._result.template(template.key))
+            if self._renderer is not None:
+                self._renderer.refresh_template(template.key)
+        self._render()
+
+    def frame(self) -> int:
+        return self._shown_frame
+
+    def set_frame(self, frame: int) -> None:
+        """Show ``frame``; emits frameChanged only when the frame really changes, so two-way links settle."""
+        frame = self.playback.set_frame(int(frame))
+        self._show(frame)
+
+    def play(self) -> None:
+        if self._scene is None:
+            return
+        self.playback.play()
+        self._last_tick = time.monotonic()
+        self._timer.start()
+        self._show(self.playback.frame)
+        self._update_play_button()
+
+    def pause(self) -> None:
+        self.playback.pause()
+        self._timer.stop()
+        self._update_play_button()
+
+    def toggle_play(self) -> None:
+        self.pause() if self.playback.playing else self.play()
+
+    def step(self, n: int = 1) -> None:
+        self.pause()  # stepping is for looking closely: the clock stops on the frame stepped to
+        self._show(self.playback.step(n))
+
+    def advance(self, dt_seconds: float) -> int:
+        """Let ``dt_seconds`` pass on the playback clock (the timer calls this with elapsed time)."""
+        frame = self.playback.advance(dt_seconds)
+        self._show(frame)
+        if not self.playback.playing:
+            self.pause()
+        return frame
+
+    def set_speed(self, speed: float) -> None:
+        self.playback.speed = speed
+        if abs(self.speed_box.value() - self.playback.speed) > 1e-9:
+            self.speed_box.setValue(self.playback.speed)
+
+    def set_camera(self, preset: str) -> None:
+        self._camera_preset = preset
+        for button in self.camera_buttons.buttons():
+            button.setChecked(button.property("preset") == preset)
+        if self._renderer is not None and preset != "free":
+            self._renderer.apply_camera(preset)
+            self._camera_placed = True
+            self._render()
+
+    def set_templates(self, methods) -> None:
+        """Which templates stand in front: ("la", "na") side by side, or one of them."""
+        self._template_methods = tuple(methods)
+        for i in range(self.template_box.count()):
+            if tuple(self.template_box.itemData(i)) == self._template_methods:
+                self.template_box.setCurrentIndex(i)
+        self._apply_template_visibility()
+        self._render()
+
+    def set_colour_mode(self, mode: str) -> None:
+        """"off", "frame" (deviation at the shown frame) or "overall" (over all frames)."""
+        self._colour_mode = mode
+        for i in range(self.colour_box.count()):
+            if self.colour_box.itemData(i) == mode:
+                self.colour_box.setCurrentIndex(i)
+        if self._renderer is not None:
+            self._renderer.set_deviation_mode(mode)
+            self._render()
+
+    def set_source_visible(self, index: int, visible: bool) -> None:
+        if self._scene is None:
+            return
+        (self._hidden_sources.discard if visible else self._hidden_sources.add)(index)
+        key = self._scene.sources[index].key
+        if self._renderer is not None:
+            self._renderer.set_visible(key, visible)
+        else:
+            self._scene.set_source_visible(index, visible)
+        actions = [a for a in self.sources_menu.actions() if a.data() is not None]
+        if index < len(actions) and actions[index].isChecked() != visible:
+            actions[index].setChecked(visible)
+        self._render()
+
+    def screenshot(self, path) -> None:
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        if self._plotter is not None:
+            self._plotter.render()
+            self._plotter.screenshot(str(path))
+        else:
+            self.grab().save(str(path))
+
+    def export_video(self, path, *, fps: float = 30, size=(800, 600), speed: float | None = None, progress=None, cancel=None) -> int:
+        """The scene as MP4 or GIF, rendered off screen at the current speed and colouring."""
+        if self._scene is None:
+            raise MocapInputError("no group to export: average one first")
+        from ..render.video import render_video
+
+        preset = self._camera_preset if self._camera_preset != "free" else "front"
+        return render_video(
+            self._scene, path, speed=speed or self.playback.speed, fps=fps, size=size, camera=preset,
+            deviation=self._colour_mode, progress=progress, cancel=cancel,
+        )  # fmt: skip
+
+    # ----- internals -----------------------------------------------------------------------------
+    def _tick(self) -> None:
+        now = time.monotonic()
+        dt = now - (self._last_tick or now)
+        self._last_tick = now
+        self.advance(dt)
+
+    def _show(self, frame: int, force: bool = False) -> None:
+        changed = frame != self._shown_frame
+        if not (changed or force):
+            return
+        self._shown_frame = frame
+        if self._renderer is not None:
+            self._renderer.set_frame(frame)
+        self.slider.blockSignals(True)
+        self.slider.setValue(frame)
+        self.slider.blockSignals(False)
+        self._update_frame_label()
+        self._render()
+        if changed:
+            self.frameChanged.emit(frame)
+
+    def _render(self) -> None:
+        if self._plotter is not None:
+            self._plotter.render()
+
+    def _set_loop(self, loop: bool) -> None:
+        self.playback.loop = bool(loop)
+
+    def _apply_template_visibility(self) -> None:
+        if self._scene is None:
+            return
+        for template in self._scene.templates:
+            visible = template.key in self._template_methods
+            if self._renderer is not None:
+                self._renderer.set_visible(template.key, visible)
+            else:
+                template.visible = visible
+
+    def _rebuild_sources_menu(self) -> None:
+        self.sources_menu.clear()
+        if self._scene is None:
+            return
+        show_all = self.sources_menu.addAction("Show all")
+        show_all.triggered.connect(lambda: [self.set_source_visible(i, True) for i in range(len(self._scene.sources))])
+        hide_all = self.sources_menu.addAction("Hide all")
+        hide_all.triggered.connect(lambda: [self.set_source_visible(i, False) for i in range(len(self._scene.sources))])
+        self.sources_menu.addSeparator()
+        names = self._result.recording_names if self._result is not None else []
+        for i, source in enumerate(self._scene.sources):
+            name = names[i] if i < len(names) else source.label
+            action = QAction(f"{source.label}  {name}", self.sources_menu, checkable=True, checked=source.visible)
+            action.setData(i)
+            action.toggled.connect(lambda on, i=i: self.set_source_visible(i, on))
+            self.sources_menu.addAction(action)
+
+    def _update_controls(self) -> None:
+        has_group = self._scene is not None
+        self.slider.setRange(0, max(self.playback.frames - 1, 0) if has_group else 0)
+        for widget in (self.play_button, self.step_button, self.step_back_button, self.slider, self.sources_button):
+            widget.setEnabled(has_group)
+        drawing = has_group and self._renderer is not None
+        for widget in [self.template_box, self.colour_box, self.export_button, *self.camera_buttons.buttons()]:
+            widget.setEnabled(drawing)
+        self._update_frame_label()
+        self._update_play_button()
+
+    def _update_frame_label(self) -> None:
+        if self._scene is None:
+            self.frame_label.setText("no group")
+            return
+        frame = self._shown_frame
+        self.frame_label.setText(f"frame {frame + 1} / {self.playback.frames}  ·  {frame * self.playback.frame_time:.2f} s")
+
+    def _update_play_button(self) -> None:
+        self.play_button.setText("❚❚" if self.playback.playing else "▶")
+
+    def _ask_export_video(self) -> None:
+        if self._scene is None:
+            return
+        path, _ = QFileDialog.getSaveFileName(self, "Export video", "review.mp4", "MP4 video (*.mp4);;GIF animation (*.gif)")
+        if not path:
+            return
+        dialog = QProgressDialog("Rendering video…", "Cancel", 0, 100, self)
+        dialog.setWindowModality(Qt.WindowModal)
+        dialog.setMinimumDuration(300)
+
+        def progress(done: int, total: int) -> None:
+            dialog.setMaximum(total)
+            dialog.setValue(done)
+            QGuiApplication.processEvents()
+
+        try:
+            count = self.export_video(path, progress=progress, cancel=dialog.wasCanceled)
+        except MocapInputError as exc:
+            QMessageBox.warning(self, "Export video", exc.describe())
+            return
+        except KeyboardInterrupt:
+            return
+        finally:
+            dialog.close()
+        QMessageBox.information(self, "Export video", f"Wrote {path}\n{count} frames at {self.playback.speed:g}× speed.")
+
+    def closeEvent(self, event) -> None:
+        self._timer.stop()
+        if self._plotter is not None:
+            self._plotter.close()
+        super().closeEvent(event)
