@@ -247,6 +247,26 @@ def test_gimbal_flip_keeps_the_pose_and_is_undone_by_the_other_branch(demo_any):
     assert checked >= 3
 
 
+def test_engine_flags_exactly_the_injected_failures_and_lcac_repairs_them(demo_dataset):
+    from mocap_studio.core.engine import apply_lcac, average_group
+
+    manifest = manifest_of(demo_dataset)
+    injected = {(f["group"], f["channel"]) for f in manifest["correction_failures"]}
+    truths = {g["path"]: g["truth"] for g in manifest["groups"]}
+    flagged = set()
+    for group in scan_dataset(demo_dataset).groups:
+        result = average_group(group)
+        flagged |= {(group.path, flag.channel) for flag in result.flags}
+        for path, channel in sorted(injected):
+            if path != group.path:
+                continue
+            truth = np.array(truths[path][channel])
+            assert rmsd(result.curves["la"][channel], truth) > FAR_OFF
+            apply_lcac(result, channel)
+            assert rmsd(result.curves["la"][channel], truth) < FEW_DEGREES, (path, channel)
+    assert flagged == injected
+
+
 # --- the technique looks like itself in 3D ------------------------------------------------------
 
 
@@ -330,6 +350,8 @@ def test_refuses_a_folder_that_is_not_a_demo_dataset(tmp_path):
     (tmp_path / "file").write_text("x")
     with pytest.raises(MocapInputError, match="not a folder"):
         write_demo_dataset(tmp_path / "file")
+    with pytest.raises(MocapInputError, match="cannot write"):
+        write_demo_dataset(tmp_path / "file" / "demo")
     with pytest.raises(MocapInputError, match="seed"):
         write_demo_dataset(tmp_path / "new", seed=-1)
 
@@ -352,19 +374,19 @@ def test_an_interrupted_run_leaves_no_half_dataset(tmp_path, monkeypatch):
 
     def failing_write(path, data):
         if len(written) == 12:
-            raise OSError("disk full")
+            raise OSError(28, "No space left on device", str(path))
         written.append(path)
         real_write(path, data)
 
     monkeypatch.setattr(demo_data, "_write_file", failing_write)
-    with pytest.raises(OSError):
+    with pytest.raises(MocapInputError, match="No space left"):
         write_demo_dataset(tmp_path / "demo")
     assert list(tmp_path.iterdir()) == []
     monkeypatch.setattr(demo_data, "_write_file", real_write)
     previous = all_files(write_demo_dataset(tmp_path / "demo", seed=4))
     written.clear()
     monkeypatch.setattr(demo_data, "_write_file", failing_write)
-    with pytest.raises(OSError):
+    with pytest.raises(MocapInputError):
         write_demo_dataset(tmp_path / "demo", seed=5)
     assert all_files(tmp_path / "demo") == previous  # the old dataset, whole
     assert [p.name for p in tmp_path.iterdir()] == ["demo"]

@@ -10,9 +10,11 @@ fail on purpose.
 Two things make the files behave like the suit's:
 
 * The angles are written wrapped into [−180, 180), so a channel that moves through ±180 jumps by
-  about 360 in the file. The side kick is performed facing the back of the room; the suit writes
-  that heading in the Euler branch where Hips.Rz sits at 180 plus the lateral lean, so Hips.Rz
-  (and Hips.Ry) wrap in every repetition. Alg. 2 and 3 (SPEC §3) repair that.
+  about 360 in the file. The side kick is performed facing the back of the room. In this skeleton
+  the vertical axis is Hips.Ry's (Hips.Rx ≈ −90 stands the Z-up body up in the Y-up world), and a
+  heading of 180° written with |Hips.Ry| < 90, as the suit's solver does, puts the half turn into
+  Hips.Rz = 180 + lateral lean and Hips.Rx ≈ +92: Hips.Rz crosses ±180 in every repetition. The
+  punch's pulling arm (LeftArm.Rx, 92 → 205) wraps too. Alg. 2 and 3 (SPEC §3) repair both.
 * Near gimbal lock (the middle angle of Zrotation·Yrotation·Xrotation close to ±90) an inertial
   suit's solver may switch to the other Euler branch: the same rotation written as
   (z+180, 180−y, x+180). In the side kick and in the roundhouse kick the thigh abducts to about
@@ -303,7 +305,7 @@ class CanonicalMotion:
         motion = self._curves(np.clip(np.asarray(u, dtype=np.float64), 0.0, 1.0))
         if self.technique.facing_back:
             # heading +180 about the vertical (Hips.Ry in this skeleton), written in the branch the
-            # suit uses for it: Hips.Rz = 180 + lean, Hips.Ry = −(hip turn), Hips.Rx = 180 + pitch
+            # suit uses for it: Hips.Rz = 180 + lean, Hips.Ry = −(hip turn), Hips.Rx = 180 + Rx
             z, y, x = (motion[:, i] for i in self._hips)
             flipped = other_euler_branch(z, y + 180.0, x)
             for i, values in zip(self._hips, flipped):
@@ -510,8 +512,15 @@ def write_demo_dataset(out: str | Path, seed: int = 0) -> Path:
     """
     out = Path(out)
     _check_seed(seed)
-    _check_target(out)
-    files = demo_files(seed)
+    try:
+        _check_target(out)
+        _install(demo_files(seed), out)
+    except OSError as exc:  # unwritable folder, full disk: a message, not a traceback
+        raise MocapInputError(f"cannot write the demo dataset: {exc.strerror or exc}", exc.filename or out) from exc
+    return out
+
+
+def _install(files: dict[str, bytes], out: Path) -> None:
     out.parent.mkdir(parents=True, exist_ok=True)
     staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".part", dir=out.parent))
     try:
@@ -534,7 +543,6 @@ def write_demo_dataset(out: str | Path, seed: int = 0) -> Path:
     except BaseException:
         shutil.rmtree(staging, ignore_errors=True)
         raise
-    return out
 
 
 def demo_cache_folder(seed: int = 0) -> Path:
