@@ -378,8 +378,8 @@ def _rounded(values) -> list[float]:
     return [round(float(v), ROUND_DIGITS) + 0.0 for v in values]  # + 0.0: no "-0.0" in the manifest
 
 
-def _group_files(technique: Technique, seed: int, index: int) -> tuple[dict[str, bytes], dict, dict | None]:
-    """The group's BVH files, its manifest entry and its correction-failure entry."""
+def _group_files(technique: Technique, seed: int, index: int) -> tuple[dict[str, bytes], dict, list[dict]]:
+    """The group's BVH files, its manifest entry and its correction-failure entries."""
     skeleton = suit_skeleton()
     canonical = CanonicalMotion(technique, skeleton)
     rng = np.random.default_rng([seed, index])
@@ -389,11 +389,7 @@ def _group_files(technique: Technique, seed: int, index: int) -> tuple[dict[str,
     }
     length = max(rep.motion.shape[0] for rep in repetitions)
     truth_motion = canonical(np.linspace(0.0, 1.0, length))
-    truth = {
-        name: _rounded(truth_motion[:, i])
-        for i, name in enumerate(skeleton.channel_names)
-        if name in set(skeleton.rotation_channel_names)
-    }
+    truth = {name: _rounded(truth_motion[:, skeleton.channel_index(name)]) for name in skeleton.rotation_channel_names}
     entry = {
         "path": technique.path,
         "technique": technique.name,
@@ -417,10 +413,11 @@ def _group_files(technique: Technique, seed: int, index: int) -> tuple[dict[str,
         },
         "truth": truth,
     }
-    failures = None
+    failures = []
     flipped = [rep.file for rep in repetitions if rep.flipped_frames]
     if technique.flip is not None and flipped:
         joint, threshold = technique.flip.joint, technique.flip.threshold
+        # Ry is not listed: 180 − y stays within a few degrees of y near ±90, so it still averages
         failures = [
             {
                 "group": technique.path,
@@ -458,7 +455,7 @@ def demo_files(seed: int = 0) -> dict[str, bytes]:
         group_files, entry, group_failures = _group_files(technique, seed, index)
         files.update({f"{technique.path}/{name}": data for name, data in group_files.items()})
         groups.append(entry)
-        failures.extend(group_failures or [])
+        failures.extend(group_failures)
     manifest = {
         "generator": GENERATOR,
         "version": DEMO_VERSION,
