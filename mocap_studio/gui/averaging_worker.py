@@ -32,8 +32,7 @@ class AveragingWorker(QObject):
 
     @Slot(object)
     def run(self, job: AveragingJob) -> None:
-        from ..core.engine import AveragingCancelled
-
+        """Exactly one of finished, failed or cancelled is emitted per job, whatever happens."""
         self._cancel.clear()
         group = job.group_path
 
@@ -42,10 +41,11 @@ class AveragingWorker(QObject):
 
         try:
             outcome = self._workspace.run_job(job, progress=progress, cancel=self._cancel.is_set)
-        except AveragingCancelled:
-            self.cancelled.emit(job)
         except Exception as exc:  # noqa: BLE001 - any failure is reported, the thread lives on
-            self.failed.emit(job, describe_exception(exc), traceback.format_exc())
+            if type(exc).__name__ == "AveragingCancelled":
+                self.cancelled.emit(job)
+            else:
+                self.failed.emit(job, describe_exception(exc), traceback.format_exc())
         else:
             self.finished.emit(job, outcome)
 
