@@ -424,3 +424,57 @@ def cross_set(
 
 def with_method(options: ClassifierOptions, method: str) -> ClassifierOptions:
     return replace(options, method=method)
+
+
+# ---- one run, as the GUI asks for it --------------------------------------------------------------
+
+
+@dataclass
+class RecognitionRun:
+    """An evaluation with the sets it came from, so that any item can be shown beside a template."""
+
+    evaluation: Evaluation
+    train: LabelledSet
+    test: LabelledSet | None = None
+
+    def item(self, file: str) -> LabelledRecording:
+        source = self.train if self.test is None else self.test
+        for item in source.items:
+            if item.file == file:
+                return item
+        raise KeyError(file)
+
+    def template_members(self, file: str, label: str) -> list[LabelledRecording]:
+        """The training recordings of ``label`` that made the template ``file`` was compared with:
+        in leave-one-out, the recording's own class without it."""
+        members = self.train.of_class(label)
+        if self.test is None:
+            members = [m for m in members if m.file != file]
+        return members
+
+
+def run_recognition(
+    train_root,
+    *,
+    test_root=None,
+    classes: str = "",
+    options: ClassifierOptions = PAPER_OPTIONS,
+    cache: TemplateCache | None = None,
+    progress: ProgressCallback | None = None,
+    cancel: CancelCheck | None = None,
+) -> RecognitionRun:
+    """Leave-one-out within ``train_root`` when ``test_root`` is None, else cross-set."""
+    train = load_labelled_set(train_root, classes)
+    if test_root is None:
+        return RecognitionRun(leave_one_out(train, options, cache=cache, progress=progress, cancel=cancel), train)
+    test = load_labelled_set(test_root, classes)
+    return RecognitionRun(cross_set(train, test, options, cache=cache, progress=progress, cancel=cancel), train, test)
+
+
+def full_template(members: list[LabelledRecording], method: str, label: str) -> Recording:
+    """The complete template (every joint) of a class, for showing beside a recording; the
+    classifier's own templates carry only the feature joints."""
+    if len(members) < 2:
+        raise MocapInputError(f"class {label!r} needs at least 2 recordings for a template, has {len(members)}")
+    result = average_group([m.recording for m in members], AveragingParameters(methods=(method,)), group_path=label)
+    return result.template(method)
