@@ -159,3 +159,31 @@ def test_real_kicks_of_different_classes_rank_the_kicking_leg_first(
         assert main(["compare", str(tmp_path / "template.bvh"), str(student), "--json"]) == 0
         ranking = [j["joint"] for j in json.loads(capsys.readouterr().out)["joints"]]
         assert ranking[0] in (f"{kicking_leg}Thigh", f"{kicking_leg}Leg"), ranking[:4]
+
+
+def test_compare_scene_places_the_figures_apart_and_follows_the_warp():
+    from mocap_studio.recognition.compare_scene import CompareScene
+
+    template = kick(100)
+    slower = template.with_motion(resample_motion(template.motion, 150))
+    for view in ("front", "side"):
+        scene = CompareScene.build(template, slower, view=view)
+        for frame in (0, 75, 149):
+            t, s = scene.template_points(frame), scene.student_points(frame)
+            assert t[:, 0].max() < s[:, 0].min()  # template on the left, never overlapping
+            # the same pose at aligned frames: the two drawings differ by a shift only
+            np.testing.assert_allclose(t - t.mean(axis=0), s - s.mean(axis=0), atol=1e-6)
+        low, high = scene.bounds()
+        assert low[1] == pytest.approx(0.0)  # feet on the floor line
+
+
+def test_recognition_core_does_not_load_qt():
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, mocap_studio.recognition.classifier, mocap_studio.recognition.compare, "
+        "mocap_studio.recognition.compare_scene, mocap_studio.cli.classify, mocap_studio.cli.compare; "
+        "sys.exit(1 if any(m.startswith(('PySide6', 'pyqtgraph', 'pyvistaqt')) for m in sys.modules) else 0)"
+    )
+    assert subprocess.run([sys.executable, "-c", code]).returncode == 0
