@@ -51,8 +51,8 @@ REPETITIONS = 10
 DURATION_SPREAD = 0.12  # repetitions last within ±12 % of nominal (the brief allows ±15 %)
 HIP_HEIGHT = 93.25843  # Hips.Dy of the real recordings: the root stays put, the legs carry the body
 # time-warp coefficients a_1, a_2 of w(v) = v + Σ a_j sin(jπv)/(jπ): a repetition runs up to
-# about 3 % of its duration ahead of or behind the canonical timing
-WARP_AMPLITUDE = np.array([0.08, 0.06])
+# about 2.5 % of its duration ahead of or behind the canonical timing
+WARP_AMPLITUDE = np.array([0.06, 0.045])
 ROTATION_ORDER = ("Rz", "Ry", "Rx")  # Zrotation Yrotation Xrotation, as the suit writes them
 ROUND_DIGITS = 6
 
