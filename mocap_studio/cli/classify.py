@@ -27,7 +27,7 @@ def add_arguments(parser):
     parser.add_argument("--classes", metavar="REGEX", default="", help="only groups whose folder name matches (re.search)")
     parser.add_argument(
         "--features", choices=tuple(FEATURE_MODES), default="paper",
-        help="paper: the twelve angles as in the paper (default); improved: centred angles plus their rates of change",
+        help="paper: the twelve angles as in the paper (default); improved: smoothed, centred angles plus their rates of change",
     )  # fmt: skip
     parser.add_argument("--window", type=int, metavar="FRAMES", help="Sakoe–Chiba band of the classifier's DTW")
     parser.add_argument("--json", action="store_true", help="print JSON instead of the table")
@@ -39,6 +39,7 @@ def options_from_args(args) -> ClassifierOptions:
         raise MocapInputError(f"--window must be ≥ 0, got {args.window}")
     return ClassifierOptions(
         method=args.method,
+        smoothing=base.smoothing,
         centred=base.centred,
         velocity_weight=base.velocity_weight,
         velocity_smoothing=base.velocity_smoothing,

@@ -54,7 +54,7 @@ PROTOCOL_CHOICES = (("Leave-one-out within the training set", "loo"), ("Training
 METHOD_CHOICES = (("LA (Kalman)", "la"), ("NA (DBA)", "na"))
 FEATURE_CHOICES = (
     ("Paper: the twelve angles", "paper"),
-    ("Improved: centred angles and their rates", "improved"),
+    ("Improved: smoothed, centred angles and their rates", "improved"),
 )
 HEATMAP = "Blues"
 

@@ -46,6 +46,9 @@ class ClassifierOptions:
     """How templates are made and sequences compared.
 
     method: the averaging that makes each class template (``la`` or ``na``).
+    smoothing: Gaussian σ (frames) applied to the angles of templates and recordings alike. An
+        averaged template is smooth, a single recording carries sensor jitter the template
+        never had; smoothing both compares like with like. 0 = off.
     centred: subtract from each angle its mean over the sequence. The stance a technique starts
         from and the suit's fit change from one session to another and shift whole angle
         curves; the shape of the movement is what tells the kicks apart.
@@ -56,6 +59,7 @@ class ClassifierOptions:
     """
 
     method: str = "la"
+    smoothing: float = 0.0
     centred: bool = False
     velocity_weight: float = 0.0
     velocity_smoothing: float = 2.0
@@ -64,15 +68,17 @@ class ClassifierOptions:
     def __post_init__(self):
         if self.method not in METHODS:
             raise ValueError(f"method must be one of {', '.join(METHODS)}, got {self.method!r}")
-        if self.velocity_weight < 0 or self.velocity_smoothing < 0:
-            raise ValueError("velocity_weight and velocity_smoothing must be ≥ 0")
+        if self.velocity_weight < 0 or self.velocity_smoothing < 0 or self.smoothing < 0:
+            raise ValueError("smoothing, velocity_weight and velocity_smoothing must be ≥ 0")
 
     @property
     def is_paper(self) -> bool:
-        return not self.centred and self.velocity_weight == 0 and self.window is None
+        return not self.centred and not self.smoothing and self.velocity_weight == 0 and self.window is None
 
     def describe(self) -> str:
         parts = [f"{self.method.upper()} templates", "12 angles"]
+        if self.smoothing:
+            parts.append(f"smoothed (σ {self.smoothing:g} frames)")
         if self.centred:
             parts.append("centred")
         if self.velocity_weight:
@@ -86,14 +92,17 @@ class ClassifierOptions:
 
 
 PAPER_OPTIONS = ClassifierOptions()
-IMPROVED_OPTIONS = ClassifierOptions(centred=True, velocity_weight=10.0, velocity_smoothing=2.0)
+IMPROVED_OPTIONS = ClassifierOptions(smoothing=4.0, centred=True, velocity_weight=10.0, velocity_smoothing=2.0)
 FEATURE_MODES = {"paper": PAPER_OPTIONS, "improved": IMPROVED_OPTIONS}
 
 
 def sequence_features(angles: np.ndarray, options: ClassifierOptions) -> np.ndarray:
     """What the DTW compares, (frames, D), from the twelve angles (frames, 12)."""
     angles = np.asarray(angles, dtype=np.float64)
-    parts = [angles - angles.mean(axis=0) if options.centred else angles]
+    shape = angles
+    if options.smoothing > 0:
+        shape = gaussian_filter1d(angles, options.smoothing, axis=0, mode="nearest")
+    parts = [shape - shape.mean(axis=0) if options.centred else shape]
     if options.velocity_weight:
         smooth = angles
         if options.velocity_smoothing > 0:
