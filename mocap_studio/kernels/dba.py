@@ -9,47 +9,51 @@ rise), or after ``max_iter`` updates. The mean update does not minimise the symm
 so the cost is not guaranteed to fall: the best average seen is returned.
 
 Because that abs-cost DBA often stalls in a worse average than the classic squared-cost DBA
-(tslearn's, Petitjean's original), ``refine=True`` (default, 1-D) also runs the squared-cost,
-symmetric1 DBA from the same start with the same iteration cap (stop: mean squared cost
-changes by less than tol, tslearn's rule) and scores its iterates under OUR cost; the best
-average under our cost over both runs is returned (``iterations`` = updates of the run that
-produced it). The 1-D kernels align all K series in one batched pass (innermost loop over
-the series). Multivariate (K, L, d) input uses the plain abs-cost DBA only.
+(tslearn's ``dtw_barycenter_averaging``, Petitjean's original), ``refine=True`` (default, 1-D)
+also runs tslearn's algorithm from the same start: squared local cost, symmetric1 steps, its
+tie rule, the mean update, at most ``max_iter`` updates, stopping after the update whose mean
+squared cost changed by less than ``tol`` or rose. Every average it produces -- its final one
+included, which is what tslearn returns -- is scored under OUR cost, and the best average under
+our cost over both runs is returned (``iterations`` = updates of the run that produced it).
+That makes "no worse than tslearn from the same start" hold by construction, not by luck.
+
+Speed: the 1-D kernels align all K series in one pass per iteration, innermost loop over the
+series (vectorised; flat arrays with unsigned offsets so numba emits no negative-index fix-ups);
+the path of every series is backtracked from one step byte per cell chosen at fill time with
+the same comparisons a backtrack over the accumulated costs would make, so the results are
+those of the plain algorithm, bit for bit. The squared-cost pass computes our cost of the same
+average in the same sweep, so scoring the tslearn run costs almost nothing.
+Multivariate (K, L, d) input uses the plain abs-cost DBA only.
 """
 
 from __future__ import annotations
 
-import os
-from concurrent.futures import ThreadPoolExecutor
+import math
 
 import numpy as np
-from numba import njit
+from numba import njit, uint64
 
 from mocap_studio.kernels.dtw import (
-    _back_step,
+    STEP_HORIZONTAL,
+    STEP_VERTICAL,
+    backtrack_steps,
     dtw_distance_1d_kernel,
     dtw_distance_nd_kernel,
-    fill_cost_matrix_1d,
-    fill_cost_matrix_nd,
+    fill_steps_nd,
 )
+from mocap_studio.kernels.parallel import parallel_map
 
 __all__ = ["medoid_index", "dba", "dba_many"]
 
 
 # --------------------------------------------------------------------------------------------
-# numba kernels
+# medoid
 # --------------------------------------------------------------------------------------------
 
 
 @njit(nogil=True, cache=True)
-def medoid_index_1d_kernel(series, window):
-    k = series.shape[0]
-    dist = np.zeros((k, k))
-    for a in range(k):
-        for b in range(a + 1, k):
-            d = dtw_distance_1d_kernel(series[a], series[b], window, 0)
-            dist[a, b] = d
-            dist[b, a] = d
+def _argmin_row_sums(dist):
+    k = dist.shape[0]
     best = 0
     best_sum = np.inf
     for a in range(k):
@@ -60,6 +64,19 @@ def medoid_index_1d_kernel(series, window):
             best_sum = s
             best = a
     return best
+
+
+@njit(nogil=True, cache=True)
+def medoid_index_1d_kernel(series, window):
+    """K(K-1)/2 distances d(series[a], series[b]), a < b, each computed once."""
+    k = series.shape[0]
+    dist = np.zeros((k, k))
+    for a in range(k):
+        for b in range(a + 1, k):
+            d = dtw_distance_1d_kernel(series[a], series[b], window, 0)
+            dist[a, b] = d
+            dist[b, a] = d
+    return _argmin_row_sums(dist)
 
 
 @njit(nogil=True, cache=True)
@@ -71,30 +88,16 @@ def medoid_index_nd_kernel(series, window):
             d = dtw_distance_nd_kernel(series[a], series[b], window)
             dist[a, b] = d
             dist[b, a] = d
-    best = 0
-    best_sum = np.inf
-    for a in range(k):
-        s = 0.0
-        for b in range(k):
-            s += dist[a, b]
-        if s < best_sum:
-            best_sum = s
-            best = a
-    return best
+    return _argmin_row_sums(dist)
 
 
-@njit(nogil=True, cache=True)
-def _align_accumulate_1d(avg, s, window, g, lc, sums, counts):
-    dist = fill_cost_matrix_1d(avg, s, window, 0, g, lc)
-    i = avg.shape[0] - 1
-    j = s.shape[0] - 1
-    sums[i] += s[j]
-    counts[i] += 1.0
-    while i > 0 or j > 0:
-        i, j = _back_step(g, lc, i, j)
-        sums[i] += s[j]
-        counts[i] += 1.0
-    return dist
+# --------------------------------------------------------------------------------------------
+# batched 1-D passes: the average (n,) against K series at once.
+# xt is the series transposed and flattened: sample j of series k at xt[j*K + k]; rows are
+# flat (m*K,) work arrays; steps is flat (n*m*K,), cell (i, j) of series k at (i*m + j)*K + k.
+# Steps are int64, not bytes: LLVM vectorises the selects and the 8-byte store, while the
+# narrowing store to uint8 made the sweep twice as slow (measured) -- memory is not the limit.
+# --------------------------------------------------------------------------------------------
 
 
 @njit(nogil=True, cache=True, inline="always")
@@ -111,180 +114,201 @@ def _band_lims(i, m, window):
 
 
 @njit(nogil=True, cache=True)
-def _fill_batch(avg, xt, window, squared, g):
-    """Accumulated costs of avg (n,) against all K series at once: xt (m, K), g (n, m, K).
-    squared=False: symmetric2 with |a - x| (the DTW of kernels.dtw, identical arithmetic);
-    squared=True: symmetric1 with (a - x)^2 (tslearn's DBA). The innermost loop runs over
-    the K series, which the compiler vectorises."""
+def _abs_pass(avg, xt, m, kk, window, prev, cur, steps, keep_steps, per):
+    """symmetric2/abs DTW of avg against every series: per[k] = distance; with keep_steps the
+    step of every cell (dtw-python's tie rule: diagonal, (i, j-1), (i-1, j)) goes to steps.
+    Returns the total."""
     n = avg.shape[0]
-    m = xt.shape[0]
-    kk = xt.shape[1]
+    K = uint64(kk)
+    M = uint64(m)
+    if window >= 0:
+        prev[:] = np.inf
+        cur[:] = np.inf
     for i in range(n):
         jlo, jhi = _band_lims(i, m, window)
         ai = avg[i]
-        for j in range(0, jlo):
-            for k in range(kk):
-                g[i, j, k] = np.inf
-        for j in range(jhi + 1, m):
-            for k in range(kk):
-                g[i, j, k] = np.inf
-        j0 = jlo
-        if i == 0:
-            for k in range(kk):
-                d = ai - xt[0, k]
-                g[0, 0, k] = d * d if squared else abs(d)
-            for j in range(1, jhi + 1):
-                for k in range(kk):
-                    d = ai - xt[j, k]
-                    c = d * d if squared else abs(d)
-                    g[0, j, k] = g[0, j - 1, k] + c
-            continue
-        if j0 == 0:
-            for k in range(kk):
-                d = ai - xt[0, k]
-                c = d * d if squared else abs(d)
-                g[i, 0, k] = g[i - 1, 0, k] + c
-            j0 = 1
-        if squared:
-            for j in range(j0, jhi + 1):
-                for k in range(kk):
-                    d = ai - xt[j, k]
-                    c = d * d
-                    v = g[i - 1, j - 1, k]
-                    t = g[i - 1, j, k]
-                    v = t if t < v else v
-                    t = g[i, j - 1, k]
-                    v = t if t < v else v
-                    g[i, j, k] = v + c
-        else:
-            for j in range(j0, jhi + 1):
-                for k in range(kk):
-                    c = abs(ai - xt[j, k])
-                    v = g[i - 1, j - 1, k] + 2.0 * c
-                    t = g[i - 1, j, k] + c
-                    v = t if t < v else v
-                    t = g[i, j - 1, k] + c
-                    v = t if t < v else v
-                    g[i, j, k] = v
-
-
-@njit(nogil=True, cache=True)
-def _backtrack_accumulate(avg, xt, g, k, squared, sums, counts):
-    """Walk series k's path back from (n-1, m-1), adding aligned samples to sums/counts.
-    Ties: symmetric2/abs as dtw-python (diagonal, (i, j-1), (i-1, j)); symmetric1/squared
-    diagonal, (i-1, j), (i, j-1)."""
-    n = avg.shape[0]
-    m = xt.shape[0]
-    i = n - 1
-    j = m - 1
-    sums[i] += xt[j, k]
-    counts[i] += 1.0
-    while i > 0 or j > 0:
-        if i == 0:
-            j -= 1
-        elif j == 0:
-            i -= 1
-        elif squared:
-            best = g[i - 1, j - 1, k]
-            bi = i - 1
-            bj = j - 1
-            if g[i - 1, j, k] < best:
-                best = g[i - 1, j, k]
-                bi = i - 1
-                bj = j
-            if g[i, j - 1, k] < best:
-                bi = i
-                bj = j - 1
-            i = bi
-            j = bj
-        else:
-            c = abs(avg[i] - xt[j, k])
-            best = g[i - 1, j - 1, k] + 2.0 * c
-            bi = i - 1
-            bj = j - 1
-            t = g[i, j - 1, k] + c
-            if t < best:
-                best = t
-                bi = i
-                bj = j - 1
-            t = g[i - 1, j, k] + c
-            if t < best:
-                bi = i - 1
-                bj = j
-            i = bi
-            j = bj
-        sums[i] += xt[j, k]
-        counts[i] += 1.0
-
-
-@njit(nogil=True, cache=True)
-def _total_distance_batch(avg, xt, window, prev, cur):
-    """Sum over the K series of the symmetric2/abs DTW distance to avg (two rows (m, K))."""
-    n = avg.shape[0]
-    m = xt.shape[0]
-    kk = xt.shape[1]
-    for i in range(n):
-        jlo, jhi = _band_lims(i, m, window)
-        ai = avg[i]
+        row = uint64(i) * M * K
         if jlo > 0:
-            for k in range(kk):
-                cur[jlo - 1, k] = np.inf
+            b = uint64(jlo - 1) * K
+            for k in range(K):
+                cur[b + k] = np.inf
         if i == 0:
-            for k in range(kk):
-                cur[0, k] = abs(ai - xt[0, k])
-            for j in range(1, jhi + 1):
-                for k in range(kk):
-                    cur[j, k] = cur[j - 1, k] + abs(ai - xt[j, k])
+            for k in range(K):
+                cur[k] = abs(ai - xt[k])
+            for j in range(uint64(1), uint64(jhi + 1)):
+                b = j * K
+                a = b - K
+                for k in range(K):
+                    cur[b + k] = cur[a + k] + abs(ai - xt[b + k])
+                if keep_steps:
+                    for k in range(K):
+                        steps[row + b + k] = STEP_HORIZONTAL
+            prev, cur = cur, prev
+            continue
+        j0 = jlo
+        if j0 == 0:
+            for k in range(K):
+                cur[k] = prev[k] + abs(ai - xt[k])
+            if keep_steps:
+                for k in range(K):
+                    steps[row + k] = STEP_VERTICAL
+            j0 = 1
+        if keep_steps:
+            for j in range(uint64(j0), uint64(jhi + 1)):
+                b = j * K
+                a = b - K
+                for k in range(K):
+                    c = abs(ai - xt[b + k])
+                    best = prev[a + k] + 2.0 * c
+                    t = cur[a + k] + c
+                    s = 1 if t < best else 0
+                    best = t if t < best else best
+                    t = prev[b + k] + c
+                    s = 2 if t < best else s
+                    best = t if t < best else best
+                    cur[b + k] = best
+                    steps[row + b + k] = s
         else:
-            j0 = jlo
-            if j0 == 0:
-                for k in range(kk):
-                    cur[0, k] = prev[0, k] + abs(ai - xt[0, k])
-                j0 = 1
-            for j in range(j0, jhi + 1):
-                for k in range(kk):
-                    c = abs(ai - xt[j, k])
-                    v = prev[j - 1, k] + 2.0 * c
-                    t = prev[j, k] + c
-                    v = t if t < v else v
-                    t = cur[j - 1, k] + c
-                    v = t if t < v else v
-                    cur[j, k] = v
+            for j in range(uint64(j0), uint64(jhi + 1)):
+                b = j * K
+                a = b - K
+                for k in range(K):
+                    c = abs(ai - xt[b + k])
+                    best = prev[a + k] + 2.0 * c
+                    t = cur[a + k] + c
+                    best = t if t < best else best
+                    t = prev[b + k] + c
+                    best = t if t < best else best
+                    cur[b + k] = best
         prev, cur = cur, prev
     total = 0.0
+    last = uint64(m - 1) * K
     for k in range(kk):
-        total += prev[m - 1, k]
+        per[k] = prev[last + uint64(k)]
+        total += per[k]
     return total
 
 
 @njit(nogil=True, cache=True)
-def _final_costs(g, m, out):
-    n = g.shape[0]
+def _squared_pass(avg, xt, m, kk, window, sq_prev, sq_cur, ab_prev, ab_cur, steps, per_sq, per_abs):
+    """tslearn's alignment -- squared cost, symmetric1, tie rule diagonal, (i-1, j), (i, j-1) --
+    with its steps, and in the same sweep our symmetric2/abs distances of the same average.
+    Fills per_sq (accumulated squared costs) and per_abs; returns our total."""
+    n = avg.shape[0]
+    K = uint64(kk)
+    M = uint64(m)
+    if window >= 0:
+        sq_prev[:] = np.inf
+        sq_cur[:] = np.inf
+        ab_prev[:] = np.inf
+        ab_cur[:] = np.inf
+    for i in range(n):
+        jlo, jhi = _band_lims(i, m, window)
+        ai = avg[i]
+        row = uint64(i) * M * K
+        if jlo > 0:
+            b = uint64(jlo - 1) * K
+            for k in range(K):
+                sq_cur[b + k] = np.inf
+                ab_cur[b + k] = np.inf
+        if i == 0:
+            for k in range(K):
+                d = ai - xt[k]
+                sq_cur[k] = d * d
+                ab_cur[k] = abs(d)
+            for j in range(uint64(1), uint64(jhi + 1)):
+                b = j * K
+                a = b - K
+                for k in range(K):
+                    d = ai - xt[b + k]
+                    sq_cur[b + k] = sq_cur[a + k] + d * d
+                    ab_cur[b + k] = ab_cur[a + k] + abs(d)
+                    steps[row + b + k] = STEP_HORIZONTAL
+            sq_prev, sq_cur = sq_cur, sq_prev
+            ab_prev, ab_cur = ab_cur, ab_prev
+            continue
+        j0 = jlo
+        if j0 == 0:
+            for k in range(K):
+                d = ai - xt[k]
+                sq_cur[k] = sq_prev[k] + d * d
+                ab_cur[k] = ab_prev[k] + abs(d)
+                steps[row + k] = STEP_VERTICAL
+            j0 = 1
+        for j in range(uint64(j0), uint64(jhi + 1)):
+            b = j * K
+            a = b - K
+            for k in range(K):
+                d = ai - xt[b + k]
+                best = sq_prev[a + k]
+                t = sq_prev[b + k]
+                s = 2 if t < best else 0
+                best = t if t < best else best
+                t = sq_cur[a + k]
+                s = 1 if t < best else s
+                best = t if t < best else best
+                sq_cur[b + k] = best + d * d
+                steps[row + b + k] = s
+                c = abs(d)
+                best = ab_prev[a + k] + 2.0 * c
+                t = ab_cur[a + k] + c
+                best = t if t < best else best
+                t = ab_prev[b + k] + c
+                best = t if t < best else best
+                ab_cur[b + k] = best
+        sq_prev, sq_cur = sq_cur, sq_prev
+        ab_prev, ab_cur = ab_cur, ab_prev
     total = 0.0
-    for k in range(g.shape[2]):
-        out[k] = g[n - 1, m - 1, k]
-        total += out[k]
+    last = uint64(m - 1) * K
+    for k in range(kk):
+        per_sq[k] = sq_prev[last + uint64(k)]
+        per_abs[k] = ab_prev[last + uint64(k)]
+        total += per_abs[k]
     return total
+
+
+@njit(nogil=True, cache=True)
+def _mean_update(steps, xt, n, m, kk, sums, counts, avg):
+    """Walk every series' path back from (n-1, m-1) along its step bytes, summing the samples
+    aligned to each average index (series by series, each path from its end, as a backtrack
+    over the cost matrix would), then avg = sums / counts."""
+    K = uint64(kk)
+    M = uint64(m)
+    sums[:] = 0.0
+    counts[:] = 0.0
+    for k in range(K):
+        i = n - 1
+        j = m - 1
+        sums[i] += xt[uint64(j) * K + k]
+        counts[i] += 1.0
+        while i > 0 or j > 0:
+            s = steps[(uint64(i) * M + uint64(j)) * K + k]
+            if s != STEP_HORIZONTAL:
+                i -= 1
+            if s != STEP_VERTICAL:
+                j -= 1
+            sums[i] += xt[uint64(j) * K + k]
+            counts[i] += 1.0
+    for i in range(n):
+        avg[i] = sums[i] / counts[i]
 
 
 @njit(nogil=True, cache=True)
 def dba_batch_kernel(series, initial, max_iter, tol, window, history, refine):
     """1-D DBA with every series aligned in one batched pass per iteration.
 
-    Phase 1 (SPEC §5): symmetric2/abs alignments, mean update, stop when the total cost
-    falls by less than tol relative, best average kept. Phase 2 (refine): squared-cost
-    symmetric1 alignments with the mean update from the same start (tslearn's DBA, whose
-    stop rule -- mean squared cost changing by less than tol -- it shares), each iterate
-    scored under our cost; the best average under our cost over both phases is returned.
+    Phase 1 (SPEC §5): symmetric2/abs alignments, mean update, stop when the total cost falls
+    by less than tol relative, best average kept. Phase 2 (refine): tslearn's DBA from the
+    same start (see the module docstring), each average it makes scored under our cost.
     Returns (best, best_cost, updates of the phase that produced best, n_evals of phase 1)."""
     kk = series.shape[0]
     m = series.shape[1]
     n = initial.shape[0]
-    xt = np.ascontiguousarray(series.T)
-    g = np.empty((n, m, kk))
-    prev_row = np.full((m, kk), np.inf)
-    cur_row = np.full((m, kk), np.inf)
+    xt = np.ascontiguousarray(series.T).reshape(m * kk)
+    steps = np.empty(n * m * kk, dtype=np.int64)
+    rows = np.empty((4, m * kk))
     per = np.empty(kk)
+    per_sq = np.empty(kk)
     sums = np.empty(n)
     counts = np.empty(n)
     avg = initial.copy()
@@ -294,113 +318,47 @@ def dba_batch_kernel(series, initial, max_iter, tol, window, history, refine):
     it = 0
     n_eval = 0
     while True:
-        if it >= max_iter:
-            cost = _total_distance_batch(avg, xt, window, prev_row, cur_row)
-        else:
-            _fill_batch(avg, xt, window, False, g)
-            cost = _final_costs(g, m, per)
+        last = it >= max_iter
+        cost = _abs_pass(avg, xt, m, kk, window, rows[0], rows[1], steps, not last, per)
         history[n_eval] = cost
         n_eval += 1
         if cost < best_cost:
             best_cost = cost
             best[:] = avg
-        if it >= max_iter:
+        if last:
             break
         if prev_cost < np.inf and (prev_cost - cost) <= tol * prev_cost:
             break
         prev_cost = cost
-        sums[:] = 0.0
-        counts[:] = 0.0
-        for k in range(kk):
-            _backtrack_accumulate(avg, xt, g, k, False, sums, counts)
-        for i in range(n):
-            avg[i] = sums[i] / counts[i]
+        _mean_update(steps, xt, n, m, kk, sums, counts, avg)
         it += 1
     best_it = it
-    if refine:
+    if refine and max_iter > 0:
         avg[:] = initial
-        prev2 = np.inf
-        it2 = 0
-        while it2 < max_iter:
-            _fill_batch(avg, xt, window, True, g)
-            c2 = _final_costs(g, m, per)
-            if prev2 < np.inf and abs(prev2 - c2) / kk < tol:
-                break
-            prev2 = c2
-            sums[:] = 0.0
-            counts[:] = 0.0
-            for k in range(kk):
-                _backtrack_accumulate(avg, xt, g, k, True, sums, counts)
-            for i in range(n):
-                avg[i] = sums[i] / counts[i]
-            it2 += 1
-            cost = _total_distance_batch(avg, xt, window, prev_row, cur_row)
-            if cost < best_cost:
+        mean_sq_prev = np.inf
+        for it2 in range(max_iter):
+            cost = _squared_pass(avg, xt, m, kk, window, rows[0], rows[1], rows[2], rows[3],
+                                 steps, per_sq, per)
+            # avg is the average of update it2 (it2 = 0: the start, scored in phase 1)
+            if it2 > 0 and cost < best_cost:
                 best_cost = cost
                 best[:] = avg
                 best_it = it2
-    return best, best_cost, best_it, n_eval
-
-
-@njit(nogil=True, cache=True)
-def dba_1d_kernel(series, initial, max_iter, tol, window, history):
-    """DBA over series (K, L) from initial (L,). history gets the cost of every average
-    evaluated (length >= max_iter + 1). Returns (best average, best cost, updates, n_evals)."""
-    k = series.shape[0]
-    m = series.shape[1]
-    n = initial.shape[0]
-    avg = initial.copy()
-    best = initial.copy()
-    best_cost = np.inf
-    prev_cost = np.inf
-    g = np.empty((n, m))
-    lc = np.empty((n, m))
-    sums = np.empty(n)
-    counts = np.empty(n)
-    it = 0
-    n_eval = 0
-    while True:
-        sums[:] = 0.0
-        counts[:] = 0.0
-        cost = 0.0
-        if it >= max_iter:
-            # last evaluation: distances only
-            for s in range(k):
-                cost += dtw_distance_1d_kernel(avg, series[s], window, 0)
-        else:
-            for s in range(k):
-                cost += _align_accumulate_1d(avg, series[s], window, g, lc, sums, counts)
-        history[n_eval] = cost
-        n_eval += 1
+            mean_sq = 0.0
+            for k in range(kk):
+                r = math.sqrt(per_sq[k])  # tslearn squares the distance it returns
+                mean_sq += r * r
+            mean_sq /= kk
+            _mean_update(steps, xt, n, m, kk, sums, counts, avg)
+            if abs(mean_sq_prev - mean_sq) < tol or mean_sq_prev < mean_sq:
+                break
+            mean_sq_prev = mean_sq
+        cost = _abs_pass(avg, xt, m, kk, window, rows[0], rows[1], steps, False, per)
         if cost < best_cost:
             best_cost = cost
             best[:] = avg
-        if it >= max_iter:
-            break
-        if prev_cost < np.inf and (prev_cost - cost) <= tol * prev_cost:
-            break
-        prev_cost = cost
-        for i in range(n):
-            avg[i] = sums[i] / counts[i]
-        it += 1
-    return best, best_cost, it, n_eval
-
-
-@njit(nogil=True, cache=True)
-def _align_accumulate_nd(avg, s, window, g, lc, sums, counts):
-    dist = fill_cost_matrix_nd(avg, s, window, g, lc)
-    d = avg.shape[1]
-    i = avg.shape[0] - 1
-    j = s.shape[0] - 1
-    for c in range(d):
-        sums[i, c] += s[j, c]
-    counts[i] += 1.0
-    while i > 0 or j > 0:
-        i, j = _back_step(g, lc, i, j)
-        for c in range(d):
-            sums[i, c] += s[j, c]
-        counts[i] += 1.0
-    return dist
+            best_it = it2 + 1
+    return best, best_cost, best_it, n_eval
 
 
 @njit(nogil=True, cache=True)
@@ -414,8 +372,7 @@ def dba_nd_kernel(series, initial, max_iter, tol, window, history):
     best = initial.copy()
     best_cost = np.inf
     prev_cost = np.inf
-    g = np.empty((n, m))
-    lc = np.empty((n, m))
+    steps = np.empty((n, m), dtype=np.uint8)
     sums = np.empty((n, d))
     counts = np.empty(n)
     it = 0
@@ -429,7 +386,14 @@ def dba_nd_kernel(series, initial, max_iter, tol, window, history):
                 cost += dtw_distance_nd_kernel(avg, series[s], window)
         else:
             for s in range(k):
-                cost += _align_accumulate_nd(avg, series[s], window, g, lc, sums, counts)
+                cost += fill_steps_nd(avg, series[s], window, steps)
+                path = backtrack_steps(steps, n, m)
+                for p in range(path.shape[0] - 1, -1, -1):
+                    i = path[p, 0]
+                    j = path[p, 1]
+                    for c in range(d):
+                        sums[i, c] += series[s, j, c]
+                    counts[i] += 1.0
         history[n_eval] = cost
         n_eval += 1
         if cost < best_cost:
@@ -445,118 +409,6 @@ def dba_nd_kernel(series, initial, max_iter, tol, window, history):
                 avg[i, c] = sums[i, c] / counts[i]
         it += 1
     return best, best_cost, it, n_eval
-
-
-@njit(nogil=True, cache=True)
-def _align_accumulate_sq1_1d(avg, s, window, g, sums, counts):
-    """Squared-cost, symmetric1 DTW alignment (the DBA of Petitjean 2011 / tslearn):
-    g[i, j] = (a_i - s_j)^2 + min(g[i-1, j-1], g[i, j-1], g[i-1, j]). Accumulates the aligned
-    samples into sums/counts and returns the accumulated squared cost."""
-    n = avg.shape[0]
-    m = s.shape[0]
-    for i in range(n):
-        if window < 0:
-            jlo = 0
-            jhi = m - 1
-        else:
-            jlo = max(0, i - window)
-            jhi = min(m - 1, i + window)
-        ai = avg[i]
-        for j in range(0, jlo):
-            g[i, j] = np.inf
-        for j in range(jhi + 1, m):
-            g[i, j] = np.inf
-        for j in range(jlo, jhi + 1):
-            d = ai - s[j]
-            c = d * d
-            if i == 0 and j == 0:
-                g[i, j] = c
-                continue
-            best = np.inf
-            if i > 0 and j > 0:
-                best = g[i - 1, j - 1]
-            if j > 0 and g[i, j - 1] < best:
-                best = g[i, j - 1]
-            if i > 0 and g[i - 1, j] < best:
-                best = g[i - 1, j]
-            g[i, j] = best + c
-    i = n - 1
-    j = m - 1
-    sums[i] += s[j]
-    counts[i] += 1.0
-    while i > 0 or j > 0:
-        if i == 0:
-            j -= 1
-        elif j == 0:
-            i -= 1
-        else:
-            bi = i - 1
-            bj = j - 1
-            best = g[i - 1, j - 1]
-            if g[i - 1, j] < best:
-                best = g[i - 1, j]
-                bi = i - 1
-                bj = j
-            if g[i, j - 1] < best:
-                bi = i
-                bj = j - 1
-            i = bi
-            j = bj
-        sums[i] += s[j]
-        counts[i] += 1.0
-    return g[n - 1, m - 1]
-
-
-@njit(nogil=True, cache=True)
-def dba_sq1_1d_kernel(series, initial, max_iter, tol, window, best, best_cost):
-    """Second DBA candidate: squared-cost symmetric1 alignments with the mean update (a true
-    majorise-minimise descent on its own cost), iterates scored under OUR cost (symmetric2,
-    abs). Starts from ``initial``; updates ``best`` in place when an iterate beats
-    ``best_cost``. Returns (best_cost, updates, improved)."""
-    k = series.shape[0]
-    m = series.shape[1]
-    n = initial.shape[0]
-    avg = initial.copy()
-    g = np.empty((n, m))
-    sums = np.empty(n)
-    counts = np.empty(n)
-    prev = np.inf
-    it = 0
-    improved = False
-    while it < max_iter:
-        sums[:] = 0.0
-        counts[:] = 0.0
-        c2 = 0.0
-        for s in range(k):
-            c2 += _align_accumulate_sq1_1d(avg, series[s], window, g, sums, counts)
-        # tslearn's rule for this phase: the mean squared cost changes by less than tol
-        if prev < np.inf and abs(prev - c2) / k < tol:
-            break
-        prev = c2
-        for i in range(n):
-            avg[i] = sums[i] / counts[i]
-        it += 1
-        cost = 0.0
-        for s in range(k):
-            cost += dtw_distance_1d_kernel(avg, series[s], window, 0)
-        if cost < best_cost:
-            best_cost = cost
-            best[:] = avg
-            improved = True
-    return best_cost, it, improved
-
-
-@njit(nogil=True, cache=True)
-def dba_best_1d_kernel(series, initial, max_iter, tol, window, history, refine):
-    """The spec's DBA (abs/symmetric2 alignments, mean update); with ``refine`` also the
-    squared-cost candidate from the same start; the best average under our cost wins."""
-    best, cost, it, n_eval = dba_1d_kernel(series, initial, max_iter, tol, window, history)
-    if refine:
-        cost2, it2, improved = dba_sq1_1d_kernel(series, initial, max_iter, tol, window, best, cost)
-        if improved:
-            cost = cost2
-            it = it2
-    return best, cost, it, n_eval
 
 
 @njit(nogil=True, cache=True)
@@ -652,16 +504,12 @@ def dba(series, initial, *, max_iter=50, tol=1e-5, window=None, refine=True,
     return best, float(cost), int(it)
 
 
-def _n_workers(n_tasks):
-    return max(1, min(n_tasks, os.cpu_count() or 1))
-
-
 def dba_many(stack, initial_indices=None, *, max_iter=50, tol=1e-5, window=None, n_jobs=None,
              refine=True, return_init=False):
     """DBA for many channels: stack (C, K, L) -> (averages (C, L), costs (C,), iterations (C,)).
 
-    Channels run in parallel threads over the nogil kernels (``n_jobs`` threads, default all
-    cores). The start of channel c is series ``initial_indices[c]``, or the channel's medoid
+    Channels run in parallel on the shared pool of threads over the nogil kernels (``n_jobs=1``:
+    serial; default all cores). The start of channel c is series ``initial_indices[c]``, or the channel's medoid
     when ``initial_indices`` is None (or the entry is negative). With ``return_init=True`` a
     fourth array gives the start index used per channel.
     """
@@ -700,13 +548,7 @@ def dba_many(stack, initial_indices=None, *, max_iter=50, tol=1e-5, window=None,
         iters[ch] = it
         used[ch] = idx
 
-    workers = _n_workers(c) if n_jobs is None else max(1, int(n_jobs))
-    if workers == 1 or c <= 1:
-        for ch in range(c):
-            run(ch)
-    else:
-        with ThreadPoolExecutor(max_workers=workers) as ex:
-            list(ex.map(run, range(c)))
+    parallel_map(run, range(c), n_jobs)
     if return_init:
         return averages, costs, iters, used
     return averages, costs, iters

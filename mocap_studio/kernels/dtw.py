@@ -9,6 +9,13 @@ difference of eq. 6 (d = |x - y| mod 360; if d > 180 then 360 - d), 1-D only.
 
 Optional Sakoe-Chiba band: cells with |i - j| <= window (raw indices, as dtw-python's
 ``"sakoechiba"`` window). The numba kernels are ``nogil`` so callers may run them in threads.
+
+Every kernel evaluates a cell with the same arithmetic, in the same order -- the candidates
+g(i-1, j-1) + 2c, g(i, j-1) + c, g(i-1, j) + c and their minimum -- so the single-pair kernel
+(anti-diagonal sweep), the batched "lanes" kernel (one DP per series, innermost loop over the
+series) and the path kernel give bit-identical distances. Paths are backtracked from one byte
+per cell (the step chosen at fill time with dtw-python's tie rule) instead of re-reading two
+float matrices.
 """
 
 from __future__ import annotations
@@ -22,6 +29,7 @@ __all__ = [
     "dtw_distance",
     "dtw_normalized_distance",
     "dtw_path",
+    "dtw_distances_to",
     "METRIC_ABS",
     "METRIC_ANGLE",
 ]
@@ -29,11 +37,14 @@ __all__ = [
 METRIC_ABS = 0
 METRIC_ANGLE = 1
 
-_INF = np.inf
+# Step codes stored per cell: where the optimal path into (i, j) came from.
+STEP_DIAGONAL = 0
+STEP_HORIZONTAL = 1  # from (i, j-1)
+STEP_VERTICAL = 2  # from (i-1, j)
 
 
 # --------------------------------------------------------------------------------------------
-# numba kernels (top level so that cache=True works)
+# local costs
 # --------------------------------------------------------------------------------------------
 
 
@@ -45,15 +56,246 @@ def _angle_diff(a, b):
     return d
 
 
+@njit(nogil=True, cache=True, inline="always")
+def _angle_diff_below_720(a, b):
+    """eq. 6 for |a - b| < 720 without the libm call (so loops vectorise): there
+    |a - b| mod 360 is |a - b| or |a - b| - 360, both exact (Sterbenz), as fmod is."""
+    d = abs(a - b)
+    d = d - 360.0 if d >= 360.0 else d
+    return 360.0 - d if d > 180.0 else d
+
+
+@njit(nogil=True, cache=True)
+def _max_abs_difference(x, y):
+    """Upper bound of |x_i - y_j| over all pairs (rounding is monotone, so it is one)."""
+    xmin = x.min()
+    xmax = x.max()
+    ymin = y.min()
+    ymax = y.max()
+    return max(xmax - ymin, ymax - xmin)
+
+
+@njit(nogil=True, cache=True)
+def angle_metric_code(x, y):
+    """METRIC_ANGLE, or 2 (the vectorisable angle cost) when every |x_i - y_j| < 720."""
+    return 2 if _max_abs_difference(x, y) < 720.0 else METRIC_ANGLE
+
+
+@njit(nogil=True, cache=True, inline="always")
+def _band(i, m, window):
+    if window < 0:
+        return 0, m - 1
+    jlo = i - window
+    if jlo < 0:
+        jlo = 0
+    jhi = i + window
+    if jhi > m - 1:
+        jhi = m - 1
+    return jlo, jhi
+
+
+# --------------------------------------------------------------------------------------------
+# one pair, distance only: anti-diagonal sweep (cells of one anti-diagonal are independent,
+# so the inner loop has no carried dependency and vectorises)
+# --------------------------------------------------------------------------------------------
+
+
+@njit(nogil=True, cache=True)
+def _diagonal_costs(x, yr, d, ilo, ihi, m, metric, out):
+    """out[i] = cost(x[i], y[d - i]) for i in [ilo, ihi]; yr is y reversed."""
+    cnt = ihi - ilo + 1
+    xs = x[ilo : ilo + cnt]
+    ys = yr[m - 1 - d + ilo : m - 1 - d + ilo + cnt]
+    dst = out[ilo : ilo + cnt]
+    if metric == METRIC_ABS:
+        for i in range(cnt):
+            dst[i] = abs(xs[i] - ys[i])
+    elif metric == 2:
+        for i in range(cnt):
+            dst[i] = _angle_diff_below_720(xs[i], ys[i])
+    else:
+        for i in range(cnt):
+            dst[i] = _angle_diff(xs[i], ys[i])
+
+
+@njit(nogil=True, cache=True)
+def dtw_distance_1d_kernel(x, y, window, metric):
+    """symmetric2 DTW distance between 1-D float64 arrays (window < 0: none; metric 0 abs,
+    1 angle, 2 angle with every |x_i - y_j| < 720). O(N) memory.
+
+    Anti-diagonal d holds the cells (i, d - i). Buffers are indexed i + 1 so that index 0 is a
+    permanent inf for i = -1; the cells just outside each diagonal's range are reset to inf
+    so a neighbour never reads a value left from an older diagonal."""
+    n = x.shape[0]
+    m = y.shape[0]
+    if metric == METRIC_ANGLE and _max_abs_difference(x, y) < 720.0:
+        metric = 2
+    yr = y[::-1].copy()
+    g2 = np.full(n + 2, np.inf)  # diagonal d - 2
+    g1 = np.full(n + 2, np.inf)  # diagonal d - 1
+    g0 = np.full(n + 2, np.inf)  # diagonal d
+    cost = np.empty(n)
+    for d in range(n + m - 1):
+        ilo = d - (m - 1)
+        if ilo < 0:
+            ilo = 0
+        ihi = d
+        if ihi > n - 1:
+            ihi = n - 1
+        if window >= 0:
+            blo = (d - window + 1) // 2  # ceil((d - window) / 2)
+            bhi = (d + window) // 2
+            if blo > ilo:
+                ilo = blo
+            if bhi < ihi:
+                ihi = bhi
+        g0[ilo] = np.inf
+        g0[ihi + 2] = np.inf
+        if ilo <= ihi:
+            _diagonal_costs(x, yr, d, ilo, ihi, m, metric, cost)
+            if d == 0:
+                g0[1] = cost[0]
+            else:
+                cnt = ihi - ilo + 1
+                _lanes_cell(cost[ilo : ilo + cnt], g2[ilo : ilo + cnt], g1[ilo : ilo + cnt],
+                            g1[ilo + 1 : ilo + 1 + cnt], g0[ilo + 1 : ilo + 1 + cnt])
+        g2, g1, g0 = g1, g0, g2
+    return g1[n]
+
+
+# --------------------------------------------------------------------------------------------
+# many pairs of equal shape at once ("lanes"): row-major DP, innermost loop over the lanes
+# --------------------------------------------------------------------------------------------
+
+
+@njit(nogil=True, cache=True)
+def _lane_costs_row(xi, yj, metric, out):
+    """out[k] = cost(xi, yj[k]). Loops start at 0 so numba's negative-index handling folds
+    away and LLVM vectorises them."""
+    if metric == METRIC_ABS:
+        for k in range(yj.shape[0]):
+            out[k] = abs(xi - yj[k])
+    elif metric == 2:
+        for k in range(yj.shape[0]):
+            out[k] = _angle_diff_below_720(xi, yj[k])
+    else:
+        for k in range(yj.shape[0]):
+            out[k] = _angle_diff(xi, yj[k])
+
+
+@njit(nogil=True, cache=True)
+def _lanes_step(cost, src, dst):
+    """First row or column: the only predecessor is src (dst = src + c)."""
+    for k in range(cost.shape[0]):
+        dst[k] = src[k] + cost[k]
+
+
+@njit(nogil=True, cache=True)
+def _lanes_cell(cost, diag, up, left, cur):
+    """One cell of every lane: min(diag + 2c, left + c, up + c), symmetric2."""
+    for k in range(cost.shape[0]):
+        c = cost[k]
+        best = diag[k] + 2.0 * c
+        t = left[k] + c
+        best = t if t < best else best
+        t = up[k] + c
+        best = t if t < best else best
+        cur[k] = best
+
+
+@njit(nogil=True, cache=True)
+def dtw_lanes_kernel(x, yt, window, metric, prev, cur, out):
+    """symmetric2 distances of x (n,) to every series yt[:, k] (m, lanes), written to out[k].
+    prev and cur are (m, lanes) work rows (any content). Metric codes as
+    dtw_distance_1d_kernel (2 only if every |x_i - yt| < 720)."""
+    n = x.shape[0]
+    m = yt.shape[0]
+    lanes = yt.shape[1]
+    cost = np.empty(lanes)
+    if window >= 0:  # banded rows read cells they did not write: start from inf
+        prev[:, :] = np.inf
+        cur[:, :] = np.inf
+    for i in range(n):
+        jlo, jhi = _band(i, m, window)
+        xi = x[i]
+        if jlo > 0:
+            cur[jlo - 1, :] = np.inf
+        if i == 0:
+            _lane_costs_row(xi, yt[0], metric, cost)
+            cur[0, :] = cost
+            for j in range(1, jhi + 1):
+                _lane_costs_row(xi, yt[j], metric, cost)
+                _lanes_step(cost, cur[j - 1], cur[j])
+        else:
+            j0 = jlo
+            if j0 == 0:
+                _lane_costs_row(xi, yt[0], metric, cost)
+                _lanes_step(cost, prev[0], cur[0])
+                j0 = 1
+            for j in range(j0, jhi + 1):
+                _lane_costs_row(xi, yt[j], metric, cost)
+                _lanes_cell(cost, prev[j - 1], prev[j], cur[j - 1], cur[j])
+        prev, cur = cur, prev
+    out[:] = prev[m - 1]
+
+
+# --------------------------------------------------------------------------------------------
+# one pair with its warping path: step bytes written at fill time
+# --------------------------------------------------------------------------------------------
+
+
+@njit(nogil=True, cache=True, inline="always")
+def _choose(diag, horiz, vert):
+    """dtw-python's tie rule: first minimum among diagonal, (i, j-1), (i-1, j)."""
+    best = diag
+    step = STEP_DIAGONAL
+    if horiz < best:
+        best = horiz
+        step = STEP_HORIZONTAL
+    if vert < best:
+        best = vert
+        step = STEP_VERTICAL
+    return best, step
+
+
+@njit(nogil=True, cache=True)
+def _fill_steps_row(prev, cur, cost, i, jlo, jhi, steps):
+    if jlo > 0:
+        cur[jlo - 1] = np.inf
+    if i == 0:
+        acc = cost[0]
+        cur[0] = acc
+        for j in range(1, jhi + 1):
+            acc = acc + cost[j]
+            cur[j] = acc
+            steps[0, j] = STEP_HORIZONTAL
+        return
+    j = jlo
+    if j == 0:
+        cur[0] = prev[0] + cost[0]
+        steps[i, 0] = STEP_VERTICAL
+        j = 1
+    left = cur[j - 1]
+    while j <= jhi:
+        c = cost[j]
+        best, step = _choose(prev[j - 1] + 2.0 * c, left + c, prev[j] + c)
+        cur[j] = best
+        steps[i, j] = step
+        left = best
+        j += 1
+
+
 @njit(nogil=True, cache=True)
 def _row_cost_1d(xi, y, jlo, jhi, metric, out):
-    """out[j] = local cost between the scalar xi and y[j] for j in [jlo, jhi]."""
-    if metric == 1:
-        for j in range(jlo, jhi + 1):
-            out[j] = _angle_diff(xi, y[j])
-    else:
+    if metric == METRIC_ABS:
         for j in range(jlo, jhi + 1):
             out[j] = abs(xi - y[j])
+    elif metric == 2:
+        for j in range(jlo, jhi + 1):
+            out[j] = _angle_diff_below_720(xi, y[j])
+    else:
+        for j in range(jlo, jhi + 1):
+            out[j] = _angle_diff(xi, y[j])
 
 
 @njit(nogil=True, cache=True)
@@ -68,63 +310,35 @@ def _row_cost_nd(x, i, y, jlo, jhi, out):
         out[j] = math.sqrt(s)
 
 
-@njit(nogil=True, cache=True, inline="always")
-def _band(i, n, m, window):
-    if window < 0:
-        return 0, m - 1
-    jlo = i - window
-    if jlo < 0:
-        jlo = 0
-    jhi = i + window
-    if jhi > m - 1:
-        jhi = m - 1
-    return jlo, jhi
+@njit(nogil=True, cache=True)
+def fill_steps_1d(x, y, window, metric, steps):
+    """Accumulated cost at (N-1, M-1); steps (N, M) uint8 gets each cell's chosen step."""
+    n = x.shape[0]
+    m = y.shape[0]
+    if metric == METRIC_ANGLE and _max_abs_difference(x, y) < 720.0:
+        metric = 2
+    prev = np.full(m, np.inf)
+    cur = np.full(m, np.inf)
+    cost = np.empty(m)
+    for i in range(n):
+        jlo, jhi = _band(i, m, window)
+        _row_cost_1d(x[i], y, jlo, jhi, metric, cost)
+        _fill_steps_row(prev, cur, cost, i, jlo, jhi, steps)
+        prev, cur = cur, prev
+    return prev[m - 1]
 
 
 @njit(nogil=True, cache=True)
-def _dp_row(prev, cur, cost, i, jlo, jhi):
-    """One row of the symmetric2 recursion (two-row storage)."""
-    if jlo > 0:
-        cur[jlo - 1] = np.inf
-    if i == 0:
-        # first row: only horizontal steps
-        acc = cost[0]
-        cur[0] = acc
-        for j in range(1, jhi + 1):
-            acc = acc + cost[j]
-            cur[j] = acc
-        return
-    j = jlo
-    if j == 0:
-        cur[0] = prev[0] + cost[0]
-        j = 1
-    left = cur[j - 1]
-    while j <= jhi:
-        c = cost[j]
-        v = prev[j - 1] + 2.0 * c
-        t = prev[j] + c
-        if t < v:
-            v = t
-        t = left + c
-        if t < v:
-            v = t
-        cur[j] = v
-        left = v
-        j += 1
-
-
-@njit(nogil=True, cache=True)
-def dtw_distance_1d_kernel(x, y, window, metric):
-    """symmetric2 DTW distance between 1-D float64 arrays, O(M) memory. window < 0: none."""
+def fill_steps_nd(x, y, window, steps):
     n = x.shape[0]
     m = y.shape[0]
     prev = np.full(m, np.inf)
     cur = np.full(m, np.inf)
     cost = np.empty(m)
     for i in range(n):
-        jlo, jhi = _band(i, n, m, window)
-        _row_cost_1d(x[i], y, jlo, jhi, metric, cost)
-        _dp_row(prev, cur, cost, i, jlo, jhi)
+        jlo, jhi = _band(i, m, window)
+        _row_cost_nd(x, i, y, jlo, jhi, cost)
+        _fill_steps_row(prev, cur, cost, i, jlo, jhi, steps)
         prev, cur = cur, prev
     return prev[m - 1]
 
@@ -138,83 +352,39 @@ def dtw_distance_nd_kernel(x, y, window):
     cur = np.full(m, np.inf)
     cost = np.empty(m)
     for i in range(n):
-        jlo, jhi = _band(i, n, m, window)
+        jlo, jhi = _band(i, m, window)
         _row_cost_nd(x, i, y, jlo, jhi, cost)
-        _dp_row(prev, cur, cost, i, jlo, jhi)
+        if jlo > 0:
+            cur[jlo - 1] = np.inf
+        if i == 0:
+            acc = cost[0]
+            cur[0] = acc
+            for j in range(1, jhi + 1):
+                acc = acc + cost[j]
+                cur[j] = acc
+        else:
+            j = jlo
+            if j == 0:
+                cur[0] = prev[0] + cost[0]
+                j = 1
+            left = cur[j - 1]
+            while j <= jhi:
+                c = cost[j]
+                best = prev[j - 1] + 2.0 * c
+                t = left + c
+                best = t if t < best else best
+                t = prev[j] + c
+                best = t if t < best else best
+                cur[j] = best
+                left = best
+                j += 1
         prev, cur = cur, prev
     return prev[m - 1]
 
 
 @njit(nogil=True, cache=True)
-def fill_cost_matrix_1d(x, y, window, metric, g, lc):
-    """Accumulated cost g (N, M) and local cost lc (N, M); cells outside the band are inf."""
-    n = x.shape[0]
-    m = y.shape[0]
-    for i in range(n):
-        jlo, jhi = _band(i, n, m, window)
-        gi = g[i]
-        li = lc[i]
-        for j in range(0, jlo):
-            gi[j] = np.inf
-        for j in range(jhi + 1, m):
-            gi[j] = np.inf
-        _row_cost_1d(x[i], y, jlo, jhi, metric, li)
-        if i == 0:
-            _dp_row(gi, gi, li, 0, jlo, jhi)
-        else:
-            _dp_row(g[i - 1], gi, li, i, jlo, jhi)
-    return g[n - 1, m - 1]
-
-
-@njit(nogil=True, cache=True)
-def fill_cost_matrix_nd(x, y, window, g, lc):
-    n = x.shape[0]
-    m = y.shape[0]
-    for i in range(n):
-        jlo, jhi = _band(i, n, m, window)
-        gi = g[i]
-        li = lc[i]
-        for j in range(0, jlo):
-            gi[j] = np.inf
-        for j in range(jhi + 1, m):
-            gi[j] = np.inf
-        _row_cost_nd(x, i, y, jlo, jhi, li)
-        if i == 0:
-            _dp_row(gi, gi, li, 0, jlo, jhi)
-        else:
-            _dp_row(g[i - 1], gi, li, i, jlo, jhi)
-    return g[n - 1, m - 1]
-
-
-@njit(nogil=True, cache=True, inline="always")
-def _back_step(g, lc, i, j):
-    """Predecessor of (i, j) with dtw-python's tie-breaking (first minimum among
-    diagonal, (i, j-1), (i-1, j) -- the order of the symmetric2 pattern)."""
-    if i == 0:
-        return 0, j - 1
-    if j == 0:
-        return i - 1, 0
-    c = lc[i, j]
-    best = g[i - 1, j - 1] + 2.0 * c
-    bi = i - 1
-    bj = j - 1
-    t = g[i, j - 1] + c
-    if t < best:
-        best = t
-        bi = i
-        bj = j - 1
-    t = g[i - 1, j] + c
-    if t < best:
-        bi = i - 1
-        bj = j
-    return bi, bj
-
-
-@njit(nogil=True, cache=True)
-def backtrack(g, lc):
-    """Warping path (P, 2) int64 from (0, 0) to (N-1, M-1)."""
-    n = g.shape[0]
-    m = g.shape[1]
+def backtrack_steps(steps, n, m):
+    """Warping path (P, 2) int64 from (0, 0) to (n-1, m-1), read from the step bytes."""
     buf = np.empty((n + m, 2), dtype=np.int64)
     i = n - 1
     j = m - 1
@@ -222,7 +392,11 @@ def backtrack(g, lc):
     buf[0, 0] = i
     buf[0, 1] = j
     while i > 0 or j > 0:
-        i, j = _back_step(g, lc, i, j)
+        step = steps[i, j]
+        if step != STEP_HORIZONTAL:
+            i -= 1
+        if step != STEP_VERTICAL:
+            j -= 1
         p += 1
         buf[p, 0] = i
         buf[p, 1] = j
@@ -246,9 +420,33 @@ def _as_series(a, name):
         raise ValueError(f"{name} must be 1-D (N,) or 2-D (N, d); got shape {arr.shape}")
     if arr.shape[0] == 0:
         raise ValueError(f"{name} is empty")
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():
         raise ValueError(f"{name} contains NaN or infinite values")
     return arr
+
+
+def _metric_code(metric, ndim):
+    if metric == "abs":
+        return METRIC_ABS
+    if metric == "angle":
+        if ndim != 1:
+            raise ValueError('metric="angle" is defined for 1-D series only')
+        return METRIC_ANGLE
+    raise ValueError(f'metric must be "abs" or "angle"; got {metric!r}')
+
+
+def _window_code(window, n, m):
+    if window is None:
+        return -1
+    w = int(window)
+    if w < 0:
+        raise ValueError(f"window must be >= 0 or None; got {window}")
+    if abs(n - m) > w:
+        raise ValueError(
+            f"Sakoe-Chiba window {w} is too narrow for lengths {n} and {m}: "
+            "the end cell is unreachable (need window >= |N - M|)"
+        )
+    return w
 
 
 def _prepare(x, y, window, metric):
@@ -256,31 +454,12 @@ def _prepare(x, y, window, metric):
     y = _as_series(y, "y")
     if x.ndim != y.ndim or (x.ndim == 2 and x.shape[1] != y.shape[1]):
         raise ValueError(f"x and y must have the same sample dimension; got {x.shape} and {y.shape}")
-    if metric == "abs":
-        code = METRIC_ABS
-    elif metric == "angle":
-        code = METRIC_ANGLE
-        if x.ndim != 1:
-            raise ValueError('metric="angle" is defined for 1-D series only')
-    else:
-        raise ValueError(f'metric must be "abs" or "angle"; got {metric!r}')
-    if window is None:
-        w = -1
-    else:
-        w = int(window)
-        if w < 0:
-            raise ValueError(f"window must be >= 0 or None; got {window}")
-        n, m = x.shape[0], y.shape[0]
-        if abs(n - m) > w:
-            raise ValueError(
-                f"Sakoe-Chiba window {w} is too narrow for lengths {n} and {m}: "
-                "the end cell is unreachable (need window >= |N - M|)"
-            )
-    return x, y, w, code
+    code = _metric_code(metric, x.ndim)
+    return x, y, _window_code(window, x.shape[0], y.shape[0]), code
 
 
 def dtw_distance(x, y, *, window=None, metric="abs") -> float:
-    """symmetric2 DTW distance (accumulated cost at (N, M)); O(M) memory."""
+    """symmetric2 DTW distance (accumulated cost at (N, M)); O(N + M) memory."""
     x, y, w, code = _prepare(x, y, window, metric)
     if x.ndim == 1:
         return float(dtw_distance_1d_kernel(x, y, w, code))
@@ -294,6 +473,27 @@ def dtw_normalized_distance(x, y, **kw) -> float:
     return dtw_distance(x, y, **kw) / (n + m)
 
 
+def dtw_distances_to(x, series, *, window=None, metric="abs") -> np.ndarray:
+    """symmetric2 distances of the 1-D series x (N,) to each row of series (K, M), in one
+    batched pass; equal, bit for bit, to ``[dtw_distance(x, s) for s in series]``."""
+    x = _as_series(x, "x")
+    arr = np.asarray(series, dtype=np.float64)
+    if x.ndim != 1 or arr.ndim != 2 or arr.shape[1] == 0:
+        raise ValueError(f"need x (N,) and series (K, M); got {x.shape} and {arr.shape}")
+    if not np.isfinite(arr).all():
+        raise ValueError("series contains NaN or infinite values")
+    code = _metric_code(metric, 1)
+    w = _window_code(window, x.shape[0], arr.shape[1])
+    if code == METRIC_ANGLE and arr.size and _max_abs_difference(x, arr.ravel()) < 720.0:
+        code = 2
+    k, m = arr.shape
+    yt = np.ascontiguousarray(arr.T)
+    out = np.empty(k)
+    if k:
+        dtw_lanes_kernel(x, yt, w, code, np.empty((m, k)), np.empty((m, k)), out)
+    return out
+
+
 def dtw_path(x, y, *, window=None, metric="abs") -> tuple[float, np.ndarray]:
     """Distance and warping path (P, 2) int64 of (i, j) pairs from (0, 0) to (N-1, M-1).
 
@@ -301,10 +501,9 @@ def dtw_path(x, y, *, window=None, metric="abs") -> tuple[float, np.ndarray]:
     """
     x, y, w, code = _prepare(x, y, window, metric)
     n, m = x.shape[0], y.shape[0]
-    g = np.empty((n, m))
-    lc = np.empty((n, m))
+    steps = np.empty((n, m), dtype=np.uint8)
     if x.ndim == 1:
-        dist = fill_cost_matrix_1d(x, y, w, code, g, lc)
+        dist = fill_steps_1d(x, y, w, code, steps)
     else:
-        dist = fill_cost_matrix_nd(x, y, w, g, lc)
-    return float(dist), backtrack(g, lc)
+        dist = fill_steps_nd(x, y, w, steps)
+    return float(dist), backtrack_steps(steps, n, m)

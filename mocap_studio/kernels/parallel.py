@@ -1,0 +1,48 @@
+"""One process-wide pool of worker threads for the nogil kernels (channels run in parallel).
+
+A pool is created once, on first use, with one thread per core: creating threads per call
+cost more than the work of a small block of channels. A task already running on a pool thread
+that asks for parallel work runs it serially, so nested use cannot deadlock the pool.
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+from concurrent.futures import ThreadPoolExecutor
+
+__all__ = ["core_count", "parallel_map", "shared_pool"]
+
+_lock = threading.Lock()
+_pool: ThreadPoolExecutor | None = None
+_on_pool_thread = threading.local()
+
+
+def core_count() -> int:
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def _mark_pool_thread():
+    _on_pool_thread.active = True
+
+
+def shared_pool() -> ThreadPoolExecutor:
+    global _pool
+    with _lock:
+        if _pool is None:
+            _pool = ThreadPoolExecutor(
+                max_workers=core_count(), thread_name_prefix="mocap-kernels", initializer=_mark_pool_thread
+            )
+        return _pool
+
+
+def parallel_map(function, items, n_jobs: int | None = None) -> list:
+    """[function(item) for item in items], spread over the pool's threads (n_jobs=1: serial)."""
+    items = list(items)
+    workers = core_count() if n_jobs is None else max(1, int(n_jobs))
+    if workers == 1 or len(items) <= 1 or getattr(_on_pool_thread, "active", False):
+        return [function(item) for item in items]
+    return list(shared_pool().map(function, items))
