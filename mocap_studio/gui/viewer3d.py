@@ -44,24 +44,38 @@ COLOUR_MODES = (("Skeleton colours", "off"), ("Deviation at this frame", "frame"
 CAMERA_BUTTONS = (("Front", "front"), ("Side", "side"), ("Top", "top"), ("Free", "free"))
 
 
-def opengl_unavailable_reason() -> str | None:
-    """Why a 3D view cannot start here, or None when an OpenGL context can be created."""
+SOFTWARE_RENDERERS = ("llvmpipe", "softpipe", "swiftshader", "software rasterizer", "gdi generic")
+
+
+def probe_opengl() -> tuple[str | None, str]:
+    """(why a 3D view cannot start here or None, the OpenGL renderer's name)."""
     platform = QGuiApplication.platformName()
     if platform in NO_GL_PLATFORMS:
-        return f"no OpenGL context (Qt platform '{platform}')"
+        return f"no OpenGL context (Qt platform '{platform}')", ""
     try:
         from PySide6.QtGui import QOffscreenSurface, QOpenGLContext
     except ImportError:
-        return "no OpenGL context (Qt was built without OpenGL)"
+        return "no OpenGL context (Qt was built without OpenGL)", ""
     context = QOpenGLContext()
     if not context.create():
-        return "no OpenGL context (the graphics driver refused one)"
+        return "no OpenGL context (the graphics driver refused one)", ""
     surface = QOffscreenSurface()
     surface.create()
-    ok = surface.isValid() and context.makeCurrent(surface)
-    if ok:
+    if not (surface.isValid() and context.makeCurrent(surface)):
+        return "no OpenGL context (cannot make one current)", ""
+    try:
+        name = str(context.functions().glGetString(0x1F01) or "")  # GL_RENDERER
+    finally:
         context.doneCurrent()
-    return None if ok else "no OpenGL context (cannot make one current)"
+    return None, name
+
+
+def opengl_unavailable_reason() -> str | None:
+    return probe_opengl()[0]
+
+
+def is_software_renderer(name: str) -> bool:
+    return any(s in name.lower() for s in SOFTWARE_RENDERERS)
 
 
 class SkeletonViewer(QWidget):
@@ -98,13 +112,18 @@ class SkeletonViewer(QWidget):
 
     # ----- construction -------------------------------------------------------------------------
     def _create_view(self) -> QWidget:
-        reason = opengl_unavailable_reason()
+        reason, self.gl_renderer = probe_opengl()
         if reason is None:
             try:
                 from pyvistaqt import QtInteractor
 
-                self._plotter = QtInteractor(self, auto_update=False, multi_samples=4)
+                # Anti-aliasing on a software renderer (Mesa llvmpipe) costs 4× (MSAA) to 6× (FXAA)
+                # the whole frame, measured here: there the view plays smoothly without it.
+                software = is_software_renderer(self.gl_renderer)
+                self._plotter = QtInteractor(self, auto_update=False, multi_samples=0 if software else 4)
                 self._plotter.set_background("#1c2026", top="#3b434d")
+                # orbiting with the mouse leaves the preset: the Free button lights up
+                self._plotter.iren.add_observer("StartInteractionEvent", lambda *_: self._mark_free_camera())
                 return self._plotter
             except Exception as exc:  # any VTK/GL failure must leave a usable window behind
                 self._plotter = None
@@ -371,6 +390,11 @@ class SkeletonViewer(QWidget):
     def _render(self) -> None:
         if self._plotter is not None:
             self._plotter.render()
+
+    def _mark_free_camera(self) -> None:
+        self._camera_preset = "free"
+        for button in self.camera_buttons.buttons():
+            button.setChecked(button.property("preset") == "free")
 
     def _set_loop(self, loop: bool) -> None:
         self.playback.loop = bool(loop)

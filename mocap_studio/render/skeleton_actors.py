@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 import pyvista as pv
+from vtkmodules.vtkRenderingCore import vtkTextActor
 
 from ..review.scene import (
     DEVIATION_COLORMAP,
@@ -27,8 +28,11 @@ BACKGROUND_TOP = "#3b434d"
 FLOOR_COLOR = "#262b31"
 GRID_COLOR = "#5b6570"
 TEXT_COLOR = "#e6e9ed"
+TEXT_RGB = (0.90, 0.91, 0.93)
 DEVIATION_BONE_COLOR = (0.82, 0.84, 0.86)
-SOURCE_OPACITY = 0.38
+SOURCE_OPACITY = 0.5
+SOURCE_LINE_WIDTH = 3.0  # pixels: impostor tubes keep their screen width
+SOURCE_POINT_SIZE = 6.5
 CAMERA_PRESETS = ("front", "side", "top", "free")
 DEVIATION_TITLE = "Joint deviation from the sources (°)"
 DEVIATION_JOINT_SCALE = 1.45
@@ -134,56 +138,66 @@ class SkeletonMesh:
         return np.asarray(self.joints_mesh.points).reshape(self.point_count, self._sphere_vertices, 3).mean(axis=1)
 
 
+class LineSkeletonMesh:
+    """A thin skeleton: one polydata of points and bone lines, drawn by the GPU as tubes and
+    spheres (impostors). 21 points per frame instead of ~1,400 vertices keeps ten of them cheap
+    to rewrite and upload, which is what a software renderer pays most for."""
+
+    def __init__(self, bones: np.ndarray, point_count: int):
+        bones = np.asarray(bones, dtype=np.int64).reshape(-1, 2)
+        self.point_count = int(point_count)
+        self.mesh = pv.PolyData(np.zeros((self.point_count, 3)))
+        self.mesh.verts = np.column_stack([np.ones(self.point_count, dtype=np.int64), np.arange(self.point_count)]).ravel()
+        if len(bones):
+            self.mesh.lines = np.column_stack([np.full(len(bones), 2), bones]).ravel()
+
+    def update(self, positions: np.ndarray) -> None:
+        self.mesh.points[:] = np.asarray(positions, dtype=np.float64)
+        self.mesh.GetPoints().Modified()
+
+    def joint_centres(self) -> np.ndarray:
+        return np.asarray(self.mesh.points).copy()
+
+
 class SkeletonActors:
-    """One scene skeleton on a plotter: its meshes, their two actors and its label."""
+    """One scene skeleton on a plotter: its meshes, their actors and its label.
+
+    Templates are bold real geometry (tube and sphere meshes, joints colourable by deviation);
+    sources are thin, half-transparent impostor lines and points.
+    """
 
     def __init__(self, plotter: pv.Plotter, skeleton: SceneSkeleton, size: float):
         self.skeleton = skeleton
         template = skeleton.is_template
         pose = skeleton.pose
-        self.mesh = SkeletonMesh(
-            pose.bones,
-            pose.positions.shape[1],
-            bone_radius=size * (0.016 if template else 0.008),
-            joint_radius=size * (0.026 if template else 0.013),
-            end_site_from=pose.joint_count,
-            sides=12 if template else 8,
-            sphere_resolution=12 if template else 8,
-        )
-        self.mesh.update(skeleton.positions(0))
-        opacity = 1.0 if template else SOURCE_OPACITY
-        style = dict(smooth_shading=True, opacity=opacity, reset_camera=False, pickable=False)
         if template:
-            style.update(specular=0.35, specular_power=20, ambient=0.18)
+            self.mesh = SkeletonMesh(
+                pose.bones, pose.positions.shape[1], bone_radius=size * 0.016, joint_radius=size * 0.026,
+                end_site_from=pose.joint_count, sides=12, sphere_resolution=12,
+            )  # fmt: skip
+            self.mesh.update(skeleton.positions(0))
+            style = dict(smooth_shading=True, reset_camera=False, pickable=False, specular=0.35, specular_power=20, ambient=0.18)
+            self.bones_actor = plotter.add_mesh(self.mesh.bones_mesh, color=skeleton.color, **style)
+            self.joints_actor = plotter.add_mesh(
+                self.mesh.joints_mesh, color=skeleton.color, scalars="deviation", cmap=DEVIATION_COLORMAP,
+                clim=(0.0, 1.0), nan_color=NO_DEVIATION_COLOR, show_scalar_bar=False, **style,
+            )  # fmt: skip
+            self.joints_actor.mapper.scalar_visibility = False
+            drawn = [self.bones_actor, self.joints_actor]
         else:
-            style.update(ambient=0.3)
-        self.bones_actor = plotter.add_mesh(self.mesh.bones_mesh, color=skeleton.color, **style)
-        self.joints_actor = plotter.add_mesh(
-            self.mesh.joints_mesh,
-            color=skeleton.color,
-            scalars="deviation",
-            cmap=DEVIATION_COLORMAP,
-            clim=(0.0, 1.0),
-            nan_color=NO_DEVIATION_COLOR,
-            show_scalar_bar=False,
-            **style,
-        )
-        self.joints_actor.mapper.scalar_visibility = False
-        self.label_actor = plotter.add_point_labels(
-            skeleton.label_position()[None, :],
-            [skeleton.label],
-            font_size=15 if template else 12,
-            bold=template,
-            text_color=_hex(skeleton.color) if template else TEXT_COLOR,
-            shape_color="#15181c",
-            shape_opacity=0.55,
-            show_points=False,
-            always_visible=True,
-            margin=4,
-            reset_camera=False,
-            name=f"label-{skeleton.key}",
-        )
-        self.actors = [self.bones_actor, self.joints_actor, self.label_actor]
+            self.mesh = LineSkeletonMesh(pose.bones, pose.positions.shape[1])
+            self.mesh.update(skeleton.positions(0))
+            self.bones_actor = self.joints_actor = plotter.add_mesh(
+                self.mesh.mesh, color=skeleton.color, opacity=SOURCE_OPACITY, render_lines_as_tubes=True,
+                line_width=SOURCE_LINE_WIDTH, render_points_as_spheres=True, point_size=SOURCE_POINT_SIZE,
+                ambient=0.35, reset_camera=False, pickable=False,
+            )  # fmt: skip
+            drawn = [self.bones_actor]
+        self.label_actor = _world_label(
+            plotter, skeleton.label_position(), skeleton.label, size=18 if template else 14, bold=template,
+            color=skeleton.color if template else TEXT_RGB, name=f"label-{skeleton.key}",
+        )  # fmt: skip
+        self.actors = drawn + [self.label_actor]
 
     def set_visible(self, visible: bool) -> None:
         for actor in self.actors:
@@ -204,6 +218,28 @@ class SkeletonActors:
         self.bones_actor.prop.color = DEVIATION_BONE_COLOR
 
 
+def _world_label(plotter, position, text, *, size, bold, color, name):
+    """A 2D caption pinned to a world point: never hidden by geometry, and far cheaper per
+    frame than point-label placement (which re-sorts its labels on every render)."""
+    actor = vtkTextActor()
+    actor.SetInput(text)
+    actor.SetTextScaleModeToNone()
+    coordinate = actor.GetPositionCoordinate()
+    coordinate.SetCoordinateSystemToWorld()
+    coordinate.SetValue(*(float(v) for v in position))
+    prop = actor.GetTextProperty()
+    prop.SetFontSize(size)
+    prop.SetBold(bold)
+    prop.SetColor(*color)
+    prop.SetJustificationToCentered()
+    prop.SetVerticalJustificationToBottom()
+    prop.SetBackgroundColor(0.08, 0.09, 0.11)
+    prop.SetBackgroundOpacity(0.6)
+    prop.SetFrame(False)
+    plotter.add_actor(actor, reset_camera=False, name=name, pickable=False)
+    return actor
+
+
 def _hex(rgb) -> str:
     return "#" + "".join(f"{int(round(255 * c)):02x}" for c in rgb)
 
@@ -219,6 +255,9 @@ class SceneRenderer:
         low, high = scene.bounds()
         self.size = float(max(high[1] - low[1], 1e-6))  # the performers' height sets tube and sphere sizes
         plotter.set_background(BACKGROUND_BOTTOM, top=BACKGROUND_TOP)
+        # Only the thin sources are translucent and they rarely cross each other, so plain alpha
+        # blending is enough; order-independent transparency costs a third of a software frame.
+        plotter.renderer.SetUseOIT(False)
         self.extra_actors = self._add_floor()
         self.skeletons = {s.key: SkeletonActors(plotter, s, self.size) for s in scene.skeletons}
         if legend:
@@ -259,8 +298,8 @@ class SceneRenderer:
         grid = pv.PolyData(points, lines=lines.ravel())
         self.floor_spacing = spacing
         return [
-            self.plotter.add_mesh(plane, color=FLOOR_COLOR, ambient=0.7, diffuse=0.3, specular=0.0, reset_camera=False, pickable=False),
-            self.plotter.add_mesh(grid, color=GRID_COLOR, line_width=1, opacity=0.7, reset_camera=False, pickable=False),
+            self.plotter.add_mesh(plane, color=FLOOR_COLOR, lighting=False, reset_camera=False, pickable=False),
+            self.plotter.add_mesh(grid, color=GRID_COLOR, line_width=1, lighting=False, reset_camera=False, pickable=False),
         ]
 
     def _add_legend(self):

@@ -1,0 +1,173 @@
+"""3D review rendering: 12 skeletons at 800×600 off screen for 200 frames, ours vs the naive way.
+
+Ours: the SceneRenderer builds each skeleton's tube and sphere meshes once and rewrites their
+points per frame. Naive: every frame removes the actors and builds new ones (polyline →
+tube filter, points → sphere glyphs), as a first pyvista script would.
+
+    python benchmarks/bench_viewer.py [--frames 200] [--size 800x600]
+
+Uses the real mae_geri_left group (10 recordings + LA + NA = 12 skeletons) when ../shared/data
+is there, else a synthetic humanoid group of the same size.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pyvista as pv
+
+REPO = Path(__file__).resolve().parents[1]
+REAL_GROUP = REPO.parent / "shared" / "data" / "shorin_ryu" / "session1" / "mae_geri_left"
+
+
+def load_recordings():
+    if REAL_GROUP.is_dir():
+        from mocap_studio.core.dataset import load_group
+
+        return load_group(REAL_GROUP).recordings, f"real group {REAL_GROUP.name}"
+    sys.path.insert(0, str(REPO / "tests"))
+    from review_synthetic import synthetic_recordings
+
+    return synthetic_recordings(10, 150), "synthetic group"
+
+
+def build_scene():
+    """10 sources and the LA and NA templates; the rendering cost does not depend on how the
+    templates were made, so when the engine cannot be imported the per-frame circular mean
+    stands in for both and the run says so."""
+    from mocap_studio.core.angles import circular_mean
+    from mocap_studio.core.preprocessing import resample_motion
+    from mocap_studio.review.scene import ReviewScene
+
+    recordings, what = load_recordings()
+    try:
+        from mocap_studio.core.engine import average_group
+    except ImportError as exc:
+        frames = max(r.frames for r in recordings)
+        sources = [r.with_motion(resample_motion(r.motion, frames)) for r in recordings]
+        mean = sources[0].with_motion(circular_mean(np.stack([s.motion for s in sources]), axis=0))
+        return ReviewScene(sources, {"la": mean, "na": mean}), f"{what}, templates = circular means ({exc})"
+    return ReviewScene.from_result(average_group(recordings)), f"{what}, LA and NA from the engine"
+
+
+def frames_to_show(scene, count: int) -> list[int]:
+    return [i % scene.frames for i in range(count)]
+
+
+def new_plotter(size, multi_samples: int) -> pv.Plotter:
+    plotter = pv.Plotter(off_screen=True, window_size=list(size))
+    plotter.ren_win.SetMultiSamples(multi_samples)
+    return plotter
+
+
+def first_render(plotter) -> None:
+    # pyvista skips Plotter.render() until the window has been shown or captured once
+    plotter.screenshot(return_img=True)
+
+
+def timed_frames(scene, frames, show_frame, plotter) -> tuple[list[float], list[float]]:
+    """Wall and CPU (all threads of this process) seconds per frame, the GPU work finished."""
+    wall, cpu = [], []
+    for frame in frames_to_show(scene, frames):
+        w0, c0 = time.perf_counter(), time.process_time()
+        show_frame(frame)
+        plotter.render()
+        plotter.ren_win.WaitForCompletion()
+        wall.append(time.perf_counter() - w0)
+        cpu.append(time.process_time() - c0)
+    return wall, cpu
+
+
+def bench_ours(scene, size, frames, multi_samples: int):
+    from mocap_studio.render.skeleton_actors import SceneRenderer
+
+    plotter = new_plotter(size, multi_samples)
+    renderer = SceneRenderer(plotter, scene)
+    renderer.apply_camera("front")
+    first_render(plotter)
+    out = timed_frames(scene, frames, renderer.set_frame, plotter)
+    plotter.close()
+    return out
+
+
+def bench_naive(scene, size, frames, multi_samples: int):
+    from mocap_studio.render.skeleton_actors import SceneRenderer
+
+    plotter = new_plotter(size, multi_samples)
+    furniture = SceneRenderer(plotter, scene)  # the same floor, labels, legend and camera
+    furniture.apply_camera("front")
+    for actors in furniture.skeletons.values():
+        for actor in {id(a): a for a in (actors.bones_actor, actors.joints_actor)}.values():
+            actor.SetVisibility(False)
+    height = furniture.size
+    sphere = pv.Sphere(radius=1.0, theta_resolution=10, phi_resolution=10)
+    previous = []
+
+    def show_frame(frame):
+        nonlocal previous
+        for actor in previous:
+            plotter.remove_actor(actor, render=False)
+        previous = []
+        for skeleton in scene.skeletons:
+            points = skeleton.positions(frame)
+            bones = skeleton.pose.bones
+            template = skeleton.is_template
+            lines = pv.PolyData(points, lines=np.column_stack([np.full(len(bones), 2), bones]).ravel())
+            tubes = lines.tube(radius=height * (0.016 if template else 0.008), n_sides=12 if template else 8)
+            ball = sphere.scale(height * (0.026 if template else 0.013), inplace=False)
+            joints = pv.PolyData(points).glyph(geom=ball, scale=False, orient=False)
+            opacity = 1.0 if template else 0.5
+            for mesh in (tubes, joints):
+                previous.append(plotter.add_mesh(mesh, color=skeleton.color, opacity=opacity, smooth_shading=True, reset_camera=False))
+
+    first_render(plotter)
+    out = timed_frames(scene, frames, show_frame, plotter)
+    plotter.close()
+    return out
+
+
+def opengl_renderer() -> str:
+    plotter = pv.Plotter(off_screen=True, window_size=[64, 64])
+    first_render(plotter)
+    report = plotter.ren_win.ReportCapabilities()
+    plotter.close()
+    for line in report.splitlines():
+        if "renderer string" in line:
+            return line.split(":", 1)[1].strip()
+    return "unknown"
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--frames", type=int, default=200)
+    parser.add_argument("--size", default="800x600")
+    parser.add_argument("--naive-frames", type=int, default=60, help="the naive way is slow: fewer frames give the same median")
+    args = parser.parse_args(argv)
+    size = tuple(int(v) for v in args.size.split("x"))
+
+    scene, what = build_scene()
+    print(f"{what}: {len(scene.skeletons)} skeletons, {scene.frames} frames on the time axis, {size[0]}x{size[1]}, {args.frames} frames rendered ({min(args.frames, args.naive_frames)} the naive way)")
+    print(f"OpenGL: {opengl_renderer()}")
+    runs = {
+        "ours, no MSAA (the viewer on a software GL)": bench_ours(scene, size, args.frames, 0),
+        "ours, 4× MSAA (video export)": bench_ours(scene, size, args.frames, 4),
+        "naive, no MSAA (new meshes + actors per frame)": bench_naive(scene, size, min(args.frames, args.naive_frames), 0),
+    }
+    medians = {}
+    for name, (wall, cpu) in runs.items():
+        medians[name] = (1000 * statistics.median(wall), 1000 * statistics.median(cpu))
+        print(f"{name:48s} median wall {medians[name][0]:7.2f} ms/frame   cpu {medians[name][1]:7.2f} ms/frame")
+    ours, naive = medians["ours, no MSAA (the viewer on a software GL)"], medians["naive, no MSAA (new meshes + actors per frame)"]
+    print(f"naive / ours: wall {naive[0] / ours[0]:.1f}x, cpu {naive[1] / ours[1]:.1f}x")
+    print(f"target ≤ 33 ms/frame (wall): {'met' if ours[0] <= 33 else 'NOT met'} at {ours[0]:.1f} ms; load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
