@@ -9,7 +9,12 @@ import pytest
 
 dtw_ref = pytest.importorskip("dtw")
 
-from mocap_studio.kernels.dtw import dtw_distance, dtw_normalized_distance, dtw_path  # noqa: E402
+from mocap_studio.kernels.dtw import (  # noqa: E402
+    dtw_distance,
+    dtw_distances_to,
+    dtw_normalized_distance,
+    dtw_path,
+)
 
 DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data"
 
@@ -145,3 +150,27 @@ def test_real_signals_match_dtw_python():
     assert dist == pytest.approx(ref.distance, rel=1e-12)
     np.testing.assert_array_equal(path[:, 0], ref.index1)
     np.testing.assert_array_equal(path[:, 1], ref.index2)
+
+
+@pytest.mark.parametrize("metric", ["abs", "angle"])
+@pytest.mark.parametrize("use_window", [False, True])
+def test_batched_distances_equal_single_pair_bit_for_bit(metric, use_window):
+    """dtw_distances_to (one pass over K series) equals K dtw_distance calls exactly, and both
+    equal dtw-python. Wide ranges exercise the angle cost with |x - y| >= 720 too."""
+    rng = np.random.default_rng(21)
+    for spread in (100.0, 2000.0):
+        for _ in range(8):
+            n, m, k = rng.integers(1, 40), rng.integers(1, 40), rng.integers(1, 12)
+            x = rng.uniform(-spread, spread, n)
+            ys = rng.uniform(-spread, spread, (k, m))
+            w = int(abs(n - m) + rng.integers(0, 6)) if use_window else None
+            batched = dtw_distances_to(x, ys, window=w, metric=metric)
+            single = np.array([dtw_distance(x, y, window=w, metric=metric) for y in ys])
+            np.testing.assert_array_equal(batched, single)
+            for y, d in zip(ys, single):
+                if metric == "abs":
+                    ref = _ref(x, y, window=w, distance_only=True).distance
+                else:
+                    kw = {} if w is None else {"window_type": "sakoechiba", "window_args": {"window_size": w}}
+                    ref = dtw_ref.dtw(_angle_cost(x, y), step_pattern="symmetric2", distance_only=True, **kw).distance
+                assert d == pytest.approx(ref, rel=1e-12, abs=1e-9)

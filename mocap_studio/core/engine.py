@@ -19,7 +19,7 @@ from .errors import GroupError
 from .flagging import flag_channel
 from .la import la_average_many
 from .lcac import companion_by_sine_variance, last_chance_correction
-from .metrics import channel_metrics
+from .metrics import channel_metrics, channel_metrics_many
 from .na import na_average_many
 from .preprocessing import preprocess_channel, resample_motion
 from .recording import Recording
@@ -135,7 +135,11 @@ def average_group(
         timings[method] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
-    metrics = {m: {c: channel_metrics(curves[m][c], stages[c].rescaled) for c in channels} for m in curves}
+    cells = [(m, c) for m in curves for c in channels]
+    measured = channel_metrics_many([(curves[m][c], stages[c].rescaled) for m, c in cells])
+    metrics: dict[str, dict] = {m: {} for m in curves}
+    for (m, c), value in zip(cells, measured):
+        metrics[m][c] = value
     timings["metrics"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()

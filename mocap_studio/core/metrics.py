@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..kernels.dtw import dtw_distance
+from ..kernels.dtw import dtw_distances_to
+from ..kernels.parallel import parallel_map
 from .angles import angular_difference
 from .results import ChannelMetrics
 
@@ -25,12 +26,12 @@ def rmsd_per_recording(template: np.ndarray, recordings: np.ndarray) -> np.ndarr
 
 
 def dtwn_per_recording(template: np.ndarray, recordings: np.ndarray, window: int | None = None) -> np.ndarray:
-    """symmetric2 DTW with the angular local cost, divided by N + M, against each recording."""
+    """symmetric2 DTW with the angular local cost, divided by N + M, against each recording
+    (K, M); the K distances come from one batched pass (equal to K single-pair calls)."""
     template = np.asarray(template, dtype=np.float64)
+    recordings = np.asarray(recordings, dtype=np.float64)
     n = template.shape[0]
-    return np.array(
-        [dtw_distance(template, r, metric="angle", window=window) / (n + r.shape[0]) for r in recordings]
-    )
+    return dtw_distances_to(template, recordings, metric="angle", window=window) / (n + recordings.shape[1])
 
 
 def channel_metrics(template: np.ndarray, recordings: np.ndarray) -> ChannelMetrics:
@@ -39,6 +40,12 @@ def channel_metrics(template: np.ndarray, recordings: np.ndarray) -> ChannelMetr
     return ChannelMetrics(
         rmsd=float(rmsd.mean()), dtwn=float(dtwn.mean()), rmsd_per_recording=rmsd, dtwn_per_recording=dtwn
     )
+
+
+def channel_metrics_many(pairs, n_jobs: int | None = None) -> list[ChannelMetrics]:
+    """channel_metrics(template, recordings) for every (template, recordings) pair, spread
+    over all cores (the DTW kernels release the GIL); same results, in the same order."""
+    return parallel_map(lambda pair: channel_metrics(*pair), pairs, n_jobs)
 
 
 def summarize(values) -> dict | None:

@@ -23,7 +23,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, uint64
 
 __all__ = [
     "dtw_distance",
@@ -101,31 +101,14 @@ def _band(i, m, window):
 
 
 @njit(nogil=True, cache=True)
-def _diagonal_costs(x, yr, d, ilo, ihi, m, metric, out):
-    """out[i] = cost(x[i], y[d - i]) for i in [ilo, ihi]; yr is y reversed."""
-    cnt = ihi - ilo + 1
-    xs = x[ilo : ilo + cnt]
-    ys = yr[m - 1 - d + ilo : m - 1 - d + ilo + cnt]
-    dst = out[ilo : ilo + cnt]
-    if metric == METRIC_ABS:
-        for i in range(cnt):
-            dst[i] = abs(xs[i] - ys[i])
-    elif metric == 2:
-        for i in range(cnt):
-            dst[i] = _angle_diff_below_720(xs[i], ys[i])
-    else:
-        for i in range(cnt):
-            dst[i] = _angle_diff(xs[i], ys[i])
-
-
-@njit(nogil=True, cache=True)
 def dtw_distance_1d_kernel(x, y, window, metric):
     """symmetric2 DTW distance between 1-D float64 arrays (window < 0: none; metric 0 abs,
-    1 angle, 2 angle with every |x_i - y_j| < 720). O(N) memory.
+    1 angle). O(N) memory.
 
     Anti-diagonal d holds the cells (i, d - i). Buffers are indexed i + 1 so that index 0 is a
     permanent inf for i = -1; the cells just outside each diagonal's range are reset to inf
-    so a neighbour never reads a value left from an older diagonal."""
+    so a neighbour never reads a value left from an older diagonal. Offsets are unsigned so
+    numba adds no negative-index fix-ups and LLVM vectorises the sweep."""
     n = x.shape[0]
     m = y.shape[0]
     if metric == METRIC_ANGLE and _max_abs_difference(x, y) < 720.0:
@@ -134,7 +117,7 @@ def dtw_distance_1d_kernel(x, y, window, metric):
     g2 = np.full(n + 2, np.inf)  # diagonal d - 2
     g1 = np.full(n + 2, np.inf)  # diagonal d - 1
     g0 = np.full(n + 2, np.inf)  # diagonal d
-    cost = np.empty(n)
+    one = uint64(1)
     for d in range(n + m - 1):
         ilo = d - (m - 1)
         if ilo < 0:
@@ -151,92 +134,137 @@ def dtw_distance_1d_kernel(x, y, window, metric):
                 ihi = bhi
         g0[ilo] = np.inf
         g0[ihi + 2] = np.inf
-        if ilo <= ihi:
-            _diagonal_costs(x, yr, d, ilo, ihi, m, metric, cost)
-            if d == 0:
-                g0[1] = cost[0]
+        if d == 0:
+            if metric == METRIC_ABS:
+                g0[1] = abs(x[0] - y[0])
             else:
-                cnt = ihi - ilo + 1
-                _lanes_cell(cost[ilo : ilo + cnt], g2[ilo : ilo + cnt], g1[ilo : ilo + cnt],
-                            g1[ilo + 1 : ilo + 1 + cnt], g0[ilo + 1 : ilo + 1 + cnt])
+                g0[1] = _angle_diff(x[0], y[0])
+        elif ilo <= ihi:
+            base = uint64(ilo)
+            off = uint64(m - 1 - d + ilo)  # yr[off + t] = y[d - i]
+            count = uint64(ihi - ilo + 1)
+            if metric == METRIC_ABS:
+                for t in range(count):
+                    i = base + t
+                    c = abs(x[i] - yr[off + t])
+                    best = g2[i] + 2.0 * c  # (i-1, j-1)
+                    v = g1[i + one] + c  # (i, j-1)
+                    best = v if v < best else best
+                    v = g1[i] + c  # (i-1, j)
+                    best = v if v < best else best
+                    g0[i + one] = best
+            elif metric == 2:
+                for t in range(count):
+                    i = base + t
+                    c = _angle_diff_below_720(x[i], yr[off + t])
+                    best = g2[i] + 2.0 * c
+                    v = g1[i + one] + c
+                    best = v if v < best else best
+                    v = g1[i] + c
+                    best = v if v < best else best
+                    g0[i + one] = best
+            else:
+                for t in range(count):
+                    i = base + t
+                    c = _angle_diff(x[i], yr[off + t])
+                    best = g2[i] + 2.0 * c
+                    v = g1[i + one] + c
+                    best = v if v < best else best
+                    v = g1[i] + c
+                    best = v if v < best else best
+                    g0[i + one] = best
         g2, g1, g0 = g1, g0, g2
     return g1[n]
 
 
 # --------------------------------------------------------------------------------------------
-# many pairs of equal shape at once ("lanes"): row-major DP, innermost loop over the lanes
+# many pairs of equal shape at once ("lanes"): row-major DP, innermost loop over the lanes.
+# yt is the lane series transposed and flattened (sample j of lane k at j*K + k), the rows
+# are flat (m*K,) work arrays; unsigned offsets again keep the inner loops vectorised.
 # --------------------------------------------------------------------------------------------
 
 
-@njit(nogil=True, cache=True)
-def _lane_costs_row(xi, yj, metric, out):
-    """out[k] = cost(xi, yj[k]). Loops start at 0 so numba's negative-index handling folds
-    away and LLVM vectorises them."""
+@njit(nogil=True, cache=True, inline="always")
+def _lane_cost(a, b, metric):
     if metric == METRIC_ABS:
-        for k in range(yj.shape[0]):
-            out[k] = abs(xi - yj[k])
-    elif metric == 2:
-        for k in range(yj.shape[0]):
-            out[k] = _angle_diff_below_720(xi, yj[k])
-    else:
-        for k in range(yj.shape[0]):
-            out[k] = _angle_diff(xi, yj[k])
+        return abs(a - b)
+    if metric == 2:
+        return _angle_diff_below_720(a, b)
+    return _angle_diff(a, b)
 
 
 @njit(nogil=True, cache=True)
-def _lanes_step(cost, src, dst):
-    """First row or column: the only predecessor is src (dst = src + c)."""
-    for k in range(cost.shape[0]):
-        dst[k] = src[k] + cost[k]
-
-
-@njit(nogil=True, cache=True)
-def _lanes_cell(cost, diag, up, left, cur):
-    """One cell of every lane: min(diag + 2c, left + c, up + c), symmetric2."""
-    for k in range(cost.shape[0]):
-        c = cost[k]
-        best = diag[k] + 2.0 * c
-        t = left[k] + c
-        best = t if t < best else best
-        t = up[k] + c
-        best = t if t < best else best
-        cur[k] = best
-
-
-@njit(nogil=True, cache=True)
-def dtw_lanes_kernel(x, yt, window, metric, prev, cur, out):
-    """symmetric2 distances of x (n,) to every series yt[:, k] (m, lanes), written to out[k].
-    prev and cur are (m, lanes) work rows (any content). Metric codes as
-    dtw_distance_1d_kernel (2 only if every |x_i - yt| < 720)."""
+def dtw_lanes_kernel(x, yt, kk, window, metric, prev, cur, out):
+    """symmetric2 distances of x (n,) to every lane series of yt (flat (m*K,)), written to
+    out[k]; prev and cur are flat (m*K,) work rows (any content). Metric codes as
+    dtw_distance_1d_kernel, 2 only if every |x_i - yt| < 720."""
     n = x.shape[0]
-    m = yt.shape[0]
-    lanes = yt.shape[1]
-    cost = np.empty(lanes)
+    K = uint64(kk)
+    m = yt.shape[0] // kk
     if window >= 0:  # banded rows read cells they did not write: start from inf
-        prev[:, :] = np.inf
-        cur[:, :] = np.inf
+        prev[:] = np.inf
+        cur[:] = np.inf
     for i in range(n):
         jlo, jhi = _band(i, m, window)
         xi = x[i]
         if jlo > 0:
-            cur[jlo - 1, :] = np.inf
+            b = uint64(jlo - 1) * K
+            for k in range(K):
+                cur[b + k] = np.inf
         if i == 0:
-            _lane_costs_row(xi, yt[0], metric, cost)
-            cur[0, :] = cost
-            for j in range(1, jhi + 1):
-                _lane_costs_row(xi, yt[j], metric, cost)
-                _lanes_step(cost, cur[j - 1], cur[j])
+            for k in range(K):
+                cur[k] = _lane_cost(xi, yt[k], metric)
+            for j in range(uint64(1), uint64(jhi + 1)):
+                b = j * K
+                for k in range(K):
+                    cur[b + k] = cur[b - K + k] + _lane_cost(xi, yt[b + k], metric)
+            prev, cur = cur, prev
+            continue
+        j0 = jlo
+        if j0 == 0:
+            for k in range(K):
+                cur[k] = prev[k] + _lane_cost(xi, yt[k], metric)
+            j0 = 1
+        if metric == METRIC_ABS:
+            for j in range(uint64(j0), uint64(jhi + 1)):
+                b = j * K
+                a = b - K
+                for k in range(K):
+                    c = abs(xi - yt[b + k])
+                    best = prev[a + k] + 2.0 * c
+                    t = cur[a + k] + c
+                    best = t if t < best else best
+                    t = prev[b + k] + c
+                    best = t if t < best else best
+                    cur[b + k] = best
+        elif metric == 2:
+            for j in range(uint64(j0), uint64(jhi + 1)):
+                b = j * K
+                a = b - K
+                for k in range(K):
+                    c = _angle_diff_below_720(xi, yt[b + k])
+                    best = prev[a + k] + 2.0 * c
+                    t = cur[a + k] + c
+                    best = t if t < best else best
+                    t = prev[b + k] + c
+                    best = t if t < best else best
+                    cur[b + k] = best
         else:
-            j0 = jlo
-            if j0 == 0:
-                _lane_costs_row(xi, yt[0], metric, cost)
-                _lanes_step(cost, prev[0], cur[0])
-                j0 = 1
-            for j in range(j0, jhi + 1):
-                _lane_costs_row(xi, yt[j], metric, cost)
-                _lanes_cell(cost, prev[j - 1], prev[j], cur[j - 1], cur[j])
+            for j in range(uint64(j0), uint64(jhi + 1)):
+                b = j * K
+                a = b - K
+                for k in range(K):
+                    c = _angle_diff(xi, yt[b + k])
+                    best = prev[a + k] + 2.0 * c
+                    t = cur[a + k] + c
+                    best = t if t < best else best
+                    t = prev[b + k] + c
+                    best = t if t < best else best
+                    cur[b + k] = best
         prev, cur = cur, prev
-    out[:] = prev[m - 1]
+    last = uint64(m - 1) * K
+    for k in range(K):
+        out[k] = prev[last + k]
 
 
 # --------------------------------------------------------------------------------------------
@@ -487,10 +515,10 @@ def dtw_distances_to(x, series, *, window=None, metric="abs") -> np.ndarray:
     if code == METRIC_ANGLE and arr.size and _max_abs_difference(x, arr.ravel()) < 720.0:
         code = 2
     k, m = arr.shape
-    yt = np.ascontiguousarray(arr.T)
     out = np.empty(k)
     if k:
-        dtw_lanes_kernel(x, yt, w, code, np.empty((m, k)), np.empty((m, k)), out)
+        yt = np.ascontiguousarray(arr.T).reshape(-1)
+        dtw_lanes_kernel(x, yt, k, w, code, np.empty(m * k), np.empty(m * k), out)
     return out
 
 
