@@ -260,6 +260,19 @@ def test_refresh_templates_follows_an_edit_in_place(viewer, result):
 
 
 @needs_gl
+def test_vtk_one_letter_keys_do_not_reach_the_render_window(viewer, qtbot):
+    from PySide6.QtCore import Qt
+
+    viewer.renderer.plotter.setFocus()
+    for key in (Qt.Key_W, Qt.Key_Q, Qt.Key_E, Qt.Key_Up):
+        qtbot.keyClick(viewer.renderer.plotter, key)
+    assert viewer.available() and not viewer.renderer.plotter._closed
+    assert viewer.renderer.skeletons["la"].bones_actor.prop.style == "Surface"  # "w" would make it wireframe
+    viewer.step(1)
+    assert image(viewer).std() > 5
+
+
+@needs_gl
 def test_one_template_mode_and_screenshot(viewer, tmp_path):
     viewer.set_templates(("na",))
     assert not viewer.scene.skeleton("la").visible and viewer.scene.skeleton("na").visible

@@ -11,7 +11,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from PySide6.QtCore import Qt, QTimer, Signal
+from PySide6.QtCore import QEvent, Qt, QTimer, Signal
 from PySide6.QtGui import QAction, QGuiApplication
 from PySide6.QtWidgets import (
     QButtonGroup,
@@ -122,6 +122,10 @@ class SkeletonViewer(QWidget):
                 software = is_software_renderer(self.gl_renderer)
                 self._plotter = QtInteractor(self, auto_update=False, multi_samples=0 if software else 4)
                 self._plotter.set_background("#1c2026", top="#3b434d")
+                # VTK's and pyvista's one-letter keys (q quits the render window, w turns every mesh
+                # into wireframe, arrows zoom) would fight the workspace's own shortcuts: keys go to Qt
+                self._plotter.iren.clear_key_event_callbacks()
+                self._plotter.installEventFilter(self)
                 # orbiting with the mouse leaves the preset: the Free button lights up
                 self._plotter.iren.add_observer("StartInteractionEvent", lambda *_: self._mark_free_camera())
                 return self._plotter
@@ -366,6 +370,14 @@ class SkeletonViewer(QWidget):
         )  # fmt: skip
 
     # ----- internals -----------------------------------------------------------------------------
+    def eventFilter(self, watched, event) -> bool:
+        if watched is self._plotter and event.type() in (QEvent.KeyPress, QEvent.KeyRelease):
+            event.ignore()  # not consumed by VTK: it travels on to this widget and the window
+            if event.type() == QEvent.KeyPress:
+                self.keyPressEvent(event)
+            return True
+        return super().eventFilter(watched, event)
+
     def _tick(self) -> None:
         now = time.monotonic()
         dt = now - (self._last_tick or now)
