@@ -16,24 +16,40 @@ from ..review.workspace import AveragingJob, Workspace, describe_exception
 
 
 class AveragingWorker(QObject):
+    """Signals carry only a job number and text; the job and its outcome are handed over in a
+    locked dict, so no Python object has to cross threads inside a queued Qt signal."""
+
     progress = Signal(str, int, int, str)  # group, done, total, message
-    finished = Signal(object, object)  # job, outcome
-    failed = Signal(object, str, str)  # job, one-line message, traceback for the log
-    cancelled = Signal(object)  # job
+    finished = Signal(int)  # job number; take_outcome() has the outcome
+    failed = Signal(int, str, str)  # job number, one-line message, traceback for the log
+    cancelled = Signal(int)  # job number
 
     def __init__(self, workspace: Workspace):
         super().__init__()
         self._workspace = workspace
         self._cancel = threading.Event()
+        self._lock = threading.Lock()
+        self._jobs: dict[int, AveragingJob] = {}
+        self._outcomes: dict[int, object] = {}
+
+    def submit(self, number: int, job: AveragingJob) -> None:
+        with self._lock:
+            self._jobs[number] = job
+
+    def take_outcome(self, number: int):
+        with self._lock:
+            return self._outcomes.pop(number, None)
 
     def request_cancel(self) -> None:
         """Thread-safe: the engine checks it between blocks of channels."""
         self._cancel.set()
 
-    @Slot(object)
-    def run(self, job: AveragingJob) -> None:
+    @Slot(int)
+    def run(self, number: int) -> None:
         """Exactly one of finished, failed or cancelled is emitted per job, whatever happens."""
         self._cancel.clear()
+        with self._lock:
+            job = self._jobs.pop(number)
         group = job.group_path
 
         def progress(done: int, total: int, message: str) -> None:
@@ -43,11 +59,13 @@ class AveragingWorker(QObject):
             outcome = self._workspace.run_job(job, progress=progress, cancel=self._cancel.is_set)
         except Exception as exc:  # noqa: BLE001 - any failure is reported, the thread lives on
             if type(exc).__name__ == "AveragingCancelled":
-                self.cancelled.emit(job)
+                self.cancelled.emit(number)
             else:
-                self.failed.emit(job, describe_exception(exc), traceback.format_exc())
+                self.failed.emit(number, describe_exception(exc), traceback.format_exc())
         else:
-            self.finished.emit(job, outcome)
+            with self._lock:
+                self._outcomes[number] = outcome
+            self.finished.emit(number)
 
 
 class AveragingController(QObject):
@@ -58,7 +76,7 @@ class AveragingController(QObject):
     queue_changed = Signal(int, int)  # done so far, total in this batch
     group_finished = Signal(str)
     group_failed = Signal(str, str)
-    _start = Signal(object)
+    _start = Signal(int)
 
     def __init__(self, workspace: Workspace, parent: QObject | None = None):
         super().__init__(parent)
@@ -75,6 +93,7 @@ class AveragingController(QObject):
         self._thread.start()
         self._queue: list[str] = []
         self._running: AveragingJob | None = None
+        self._number = 0
         self._batch_total = 0
         self._batch_done = 0
 
@@ -120,9 +139,11 @@ class AveragingController(QObject):
                 self._batch_done += 1
                 continue
             self._running = job
+            self._number += 1
+            self._worker.submit(self._number, job)
             self._workspace.begin_averaging(group)
             self.busy_changed.emit(True)
-            self._start.emit(job)
+            self._start.emit(self._number)
             return
         self.busy_changed.emit(False)
 
@@ -137,8 +158,9 @@ class AveragingController(QObject):
         self._workspace.report_progress(group, done, total, message)
         self.progress.emit(group, done, total, message)
 
-    @Slot(object, object)
-    def _on_finished(self, job: AveragingJob, outcome) -> None:
+    @Slot(int)
+    def _on_finished(self, number: int) -> None:
+        job, outcome = self._running, self._worker.take_outcome(number)
         try:
             self._workspace.finish_averaging(job, outcome)
         except Exception as exc:  # noqa: BLE001 - e.g. a saved edit that fails to sync
@@ -148,16 +170,18 @@ class AveragingController(QObject):
             self.group_finished.emit(job.group_path)
         self._done()
 
-    @Slot(object, str, str)
-    def _on_failed(self, job: AveragingJob, message: str, details: str) -> None:
+    @Slot(int, str, str)
+    def _on_failed(self, number: int, message: str, details: str) -> None:
+        job = self._running
         self._workspace.fail_averaging(job.group_path, message)
         if "MocapInputError" not in details and "GroupError" not in details:
             self._workspace.log(details.rstrip(), "debug")
         self.group_failed.emit(job.group_path, message)
         self._done()
 
-    @Slot(object)
-    def _on_cancelled(self, job: AveragingJob) -> None:
+    @Slot(int)
+    def _on_cancelled(self, number: int) -> None:
+        job = self._running
         self._workspace.cancel_averaging(job.group_path)
         self._done()
 

@@ -23,7 +23,7 @@ from PySide6.QtWidgets import (
 
 from ..core.results import GroupResult
 
-DEFAULT_COMPANION = "default"
+DEFAULT_COMPANION = ""  # the companion combo's data for "the default of each channel"
 TARGET_CHOICES = (("LA and NA", ("la", "na")), ("LA only", ("la",)), ("NA only", ("na",)))
 KIND_LABELS = {
     "residual_jump": "jump",
@@ -35,9 +35,10 @@ KIND_LABELS = {
 
 class FlagsPane(QWidget):
     channelSelected = Signal(str)
-    flagRequested = Signal(list, object)  # channels, True | False | None
-    lcacRequested = Signal(list, object, tuple, int)  # channels, companion or None, targets, median window
-    undoRequested = Signal(object)  # LcacEdit
+    # no None travels in a signal: PySide6 on Python 3.11 loses a reference to None on the way
+    flagRequested = Signal(list, str)  # channels, "flag" | "unflag" | "automatic"
+    lcacRequested = Signal(list, str, tuple, int)  # channels, companion ("" = default), targets, median window
+    undoRequested = Signal(int)  # position of the edit in result.edits
     redoRequested = Signal()
 
     def __init__(self, parent: QWidget | None = None):
@@ -108,8 +109,8 @@ class FlagsPane(QWidget):
         self.flag_list.itemSelectionChanged.connect(self._selection_changed)
         self.flag_list.currentItemChanged.connect(self._current_changed)
         self.flag_button.clicked.connect(self._flag_current)
-        self.unflag_button.clicked.connect(lambda: self._flag_selected(False))
-        self.clear_button.clicked.connect(lambda: self._flag_selected(None))
+        self.unflag_button.clicked.connect(lambda: self._flag_selected("unflag"))
+        self.clear_button.clicked.connect(lambda: self._flag_selected("automatic"))
         self.apply_button.clicked.connect(self._apply)
         self.undo_last_button.clicked.connect(self._undo_last)
         self.redo_button.clicked.connect(self.redoRequested)
@@ -153,7 +154,7 @@ class FlagsPane(QWidget):
         self.edit_list.clear()
         if self._result is None:
             return
-        for edit in self._result.edits:
+        for position, edit in enumerate(self._result.edits):
             targets = "+".join(t.upper() for t in edit.targets)
             changes = []
             for method in edit.targets:
@@ -169,7 +170,7 @@ class FlagsPane(QWidget):
             label.setToolTip(f"median window {edit.median_window}, reference X{edit.reference + 1}")
             undo = QPushButton("Undo")
             undo.setToolTip(f"undo the LCAC of {edit.channel}")
-            undo.clicked.connect(lambda _checked=False, e=edit: self.undoRequested.emit(e))
+            undo.clicked.connect(lambda _checked=False, i=position: self.undoRequested.emit(i))
             line = QHBoxLayout(row)
             line.setContentsMargins(4, 2, 4, 2)
             line.addWidget(label, 1)
@@ -228,7 +229,7 @@ class FlagsPane(QWidget):
                 except Exception:  # noqa: BLE001 - a joint without siblings: LCAC will say so
                     default = ""
             label = f"default ({default})" if len(channels) == 1 and default else "default per channel (SPEC §6)"
-            self.companion.addItem(label, None)
+            self.companion.addItem(label, DEFAULT_COMPANION)
             joint = first.rsplit(".", 1)[0]
             skeleton = self._result.skeleton_template.skeleton
             for axis in ("Rx", "Ry", "Rz"):
@@ -250,9 +251,9 @@ class FlagsPane(QWidget):
 
     def _flag_current(self) -> None:
         if self._current_channel:
-            self.flagRequested.emit([self._current_channel], True)
+            self.flagRequested.emit([self._current_channel], "flag")
 
-    def _flag_selected(self, flagged) -> None:
+    def _flag_selected(self, flagged: str) -> None:
         channels = self.selected_channels()
         if channels:
             self.flagRequested.emit(channels, flagged)
@@ -264,8 +265,9 @@ class FlagsPane(QWidget):
         window = self.median_window.value()
         if window % 2 == 0:
             window += 1
-        self.lcacRequested.emit(channels, self.companion.currentData(), tuple(self.targets.currentData()), window)
+        companion = self.companion.currentData() or DEFAULT_COMPANION
+        self.lcacRequested.emit(channels, companion, tuple(self.targets.currentData()), window)
 
     def _undo_last(self) -> None:
         if self._result is not None and self._result.edits:
-            self.undoRequested.emit(self._result.edits[-1])
+            self.undoRequested.emit(len(self._result.edits) - 1)

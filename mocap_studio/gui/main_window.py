@@ -35,6 +35,7 @@ from .averaging_worker import AveragingController
 from .channel_plots import ChannelPlots
 from .export_image import save_widget_png
 from .flags_pane import FlagsPane
+from .gui_thread_gc import collect_on_gui_thread
 from .log_pane import LogPane
 from .metrics_pane import MetricsPane
 from .parameters_pane import ParametersPane
@@ -68,8 +69,17 @@ def _optional_widget(module_name: str, class_name: str, log):
 
 
 class MainWindow(QMainWindow):
-    def __init__(self, workspace: Workspace | None = None, settings: QSettings | None = None, *, auto_average: bool = True):
+    def __init__(
+        self,
+        workspace: Workspace | None = None,
+        settings: QSettings | None = None,
+        *,
+        auto_average: bool = True,
+        optional_views: tuple[str, ...] = ("viewer3d", "recognition_view", "compare_view"),
+    ):
         super().__init__()
+        collect_on_gui_thread()
+        self._optional_views = optional_views
         self.workspace = workspace or Workspace()
         self.settings = settings or make_settings()
         self.auto_average = auto_average  # selecting a group that was never averaged averages it
@@ -101,7 +111,7 @@ class MainWindow(QMainWindow):
     def _build_central(self) -> None:
         self.welcome = WelcomePane()
         self.plots = ChannelPlots()
-        self.viewer, viewer_problem = _optional_widget("viewer3d", "SkeletonViewer", self._log)
+        self.viewer, viewer_problem = self._optional("viewer3d", "SkeletonViewer")
         self.review_splitter = QSplitter(Qt.Vertical)
         self.review_splitter.addWidget(self.plots)
         if self.viewer is not None:
@@ -118,13 +128,18 @@ class MainWindow(QMainWindow):
         self.tabs = QTabWidget()
         self.tabs.addTab(self.stack, "Review")
         self.tabs.addTab(self.metrics_pane, "Metrics")
-        self.recognition_view, _ = _optional_widget("recognition_view", "RecognitionView", self._log)
-        self.compare_view, _ = _optional_widget("compare_view", "CompareView", self._log)
+        self.recognition_view, _ = self._optional("recognition_view", "RecognitionView")
+        self.compare_view, _ = self._optional("compare_view", "CompareView")
         if self.recognition_view is not None:
             self.tabs.addTab(self.recognition_view, "Recognition")
         if self.compare_view is not None:
             self.tabs.addTab(self.compare_view, "Compare")
         self.setCentralWidget(self.tabs)
+
+    def _optional(self, module_name: str, class_name: str):
+        if module_name not in self._optional_views:
+            return None, None
+        return _optional_widget(module_name, class_name, self._log)
 
     def _dock(self, title: str, widget: QWidget, area, name: str) -> QDockWidget:
         dock = QDockWidget(title, self)
@@ -250,10 +265,10 @@ class MainWindow(QMainWindow):
         self.flags_pane.flagRequested.connect(lambda channels, flag: self._guarded(lambda: self.set_flags(channels, flag)))
         self.flags_pane.lcacRequested.connect(
             lambda channels, companion, targets, window: self._guarded(
-                lambda: self.apply_lcac(channels, companion=companion, targets=targets, median_window=window)
+                lambda: self.apply_lcac(channels, companion=companion or None, targets=targets, median_window=window)
             )
         )
-        self.flags_pane.undoRequested.connect(lambda edit: self._guarded(lambda: self.undo_edit(edit)))
+        self.flags_pane.undoRequested.connect(lambda index: self._guarded(lambda: self.undo_edit(self.workspace.edits()[index])))
         self.flags_pane.redoRequested.connect(lambda: self._guarded(self.redo))
         self.parameters_pane.parametersApplied.connect(lambda p: self._guarded(lambda: self.workspace.set_parameters(p)))
         self.parameters_pane.rerunRequested.connect(
@@ -415,7 +430,9 @@ class MainWindow(QMainWindow):
         self.show_message(f"{group}: {message}")
 
     # ================================================================== review commands
-    def set_flags(self, channels: list[str], flagged) -> None:
+    def set_flags(self, channels: list[str], choice: str) -> None:
+        """choice: "flag", "unflag" or "automatic" (forget the manual choice)."""
+        flagged = {"flag": True, "unflag": False, "automatic": None}[choice]
         for channel in channels:
             self.workspace.set_manual_flag(channel, flagged)
 
@@ -660,6 +677,10 @@ class MainWindow(QMainWindow):
             self._guarded(self.workspace.save_session)
         if self.viewer is not None:
             self._guarded(self.viewer.pause)
+        for view in (self.recognition_view, self.compare_view):
+            # their worker threads must stop before the widgets go, or Qt aborts the process
+            if view is not None and hasattr(view, "shutdown"):
+                self._guarded(view.shutdown)
         self.controller.shutdown()
         self._unsubscribe()
         super().closeEvent(event)
