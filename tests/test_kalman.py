@@ -93,3 +93,33 @@ def test_shared_scalar_h_and_validation():
         local_level_loglik(z, 1.0, [1.0, 0.0, 1.0])
     with pytest.raises(ValueError):
         local_level_loglik(z, 1.0, [1.0, 1.0])
+
+
+@pytest.mark.parametrize("shared", [True, False])
+def test_analytic_score_matches_finite_differences(shared):
+    """The forward-mode gradient used by the ML fit against central differences of the
+    likelihood itself (relative step 1e-6), with missing values and a diffuse all-NaN start."""
+    from mocap_studio.kernels.kalman import local_level_score
+
+    z = _data(8, 70, 4)
+    z[0, :] = np.nan
+    z[5, 2] = np.nan
+    z[30:33, :] = np.nan
+    z[40, 0] = np.nan
+    q = 0.9
+    h = np.full(4, 1.7) if shared else np.array([0.6, 1.4, 2.5, 0.9])
+    ll, grad = local_level_score(z, q, h, shared=shared)
+    assert ll == pytest.approx(local_level_loglik(z, q, h), rel=1e-12)
+    params = np.r_[q, h[:1]] if shared else np.r_[q, h]
+
+    def loglik(p):
+        hh = np.full(4, p[1]) if shared else p[1:]
+        return local_level_loglik(z, p[0], hh)
+
+    for i in range(params.size):
+        step = 1e-6 * params[i]
+        up, down = params.copy(), params.copy()
+        up[i] += step
+        down[i] -= step
+        numeric = (loglik(up) - loglik(down)) / (2 * step)
+        assert grad[i] == pytest.approx(numeric, rel=1e-5, abs=1e-6)

@@ -2,14 +2,16 @@
 
 Per channel the K preprocessed recordings z (L, K) are observations of one random-walk state.
 q (state variance) and h (observation variance: one shared value, or h_1..h_K with
-``shared_variance=False``) are fitted by maximum likelihood with scipy's BFGS on the
-log-variances (as KFAS ``fitSSM``); the exact-diffuse log-likelihood is the one statsmodels
-computes (see ``mocap_studio.kernels.kalman``). The template is the smoothed state and its
-smoothed variance gives an uncertainty band.
+``shared_variance=False``) are fitted by maximum likelihood with BFGS on the log-variances (as
+KFAS ``fitSSM``); the exact-diffuse log-likelihood is the one statsmodels computes (see
+``mocap_studio.kernels.kalman``). The template is the smoothed state and its smoothed variance
+gives an uncertainty band.
 
 Numerical choices:
-- the objective is -loglik / L (statsmodels also scales by the number of observations) and
-  its gradient is taken by central differences in the log-variances;
+- the objective is -loglik / L (statsmodels also scales by the number of observations); its
+  gradient is analytic (forward-mode through the filter, checked against finite differences in
+  the tests) and the whole BFGS runs inside one numba kernel: scipy's optimiser loop cost
+  several times more than the likelihood itself;
 - observation variances are parameterised as h = floor + exp(theta) with
   floor = 1e-10 x the data's variance scale, so that identical recordings (they occur in the
   real data) do not drive h to 0 and the likelihood to infinity; the floor is far below any
@@ -20,17 +22,12 @@ Numerical choices:
 
 from __future__ import annotations
 
-import os
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize
 
-from mocap_studio.kernels.kalman import (
-    local_level_objective_kernel,
-    local_level_smooth_kernel,
-)
+from mocap_studio.kernels.kalman import local_level_bfgs_kernel, local_level_smooth_kernel
+from mocap_studio.kernels.parallel import parallel_map
 
 __all__ = ["LocalLevelFit", "fit_local_level", "la_average", "la_average_many"]
 
@@ -139,18 +136,15 @@ def fit_local_level(z, *, shared_variance=True, maxiter=500, gtol=1e-6) -> Local
 
     lo = shift - 80.0
     hi = shift + 60.0
-    eps = 1e-5
-
-    def fun(theta):
-        grad = np.empty(theta.shape[0])
-        f = local_level_objective_kernel(z, theta, shared, floor, n_obs, lo, hi, eps, grad)
-        return f, grad
-
-    res = minimize(fun, theta0, jac=True, method="BFGS",
-                   options={"maxiter": int(maxiter), "gtol": float(gtol)})
-    theta = res.x
-    # a "precision loss" stop at the optimum counts as converged when the gradient is small
-    converged = bool(res.success) or bool(np.max(np.abs(fun(theta)[1])) < 1e-4)
+    theta = np.empty(theta0.shape[0])
+    grad = np.empty(theta0.shape[0])
+    _, iterations, status = local_level_bfgs_kernel(
+        z, np.ascontiguousarray(theta0, dtype=np.float64), shared, floor, n_obs, lo, hi,
+        int(maxiter), float(gtol), theta, grad
+    )
+    # a line-search stop ("precision loss") at the optimum counts as converged when the
+    # gradient is small
+    converged = status == 0 or bool(np.max(np.abs(grad)) < 1e-4)
     q, h = _unpack(theta, k, shared, floor)
     mean = np.empty(length)
     var = np.empty(length)
@@ -162,7 +156,7 @@ def fit_local_level(z, *, shared_variance=True, maxiter=500, gtol=1e-6) -> Local
         h=h,
         loglik=float(ll),
         converged=converged,
-        iterations=int(res.nit),
+        iterations=int(iterations),
         shared_variance=shared,
     )
 
@@ -175,18 +169,13 @@ def la_average(z, *, shared_variance=True, **kw) -> LocalLevelFit:
 def la_average_many(stack, *, shared_variance=True, n_jobs=None, **kw) -> list[LocalLevelFit]:
     """LA for many channels: stack (C, L, K) -> one LocalLevelFit per channel.
 
-    Channels run in a thread pool (the likelihood kernels release the GIL).
+    Channels run on the shared thread pool (the kernels release the GIL; n_jobs=1: serial).
     """
     arr = np.asarray(stack, dtype=np.float64)
     if arr.ndim != 3:
         raise ValueError(f"stack must be (C, L, K); got shape {arr.shape}")
-    c = arr.shape[0]
 
     def run(ch):
         return fit_local_level(arr[ch], shared_variance=shared_variance, **kw)
 
-    workers = max(1, min(c, os.cpu_count() or 1)) if n_jobs is None else max(1, int(n_jobs))
-    if workers == 1 or c <= 1:
-        return [run(ch) for ch in range(c)]
-    with ThreadPoolExecutor(max_workers=workers) as ex:
-        return list(ex.map(run, range(c)))
+    return parallel_map(run, range(arr.shape[0]), n_jobs)

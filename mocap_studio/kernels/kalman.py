@@ -31,7 +31,13 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["local_level_loglik", "local_level_smooth", "local_level_filter"]
+__all__ = [
+    "local_level_loglik",
+    "local_level_smooth",
+    "local_level_filter",
+    "local_level_score",
+    "local_level_bfgs_kernel",
+]
 
 _LOG_2PI = math.log(2.0 * math.pi)
 
@@ -244,43 +250,329 @@ def local_level_smooth(z, q, h) -> tuple[np.ndarray, np.ndarray]:
     return mean, var
 
 
-@njit(nogil=True, cache=True)
-def _negll_theta(z, theta, shared, floor, hbuf):
-    q = math.exp(theta[0])
-    k = hbuf.shape[0]
-    if shared:
-        hv = floor + math.exp(theta[1])
-        for j in range(k):
-            hbuf[j] = hv
-    else:
-        for j in range(k):
-            hbuf[j] = floor + math.exp(theta[1 + j])
-    return -local_level_loglik_kernel(z, q, hbuf)
+def local_level_score(z, q, h, *, shared: bool = False):
+    """(loglik, gradient): d loglik / d q, then d / d h_j per recording (shared=True: one
+    derivative with respect to the common h, every h_j equal)."""
+    z, q, h = _prepare(z, q, h)
+    if shared and not np.all(h == h[0]):
+        raise ValueError("shared=True needs equal observation variances")
+    dll = np.empty(2 if shared else 1 + z.shape[1])
+    ll = local_level_score_kernel(z, q, h, bool(shared), dll)
+    return float(ll), dll
+
+
+# --------------------------------------------------------------------------------------------
+# analytic score and the BFGS fit (maximum likelihood on the log-variances, SPEC §4)
+# --------------------------------------------------------------------------------------------
 
 
 @njit(nogil=True, cache=True)
-def local_level_objective_kernel(z, theta, shared, floor, n_obs, lo, hi, eps, grad):
-    """ML objective of the local-level fit on log-variances theta = (log q, log h...):
-    returns -loglik / n_obs and writes its central-difference gradient into grad.
-    Outside [lo, hi] (any component) returns 1e100 with a zero gradient."""
+def local_level_score_kernel(z, q, h, shared, dll):
+    """Log-likelihood and its derivatives: dll[0] = d ll / d q, and d ll / d h (shared: one
+    entry, dll[1]) or d ll / d h_j (dll[1 + j]). Forward-mode differentiation of the filter:
+    the derivatives of the predicted state mean and variance are carried along with them, so
+    one pass costs about two likelihood evaluations whatever the number of parameters (the
+    per-recording terms of a step are O(1) given the step's precision-weighted sums)."""
+    length = z.shape[0]
+    k = z.shape[1]
+    npar = dll.shape[0]
+    w = np.empty(k)
+    logh = np.empty(k)
+    for j in range(k):
+        w[j] = 1.0 / h[j]
+        logh[j] = math.log(h[j])
+    da = np.zeros(npar)
+    dp = np.zeros(npar)
+    dll[:] = 0.0
+    log2pi = math.log(2.0 * math.pi)
+    ll = 0.0
+    diffuse = True
+    a = 0.0
+    p = 0.0
+    for t in range(length):
+        zt = z[t]
+        if diffuse:
+            mean, s, n, lh, ss = _step_stats_diffuse(zt, w, logh)
+            if n == 0:
+                continue
+            ll -= 0.5 * (n * log2pi + lh + math.log(s) + ss)
+            # d/dh_j of the exact-diffuse first term, of zbar and of 1/s (the q-terms are 0)
+            for j in range(k):
+                v = zt[j]
+                if v == v:
+                    w2 = w[j] * w[j]
+                    e = v - mean
+                    r = 0 if shared else j
+                    dll[1 + r] -= 0.5 * (w[j] - w2 / s - w2 * e * e)
+                    da[1 + r] -= w2 * e / s
+                    dp[1 + r] += w2 / (s * s)
+            a = mean
+            p = 1.0 / s
+            diffuse = False
+        else:
+            s = 0.0
+            sv = 0.0
+            svv = 0.0
+            lh = 0.0
+            s2 = 0.0
+            s2v = 0.0
+            s2vv = 0.0
+            n = 0
+            for j in range(k):
+                v = zt[j]
+                if v == v:
+                    v = v - a
+                    wj = w[j]
+                    s += wj
+                    sv += wj * v
+                    svv += wj * v * v
+                    lh += logh[j]
+                    w2 = wj * wj
+                    s2 += w2
+                    s2v += w2 * v
+                    s2vv += w2 * v * v
+                    n += 1
+            if n > 0:
+                denom = 1.0 + p * s
+                ll -= 0.5 * (n * log2pi + lh + math.log(denom) + svv - p * sv * sv / denom)
+                for r in range(npar):
+                    # this step's direct dependence on parameter r through the weights
+                    if r == 0:
+                        ds = 0.0
+                        e1 = 0.0
+                        e2 = 0.0
+                        dlh = 0.0
+                    elif shared:
+                        ds = -s2
+                        e1 = -s2v
+                        e2 = -s2vv
+                        dlh = s
+                    else:
+                        v = zt[r - 1]
+                        if v == v:
+                            v = v - a
+                            w2 = w[r - 1] * w[r - 1]
+                            ds = -w2
+                            e1 = -w2 * v
+                            e2 = -w2 * v * v
+                            dlh = w[r - 1]
+                        else:
+                            ds = 0.0
+                            e1 = 0.0
+                            e2 = 0.0
+                            dlh = 0.0
+                    dar = da[r]
+                    dpr = dp[r]
+                    dsv = e1 - s * dar
+                    dsvv = e2 - 2.0 * sv * dar
+                    ddenom = dpr * s + p * ds
+                    dll[r] -= 0.5 * (
+                        dlh
+                        + ddenom / denom
+                        + dsvv
+                        - (dpr * sv * sv + 2.0 * p * sv * dsv) / denom
+                        + p * sv * sv * ddenom / (denom * denom)
+                    )
+                    da[r] = dar + (dpr * sv + p * dsv) / denom - p * sv * ddenom / (denom * denom)
+                    dp[r] = dpr / denom - p * ddenom / (denom * denom)
+                a = a + p * sv / denom
+                p = p / denom
+        p = p + q
+        dp[0] += 1.0
+    return ll
+
+
+@njit(nogil=True, cache=True)
+def _objective(z, theta, shared, floor, n_obs, lo, hi, hbuf, dll, grad):
+    """f = -loglik / n_obs at the log-variances theta = (log q, log(h - floor)...) and its
+    gradient in theta. Outside [lo, hi] (or at a non-finite likelihood): 1e100, gradient 0."""
     npar = theta.shape[0]
     for i in range(npar):
-        if theta[i] < lo or theta[i] > hi or theta[i] != theta[i]:
-            for j in range(npar):
-                grad[j] = 0.0
+        if not (lo <= theta[i] <= hi):
+            grad[:] = 0.0
             return 1e100
-    hbuf = np.empty(z.shape[1])
-    f = _negll_theta(z, theta, shared, floor, hbuf) / n_obs
-    tmp = theta.copy()
-    for i in range(npar):
-        tmp[i] = theta[i] + eps
-        fp = _negll_theta(z, tmp, shared, floor, hbuf)
-        tmp[i] = theta[i] - eps
-        fm = _negll_theta(z, tmp, shared, floor, hbuf)
-        tmp[i] = theta[i]
-        grad[i] = (fp - fm) / (2.0 * eps * n_obs)
-    if not (f < 1e100):
-        for j in range(npar):
-            grad[j] = 0.0
+    q = math.exp(theta[0])
+    k = hbuf.shape[0]
+    for j in range(k):
+        hbuf[j] = floor + math.exp(theta[1] if shared else theta[1 + j])
+    ll = local_level_score_kernel(z, q, hbuf, shared, dll)
+    if not (abs(ll) < 1e300):
+        grad[:] = 0.0
         return 1e100
-    return f
+    grad[0] = -dll[0] * q / n_obs
+    for r in range(1, npar):
+        grad[r] = -dll[r] * math.exp(theta[r]) / n_obs
+    return -ll / n_obs
+
+
+@njit(nogil=True, cache=True)
+def _cubic_min(a, fa, ga, b, fb, gb):
+    """Minimiser of the cubic through (a, fa, ga), (b, fb, gb); nan when it has none."""
+    d1 = ga + gb - 3.0 * (fa - fb) / (a - b)
+    rad = d1 * d1 - ga * gb
+    if rad < 0.0:
+        return np.nan
+    d2 = math.sqrt(rad)
+    if b < a:
+        d2 = -d2
+    den = gb - ga + 2.0 * d2
+    if den == 0.0:
+        return np.nan
+    return b - (b - a) * (gb + d2 - d1) / den
+
+
+@njit(nogil=True, cache=True)
+def _line_search(z, x, f0, g0, direction, alpha1, shared, floor, n_obs, lo, hi, hbuf, dll, xt, gt):
+    """Strong-Wolfe line search (Nocedal & Wright, Alg. 3.5 and 3.6; c1 = 1e-4, c2 = 0.9, the
+    constants of scipy's BFGS) with cubic interpolation. On success returns (alpha, f) with
+    xt = x + alpha * direction and gt its gradient; alpha = 0 on failure."""
+    c1 = 1e-4
+    c2 = 0.9
+    dphi0 = 0.0
+    for i in range(x.shape[0]):
+        dphi0 += g0[i] * direction[i]
+    if not dphi0 < 0.0:
+        return 0.0, f0
+    a_prev = 0.0
+    f_prev = f0
+    d_prev = dphi0
+    a = alpha1
+    lo_a = 0.0
+    hi_a = 0.0
+    f_lo = f0
+    d_lo = dphi0
+    f_hi = 0.0
+    d_hi = 0.0
+    bracketed = False
+    for it in range(30):
+        for i in range(x.shape[0]):
+            xt[i] = x[i] + a * direction[i]
+        f = _objective(z, xt, shared, floor, n_obs, lo, hi, hbuf, dll, gt)
+        d = 0.0
+        for i in range(x.shape[0]):
+            d += gt[i] * direction[i]
+        if f > f0 + c1 * a * dphi0 or (it > 0 and f >= f_prev):
+            lo_a, f_lo, d_lo = a_prev, f_prev, d_prev
+            hi_a, f_hi, d_hi = a, f, d
+            bracketed = True
+            break
+        if abs(d) <= -c2 * dphi0:
+            return a, f
+        if d >= 0.0:
+            lo_a, f_lo, d_lo = a, f, d
+            hi_a, f_hi, d_hi = a_prev, f_prev, d_prev
+            bracketed = True
+            break
+        a_prev, f_prev, d_prev = a, f, d
+        a = 2.0 * a
+    if not bracketed:
+        return 0.0, f0
+    for it in range(40):
+        width = hi_a - lo_a
+        a = np.nan
+        if f_hi < 1e99:
+            a = _cubic_min(lo_a, f_lo, d_lo, hi_a, f_hi, d_hi)
+        left = min(lo_a, hi_a)
+        right = max(lo_a, hi_a)
+        margin = 0.1 * abs(width)
+        if not (left + margin <= a <= right - margin):
+            a = lo_a + 0.5 * width
+        for i in range(x.shape[0]):
+            xt[i] = x[i] + a * direction[i]
+        f = _objective(z, xt, shared, floor, n_obs, lo, hi, hbuf, dll, gt)
+        d = 0.0
+        for i in range(x.shape[0]):
+            d += gt[i] * direction[i]
+        if f > f0 + c1 * a * dphi0 or f >= f_lo:
+            hi_a, f_hi, d_hi = a, f, d
+        else:
+            if abs(d) <= -c2 * dphi0:
+                return a, f
+            if d * (hi_a - lo_a) >= 0.0:
+                hi_a, f_hi, d_hi = lo_a, f_lo, d_lo
+            lo_a, f_lo, d_lo = a, f, d
+        if abs(hi_a - lo_a) < 1e-12 * max(1.0, abs(lo_a)):
+            break
+    if lo_a > 0.0 and f_lo < f0:  # sufficient decrease without the curvature condition
+        for i in range(x.shape[0]):
+            xt[i] = x[i] + lo_a * direction[i]
+        f = _objective(z, xt, shared, floor, n_obs, lo, hi, hbuf, dll, gt)
+        return lo_a, f
+    return 0.0, f0
+
+
+@njit(nogil=True, cache=True)
+def local_level_bfgs_kernel(z, theta0, shared, floor, n_obs, lo, hi, maxiter, gtol, theta, grad):
+    """BFGS on the log-variances (as scipy's ``minimize(method="BFGS")``: inverse-Hessian
+    update from H0 = I, strong-Wolfe steps, first trial step min(1, 1.01 * 2 * (f - f_prev) /
+    g'p) with f_prev = f + |g| / 2 at the start, stop when max |gradient| <= gtol).
+    Writes the optimum into theta and its gradient into grad; returns (f, iterations, status)
+    with status 0 = converged, 1 = iteration limit, 2 = line search failed (precision loss)."""
+    npar = theta0.shape[0]
+    hbuf = np.empty(z.shape[1])
+    dll = np.empty(npar)
+    theta[:] = theta0
+    f = _objective(z, theta, shared, floor, n_obs, lo, hi, hbuf, dll, grad)
+    hinv = np.eye(npar)
+    direction = np.empty(npar)
+    xt = np.empty(npar)
+    gt = np.empty(npar)
+    s = np.empty(npar)
+    y = np.empty(npar)
+    hy = np.empty(npar)
+    gnorm2 = 0.0
+    for i in range(npar):
+        gnorm2 += grad[i] * grad[i]
+    f_prev = f + math.sqrt(gnorm2) / 2.0
+    it = 0
+    status = 1
+    while it < maxiter:
+        gmax = 0.0
+        for i in range(npar):
+            gmax = max(gmax, abs(grad[i]))
+        if gmax <= gtol:
+            status = 0
+            break
+        dphi0 = 0.0
+        for i in range(npar):
+            acc = 0.0
+            for j in range(npar):
+                acc -= hinv[i, j] * grad[j]
+            direction[i] = acc
+            dphi0 += grad[i] * acc
+        alpha1 = 1.0
+        if dphi0 < 0.0:
+            alpha1 = min(1.0, 1.01 * 2.0 * (f - f_prev) / dphi0)
+            if not alpha1 > 0.0:
+                alpha1 = 1.0
+        alpha, f_new = _line_search(z, theta, f, grad, direction, alpha1, shared, floor, n_obs, lo,
+                                    hi, hbuf, dll, xt, gt)
+        if alpha == 0.0:
+            status = 2
+            break
+        sy = 0.0
+        for i in range(npar):
+            s[i] = xt[i] - theta[i]
+            y[i] = gt[i] - grad[i]
+            sy += s[i] * y[i]
+            theta[i] = xt[i]
+            grad[i] = gt[i]
+        f_prev = f
+        f = f_new
+        it += 1
+        rho = 1000.0 if sy == 0.0 else 1.0 / sy
+        # H <- (I - rho s y') H (I - rho y s') + rho s s'
+        yhy = 0.0
+        for i in range(npar):
+            acc = 0.0
+            for j in range(npar):
+                acc += hinv[i, j] * y[j]
+            hy[i] = acc
+            yhy += y[i] * acc
+        for i in range(npar):
+            for j in range(npar):
+                hinv[i, j] += (rho * rho * yhy + rho) * s[i] * s[j] - rho * (hy[i] * s[j] + s[i] * hy[j])
+        if not (f < 1e99):
+            status = 2
+            break
+    return f, it, status
