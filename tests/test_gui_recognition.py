@@ -63,13 +63,19 @@ def test_leave_one_out_fills_the_heatmap_and_a_cell_opens_beside_its_template(qt
     assert "3 recordings without it" in view.compare_view.title.text()
     view.compare_view.set_frame(scene.frames // 2)
     assert view.compare_view.cursor.value() == pytest.approx(scene.frames // 2 * 0.01)
-    path = tmp_path / "recognition.png"
-    view.grab().save(str(path))
+    path = tmp_path / "compare.png"
+    view.compare_view.screenshot(path)
     from PySide6.QtGui import QImage
 
     image = QImage(str(path))
-    colours = {image.pixel(x, y) for x in range(0, image.width(), 7) for y in range(0, image.height(), 7)}
-    assert image.width() > 800 and len(colours) > 50  # something was drawn, not a blank window
+    figures = view.compare_view.figures3d.widget if view.compare_view.figures3d else view.compare_view.figure_plot
+    corner = figures.mapTo(view.compare_view, figures.rect().topLeft())
+    colours = {
+        image.pixel(x, y)
+        for x in range(corner.x() + 5, corner.x() + figures.width() - 5, 4)
+        for y in range(corner.y() + 5, corner.y() + figures.height() - 5, 4)
+    }
+    assert len(colours) > 20  # the skeletons were drawn (3D under Xvfb, 2D offscreen), not a blank pane
 
 
 def test_cross_set_and_a_second_run_reuses_templates(qtbot, view, leg_sets):

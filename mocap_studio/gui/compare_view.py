@@ -1,9 +1,11 @@
 """Compare a student's recording with a master's template: both played aligned, side by side.
 
 A thin widget over ``recognition.compare_scene`` (what to draw) and ``review.playback`` (the
-clock). The figures are a 2D stick-figure projection (front or side) drawn with pyqtgraph, so
-the view works wherever Qt does, without OpenGL. The student's joints are coloured by their
-deviation at the shown frame; below, the deviation over time (mean of the joint angles and the
+clock). Where OpenGL is available the figures are 3D skeletons drawn with the review's
+renderer meshes (``render.skeleton_actors.SkeletonMesh``: built once, rewritten in place every
+frame); elsewhere (``QT_QPA_PLATFORM=offscreen``, no driver) a 2D stick-figure projection drawn
+with pyqtgraph takes their place, so the view works wherever Qt does. The student's joints are
+coloured by their deviation at the shown frame; below, the deviation over time (mean of the joint angles and the
 three joints that deviate most) with a cursor that follows playback and can be dragged, and the
 moments of largest deviation marked.
 """
@@ -41,6 +43,9 @@ from ..review.playback import DEFAULT_SPEED, MAX_SPEED, MIN_SPEED, PlaybackClock
 from ..review.scene import DEVIATION_COLORMAP, deviation_colors
 
 TICK_MS = 15
+BACKGROUND_TOP = "#3b434d"
+TEMPLATE_RGB = tuple(c / 255 for c in (240, 140, 60))
+STUDENT_BONE_RGB = tuple(c / 255 for c in (200, 205, 212))
 TEMPLATE_PEN = (240, 140, 60)  # the master: orange, as the LA template in the 3D review
 STUDENT_BONE_PEN = (200, 205, 212)
 CURVE_COLORS = ((93, 173, 226), (88, 214, 141), (245, 176, 65))
@@ -56,6 +61,98 @@ def gradient_stylesheet(colormap: str = DEVIATION_COLORMAP, stops: int = 8) -> s
         r, g, b, _ = cmap(i / (stops - 1))
         parts.append(f"stop:{i / (stops - 1):.3f} rgb({int(r * 255)},{int(g * 255)},{int(b * 255)})")
     return "QLabel { background: qlineargradient(x1:0, y1:0, x2:1, y2:0, " + ", ".join(parts) + "); }"
+
+
+class _Figures3D:
+    """The two skeletons in one PyVista scene; meshes made once per comparison, moved per frame."""
+
+    def __init__(self, parent: QWidget):
+        from pyvistaqt import QtInteractor
+
+        self.plotter = QtInteractor(parent, auto_update=False, multi_samples=4)
+        self.plotter.set_background(BACKGROUND, top=BACKGROUND_TOP)
+        self.template_mesh = None
+        self.student_mesh = None
+
+    @property
+    def widget(self) -> QWidget:
+        return self.plotter
+
+    def set_scene(self, scene: CompareScene) -> None:
+        from ..render.skeleton_actors import SkeletonMesh
+        from ..review.scene import NO_DEVIATION_COLOR
+
+        self.plotter.clear()
+        low, high = scene.space_bounds()
+        size = float(high[1] - low[1]) or 1.0
+        pose = scene.student_pose
+        meshes = []
+        for _ in range(2):
+            meshes.append(
+                SkeletonMesh(
+                    pose.bones, pose.positions.shape[1], bone_radius=size * 0.014, joint_radius=size * 0.024,
+                    end_site_from=pose.joint_count, sides=12, sphere_resolution=12,
+                )  # fmt: skip
+            )
+        self.template_mesh, self.student_mesh = meshes
+        self.template_mesh.update(scene.placed_template(0))
+        self.student_mesh.update(scene.placed_student(0))
+        style = dict(smooth_shading=True, reset_camera=False, pickable=False, specular=0.3, ambient=0.2)
+        self.plotter.add_mesh(self.template_mesh.bones_mesh, color=TEMPLATE_RGB, **style)
+        self.plotter.add_mesh(self.template_mesh.joints_mesh, color=TEMPLATE_RGB, scalars=None, **style)
+        self.plotter.add_mesh(self.student_mesh.bones_mesh, color=STUDENT_BONE_RGB, **style)
+        self.plotter.add_mesh(
+            self.student_mesh.joints_mesh, scalars="deviation", cmap=DEVIATION_COLORMAP, clim=scene.limits,
+            nan_color=NO_DEVIATION_COLOR, show_scalar_bar=False, **style,
+        )  # fmt: skip
+        floor = pv_floor(low, high, size)
+        self.plotter.add_mesh(floor, color="#262b31", ambient=0.6, pickable=False, reset_camera=False)
+        centre = (low + high) / 2
+        for text, points in (("Template", scene.placed_template(0)), ("Student", scene.placed_student(0))):
+            anchor = np.array([points[:, 0].mean(), high[1] + 0.08 * size, points[:, 2].mean()])
+            self.plotter.add_point_labels(
+                anchor[None, :], [text], font_size=16, text_color="#e6e9ed", shape=None, show_points=False,
+                always_visible=True, name=f"label-{text}",
+            )  # fmt: skip
+        self._centre, self._size = centre, size
+        self.set_camera(scene)
+
+    def set_camera(self, scene: CompareScene) -> None:
+        up = np.array([0.0, 1.0, 0.0])
+        low, high = scene.space_bounds()
+        centre = (low + high) / 2
+        width = float(np.max(high - low))
+        direction = scene.forward + 0.25 * up if scene.view == "front" else scene.right + 0.25 * up
+        direction = direction / np.linalg.norm(direction)
+        self.plotter.camera_position = [tuple(centre + direction * width * 1.9), tuple(centre), tuple(up)]
+        top = high[1] + 0.16 * (high[1] - low[1])  # room for the labels above the heads
+        self.plotter.reset_camera(bounds=(low[0], high[0], low[1], top, low[2], high[2]))
+        self.plotter.camera.zoom(1.6)  # VTK fits the bounding sphere, far wider than two standing bodies
+        self.plotter.render()
+
+    def show_frame(self, scene: CompareScene, frame: int, values: np.ndarray, highlighted: int | None) -> None:
+        self.student_mesh.set_joint_scale(1.0)
+        self.student_mesh.set_point_values(values)
+        if highlighted is not None:
+            scale = np.ones(len(values))
+            scale[highlighted] = 1.8
+            offsets = self.student_mesh._unit_offsets.reshape(len(values), -1, 3) * scale[:, None, None]
+            self.student_mesh._sphere_offsets = offsets.reshape(-1, 3)
+        self.template_mesh.update(scene.placed_template(frame))
+        self.student_mesh.update(scene.placed_student(frame))
+        self.plotter.render()
+
+    def image(self) -> np.ndarray:
+        self.plotter.render()
+        return self.plotter.screenshot(return_img=True)
+
+
+def pv_floor(low: np.ndarray, high: np.ndarray, size: float):
+    import pyvista as pv
+
+    centre = (low + high) / 2
+    span = max(float(high[0] - low[0]), float(high[2] - low[2])) + 0.4 * size
+    return pv.Plane(center=(centre[0], low[1] - 0.002 * size, centre[2]), direction=(0, 1, 0), i_size=span, j_size=span)
 
 
 class CompareView(QWidget):
@@ -111,6 +208,19 @@ class CompareView(QWidget):
         return row
 
     def _create_figures(self) -> QWidget:
+        self.figures3d = None
+        self.figures_note = ""
+        from .viewer3d import opengl_unavailable_reason
+
+        reason = opengl_unavailable_reason()
+        if reason is None:
+            try:
+                self.figures3d = _Figures3D(self)
+            except Exception as exc:  # any VTK/GL failure: fall back to the 2D drawing
+                reason = f"{type(exc).__name__}: {exc}"
+                self.figures3d = None
+        if reason is not None:
+            self.figures_note = f"2D drawing ({reason})"
         self.figure_plot = pg.PlotWidget(background=BACKGROUND)
         self.figure_plot.setAspectLocked(True)
         self.figure_plot.hideAxis("left")
@@ -129,7 +239,11 @@ class CompareView(QWidget):
         box = QWidget()
         col = QVBoxLayout(box)
         col.setContentsMargins(0, 0, 0, 0)
-        col.addWidget(self.figure_plot, 1)
+        if self.figures3d is not None:
+            col.addWidget(self.figures3d.widget, 1)
+            self.figure_plot.hide()
+        else:
+            col.addWidget(self.figure_plot, 1)
         legend = QHBoxLayout()
         legend.addWidget(QLabel("Joint deviation"))
         self.low_label = QLabel("0°")
@@ -257,6 +371,8 @@ class CompareView(QWidget):
         self._fill_ranking()
         self._fill_time_plot()
         self._fit_figures()
+        if self.figures3d is not None:
+            self.figures3d.set_scene(scene)
         self._show_frame(0)
         self._update_enabled()
         return True
@@ -283,6 +399,8 @@ class CompareView(QWidget):
         if self._scene is not None and view in VIEWS:
             self._scene.set_view(view)
             self._fit_figures()
+            if self.figures3d is not None:
+                self.figures3d.set_scene(self._scene)
             self._show_frame(self.playback.frame)
 
     def play(self) -> None:
@@ -389,6 +507,10 @@ class CompareView(QWidget):
         self.student_joints.setData(student[:, 0], student[:, 1], brush=brushes, size=sizes)
         self.template_label.setPos(float(template[:, 0].mean()), self._label_height)
         self.student_label.setPos(float(student[:, 0].mean()), self._label_height)
+        if self.figures3d is not None:
+            names = list(scene.student_pose.names)
+            highlighted = names.index(self._highlighted) if self._highlighted in names else None
+            self.figures3d.show_frame(scene, frame, values, highlighted)
         time_s = frame * self._recording.frame_time
         self.cursor.blockSignals(True)
         self.cursor.setValue(time_s)
@@ -454,4 +576,22 @@ class CompareView(QWidget):
             widget.setEnabled(has)
 
     def screenshot(self, path) -> None:
-        self.grab().save(str(path))
+        """The whole view as a PNG; the 3D figures are rendered by VTK and painted in place
+        (a plain widget grab cannot read an OpenGL surface)."""
+        image = self.grab().toImage()
+        if self.figures3d is not None and self.figures3d.widget.isVisible():
+            from PySide6.QtGui import QImage, QPainter
+
+            pixels = np.ascontiguousarray(self.figures3d.image()[..., :3])
+            h, w = pixels.shape[:2]
+            rendered = QImage(pixels.data, w, h, 3 * w, QImage.Format_RGB888).copy()
+            widget = self.figures3d.widget
+            corner = widget.mapTo(self, widget.rect().topLeft())
+            ratio = image.devicePixelRatio() or 1.0
+            painter = QPainter(image)
+            painter.drawImage(
+                int(corner.x() * ratio), int(corner.y() * ratio),
+                rendered.scaled(int(widget.width() * ratio), int(widget.height() * ratio)),
+            )  # fmt: skip
+            painter.end()
+        image.save(str(path))

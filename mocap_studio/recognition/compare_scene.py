@@ -89,6 +89,45 @@ class CompareScene:
         self._student_shift = np.array([-s_x.min() + GAP * height / 2, 0.0])
         floor = float(both[:, 1].min())
         self._template_shift[1] = self._student_shift[1] = -floor
+        self._place_in_space()
+
+    def _place_in_space(self) -> None:
+        """Where the 3D figures stand: the student on its first-frame root (horizontally), the
+        template turned about Y to face the same way and moved beside it, clear of it over the
+        whole take, on the viewer's left (as in the 2D drawing)."""
+        up = np.array([0.0, 1.0, 0.0])
+        f_s, f_t = facing_direction(self.student_pose), facing_direction(self.template_pose)
+        angle = np.arctan2(np.dot(np.cross(f_t, f_s), up), np.dot(f_t, f_s))
+        c, s = np.cos(angle), np.sin(angle)
+        self._template_turn = np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+        root_s = self.student_pose.positions[0, 0] * np.array([1.0, 0.0, 1.0])
+        root_t = self.template_pose.positions[0, 0] * np.array([1.0, 0.0, 1.0])
+        self._student_origin = root_s
+        self._template_origin = root_t
+        student = self.student_pose.positions - root_s
+        template = (self.template_pose.positions - root_t) @ self._template_turn.T
+        self.forward = f_s
+        self.right = np.cross(f_s, up)
+        axis = self.right if self.view == "front" else -f_s
+        height = float(np.ptp(np.concatenate([student[..., 1].ravel(), template[..., 1].ravel()]))) or 1.0
+        gap = GAP * height
+        shift = float((student @ axis).max() - (template @ axis).min()) + gap
+        self._template_offset = axis * shift
+        floor = min(float(student[..., 1].min()), float(template[..., 1].min()))
+        self._floor = np.array([0.0, floor, 0.0])
+
+    def placed_template(self, frame: int) -> np.ndarray:
+        """(P, 3) the template in the 3D scene at the frame aligned with recording frame ``frame``."""
+        positions = self.template_pose.positions[self.template_frame(frame)] - self._template_origin
+        return positions @ self._template_turn.T + self._template_offset - self._floor
+
+    def placed_student(self, frame: int) -> np.ndarray:
+        return self.student_pose.positions[frame] - self._student_origin - self._floor
+
+    def space_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        frames = range(self.frames)
+        points = np.concatenate([np.concatenate([self.placed_template(f), self.placed_student(f)]) for f in frames])
+        return points.min(axis=0), points.max(axis=0)
 
     @staticmethod
     def _project(positions: np.ndarray, axes) -> np.ndarray:
