@@ -156,3 +156,37 @@ def test_review_models_do_not_load_qt_or_vtk():
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert done.returncode == 0, done.stdout + done.stderr
+
+
+def test_overlaid_templates_share_one_spot_and_keep_their_labels_apart(result):
+    scene = ReviewScene.from_result(result, overlay_templates=True)
+    la, na = scene.skeleton("la"), scene.skeleton("na")
+    np.testing.assert_allclose(la.offset, na.offset, atol=1e-9)  # the same frame: differences are real
+    assert scene.footprint(la).overlaps(scene.footprint(na))
+    assert scene.overlapping_pairs() == []  # the overlap of the two templates is the point
+    assert (la.label_align, na.label_align) == ("right", "left")  # the two labels sit side by side
+    scene.set_layout(overlay_templates=False)
+    assert ("la", "na") not in scene.overlapping_pairs() and scene.overlapping_pairs() == []
+
+
+def test_one_shown_template_stands_in_the_middle_and_sources_do_not_move(result):
+    scene = ReviewScene.from_result(result)
+    scene.set_template_visible("la", False)
+    scene.place()
+    assert scene.footprint(scene.skeleton("na")).centre[0] == pytest.approx(0.0, abs=1e-9)
+    assert scene.overlapping_pairs() == []
+    before = [s.offset.copy() for s in scene.skeletons]
+    scene.set_source_visible(0, False)
+    scene.place()
+    for offset, skeleton in zip(before, scene.skeletons):
+        np.testing.assert_array_equal(skeleton.offset, offset)
+
+
+def test_switching_to_an_arc_keeps_everyone_apart(result):
+    scene = ReviewScene.from_result(result)
+    row = [scene.footprint(s).centre for s in scene.sources]
+    scene.set_layout(arrangement="arc")
+    arc = [scene.footprint(s).centre for s in scene.sources]
+    assert scene.overlapping_pairs() == [] and not np.allclose(row, arc)
+    with pytest.raises(ValueError):
+        scene.set_layout(arrangement="circle")

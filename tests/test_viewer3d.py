@@ -273,6 +273,23 @@ def test_vtk_one_letter_keys_do_not_reach_the_render_window(viewer, qtbot):
 
 
 @needs_gl
+def test_overlaid_templates_and_arc_move_the_meshes_in_place(viewer, result):
+    viewer.set_frame(11)
+    meshes = {k: a.mesh for k, a in viewer.renderer.skeletons.items()}
+    viewer.set_templates(("la", "na"), overlaid=True)
+    np.testing.assert_allclose(viewer.scene.skeleton("la").offset, viewer.scene.skeleton("na").offset)
+    viewer.set_arrangement("arc")
+    assert viewer.arrangement_box.currentData() == "arc"
+    for key, source in [("la", result.template("la")), ("X3", result.sources[2])]:
+        fk = forward_kinematics(source.skeleton, source.motion)
+        np.testing.assert_allclose(
+            viewer.renderer.skeletons[key].mesh.joint_centres(), fk.positions[11] + viewer.scene.skeleton(key).offset, atol=1e-6
+        )
+    assert all(viewer.renderer.skeletons[k].mesh is m for k, m in meshes.items())
+    assert viewer.scene.overlapping_pairs() == []
+
+
+@needs_gl
 def test_one_template_mode_and_screenshot(viewer, tmp_path):
     viewer.set_templates(("na",))
     assert not viewer.scene.skeleton("la").visible and viewer.scene.skeleton("na").visible

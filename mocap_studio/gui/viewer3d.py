@@ -39,7 +39,13 @@ from ..review.scene import ReviewScene
 
 NO_GL_PLATFORMS = {"offscreen", "minimal", "vnc"}  # Qt platforms that cannot host a VTK render window
 TICK_MS = 15
-TEMPLATE_MODES = (("LA and NA side by side", ("la", "na")), ("LA only", ("la",)), ("NA only", ("na",)))
+TEMPLATE_MODES = (  # text, templates shown, overlaid on one spot
+    ("LA and NA side by side", ("la", "na"), False),
+    ("LA and NA overlaid", ("la", "na"), True),
+    ("LA only", ("la",), False),
+    ("NA only", ("na",), False),
+)
+ARRANGEMENT_MODES = (("Sources in a row", "row"), ("Sources in an arc", "arc"))
 COLOUR_MODES = (("Skeleton colours", "off"), ("Deviation at this frame", "frame"), ("Deviation over all frames", "overall"))
 CAMERA_BUTTONS = (("Front", "front"), ("Side", "side"), ("Top", "top"), ("Free", "free"))
 
@@ -92,6 +98,8 @@ class SkeletonViewer(QWidget):
         self._camera_preset = "front"
         self._camera_placed = False
         self._template_methods: tuple[str, ...] = ("la", "na")
+        self._overlay_templates = False
+        self._arrangement = "row"
         self._colour_mode = "off"
         self._hidden_sources: set[int] = set()
         self._last_tick = None
@@ -186,11 +194,16 @@ class SkeletonViewer(QWidget):
             row.addWidget(button)
         self.camera_buttons.buttonClicked.connect(lambda b: self.set_camera(b.property("preset")))
         row.addSpacing(12)
-        self.template_box = QComboBox(toolTip="Which templates stand in front")
-        for text, methods in TEMPLATE_MODES:
-            self.template_box.addItem(text, methods)
-        self.template_box.currentIndexChanged.connect(lambda i: self.set_templates(self.template_box.itemData(i)))
+        self.template_box = QComboBox(toolTip="Which templates stand in front, and how")
+        for text, methods, overlaid in TEMPLATE_MODES:
+            self.template_box.addItem(text, (methods, overlaid))
+        self.template_box.currentIndexChanged.connect(lambda i: self.set_templates(*self.template_box.itemData(i)))
         row.addWidget(self.template_box)
+        self.arrangement_box = QComboBox(toolTip="How the source recordings stand behind the templates")
+        for text, arrangement in ARRANGEMENT_MODES:
+            self.arrangement_box.addItem(text, arrangement)
+        self.arrangement_box.currentIndexChanged.connect(lambda i: self.set_arrangement(self.arrangement_box.itemData(i)))
+        row.addWidget(self.arrangement_box)
         self.colour_box = QComboBox(toolTip="Colour template joints by mean angular deviation from the sources")
         for text, mode in COLOUR_MODES:
             self.colour_box.addItem(text, mode)
@@ -235,7 +248,10 @@ class SkeletonViewer(QWidget):
             self._update_controls()
             self._render()
             return
-        self._scene = ReviewScene.from_result(result)
+        self._scene = ReviewScene.from_result(result, arrangement=self._arrangement, overlay_templates=self._overlay_templates)
+        for template in self._scene.templates:
+            template.visible = template.key in self._template_methods
+        self._scene.place()
         self._hidden_sources = set()
         self.playback.reset(result.frames, result.frame_time)
         if self._plotter is not None:
@@ -315,13 +331,38 @@ class SkeletonViewer(QWidget):
             self._camera_placed = True
             self._render()
 
-    def set_templates(self, methods) -> None:
-        """Which templates stand in front: ("la", "na") side by side, or one of them."""
+    def set_templates(self, methods, overlaid: bool = False) -> None:
+        """Which templates stand in front: ("la", "na") side by side or overlaid, or one of them."""
         self._template_methods = tuple(methods)
+        self._overlay_templates = bool(overlaid) and len(self._template_methods) > 1
         for i in range(self.template_box.count()):
-            if tuple(self.template_box.itemData(i)) == self._template_methods:
+            shown, together = self.template_box.itemData(i)
+            if tuple(shown) == self._template_methods and together == self._overlay_templates:
                 self.template_box.setCurrentIndex(i)
+        if self._scene is not None:
+            self._scene.overlay_templates = self._overlay_templates
         self._apply_template_visibility()
+        self._relayout()
+
+    def set_arrangement(self, arrangement: str) -> None:
+        """"row" or "arc" for the sources behind the templates."""
+        self._arrangement = arrangement
+        for i in range(self.arrangement_box.count()):
+            if self.arrangement_box.itemData(i) == arrangement:
+                self.arrangement_box.setCurrentIndex(i)
+        if self._scene is not None:
+            self._scene.arrangement = arrangement
+        self._relayout()
+
+    def _relayout(self) -> None:
+        if self._scene is None:
+            return
+        if self._renderer is not None:
+            self._renderer.relayout()
+            if self._camera_preset != "free":
+                self._renderer.apply_camera(self._camera_preset)  # a preset frames the new layout
+        else:
+            self._scene.place()
         self._render()
 
     def set_colour_mode(self, mode: str) -> None:
@@ -444,7 +485,7 @@ class SkeletonViewer(QWidget):
         for widget in (self.play_button, self.step_button, self.step_back_button, self.slider, self.sources_button):
             widget.setEnabled(has_group)
         drawing = has_group and self._renderer is not None
-        for widget in [self.template_box, self.colour_box, self.export_button, *self.camera_buttons.buttons()]:
+        for widget in [self.template_box, self.arrangement_box, self.colour_box, self.export_button, *self.camera_buttons.buttons()]:
             widget.setEnabled(drawing)
         self._update_frame_label()
         self._update_play_button()

@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 import pyvista as pv
-from vtkmodules.vtkRenderingCore import vtkTextActor
+from vtkmodules.vtkRenderingCore import vtkCoordinate, vtkTextActor
 
 from ..review.scene import (
     DEVIATION_COLORMAP,
@@ -33,6 +33,7 @@ DEVIATION_BONE_COLOR = (0.82, 0.84, 0.86)
 SOURCE_OPACITY = 0.5
 SOURCE_LINE_WIDTH = 3.0  # pixels: impostor tubes keep their screen width
 SOURCE_POINT_SIZE = 6.5
+LABEL_GAP_PIXELS = 4.0
 CAMERA_PRESETS = ("front", "side", "top", "free")
 DEVIATION_TITLE = "Joint deviation from the sources (°)"
 DEVIATION_JOINT_SCALE = 1.45
@@ -197,6 +198,7 @@ class SkeletonActors:
             plotter, skeleton.label_position(), skeleton.label, size=18 if template else 14, bold=template,
             color=skeleton.color if template else TEXT_RGB, name=f"label-{skeleton.key}",
         )  # fmt: skip
+        _align_label(self.label_actor, skeleton.label, skeleton.label_align)
         self.actors = drawn + [self.label_actor]
 
     def set_visible(self, visible: bool) -> None:
@@ -224,20 +226,33 @@ def _world_label(plotter, position, text, *, size, bold, color, name):
     actor = vtkTextActor()
     actor.SetInput(text)
     actor.SetTextScaleModeToNone()
+    # the label's place = a world point plus a few pixels (the nudge apart of overlaid labels)
+    anchor = vtkCoordinate()
+    anchor.SetCoordinateSystemToWorld()
+    anchor.SetValue(*(float(v) for v in position))
     coordinate = actor.GetPositionCoordinate()
-    coordinate.SetCoordinateSystemToWorld()
-    coordinate.SetValue(*(float(v) for v in position))
+    coordinate.SetCoordinateSystemToDisplay()
+    coordinate.SetReferenceCoordinate(anchor)
+    coordinate.SetValue(0.0, 0.0)
     prop = actor.GetTextProperty()
     prop.SetFontSize(size)
     prop.SetBold(bold)
     prop.SetColor(*color)
-    prop.SetJustificationToCentered()
     prop.SetVerticalJustificationToBottom()
     prop.SetBackgroundColor(0.08, 0.09, 0.11)
     prop.SetBackgroundOpacity(0.6)
     prop.SetFrame(False)
     plotter.add_actor(actor, reset_camera=False, name=name, pickable=False)
     return actor
+
+
+def _align_label(actor, text: str, align: str) -> None:
+    """Centred, or ending / starting at the label point with a space's gap to its neighbour."""
+    prop = actor.GetTextProperty()
+    nudge = {"right": -LABEL_GAP_PIXELS, "left": LABEL_GAP_PIXELS}.get(align, 0.0)
+    {"right": prop.SetJustificationToRight, "left": prop.SetJustificationToLeft}.get(align, prop.SetJustificationToCentered)()
+    actor.GetPositionCoordinate().SetValue(nudge, 0.0)
+    actor.SetInput(text)
 
 
 def _hex(rgb) -> str:
@@ -258,7 +273,8 @@ class SceneRenderer:
         # Only the thin sources are translucent and they rarely cross each other, so plain alpha
         # blending is enough; order-independent transparency costs a third of a software frame.
         plotter.renderer.SetUseOIT(False)
-        self.extra_actors = self._add_floor()
+        self.floor_actors = self._add_floor()
+        self.extra_actors = []
         self.skeletons = {s.key: SkeletonActors(plotter, s, self.size) for s in scene.skeletons}
         if legend:
             self.extra_actors.append(self._add_legend())
@@ -333,6 +349,20 @@ class SceneRenderer:
         if self.speed is not None:
             text += f"   {self.speed:g}×"
         self.overlay_actor.SetInput(text)
+
+    def relayout(self) -> None:
+        """Re-place the scene (arrangement, overlay, which templates are shown) and move
+        meshes, labels and floor to the new places; the camera is left where it is."""
+        self.scene.place()
+        for actor in self.floor_actors:
+            self.plotter.remove_actor(actor, render=False)
+        self.floor_actors = self._add_floor()
+        for actors in self.skeletons.values():
+            anchor = actors.label_actor.GetPositionCoordinate().GetReferenceCoordinate()
+            anchor.SetValue(*(float(v) for v in actors.skeleton.label_position()))
+            _align_label(actors.label_actor, actors.skeleton.label, actors.skeleton.label_align)
+            if actors.skeleton.visible:
+                actors.mesh.update(actors.skeleton.positions(self.frame))
 
     def set_visible(self, key: str, visible: bool) -> None:
         skeleton = self.scene.skeleton(key)
@@ -439,13 +469,14 @@ class SceneRenderer:
         for actors in self.skeletons.values():
             for actor in actors.actors:
                 self.plotter.remove_actor(actor, render=False)
-        for actor in self.extra_actors:
+        for actor in self.extra_actors + self.floor_actors:
             self.plotter.remove_actor(actor, render=False)
         if self.scalar_bar is not None:
             self.plotter.remove_scalar_bar(render=False)
             self.scalar_bar = None
         self.skeletons = {}
         self.extra_actors = []
+        self.floor_actors = []
 
 
 def project_to_display(plotter: pv.Plotter, points: np.ndarray) -> np.ndarray:

@@ -42,6 +42,7 @@ class SceneSkeleton:
     offset: np.ndarray = field(default_factory=lambda: np.zeros(3))
     color: tuple[float, float, float] = SOURCE_COLOR
     visible: bool = True
+    label_align: str = "center"  # "left" | "center" | "right" of the label point: overlaid templates' labels sit side by side
     legend_label: str = ""  # longer name for the legend ("LA (Kalman)"); the label stays short above the head
 
     @property
@@ -126,6 +127,7 @@ class ReviewScene:
         arrangement: str = "row",
         gap_ratio: float = 0.15,
         row_gap_ratio: float = 0.6,
+        overlay_templates: bool = False,
     ):
         if arrangement not in ARRANGEMENTS:
             raise ValueError(f"arrangement must be one of {ARRANGEMENTS}, got {arrangement!r}")
@@ -138,6 +140,7 @@ class ReviewScene:
         first = sources[0] if sources else next(iter(templates.values()))
         self.frame_time = first.frame_time
         self.arrangement = arrangement
+        self.overlay_templates = overlay_templates  # LA and NA on one spot, to see where they part
         self.gap_ratio = gap_ratio
         self.row_gap_ratio = row_gap_ratio  # templates stand well in front so they do not hide sources
         labels = source_labels or [f"X{i + 1}" for i in range(len(sources))]
@@ -160,7 +163,7 @@ class ReviewScene:
         self.facing = estimate_facing([s.pose for s in self.skeletons])
         self.across = np.cross(UP, self.facing)  # performer's left = the front camera's right
         self._deviation_cache: dict[str, np.ndarray] = {}
-        self._place()
+        self.place()
 
     @classmethod
     def from_result(cls, result: GroupResult, methods=METHODS, **options) -> "ReviewScene":
@@ -209,20 +212,52 @@ class ReviewScene:
         sizes = [max(self.footprint(s, False).width, self.footprint(s, False).depth) for s in self.skeletons]
         return max(max(sizes), 1e-6)
 
-    def _place(self) -> None:
+    def set_layout(self, *, arrangement: str | None = None, overlay_templates: bool | None = None) -> None:
+        """Change the arrangement and re-place everything (call ``place`` after template visibility changes)."""
+        if arrangement is not None:
+            if arrangement not in ARRANGEMENTS:
+                raise ValueError(f"arrangement must be one of {ARRANGEMENTS}, got {arrangement!r}")
+            self.arrangement = arrangement
+        if overlay_templates is not None:
+            self.overlay_templates = bool(overlay_templates)
+        self.place()
+
+    def place(self) -> None:
+        """Offsets for every skeleton: the shown templates centred in front, every source behind.
+
+        Hidden templates take no room (one template alone stands in the middle); hidden sources
+        keep theirs, so hiding one never moves the others.
+        """
         gap = self.gap_ratio * self._typical_size()
         row_gap = max(gap, self.row_gap_ratio * self._typical_size())
         raw = {s.key: self.footprint(s, placed=False) for s in self.skeletons}
-        # front row: templates side by side, centred on the origin, their front edge at forward 0
         targets: dict[str, tuple[float, float]] = {}  # key -> (across centre, forward centre)
-        front = self.templates
-        front_width = sum(raw[s.key].width for s in front) + gap * max(len(front) - 1, 0)
-        cursor = -front_width / 2
-        front_depth = max((raw[s.key].depth for s in front), default=0.0)
-        for s in front:
-            fp = raw[s.key]
-            targets[s.key] = (cursor + fp.width / 2, -fp.depth / 2)
-            cursor += fp.width + gap
+        front = [t for t in self.templates if t.visible] or self.templates
+        for s in self.templates:
+            s.label_align = "center"
+        overlaid = self.overlay_templates and len(front) > 1
+        if overlaid:
+            # one offset for all: the templates share the recordings' frame, so where they part is real
+            union = [min(raw[s.key].across[0] for s in front), max(raw[s.key].across[1] for s in front)]
+            depth = [min(raw[s.key].forward[0] for s in front), max(raw[s.key].forward[1] for s in front)]
+            front_width, front_depth = union[1] - union[0], depth[1] - depth[0]
+            shift = (-(union[0] + union[1]) / 2, -front_depth / 2 - (depth[0] + depth[1]) / 2)
+            for i, s in enumerate(front):
+                centre = raw[s.key].centre
+                targets[s.key] = (centre[0] + shift[0], centre[1] + shift[1])
+            if len(front) == 2:
+                front[0].label_align, front[1].label_align = "right", "left"
+        else:
+            # side by side, centred on the origin, their front edge at forward 0
+            front_width = sum(raw[s.key].width for s in front) + gap * max(len(front) - 1, 0)
+            front_depth = max((raw[s.key].depth for s in front), default=0.0)
+            cursor = -front_width / 2
+            for s in front:
+                fp = raw[s.key]
+                targets[s.key] = (cursor + fp.width / 2, -fp.depth / 2)
+                cursor += fp.width + gap
+        for s in self.templates:
+            targets.setdefault(s.key, (0.0, -front_depth / 2))  # hidden: parked in the middle
         back = self.sources
         if back:
             if self.arrangement == "row" or not front:
@@ -273,7 +308,11 @@ class ReviewScene:
         return points.min(axis=0), points.max(axis=0)
 
     def overlapping_pairs(self) -> list[tuple[str, str]]:
-        prints = [(s.key, self.footprint(s)) for s in self.skeletons]
+        """Shown skeletons whose footprints overlap (overlaid templates do so on purpose)."""
+        shown = [s for s in self.skeletons if s.visible or s.role == "source"]
+        if self.overlay_templates:
+            shown = [s for s in shown if s.role == "source"] + [t for t in shown if t.role == "template"][:1]
+        prints = [(s.key, self.footprint(s)) for s in shown]
         return [
             (a, b) for i, (a, fa) in enumerate(prints) for b, fb in prints[i + 1 :] if fa.overlaps(fb)
         ]
