@@ -48,6 +48,7 @@ from ..recognition.classifier import (
 )
 from ..recognition.report import class_caption
 from .compare_view import CompareView
+from .gui_thread_gc import collect_on_gui_thread
 
 log = logging.getLogger(__name__)
 PROTOCOL_CHOICES = (("Leave-one-out within the training set", "loo"), ("Training set → test set", "cross-set"))
@@ -70,25 +71,53 @@ def cell_colour(fraction: float) -> tuple[QColor, QColor]:
 
 
 class RecognitionWorker(QObject):
+    """Runs classifications and builds display templates off the GUI thread.
+
+    Signals carry only numbers and text: requests and results are handed over in a locked dict
+    (``submit`` / ``take``), so no Python object crosses threads inside a queued Qt signal (the
+    PySide6 in use loses references that way; see ``gui.none_refcount_guard``).
+    """
+
     progress = Signal(int, int, str)
-    finished = Signal(object)  # RecognitionRun
-    failed = Signal(str)
-    cancelled = Signal()
-    template_ready = Signal(object, object, str, str)  # template, recording, template name, recording name
-    template_failed = Signal(str)
+    finished = Signal(int)  # request number; take() gives the RecognitionRun
+    failed = Signal(int, str)
+    cancelled = Signal(int)
+    template_ready = Signal(int)  # request number; take() gives (template, recording, names)
+    template_failed = Signal(int, str)
 
     def __init__(self):
         super().__init__()
         self._cancel = threading.Event()
+        self._lock = threading.Lock()
+        self._requests: dict[int, dict] = {}
+        self._results: dict[int, object] = {}
         self._cache = TemplateCache()  # classifier templates, reused by later runs
         self._full_templates: dict[tuple, object] = {}
+
+    def submit(self, number: int, request: dict) -> None:
+        with self._lock:
+            self._requests[number] = request
+
+    def take(self, number: int):
+        with self._lock:
+            return self._results.pop(number, None)
+
+    def _request(self, number: int) -> dict:
+        with self._lock:
+            return self._requests.pop(number)
+
+    def _deliver(self, number: int, result) -> None:
+        with self._lock:
+            self._results[number] = result
 
     def request_cancel(self) -> None:
         self._cancel.set()
 
-    @Slot(object)
-    def run(self, request: dict) -> None:
+    @Slot(int)
+    def run(self, number: int) -> None:
+        """Exactly one of finished, failed or cancelled per request, whatever happens."""
         self._cancel.clear()
+        request = self._request(number)
         try:
             result = run_recognition(
                 request["train"],
@@ -100,17 +129,19 @@ class RecognitionWorker(QObject):
                 cancel=self._cancel.is_set,
             )
         except ClassificationCancelled:
-            self.cancelled.emit()
+            self.cancelled.emit(number)
         except MocapInputError as exc:
-            self.failed.emit(exc.describe())
+            self.failed.emit(number, exc.describe())
         except Exception as exc:  # noqa: BLE001 - the thread must survive anything and say what happened
             log.error("recognition failed:\n%s", traceback.format_exc())
-            self.failed.emit(f"{type(exc).__name__}: {exc}")
+            self.failed.emit(number, f"{type(exc).__name__}: {exc}")
         else:
-            self.finished.emit(result)
+            self._deliver(number, result)
+            self.finished.emit(number)
 
-    @Slot(object)
-    def build_template(self, request: dict) -> None:
+    @Slot(int)
+    def build_template(self, number: int) -> None:
+        request = self._request(number)
         run: RecognitionRun = request["run"]
         file, label = request["file"], request["label"]
         method = run.evaluation.method
@@ -122,19 +153,21 @@ class RecognitionWorker(QObject):
             item = run.item(file)
             without = " without it" if run.test is None and label == item.label else ""
             name = f"{label} {method.upper()} template ({len(members)} recordings{without})"
-            self.template_ready.emit(self._full_templates[key], item.recording, name, file)
         except MocapInputError as exc:
-            self.template_failed.emit(exc.describe())
+            self.template_failed.emit(number, exc.describe())
         except Exception as exc:  # noqa: BLE001
             log.error("template failed:\n%s", traceback.format_exc())
-            self.template_failed.emit(f"{type(exc).__name__}: {exc}")
+            self.template_failed.emit(number, f"{type(exc).__name__}: {exc}")
+        else:
+            self._deliver(number, (self._full_templates[key], item.recording, name, file))
+            self.template_ready.emit(number)
 
 
 class RecognitionView(QWidget):
-    runFinished = Signal(object)  # RecognitionRun
+    runFinished = Signal()  # current_run holds the result
     busyChanged = Signal(bool)
-    _start = Signal(object)
-    _start_template = Signal(object)
+    _start = Signal(int)
+    _start_template = Signal(int)
 
     def __init__(self, parent: QWidget | None = None):
         super().__init__(parent)
@@ -142,6 +175,8 @@ class RecognitionView(QWidget):
         self._run: RecognitionRun | None = None
         self._busy = False
         self._cell: tuple[int, int] | None = None
+        self._number = 0  # requests to the worker
+        collect_on_gui_thread()
 
         layout = QVBoxLayout(self)
         layout.setContentsMargins(4, 4, 4, 4)
@@ -320,7 +355,7 @@ class RecognitionView(QWidget):
         self._set_busy(True)
         self.status.setText(f"Classifying ({options.describe()})…")
         self.progress_bar.setRange(0, 0)
-        self._start.emit({"train": train, "test": test, "classes": self.classes_edit.text().strip(), "options": options})
+        self._send(self._start, {"train": train, "test": test, "classes": self.classes_edit.text().strip(), "options": options})
 
     def cancel(self) -> None:
         if self._busy:
@@ -356,7 +391,12 @@ class RecognitionView(QWidget):
         item = entry.data(Qt.UserRole)
         label = item.true if self.beside_box.currentData() == "true" else item.predicted
         self.status.setText(f"Building the {label} template to show {item.file} beside it…")
-        self._start_template.emit({"run": self._run, "file": item.file, "label": label})
+        self._send(self._start_template, {"run": self._run, "file": item.file, "label": label})
+
+    def _send(self, signal, request: dict) -> None:
+        self._number += 1
+        self._worker.submit(self._number, request)
+        signal.emit(self._number)
 
     def shutdown(self) -> None:
         """Stop the worker thread (the main window calls it on close; tests call it too)."""
@@ -371,27 +411,29 @@ class RecognitionView(QWidget):
         self.progress_bar.setValue(done)
         self.progress_bar.setFormat(f"%v/%m  {message[:50]}")
 
-    def _on_finished(self, run: RecognitionRun) -> None:
+    def _on_finished(self, number: int) -> None:
+        run = self._worker.take(number)
         self._set_busy(False)
         self._run = run
         self._fill_heatmap()
         e = run.evaluation
         self.status.setText("; ".join(run.evaluation.skipped[:3]) if e.skipped else "")
-        self.runFinished.emit(run)
+        self.runFinished.emit()
 
-    def _on_failed(self, message: str) -> None:
+    def _on_failed(self, number: int, message: str) -> None:
         self._set_busy(False)
         self.status.setText(f"Could not classify: {message}")
 
-    def _on_cancelled(self) -> None:
+    def _on_cancelled(self, number: int) -> None:
         self._set_busy(False)
         self.status.setText("Cancelled; the previous result is kept.")
 
-    def _on_template_ready(self, template, recording, template_name: str, recording_name: str) -> None:
+    def _on_template_ready(self, number: int) -> None:
+        template, recording, template_name, recording_name = self._worker.take(number)
         self.status.setText("")
         self.compare_view.compare(template, recording, template_name=template_name, recording_name=recording_name)
 
-    def _on_template_failed(self, message: str) -> None:
+    def _on_template_failed(self, number: int, message: str) -> None:
         self.status.setText(f"Could not build the template: {message}")
 
     # ----- drawing ------------------------------------------------------------------------------
