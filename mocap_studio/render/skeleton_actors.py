@@ -34,6 +34,8 @@ SOURCE_OPACITY = 0.5
 SOURCE_LINE_WIDTH = 3.0  # pixels: impostor tubes keep their screen width
 SOURCE_POINT_SIZE = 6.5
 LABEL_GAP_PIXELS = 4.0
+LEGEND_FONT_SIZE = 15
+LEGEND_LINE_PIXELS = 22
 CAMERA_PRESETS = ("front", "side", "top", "free")
 DEVIATION_TITLE = "Joint deviation from the sources (°)"
 DEVIATION_JOINT_SCALE = 1.45
@@ -277,7 +279,7 @@ class SceneRenderer:
         self.extra_actors = []
         self.skeletons = {s.key: SkeletonActors(plotter, s, self.size) for s in scene.skeletons}
         if legend:
-            self.extra_actors.append(self._add_legend())
+            self.extra_actors.extend(self._add_legend())
         self.overlay_actor = None
         if overlay:
             self.overlay_actor = plotter.add_text(" ", position=(0.012, 0.955), viewport=True, font_size=10, color=TEXT_COLOR, name="frame-info")
@@ -318,14 +320,35 @@ class SceneRenderer:
             self.plotter.add_mesh(grid, color=GRID_COLOR, line_width=1, lighting=False, reset_camera=False, pickable=False),
         ]
 
-    def _add_legend(self):
-        entries = [[t.legend_label or t.label, t.color] for t in self.scene.templates]
+    def _add_legend(self) -> list:
+        """Coloured lines of text pinned to the top right corner, in pixels: readable at any
+        pane size (a VTK legend box scales its text with the viewport and turns tiny in a strip)."""
+        entries = [(t.legend_label or t.label, t.color) for t in self.scene.templates]
         if self.scene.sources:
             count = len(self.scene.sources)
-            entries.append([f"Sources X1–X{count}" if count > 1 else "Source X1", SOURCE_COLOR])
-        return self.plotter.add_legend(
-            entries, bcolor="#15181c", border=False, size=(0.17, 0.035 + 0.03 * len(entries)), loc="upper right", face="circle",
-        )  # fmt: skip
+            entries.append((f"Sources X1–X{count}" if count > 1 else "Source X1", SOURCE_COLOR))
+        actors = []
+        for i, (text, color) in enumerate(entries):
+            corner = vtkCoordinate()
+            corner.SetCoordinateSystemToNormalizedViewport()
+            corner.SetValue(1.0, 1.0)
+            actor = vtkTextActor()
+            actor.SetInput(text)  # the colour is the key (the bundled font has no bullet glyph)
+            actor.SetTextScaleModeToNone()
+            position = actor.GetPositionCoordinate()
+            position.SetCoordinateSystemToDisplay()
+            position.SetReferenceCoordinate(corner)
+            position.SetValue(-12.0, -12.0 - LEGEND_LINE_PIXELS * (i + 1))
+            prop = actor.GetTextProperty()
+            prop.SetFontSize(LEGEND_FONT_SIZE)
+            prop.SetColor(*color)
+            prop.SetJustificationToRight()
+            prop.SetVerticalJustificationToBottom()
+            prop.SetBackgroundColor(0.08, 0.09, 0.11)
+            prop.SetBackgroundOpacity(0.6)
+            self.plotter.add_actor(actor, reset_camera=False, name=f"legend-{i}", pickable=False)
+            actors.append(actor)
+        return actors
 
     # ----- frame, visibility, colouring ----------------------------------------------------------
     def set_frame(self, frame: int) -> None:
