@@ -41,3 +41,13 @@ def average(qtbot, window, group: str, timeout_ms: int = 60000):
     result = window.workspace.result(group)
     assert result is not None, window.workspace.group_error(group)
     return result
+
+
+def open_privately(window, dataset, tmp_path) -> None:
+    """Open a shared dataset (the session-wide demo) with the session file kept in tmp_path, so
+    one test's review never reaches another test through the dataset folder."""
+    workspace = window.workspace
+    workspace.autosave = False
+    window.open_dataset(dataset)
+    workspace.session.path = tmp_path / "session.json"
+    workspace.autosave = True

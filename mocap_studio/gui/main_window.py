@@ -8,6 +8,7 @@ input or a failing job ends as a message and a log line, never as a crash.
 
 from __future__ import annotations
 
+import sys
 import traceback
 from pathlib import Path
 
@@ -45,6 +46,11 @@ from .welcome_pane import WelcomePane
 
 MAX_RECENT = 10
 WINDOW_TITLE = "MoCap Studio"
+# The engine's Python parts (BFGS in LA's thread pool) compete with the GUI thread for the GIL;
+# with CPython's default 5 ms switch interval and several hungry threads the GUI thread waited
+# up to ~250 ms for a repaint on a real group, with 0.5 ms the largest gap stays well under 100 ms.
+GUI_SWITCH_INTERVAL_S = 0.0005
+PROGRESS_INTERVAL_MS = 250
 
 
 def make_settings() -> QSettings:
@@ -79,6 +85,7 @@ class MainWindow(QMainWindow):
     ):
         super().__init__()
         collect_on_gui_thread()
+        sys.setswitchinterval(min(sys.getswitchinterval(), GUI_SWITCH_INTERVAL_S))
         self._optional_views = optional_views
         self.workspace = workspace or Workspace()
         self.settings = settings or make_settings()
@@ -193,6 +200,9 @@ class MainWindow(QMainWindow):
         self.cancel_button = QPushButton("Cancel")
         self.cancel_button.setVisible(False)
         self.progress_label = QLabel("")
+        self._pending_progress = None
+        self._progress_timer = QTimer(self, singleShot=True, interval=PROGRESS_INTERVAL_MS)
+        self._progress_timer.timeout.connect(self._show_progress)
         bar = self.statusBar()
         bar.addPermanentWidget(self.progress_label)
         bar.addPermanentWidget(self.progress)
@@ -414,6 +424,17 @@ class MainWindow(QMainWindow):
         self._update_actions()
 
     def _progress(self, group: str, done: int, total: int, message: str) -> None:
+        # with the 3D view's OpenGL widget in the window every repaint composes the whole window
+        # (tens of ms under Mesa), so the bar moves at most a few times a second
+        self._pending_progress = (group, done, total, message)
+        if not self._progress_timer.isActive():
+            self._progress_timer.start()
+
+    def _show_progress(self) -> None:
+        if self._pending_progress is None:
+            return
+        group, done, total, message = self._pending_progress
+        self._pending_progress = None
         self.progress.setMaximum(max(total, 1))
         self.progress.setValue(done)
         self.progress.setFormat(f"{group}: %p%")
@@ -560,11 +581,12 @@ class MainWindow(QMainWindow):
         if result is not self._shown_result:
             self._shown_result = result
             self.plots.set_result(result, workspace.current_channel)
-            if self.viewer is not None:
-                self._guarded(lambda: self.viewer.set_result(result))
             if result is not None:
                 self._frame = min(self._frame, result.frames - 1)
-                self._set_frame(self._frame)
+                self.plots.set_frame(self._frame)
+            if self.viewer is not None:
+                # building the 3D scene takes a while: let the plots appear first
+                QTimer.singleShot(0, lambda r=result: self._show_in_viewer(r))
         else:
             self.plots.refresh()
             if self.viewer is not None and result is not None:
@@ -580,6 +602,13 @@ class MainWindow(QMainWindow):
         else:
             self.notes_pane.set_review(None, "", "")
         self._update_actions()
+
+    def _show_in_viewer(self, result) -> None:
+        if result is not self._shown_result or self.viewer is None:
+            return  # another group was chosen meanwhile
+        self._guarded(lambda: self.viewer.set_result(result))
+        if result is not None:
+            self._set_frame(self._frame)
 
     def _update_stale(self) -> None:
         if self.workspace.dataset is None:

@@ -1,0 +1,170 @@
+"""The review window on the demo dataset and on a real group, the 3D viewer wiring, the GUI
+thread's responsiveness while averaging, and the smoke mode (pytest-qt, Xvfb)."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+from gui_support import average, make_window, open_privately, require_display
+
+from mocap_studio.core.angles import angular_difference, wrap
+
+pytestmark = pytest.mark.gui
+
+SIDE_KICK = "kicks/yoko_geri_left"
+
+
+@pytest.fixture(autouse=True)
+def _display_and_config(tmp_path, monkeypatch):
+    require_display()
+    monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path / "config"))
+
+
+def test_demo_side_kick_review_with_lcac(qtbot, tmp_path, demo_dataset):
+    from mocap_studio.core.demo_data import read_manifest
+
+    manifest = read_manifest(demo_dataset)
+    truth = next(g for g in manifest["groups"] if g["path"] == SIDE_KICK)
+    failures = [f["channel"] for f in manifest["correction_failures"] if f["group"] == SIDE_KICK]
+    window = make_window(qtbot, tmp_path)
+    open_privately(window, demo_dataset, tmp_path)
+    assert window.tree.group_item(SIDE_KICK).text(1) == "10 rec."
+    result = average(qtbot, window, SIDE_KICK)
+    for stage in ("raw", "corrected", "rescaled"):
+        assert len(window.plots.recording_items(stage)) == 10
+    flagged = result.flagged_channels()
+    shown = [window.flags_pane.flag_list.topLevelItem(i).data(0, 0x0100)
+             for i in range(window.flags_pane.flag_list.topLevelItemCount())]  # fmt: skip
+    assert shown == flagged and flagged
+    channel = next((c for c in failures if c in flagged), flagged[0])
+    window.workspace.select_channel(channel)
+    window.flags_pane.select_channels([channel])
+    window.flags_pane.apply_button.click()
+    [edit] = result.edits
+    assert edit.companion == window.workspace.default_companion(channel)
+    if channel in failures and "canonical" in truth:
+        canonical = np.asarray(truth["canonical"][channel])
+        before = angular_difference(wrap(edit.previous["la"]), canonical).mean()
+        after = angular_difference(wrap(result.curves["la"][channel]), canonical).mean()
+        assert after < before  # the repair brings the template closer to the motion that was performed
+    window.undo_last()
+    assert result.edits == []
+    window.close()
+
+
+def test_real_group_plots_and_flags(qtbot, tmp_path, real_session1):
+    window = make_window(qtbot, tmp_path)
+    window.open_dataset(real_session1)
+    group = window.workspace.group_paths()[0]
+    result = average(qtbot, window, group)
+    assert len(result.recording_names) == 10
+    assert len(window.plots.recording_items("raw")) == 10
+    x, y = window.plots.recording_items("rescaled")[9].getData()
+    np.testing.assert_array_equal(y, result.stages[window.plots.channel()].rescaled[9])
+    # the shared data folder is read-only for the review: the session went to the config folder
+    session_path = window.workspace.session.path
+    assert session_path is not None and session_path.is_file()
+    if not os.access(real_session1, os.W_OK):
+        assert real_session1 not in session_path.parents
+    window.close()
+
+
+def test_gui_thread_stays_responsive_while_a_real_group_averages(qtbot, tmp_path, real_session1):
+    """A 10 ms timer on the GUI thread never waits 100 ms while the worker averages the longest
+    real group. Installing the finished result (redrawing the panes) is measured and printed."""
+    from PySide6.QtCore import Qt, QTimer
+
+    import gc
+
+    # without the 3D view: its OpenGL widget makes every repaint of the window compose the whole
+    # window (tens of ms under Mesa), which is the viewer's cost, not the averaging thread's
+    window = make_window(qtbot, tmp_path, views=())
+    window.open_dataset(real_session1)
+    group = max(window.workspace.dataset.groups, key=lambda g: max(r.frames for r in g.recordings)).path
+    average(qtbot, window, window.workspace.group_paths()[0])  # compile the kernels first
+    window.select_group(group)
+    qtbot.wait(100)
+    gc.collect()  # earlier tests' garbage would otherwise be collected on this thread mid-measurement
+    ticks = []
+    finished_at = []
+    # runs on the worker thread the moment the engine returns, before the GUI installs the result
+    window.controller._worker.finished.connect(lambda _n: finished_at.append(time.perf_counter()), Qt.DirectConnection)
+    timer = QTimer()
+    timer.setInterval(10)
+    timer.timeout.connect(lambda: ticks.append(time.perf_counter()))
+    timer.start()
+    qtbot.wait(30)
+    started = time.perf_counter()
+    window.average_current()
+    qtbot.waitUntil(lambda: not window.controller.busy, timeout=120000)
+    qtbot.wait(50)
+    timer.stop()
+    assert window.workspace.result(group) is not None and finished_at
+    ticks = np.asarray([started, *[t for t in ticks if t >= started]])
+    gaps = np.diff(ticks)
+    during = gaps[ticks[1:] <= finished_at[0]]
+    after = gaps[ticks[1:] > finished_at[0]]
+    print(
+        f"\naveraging {group}: {finished_at[0] - started:.2f} s, {len(during)} ticks, largest GUI gap "
+        f"{during.max() * 1000:.1f} ms (median {np.median(during) * 1000:.1f}); showing the result: "
+        f"largest gap {after.max() * 1000 if after.size else 0:.1f} ms"
+    )
+    assert len(during) > 10
+    assert during.max() < 0.100
+    window.close()
+
+
+def test_viewer_and_time_cursor_show_the_same_frame(qtbot, tmp_path, demo_dataset):
+    window = make_window(qtbot, tmp_path)
+    if window.viewer is None or not window.viewer.available():
+        pytest.skip("the 3D viewer is not available here")
+    open_privately(window, demo_dataset, tmp_path)
+    result = average(qtbot, window, window.workspace.group_paths()[0])
+    window.plots.cursors[0].setValue(40 * result.frame_time)  # drag the cursor
+    assert window.viewer.frame() == 40
+    window.viewer.set_frame(12)
+    assert window.plots.frame() == 12
+    window.step(1)
+    assert window.viewer.frame() == 13 and window.plots.frame() == 13
+    window.toggle_play()
+    qtbot.waitUntil(lambda: window.viewer.frame() != 13, timeout=5000)
+    window.toggle_play()
+    qtbot.wait(50)
+    assert window.plots.frame() == window.viewer.frame()
+    window.close()
+
+
+def test_smoke_mode_exits_zero_and_writes_a_screenshot(tmp_path, demo_dataset):
+    from PySide6.QtGui import QImage
+
+    out = tmp_path / "shot.png"
+    session = demo_dataset / ".mocap-studio-session.json"
+    before = session.read_bytes() if session.exists() else None
+    env = dict(os.environ, XDG_CONFIG_HOME=str(tmp_path / "config"))
+    run = subprocess.run(
+        [sys.executable, "-m", "mocap_studio", str(demo_dataset), "--smoke-test", str(out)],
+        capture_output=True, text=True, timeout=300, env=env,
+    )  # fmt: skip
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert "undo and redo" in run.stdout
+    image = QImage(str(out))
+    assert not image.isNull() and image.width() >= 800
+    after = session.read_bytes() if session.exists() else None
+    assert after == before  # the check leaves the dataset's own session alone
+
+
+def test_smoke_mode_fails_cleanly_on_a_folder_without_groups(tmp_path):
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    env = dict(os.environ, XDG_CONFIG_HOME=str(tmp_path / "config"))
+    run = subprocess.run(
+        [sys.executable, "-m", "mocap_studio", str(empty), "--smoke-test", str(tmp_path / "x.png")],
+        capture_output=True, text=True, timeout=120, env=env,
+    )  # fmt: skip
+    assert run.returncode == 1
+    assert "no technique group" in run.stderr and "Traceback" not in run.stderr
