@@ -113,28 +113,53 @@ def _band_lims(i, m, window):
     return jlo, jhi
 
 
+# Pruning (as PrunedDTW, Silva & Batista 2016, here over all lanes at once). Local costs are
+# >= 0, so accumulated costs never fall along a path: a cell whose cost exceeds an upper bound
+# ub[k] >= distance[k] cannot be on lane k's optimal path, nor be the chosen predecessor of a
+# cell that is. Each row is therefore computed only over the columns where some lane may still
+# be within its bound -- from the first column of the previous row within a bound, to the last
+# one plus the horizontal run after it -- and cells outside that range read as inf. Cells
+# within a bound keep their exact values and steps, so distances and paths are unchanged. The
+# bound is the cost, in the same floating-point order as the recursion, of a valid path (the
+# previous iteration's alignment under the new average), hence never below the distance.
+
+
+@njit(nogil=True, cache=True, inline="always")
+def _any_within(row, b, K, ub, row2, ub2):
+    hit = False
+    for k in range(K):
+        hit |= row[b + k] <= ub[k]
+        hit |= row2[b + k] <= ub2[k]
+    return hit
+
+
 @njit(nogil=True, cache=True)
-def _abs_pass(avg, xt, m, kk, window, prev, cur, steps, keep_steps, per):
+def _abs_pass(avg, xt, m, kk, window, prev, cur, steps, keep_steps, ub, per):
     """symmetric2/abs DTW of avg against every series: per[k] = distance; with keep_steps the
-    step of every cell (dtw-python's tie rule: diagonal, (i, j-1), (i-1, j)) goes to steps.
-    Returns the total."""
+    step of every cell within a bound (dtw-python's tie rule: diagonal, (i, j-1), (i-1, j)) goes
+    to steps. ub (K,): upper bounds of the distances (inf: no pruning). Returns the total."""
     n = avg.shape[0]
     K = uint64(kk)
     M = uint64(m)
+    never = np.full(kk, -1.0)  # the second bound of _any_within, never met
     if window >= 0:
         prev[:] = np.inf
         cur[:] = np.inf
+    plo = 0  # columns of the previous row that some lane has within its bound
+    phi = m - 1
     for i in range(n):
         jlo, jhi = _band_lims(i, m, window)
         ai = avg[i]
         row = uint64(i) * M * K
-        if jlo > 0:
-            b = uint64(jlo - 1) * K
+        sc = max(jlo, plo)
+        if sc > 0:
+            b = uint64(sc - 1) * K
             for k in range(K):
                 cur[b + k] = np.inf
         if i == 0:
             for k in range(K):
                 cur[k] = abs(ai - xt[k])
+            e = 0
             for j in range(uint64(1), uint64(jhi + 1)):
                 b = j * K
                 a = b - K
@@ -143,43 +168,72 @@ def _abs_pass(avg, xt, m, kk, window, prev, cur, steps, keep_steps, per):
                 if keep_steps:
                     for k in range(K):
                         steps[row + b + k] = STEP_HORIZONTAL
-            prev, cur = cur, prev
-            continue
-        j0 = jlo
-        if j0 == 0:
-            for k in range(K):
-                cur[k] = prev[k] + abs(ai - xt[k])
-            if keep_steps:
-                for k in range(K):
-                    steps[row + k] = STEP_VERTICAL
-            j0 = 1
-        if keep_steps:
-            for j in range(uint64(j0), uint64(jhi + 1)):
-                b = j * K
-                a = b - K
-                for k in range(K):
-                    c = abs(ai - xt[b + k])
-                    best = prev[a + k] + 2.0 * c
-                    t = cur[a + k] + c
-                    s = 1 if t < best else 0
-                    best = t if t < best else best
-                    t = prev[b + k] + c
-                    s = 2 if t < best else s
-                    best = t if t < best else best
-                    cur[b + k] = best
-                    steps[row + b + k] = s
+                e = int(j)
+                if not _any_within(cur, b, K, ub, cur, never):
+                    break
         else:
-            for j in range(uint64(j0), uint64(jhi + 1)):
+            j0 = sc
+            if j0 == 0:
+                for k in range(K):
+                    cur[k] = prev[k] + abs(ai - xt[k])
+                if keep_steps:
+                    for k in range(K):
+                        steps[row + k] = STEP_VERTICAL
+                j0 = 1
+            full_end = min(jhi, phi + 1)
+            if keep_steps:
+                for j in range(uint64(j0), uint64(full_end + 1)):
+                    b = j * K
+                    a = b - K
+                    for k in range(K):
+                        c = abs(ai - xt[b + k])
+                        best = prev[a + k] + 2.0 * c
+                        t = cur[a + k] + c
+                        s = 1 if t < best else 0
+                        best = t if t < best else best
+                        t = prev[b + k] + c
+                        s = 2 if t < best else s
+                        best = t if t < best else best
+                        cur[b + k] = best
+                        steps[row + b + k] = s
+            else:
+                for j in range(uint64(j0), uint64(full_end + 1)):
+                    b = j * K
+                    a = b - K
+                    for k in range(K):
+                        c = abs(ai - xt[b + k])
+                        best = prev[a + k] + 2.0 * c
+                        t = cur[a + k] + c
+                        best = t if t < best else best
+                        t = prev[b + k] + c
+                        best = t if t < best else best
+                        cur[b + k] = best
+            e = max(full_end, j0 - 1)
+            # beyond the previous row's range only the horizontal step can stay within a bound
+            for j in range(uint64(full_end + 1), uint64(jhi + 1)):
                 b = j * K
                 a = b - K
                 for k in range(K):
-                    c = abs(ai - xt[b + k])
-                    best = prev[a + k] + 2.0 * c
-                    t = cur[a + k] + c
-                    best = t if t < best else best
-                    t = prev[b + k] + c
-                    best = t if t < best else best
-                    cur[b + k] = best
+                    cur[b + k] = cur[a + k] + abs(ai - xt[b + k])
+                if keep_steps:
+                    for k in range(K):
+                        steps[row + b + k] = STEP_HORIZONTAL
+                e = int(j)
+                if not _any_within(cur, b, K, ub, cur, never):
+                    break
+        if e + 1 <= m - 1:
+            b = uint64(e + 1) * K
+            for k in range(K):
+                cur[b + k] = np.inf
+        # the next row's range: this row's columns with some lane within its bound
+        lo = sc
+        while lo < e and not _any_within(cur, uint64(lo) * K, K, ub, cur, never):
+            lo += 1
+        hi = e
+        while hi > lo and not _any_within(cur, uint64(hi) * K, K, ub, cur, never):
+            hi -= 1
+        plo = lo
+        phi = hi
         prev, cur = cur, prev
     total = 0.0
     last = uint64(m - 1) * K
@@ -190,10 +244,12 @@ def _abs_pass(avg, xt, m, kk, window, prev, cur, steps, keep_steps, per):
 
 
 @njit(nogil=True, cache=True)
-def _squared_pass(avg, xt, m, kk, window, sq_prev, sq_cur, ab_prev, ab_cur, steps, per_sq, per_abs):
+def _squared_pass(avg, xt, m, kk, window, sq_prev, sq_cur, ab_prev, ab_cur, steps, ub_sq, ub_ab,
+                  per_sq, per_abs):
     """tslearn's alignment -- squared cost, symmetric1, tie rule diagonal, (i-1, j), (i, j-1) --
     with its steps, and in the same sweep our symmetric2/abs distances of the same average.
-    Fills per_sq (accumulated squared costs) and per_abs; returns our total."""
+    ub_sq, ub_ab: upper bounds of either (a bound of -1 leaves that DP out of the pruning; its
+    values are then not meaningful). Fills per_sq and per_abs; returns our total."""
     n = avg.shape[0]
     K = uint64(kk)
     M = uint64(m)
@@ -202,12 +258,15 @@ def _squared_pass(avg, xt, m, kk, window, sq_prev, sq_cur, ab_prev, ab_cur, step
         sq_cur[:] = np.inf
         ab_prev[:] = np.inf
         ab_cur[:] = np.inf
+    plo = 0
+    phi = m - 1
     for i in range(n):
         jlo, jhi = _band_lims(i, m, window)
         ai = avg[i]
         row = uint64(i) * M * K
-        if jlo > 0:
-            b = uint64(jlo - 1) * K
+        sc = max(jlo, plo)
+        if sc > 0:
+            b = uint64(sc - 1) * K
             for k in range(K):
                 sq_cur[b + k] = np.inf
                 ab_cur[b + k] = np.inf
@@ -216,6 +275,7 @@ def _squared_pass(avg, xt, m, kk, window, sq_prev, sq_cur, ab_prev, ab_cur, step
                 d = ai - xt[k]
                 sq_cur[k] = d * d
                 ab_cur[k] = abs(d)
+            e = 0
             for j in range(uint64(1), uint64(jhi + 1)):
                 b = j * K
                 a = b - K
@@ -224,38 +284,65 @@ def _squared_pass(avg, xt, m, kk, window, sq_prev, sq_cur, ab_prev, ab_cur, step
                     sq_cur[b + k] = sq_cur[a + k] + d * d
                     ab_cur[b + k] = ab_cur[a + k] + abs(d)
                     steps[row + b + k] = STEP_HORIZONTAL
-            sq_prev, sq_cur = sq_cur, sq_prev
-            ab_prev, ab_cur = ab_cur, ab_prev
-            continue
-        j0 = jlo
-        if j0 == 0:
+                e = int(j)
+                if not _any_within(sq_cur, b, K, ub_sq, ab_cur, ub_ab):
+                    break
+        else:
+            j0 = sc
+            if j0 == 0:
+                for k in range(K):
+                    d = ai - xt[k]
+                    sq_cur[k] = sq_prev[k] + d * d
+                    ab_cur[k] = ab_prev[k] + abs(d)
+                    steps[row + k] = STEP_VERTICAL
+                j0 = 1
+            full_end = min(jhi, phi + 1)
+            for j in range(uint64(j0), uint64(full_end + 1)):
+                b = j * K
+                a = b - K
+                for k in range(K):
+                    d = ai - xt[b + k]
+                    best = sq_prev[a + k]
+                    t = sq_prev[b + k]
+                    s = 2 if t < best else 0
+                    best = t if t < best else best
+                    t = sq_cur[a + k]
+                    s = 1 if t < best else s
+                    best = t if t < best else best
+                    sq_cur[b + k] = best + d * d
+                    steps[row + b + k] = s
+                    c = abs(d)
+                    best = ab_prev[a + k] + 2.0 * c
+                    t = ab_cur[a + k] + c
+                    best = t if t < best else best
+                    t = ab_prev[b + k] + c
+                    best = t if t < best else best
+                    ab_cur[b + k] = best
+            e = max(full_end, j0 - 1)
+            for j in range(uint64(full_end + 1), uint64(jhi + 1)):
+                b = j * K
+                a = b - K
+                for k in range(K):
+                    d = ai - xt[b + k]
+                    sq_cur[b + k] = sq_cur[a + k] + d * d
+                    ab_cur[b + k] = ab_cur[a + k] + abs(d)
+                    steps[row + b + k] = STEP_HORIZONTAL
+                e = int(j)
+                if not _any_within(sq_cur, b, K, ub_sq, ab_cur, ub_ab):
+                    break
+        if e + 1 <= m - 1:
+            b = uint64(e + 1) * K
             for k in range(K):
-                d = ai - xt[k]
-                sq_cur[k] = sq_prev[k] + d * d
-                ab_cur[k] = ab_prev[k] + abs(d)
-                steps[row + k] = STEP_VERTICAL
-            j0 = 1
-        for j in range(uint64(j0), uint64(jhi + 1)):
-            b = j * K
-            a = b - K
-            for k in range(K):
-                d = ai - xt[b + k]
-                best = sq_prev[a + k]
-                t = sq_prev[b + k]
-                s = 2 if t < best else 0
-                best = t if t < best else best
-                t = sq_cur[a + k]
-                s = 1 if t < best else s
-                best = t if t < best else best
-                sq_cur[b + k] = best + d * d
-                steps[row + b + k] = s
-                c = abs(d)
-                best = ab_prev[a + k] + 2.0 * c
-                t = ab_cur[a + k] + c
-                best = t if t < best else best
-                t = ab_prev[b + k] + c
-                best = t if t < best else best
-                ab_cur[b + k] = best
+                sq_cur[b + k] = np.inf
+                ab_cur[b + k] = np.inf
+        lo = sc
+        while lo < e and not _any_within(sq_cur, uint64(lo) * K, K, ub_sq, ab_cur, ub_ab):
+            lo += 1
+        hi = e
+        while hi > lo and not _any_within(sq_cur, uint64(hi) * K, K, ub_sq, ab_cur, ub_ab):
+            hi -= 1
+        plo = lo
+        phi = hi
         sq_prev, sq_cur = sq_cur, sq_prev
         ab_prev, ab_cur = ab_cur, ab_prev
     total = 0.0
@@ -268,10 +355,11 @@ def _squared_pass(avg, xt, m, kk, window, sq_prev, sq_cur, ab_prev, ab_cur, step
 
 
 @njit(nogil=True, cache=True)
-def _mean_update(steps, xt, n, m, kk, sums, counts, avg):
+def _mean_update(steps, xt, n, m, kk, sums, counts, avg, path, path_len):
     """Walk every series' path back from (n-1, m-1) along its step bytes, summing the samples
     aligned to each average index (series by series, each path from its end, as a backtrack
-    over the cost matrix would), then avg = sums / counts."""
+    over the cost matrix would), then avg = sums / counts. The paths are kept (path[k, p] =
+    (i, j), end first) to bound the next iteration's distances."""
     K = uint64(kk)
     M = uint64(m)
     sums[:] = 0.0
@@ -279,6 +367,9 @@ def _mean_update(steps, xt, n, m, kk, sums, counts, avg):
     for k in range(K):
         i = n - 1
         j = m - 1
+        p = 0
+        path[k, 0, 0] = i
+        path[k, 0, 1] = j
         sums[i] += xt[uint64(j) * K + k]
         counts[i] += 1.0
         while i > 0 or j > 0:
@@ -287,10 +378,78 @@ def _mean_update(steps, xt, n, m, kk, sums, counts, avg):
                 i -= 1
             if s != STEP_VERTICAL:
                 j -= 1
+            p += 1
+            path[k, p, 0] = i
+            path[k, p, 1] = j
             sums[i] += xt[uint64(j) * K + k]
             counts[i] += 1.0
+        path_len[k] = p + 1
     for i in range(n):
         avg[i] = sums[i] / counts[i]
+
+
+@njit(nogil=True, cache=True)
+def _path_bounds(avg, xt, kk, path, path_len, ub_ab, ub_sq):
+    """Costs of the kept paths under avg, accumulated from (0, 0) in the recursion's order:
+    symmetric2/abs (a diagonal step counts its cell twice) into ub_ab, squared/symmetric1 into
+    ub_sq. As costs of valid paths they bound the distances from above."""
+    K = uint64(kk)
+    for k in range(kk):
+        p = path_len[k] - 1
+        i = path[k, p, 0]
+        j = path[k, p, 1]
+        d = avg[i] - xt[uint64(j) * K + uint64(k)]
+        g_ab = abs(d)
+        g_sq = d * d
+        while p > 0:
+            p -= 1
+            ni = path[k, p, 0]
+            nj = path[k, p, 1]
+            d = avg[ni] - xt[uint64(nj) * K + uint64(k)]
+            c = abs(d)
+            g_ab = g_ab + 2.0 * c if (ni != i and nj != j) else g_ab + c
+            g_sq = g_sq + d * d
+            i = ni
+            j = nj
+        ub_ab[k] = g_ab
+        ub_sq[k] = g_sq
+
+
+@njit(nogil=True, cache=True)
+def _staircase_bounds(avg, xt, m, kk, window, ub_ab, ub_sq):
+    """Bounds for a first alignment: the costs of the path that runs diagonally from (0, 0)
+    and then straight to (n-1, m-1) (inside any Sakoe-Chiba band that reaches the end)."""
+    n = avg.shape[0]
+    K = uint64(kk)
+    for k in range(kk):
+        d = avg[0] - xt[uint64(k)]
+        g_ab = abs(d)
+        g_sq = d * d
+        i = 0
+        j = 0
+        while i < n - 1 or j < m - 1:
+            di = 1 if i < n - 1 else 0
+            dj = 1 if j < m - 1 else 0
+            i += di
+            j += dj
+            d = avg[i] - xt[uint64(j) * K + uint64(k)]
+            c = abs(d)
+            g_ab = g_ab + 2.0 * c if (di == 1 and dj == 1) else g_ab + c
+            g_sq = g_sq + d * d
+        ub_ab[k] = g_ab
+        ub_sq[k] = g_sq
+
+
+@njit(nogil=True, cache=True)
+def _checked_abs_pass(avg, xt, m, kk, window, rows, steps, keep_steps, ub, per):
+    """_abs_pass with a safety net: a lane whose distance exceeds its bound (impossible for a
+    valid bound) is recomputed without pruning."""
+    cost = _abs_pass(avg, xt, m, kk, window, rows[0], rows[1], steps, keep_steps, ub, per)
+    for k in range(kk):
+        if not per[k] <= ub[k]:
+            ub[:] = np.inf
+            return _abs_pass(avg, xt, m, kk, window, rows[0], rows[1], steps, keep_steps, ub, per)
+    return cost
 
 
 @njit(nogil=True, cache=True)
@@ -300,6 +459,8 @@ def dba_batch_kernel(series, initial, max_iter, tol, window, history, refine):
     Phase 1 (SPEC §5): symmetric2/abs alignments, mean update, stop when the total cost falls
     by less than tol relative, best average kept. Phase 2 (refine): tslearn's DBA from the
     same start (see the module docstring), each average it makes scored under our cost.
+    An update that leaves the average unchanged ends a run at once: the next alignment would
+    repeat the last one, so its cost is known and both stop rules fire.
     Returns (best, best_cost, updates of the phase that produced best, n_evals of phase 1)."""
     kk = series.shape[0]
     m = series.shape[1]
@@ -307,19 +468,26 @@ def dba_batch_kernel(series, initial, max_iter, tol, window, history, refine):
     xt = np.ascontiguousarray(series.T).reshape(m * kk)
     steps = np.empty(n * m * kk, dtype=np.int64)
     rows = np.empty((4, m * kk))
+    path = np.empty((kk, n + m, 2), dtype=np.int64)
+    path_len = np.zeros(kk, dtype=np.int64)
+    ub_ab = np.empty(kk)
+    ub_sq = np.empty(kk)
+    start_ub_sq = np.empty(kk)
     per = np.empty(kk)
     per_sq = np.empty(kk)
     sums = np.empty(n)
     counts = np.empty(n)
     avg = initial.copy()
+    before = initial.copy()
     best = initial.copy()
     best_cost = np.inf
     prev_cost = np.inf
     it = 0
     n_eval = 0
+    _staircase_bounds(avg, xt, m, kk, window, ub_ab, start_ub_sq)
     while True:
         last = it >= max_iter
-        cost = _abs_pass(avg, xt, m, kk, window, rows[0], rows[1], steps, not last, per)
+        cost = _checked_abs_pass(avg, xt, m, kk, window, rows, steps, not last, ub_ab, per)
         history[n_eval] = cost
         n_eval += 1
         if cost < best_cost:
@@ -330,15 +498,32 @@ def dba_batch_kernel(series, initial, max_iter, tol, window, history, refine):
         if prev_cost < np.inf and (prev_cost - cost) <= tol * prev_cost:
             break
         prev_cost = cost
-        _mean_update(steps, xt, n, m, kk, sums, counts, avg)
+        before[:] = avg
+        _mean_update(steps, xt, n, m, kk, sums, counts, avg, path, path_len)
         it += 1
+        if it == 1:  # the start's alignment also bounds phase 2's first one
+            _path_bounds(before, xt, kk, path, path_len, ub_ab, start_ub_sq)
+        if np.array_equal(avg, before):
+            history[n_eval] = cost
+            n_eval += 1
+            break
+        _path_bounds(avg, xt, kk, path, path_len, ub_ab, ub_sq)
     best_it = it
     if refine and max_iter > 0:
         avg[:] = initial
+        ub_sq[:] = start_ub_sq
+        ub_ab[:] = -1.0  # the start is scored already: leave our DP out of the pruning
         mean_sq_prev = np.inf
         for it2 in range(max_iter):
             cost = _squared_pass(avg, xt, m, kk, window, rows[0], rows[1], rows[2], rows[3],
-                                 steps, per_sq, per)
+                                 steps, ub_sq, ub_ab, per_sq, per)
+            for k in range(kk):
+                if not per_sq[k] <= ub_sq[k] or (it2 > 0 and not per[k] <= ub_ab[k]):
+                    ub_sq[:] = np.inf
+                    ub_ab[:] = np.inf
+                    cost = _squared_pass(avg, xt, m, kk, window, rows[0], rows[1], rows[2],
+                                         rows[3], steps, ub_sq, ub_ab, per_sq, per)
+                    break
             # avg is the average of update it2 (it2 = 0: the start, scored in phase 1)
             if it2 > 0 and cost < best_cost:
                 best_cost = cost
@@ -349,15 +534,21 @@ def dba_batch_kernel(series, initial, max_iter, tol, window, history, refine):
                 r = math.sqrt(per_sq[k])  # tslearn squares the distance it returns
                 mean_sq += r * r
             mean_sq /= kk
-            _mean_update(steps, xt, n, m, kk, sums, counts, avg)
+            before[:] = avg
+            _mean_update(steps, xt, n, m, kk, sums, counts, avg, path, path_len)
             if abs(mean_sq_prev - mean_sq) < tol or mean_sq_prev < mean_sq:
                 break
             mean_sq_prev = mean_sq
-        cost = _abs_pass(avg, xt, m, kk, window, rows[0], rows[1], steps, False, per)
-        if cost < best_cost:
-            best_cost = cost
-            best[:] = avg
-            best_it = it2 + 1
+            if np.array_equal(avg, before):
+                break  # tslearn's next pass would repeat this one: Δ = 0, same average
+            _path_bounds(avg, xt, kk, path, path_len, ub_ab, ub_sq)
+        if not np.array_equal(avg, before):
+            _path_bounds(avg, xt, kk, path, path_len, ub_ab, ub_sq)
+            cost = _checked_abs_pass(avg, xt, m, kk, window, rows, steps, False, ub_ab, per)
+            if cost < best_cost:
+                best_cost = cost
+                best[:] = avg
+                best_it = it2 + 1
     return best, best_cost, best_it, n_eval
 
 
