@@ -100,3 +100,19 @@ def test_video_of_a_demo_group(demo_dataset, tmp_path):
     images = read_back(out)
     assert len(images) == max(1, round(frames * frame_time * 12 / 2))
     assert images[0].shape[:2] == (240, 320)
+
+
+def test_video_job_never_loads_qt(group_dir, tmp_path):
+    import subprocess
+    import sys
+
+    code = (
+        "import sys; from mocap_studio.cli.main import main;"
+        f"code = main(['video', {str(group_dir)!r}, '--out', {str(tmp_path / 'a.gif')!r}, '--fps', '5', '--speed', '2',"
+        " '--size', '64x48', '--quiet']);"
+        "bad = [m for m in ('PySide6', 'pyqtgraph', 'pyvistaqt') if m in sys.modules];"
+        "print(bad); sys.exit(code or (3 if bad else 0))"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stdout + done.stderr[-1500:]
+    assert (tmp_path / "a.gif").exists()
