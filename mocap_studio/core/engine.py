@@ -12,15 +12,16 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
+from ..kernels.parallel import shared_pool
 from .angles import circular_mean, correct
 from .channels import joint_of, select_channels, sibling_rotation_channels
 from .dataset import TechniqueGroup
 from .errors import GroupError
 from .flagging import flag_channel
-from .la import la_average_many
+from .la import fit_local_level
 from .lcac import companion_by_sine_variance, last_chance_correction
 from .metrics import channel_metrics, channel_metrics_many
-from .na import na_average_many
+from .na import na_average
 from .preprocessing import preprocess_channel, resample_motion
 from .recording import Recording
 from .results import AveragingParameters, GroupResult, LcacEdit
@@ -67,6 +68,18 @@ def validate_group(recordings: Sequence[Recording], names: Sequence[str], group_
             )
 
 
+def _average_channel(method: str, rescaled: np.ndarray, parameters: AveragingParameters):
+    """One channel's template by one method: (curve, LA smoothed variance or None, seconds)."""
+    t0 = time.perf_counter()
+    if method == "la":
+        fit = fit_local_level(rescaled.T, shared_variance=parameters.shared_variance)
+        return fit.mean, fit.var, time.perf_counter() - t0
+    result = na_average(
+        rescaled, max_iter=parameters.dba_max_iter, tol=parameters.dba_tol, window=parameters.dtw_window
+    )
+    return result.average, None, time.perf_counter() - t0
+
+
 def average_group(
     group_or_recordings,
     parameters: AveragingParameters = AveragingParameters(),
@@ -103,36 +116,40 @@ def average_group(
     timings = {"preprocessing": time.perf_counter() - started}
 
     total = len(channels) * len(parameters.methods)
-    done = 0
-    curves: dict[str, dict[str, np.ndarray]] = {}
+    curves: dict[str, dict[str, np.ndarray]] = {m: {} for m in parameters.methods}
     la_variance: dict[str, np.ndarray] = {}
-    for method in parameters.methods:
-        t0 = time.perf_counter()
-        curves[method] = {}
-        for start in range(0, len(channels), CHANNELS_PER_STEP):
-            if cancel is not None and cancel():
-                raise AveragingCancelled(group_path)
-            block = channels[start : start + CHANNELS_PER_STEP]
-            if method == "la":
-                fits = la_average_many(
-                    np.stack([stages[c].rescaled.T for c in block]), shared_variance=parameters.shared_variance
-                )
-                for c, fit in zip(block, fits):
-                    curves["la"][c] = fit.mean
-                    la_variance[c] = fit.var
-            else:
-                results = na_average_many(
-                    np.stack([stages[c].rescaled for c in block]),
-                    max_iter=parameters.dba_max_iter,
-                    tol=parameters.dba_tol,
-                    window=parameters.dtw_window,
-                )
-                for c, res in zip(block, results):
-                    curves["na"][c] = res.average
-            done += len(block)
-            if progress is not None:
-                progress(done, total, f"{method.upper()} {block[-1]}")
-        timings[method] = time.perf_counter() - t0
+    if cancel is not None and cancel():
+        raise AveragingCancelled(group_path)
+    # Every channel of both methods is queued on the shared pool at once, so both cores stay
+    # busy to the end (blocks run one after the other left a core idle at each block's tail);
+    # results are collected block by block, in order, for progress and cancellation.
+    pool = shared_pool()
+    futures = {
+        (method, c): pool.submit(_average_channel, method, stages[c].rescaled, parameters)
+        for method in parameters.methods
+        for c in channels
+    }
+    elapsed = dict.fromkeys(parameters.methods, 0.0)
+    done = 0
+    try:
+        for method in parameters.methods:
+            for start in range(0, len(channels), CHANNELS_PER_STEP):
+                if cancel is not None and cancel():
+                    raise AveragingCancelled(group_path)
+                block = channels[start : start + CHANNELS_PER_STEP]
+                for c in block:
+                    curve, variance, seconds = futures[(method, c)].result()
+                    curves[method][c] = curve
+                    if variance is not None:
+                        la_variance[c] = variance
+                    elapsed[method] += seconds
+                done += len(block)
+                if progress is not None:
+                    progress(done, total, f"{method.upper()} {block[-1]}")
+    finally:
+        for future in futures.values():
+            future.cancel()
+    timings.update(elapsed)  # compute time per method (the methods overlap in wall time)
 
     t0 = time.perf_counter()
     cells = [(m, c) for m in curves for c in channels]
