@@ -48,6 +48,7 @@ def main() -> int:
     window.flags_pane.select_channels([channel])
     window.apply_lcac([channel], targets=("la", "na"))
     workspace.set_note("LeftThigh: gimbal flips in X4, X5, X8 during the extension; LCAC repairs Rz.")
+    pump(0.5)  # the 3D scene is built right after the plots
     if window.viewer is not None and window.viewer.available():
         window.viewer.set_frame(int(result.frames * 0.45))
     pump(0.8)

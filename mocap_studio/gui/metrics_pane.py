@@ -32,6 +32,37 @@ HEATMAP_CHOICES = {f"{m.upper()} {a.upper()}": (m, a) for m, a in METRIC_COLUMNS
 STATISTICS = (("max", "max"), ("min", "min"), ("mean", "mean ± SD"), ("median", "median"))
 
 
+class VerticalHeader(QHeaderView):
+    """Column titles written bottom-up, so 60 channel columns fit side by side."""
+
+    def __init__(self, parent=None):
+        super().__init__(Qt.Horizontal, parent)
+        self.setSectionsClickable(False)
+
+    def sizeHint(self):
+        hint = super().sizeHint()
+        model = self.model()
+        if model is not None and model.columnCount():
+            metrics = self.fontMetrics()
+            longest = max(metrics.horizontalAdvance(str(model.headerData(c, Qt.Horizontal) or ""))
+                          for c in range(model.columnCount()))  # fmt: skip
+            hint.setHeight(longest + 12)
+        return hint
+
+    def paintSection(self, painter, rect, index):
+        text = str(self.model().headerData(index, Qt.Horizontal) or "")
+        painter.save()
+        painter.fillRect(rect, self.palette().button())
+        painter.setPen(self.palette().mid().color())
+        painter.drawLine(rect.topRight(), rect.bottomRight())
+        painter.setPen(self.palette().buttonText().color())
+        metrics = self.fontMetrics()
+        painter.translate(rect.center().x() + metrics.ascent() / 2 - 1, rect.bottom() - 6)
+        painter.rotate(-90)
+        painter.drawText(0, 0, text)
+        painter.restore()
+
+
 class NumberItem(QTableWidgetItem):
     """Sorts by value, not by text."""
 
@@ -81,13 +112,16 @@ class MetricsPane(QWidget):
         self.table1.horizontalHeader().setSectionResizeMode(QHeaderView.Stretch)
         self.table1.setToolTip("in brackets: the paper's Table 1 (28 techniques × 48 channels, another athlete)")
         self.table1.setMaximumHeight(150)
+        self.table1.verticalHeader().setSectionResizeMode(QHeaderView.Stretch)
         self.dataset_label = QLabel("Average groups to fill Table 1 and the heatmaps")
         self.heatmap_choice = QComboBox()
         self.heatmap_choice.addItems(list(HEATMAP_CHOICES))
         self.average_all_button = QPushButton("Average all")
         self.heatmap = QTableWidget(0, 0)
         self.heatmap.setEditTriggers(QAbstractItemView.NoEditTriggers)
-        self.heatmap.horizontalHeader().setDefaultSectionSize(34)
+        self.heatmap.setHorizontalHeader(VerticalHeader(self.heatmap))
+        self.heatmap.horizontalHeader().setDefaultSectionSize(30)
+        self.heatmap.horizontalHeader().setMinimumSectionSize(20)
         self.heatmap.verticalHeader().setDefaultSectionSize(18)
         self.heatmap.setToolTip("click a cell to open that group and channel")
         top = QHBoxLayout()
@@ -188,7 +222,7 @@ class MetricsPane(QWidget):
         self.heatmap.setRowCount(len(rows))
         self.heatmap.setColumnCount(len(columns))
         self.heatmap.setVerticalHeaderLabels(rows)
-        self.heatmap.setHorizontalHeaderLabels([c.replace(".", "\n") for c in columns])
+        self.heatmap.setHorizontalHeaderLabels(columns)
         finite = matrix[np.isfinite(matrix)] if matrix.size else np.array([])
         # as in the figures: clip the colours at the 98th percentile so a few bad cells do not flatten the rest
         top = float(np.percentile(finite, 98)) if finite.size else 1.0
@@ -206,8 +240,9 @@ class MetricsPane(QWidget):
                     item.setForeground(QBrush(QColor("black") if fraction > 0.6 else QColor("white")))
                 self.heatmap.setItem(i, j, item)
         font = self.heatmap.font()
-        font.setPointSizeF(max(6.0, font.pointSizeF() * 0.8))
+        font.setPointSizeF(max(6.0, self.font().pointSizeF() * 0.8))
         self.heatmap.setFont(font)
+        self.heatmap.horizontalHeader().updateGeometry()
 
     def _heatmap_clicked(self, row: int, column: int) -> None:
         if row < len(self._rows) and column < len(self._columns):
