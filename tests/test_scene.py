@@ -119,8 +119,12 @@ def test_worst_joint_is_the_one_the_data_makes_worst(noisy):
 def test_colour_scale_is_shared_by_both_templates_and_all_frames(result):
     scene = ReviewScene.from_result(result)
     low, high = scene.deviation_range("frame")
-    per_frame_max = max(np.nanmax(scene.joint_deviation_curves(m)) for m in ("la", "na"))
-    assert low == 0.0 and high == pytest.approx(per_frame_max)
+    every = np.concatenate([scene.joint_deviation_curves(m).ravel() for m in ("la", "na")])
+    every = every[np.isfinite(every)]
+    assert low == 0.0 and high == pytest.approx(np.sort(every)[int(round(0.99 * (len(every) - 1)))], rel=0.05)
+    assert (every > high).mean() <= 0.011  # only the top 1 % saturates
+    overall = np.concatenate([scene.joint_deviation(m) for m in ("la", "na")])
+    assert scene.deviation_range("overall")[1] == pytest.approx(np.nanmax(overall))
     colours = deviation_colors(np.array([0.0, high, np.nan]), (low, high))
     assert tuple(colours[2]) == NO_DEVIATION_COLOR
     assert not np.allclose(colours[0], colours[1])

@@ -28,6 +28,7 @@ NO_DEVIATION_COLOR = (0.55, 0.55, 0.55)  # End Sites have no channels of their o
 DEVIATION_COLORMAP = "plasma"
 ARRANGEMENTS = ("row", "arc")
 DEVIATION_MODES = ("off", "frame", "overall")
+FRAME_SCALE_PERCENTILE = 99.0
 
 
 @dataclass
@@ -347,7 +348,11 @@ class ReviewScene:
         return curves[min(max(int(frame), 0), self.frames - 1)]
 
     def deviation_range(self, mode: str) -> tuple[float, float]:
-        """One colour scale for both templates and every frame, so colours compare across them."""
+        """One colour scale for both templates and every frame, so colours compare across them.
+
+        Per frame the top is the 99th percentile of all joints × frames: one glitching frame
+        saturates (still the brightest) instead of turning every other frame dark.
+        """
         if mode not in ("frame", "overall"):
             raise ValueError(f"deviation mode must be 'frame' or 'overall', got {mode!r}")
         values = [
@@ -356,7 +361,9 @@ class ReviewScene:
         ]
         finite = np.concatenate([v.ravel() for v in values]) if values else np.array([])
         finite = finite[np.isfinite(finite)]
-        top = float(finite.max()) if finite.size else 0.0
+        if not finite.size:
+            return 0.0, 1e-6
+        top = float(np.percentile(finite, FRAME_SCALE_PERCENTILE)) if mode == "frame" else float(finite.max())
         return 0.0, max(top, 1e-6)
 
     def worst_joint(self, method: str, frame: int | None = None) -> str:
