@@ -235,6 +235,7 @@ def test_camera_keeps_its_place_across_groups_and_frames(viewer, other_result, r
     viewer.set_result(other_result)
     assert len(viewer.scene.sources) == 3
     np.testing.assert_allclose(camera_vector(viewer), before)
+    viewer.set_result(None)  # no group for a moment (another one is being averaged)
     viewer.set_result(result)
     np.testing.assert_allclose(camera_vector(viewer), before)
     viewer.set_camera("top")

@@ -97,6 +97,7 @@ class SkeletonViewer(QWidget):
         self._shown_frame = 0
         self._camera_preset = "front"
         self._camera_placed = False
+        self._last_camera = None  # survives an empty pane between two groups
         self._template_methods: tuple[str, ...] = ("la", "na")
         self._overlay_templates = False
         self._arrangement = "row"
@@ -237,10 +238,11 @@ class SkeletonViewer(QWidget):
         return self._scene
 
     def set_result(self, result: GroupResult | None) -> None:
-        camera = self._renderer.camera_state() if self._renderer is not None else None
         if self._renderer is not None:
+            self._last_camera = self._renderer.camera_state()
             self._renderer.remove()
             self._renderer = None
+        camera = self._last_camera
         self._result, self._scene = result, None
         if result is None:
             self.pause()

@@ -1,6 +1,7 @@
 """PyVista drawing of a review scene: bone tubes, joint spheres, floor grid, labels, legend.
 
-Every skeleton owns two meshes built once; showing another frame rewrites their point (and
+Every skeleton's meshes are built once (templates: real tube and sphere geometry; sources: one
+polyline the GPU draws as tubes and spheres); showing another frame rewrites their point (and
 normal) arrays in place, so playback never creates an actor and costs one numpy pass per
 skeleton. The same renderer serves the Qt viewer (a pyvistaqt QtInteractor is a Plotter) and
 the off-screen video export.
@@ -249,16 +250,12 @@ def _world_label(plotter, position, text, *, size, bold, color, name):
 
 
 def _align_label(actor, text: str, align: str) -> None:
-    """Centred, or ending / starting at the label point with a space's gap to its neighbour."""
+    """Centred, or ending / starting a few pixels from the label point (two labels side by side)."""
     prop = actor.GetTextProperty()
     nudge = {"right": -LABEL_GAP_PIXELS, "left": LABEL_GAP_PIXELS}.get(align, 0.0)
     {"right": prop.SetJustificationToRight, "left": prop.SetJustificationToLeft}.get(align, prop.SetJustificationToCentered)()
     actor.GetPositionCoordinate().SetValue(nudge, 0.0)
     actor.SetInput(text)
-
-
-def _hex(rgb) -> str:
-    return "#" + "".join(f"{int(round(255 * c)):02x}" for c in rgb)
 
 
 class SceneRenderer:
