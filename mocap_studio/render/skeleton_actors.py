@@ -88,7 +88,7 @@ class SkeletonMesh:
 
         unit, faces = _unit_sphere(sphere_resolution)
         n = len(unit)
-        radii = np.full(self.point_count, joint_radius)
+        radii = np.full(self.point_count, float(joint_radius))
         radii[end_site_from:] *= 0.7  # End Sites are tips, not joints
         self._unit_offsets = (unit[None, :, :] * radii[:, None, None]).reshape(-1, 3)
         self._sphere_offsets = self._unit_offsets
