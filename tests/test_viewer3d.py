@@ -309,6 +309,14 @@ def test_export_video_from_the_widget(viewer, tmp_path):
     count = viewer.export_video(tmp_path / "clip.gif", fps=10, size=(160, 120))
     reader = imageio.get_reader(tmp_path / "clip.gif")
     assert count == len(list(reader)) == round(40 * 0.01 * 10 / 2.0)
+    # an orbited (free) view is exported as it is; a preset view differs from it
+    viewer.renderer.plotter.camera.Elevation(60.0)
+    viewer._mark_free_camera()
+    viewer.export_video(tmp_path / "free.gif", fps=10, size=(160, 120))
+    viewer.set_camera("front")
+    viewer.export_video(tmp_path / "front.gif", fps=10, size=(160, 120))
+    free, front = (np.asarray(imageio.mimread(tmp_path / n)[0], dtype=float)[..., :3] for n in ("free.gif", "front.gif"))
+    assert np.abs(free - front).mean() > 3
 
 
 def test_no_opengl_says_so_and_keeps_working(tmp_path):

@@ -406,9 +406,12 @@ class SkeletonViewer(QWidget):
             raise MocapInputError("no group to export: average one first")
         from ..render.video import render_video
 
-        preset = self._camera_preset if self._camera_preset != "free" else "front"
+        # a preset is re-fitted to the video's size; an orbited view is taken as it is
+        camera = self._camera_preset
+        if camera == "free":
+            camera = self._renderer.camera_state() if self._renderer is not None else "front"
         return render_video(
-            self._scene, path, speed=speed or self.playback.speed, fps=fps, size=size, camera=preset,
+            self._scene, path, speed=speed or self.playback.speed, fps=fps, size=size, camera=camera,
             deviation=self._colour_mode, progress=progress, cancel=cancel,
         )  # fmt: skip
 

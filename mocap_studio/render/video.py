@@ -55,12 +55,16 @@ def render_video(
     speed: float = 0.25,
     fps: float = 30,
     size: tuple[int, int] = DEFAULT_SIZE,
-    camera: str = "front",
+    camera="front",
     deviation: str = "off",
     progress: Callable[[int, int], None] | None = None,
     cancel: Callable[[], bool] | None = None,
 ) -> int:
-    """Render every scheduled frame off screen and encode it; returns the number of frames written."""
+    """Render every scheduled frame off screen and encode it; returns the number of frames written.
+
+    ``camera`` is a preset ("front", "side", "top") or a camera position as the viewer holds it
+    (position, focal point, view up), so a video can show exactly the view the user orbited to.
+    """
     import imageio.v2 as imageio
     import pyvista as pv
 
@@ -83,7 +87,10 @@ def render_video(
     try:
         renderer = SceneRenderer(plotter, scene)
         renderer.set_speed_label(speed)
-        renderer.apply_camera(camera)
+        if isinstance(camera, str):
+            renderer.apply_camera(camera)
+        else:
+            renderer.restore_camera(camera)
         renderer.set_deviation_mode(deviation)
         if suffix == ".mp4":
             # macro_block_size=1: keep the exact size asked for (even sizes are checked above)
