@@ -1,0 +1,78 @@
+"""What the frozen (PyInstaller) application sets up before numba, Qt or VTK are imported.
+
+Run by the bundle's runtime hook (``packaging/rthook_numba_cache.py``) ahead of the program; in a
+normal Python environment it does nothing. Imports only the standard library.
+
+numba writes compiled kernels (``cache=True``) beside their source by default, which is the
+read-only install folder in a built application. The bundle ships the kernels' ``.py`` files, so
+numba's user-provided cache locator can put the cache in a per-user folder instead. numba keys a
+frozen program's cache on the executable alone, which does not change when only the kernels'
+sources do, so the folder is named after a hash of those sources: a rebuilt application never
+loads machine code compiled from older kernels.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+APP_CACHE_NAME = "mocap-studio"
+
+
+def is_frozen() -> bool:
+    return bool(getattr(sys, "frozen", False))
+
+
+def bundle_root() -> Path:
+    """The folder holding the bundled modules and data (``_internal`` in a one-folder build)."""
+    return Path(getattr(sys, "_MEIPASS", Path(sys.executable).resolve().parent))
+
+
+def user_cache_root(environ: dict[str, str] | None = None) -> Path:
+    environ = os.environ if environ is None else environ
+    base = environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / APP_CACHE_NAME
+
+
+def kernels_fingerprint(kernels_folder: Path) -> str:
+    """A short hash of the kernels' sources (names and bytes), stable across runs and machines."""
+    digest = hashlib.sha256()
+    for source in sorted(kernels_folder.glob("*.py")):
+        digest.update(source.name.encode("utf-8") + b"\0")
+        digest.update(source.read_bytes())
+        digest.update(b"\0")
+    return digest.hexdigest()[:16]
+
+
+def _writable_folder(folder: Path) -> bool:
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError:
+        return False
+    return os.access(folder, os.W_OK | os.X_OK)
+
+
+def numba_cache_folder(bundle: Path, environ: dict[str, str] | None = None) -> Path:
+    """``~/.cache/mocap-studio/numba/<fingerprint>``, or a temporary folder when home is not writable."""
+    fingerprint = kernels_fingerprint(bundle / "mocap_studio" / "kernels")
+    folder = user_cache_root(environ) / "numba" / fingerprint
+    if _writable_folder(folder):
+        return folder
+    fallback = Path(tempfile.gettempdir()) / f"{APP_CACHE_NAME}-{os.getuid() if hasattr(os, 'getuid') else 'user'}" / "numba" / fingerprint
+    fallback.mkdir(parents=True, exist_ok=True)
+    return fallback
+
+
+def configure_frozen_environment(environ: dict[str, str] | None = None) -> None:
+    """Point numba's cache at a writable per-user folder; the user's own NUMBA_CACHE_DIR wins."""
+    if not is_frozen():
+        return
+    environ = os.environ if environ is None else environ
+    if "numba" in sys.modules:
+        # numba reads NUMBA_CACHE_DIR once, on import; setting it later would silently do nothing
+        raise RuntimeError("mocap_studio.frozen must run before numba is imported")
+    if not environ.get("NUMBA_CACHE_DIR"):
+        environ["NUMBA_CACHE_DIR"] = str(numba_cache_folder(bundle_root(), environ))
