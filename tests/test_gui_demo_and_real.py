@@ -125,8 +125,11 @@ def test_viewer_and_time_cursor_show_the_same_frame(qtbot, tmp_path, demo_datase
         pytest.skip("the 3D viewer is not available here")
     open_privately(window, demo_dataset, tmp_path)
     result = average(qtbot, window, window.workspace.group_paths()[0])
-    window.plots.cursors[0].setValue(40 * result.frame_time)  # drag the cursor
-    assert window.viewer.frame() == 40
+    window.plots.cursors[0].setValue(40 * result.frame_time)  # drag, even before the 3D scene is built
+    qtbot.waitUntil(lambda: window.viewer.frame() == 40, timeout=5000)
+    assert window.plots.frame() == 40
+    window.plots.cursors[0].setValue(30 * result.frame_time)  # and once it is
+    assert window.viewer.frame() == 30
     window.viewer.set_frame(12)
     assert window.plots.frame() == 12
     window.step(1)

@@ -93,6 +93,7 @@ class MainWindow(QMainWindow):
         self.quiet = False  # no message boxes (tests, smoke mode): messages still go to the log
         self.last_message: str | None = None
         self._shown_result = None
+        self._viewer_result = None
         self._frame = 0
         self.setWindowTitle(WINDOW_TITLE)
         self.setAcceptDrops(True)
@@ -490,7 +491,7 @@ class MainWindow(QMainWindow):
 
     def _viewer_ready(self) -> bool:
         try:
-            return bool(self.viewer.available()) and self._shown_result is not None
+            return bool(self.viewer.available()) and self._shown_result is not None and self._viewer_in_step()
         except Exception:  # noqa: BLE001
             return False
 
@@ -500,15 +501,17 @@ class MainWindow(QMainWindow):
             return
         self._frame = max(0, min(result.frames - 1, int(frame)))
         self.plots.set_frame(self._frame)
-        if self.viewer is not None and self.viewer.frame() != self._frame:
+        if self._viewer_in_step() and self.viewer.frame() != self._frame:
             self.viewer.set_frame(self._frame)
 
     def _plots_frame_changed(self, frame: int) -> None:
         self._frame = frame
-        if self.viewer is not None:
+        if self._viewer_in_step():
             self._guarded(lambda: self.viewer.set_frame(frame))
 
     def _viewer_frame_changed(self, frame: int) -> None:
+        if not self._viewer_in_step():
+            return  # the viewer is still on the previous group
         self._frame = frame
         self.plots.set_frame(frame)
 
@@ -607,8 +610,13 @@ class MainWindow(QMainWindow):
         if result is not self._shown_result or self.viewer is None:
             return  # another group was chosen meanwhile
         self._guarded(lambda: self.viewer.set_result(result))
+        self._viewer_result = result
         if result is not None:
             self._set_frame(self._frame)
+
+    def _viewer_in_step(self) -> bool:
+        """The viewer shows the plots' result (its scene is built a moment after the plots)."""
+        return self.viewer is not None and self._viewer_result is self._shown_result
 
     def _update_stale(self) -> None:
         if self.workspace.dataset is None:

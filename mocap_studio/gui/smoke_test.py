@@ -120,15 +120,19 @@ def run_smoke_test(app, out_png: str, *, path: str | None = None, demo: bool = F
 
         viewer = window.viewer
         if viewer is not None and viewer.available():
+            wait_until(window._viewer_in_step, 30, "the 3D scene of the group")
             first = viewer.frame()
             viewer.play()
             pump(0.8)
             viewer.pause()
+            played = viewer.frame()
+            if played == first:
+                raise SmokeFailure("the 3D viewer did not play")
             for _ in range(3):
                 window.step(1)
                 pump(0.05)
-            if viewer.frame() == first:
-                raise SmokeFailure("the 3D viewer did not move")
+            if viewer.frame() == played:
+                raise SmokeFailure(f"stepping left the 3D viewer on frame {played}")
             if window.plots.frame() != viewer.frame():
                 raise SmokeFailure("the plots' time cursor does not follow the 3D viewer")
             step(f"played the 3D viewer from frame {first} to {viewer.frame()}")
