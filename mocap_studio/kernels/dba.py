@@ -100,7 +100,7 @@ def medoid_index_nd_kernel(series, window):
 # --------------------------------------------------------------------------------------------
 
 
-@njit(nogil=True, cache=True, inline="always")
+@njit(nogil=True, cache=True)
 def _band_lims(i, m, window):
     if window < 0:
         return 0, m - 1
@@ -124,7 +124,7 @@ def _band_lims(i, m, window):
 # previous iteration's alignment under the new average), hence never below the distance.
 
 
-@njit(nogil=True, cache=True, inline="always")
+@njit(nogil=True, cache=True)
 def _any_within(row, b, K, ub, row2, ub2):
     hit = False
     for k in range(K):
@@ -442,13 +442,26 @@ def _staircase_bounds(avg, xt, m, kk, window, ub_ab, ub_sq):
 
 @njit(nogil=True, cache=True)
 def _checked_abs_pass(avg, xt, m, kk, window, rows, steps, keep_steps, ub, per):
-    """_abs_pass with a safety net: a lane whose distance exceeds its bound (impossible for a
-    valid bound) is recomputed without pruning."""
-    cost = _abs_pass(avg, xt, m, kk, window, rows[0], rows[1], steps, keep_steps, ub, per)
-    for k in range(kk):
-        if not per[k] <= ub[k]:
-            ub[:] = np.inf
-            return _abs_pass(avg, xt, m, kk, window, rows[0], rows[1], steps, keep_steps, ub, per)
+    """_abs_pass with a safety net: if a lane's distance exceeds its bound (impossible for a
+    valid bound) the pass is repeated without pruning. One call site keeps compiling short."""
+    for attempt in range(2):
+        cost = _abs_pass(avg, xt, m, kk, window, rows[0], rows[1], steps, keep_steps, ub, per)
+        if np.all(per <= ub):
+            break
+        ub[:] = np.inf
+    return cost
+
+
+@njit(nogil=True, cache=True)
+def _checked_squared_pass(avg, xt, m, kk, window, rows, steps, ub_sq, ub_ab, score, per_sq, per):
+    """_squared_pass with the same safety net (our DP's bound only counts when scoring)."""
+    for attempt in range(2):
+        cost = _squared_pass(avg, xt, m, kk, window, rows[0], rows[1], rows[2], rows[3], steps,
+                             ub_sq, ub_ab, per_sq, per)
+        if np.all(per_sq <= ub_sq) and (not score or np.all(per <= ub_ab)):
+            break
+        ub_sq[:] = np.inf
+        ub_ab[:] = np.inf if score else -1.0
     return cost
 
 
@@ -515,15 +528,8 @@ def dba_batch_kernel(series, initial, max_iter, tol, window, history, refine):
         ub_ab[:] = -1.0  # the start is scored already: leave our DP out of the pruning
         mean_sq_prev = np.inf
         for it2 in range(max_iter):
-            cost = _squared_pass(avg, xt, m, kk, window, rows[0], rows[1], rows[2], rows[3],
-                                 steps, ub_sq, ub_ab, per_sq, per)
-            for k in range(kk):
-                if not per_sq[k] <= ub_sq[k] or (it2 > 0 and not per[k] <= ub_ab[k]):
-                    ub_sq[:] = np.inf
-                    ub_ab[:] = np.inf
-                    cost = _squared_pass(avg, xt, m, kk, window, rows[0], rows[1], rows[2],
-                                         rows[3], steps, ub_sq, ub_ab, per_sq, per)
-                    break
+            cost = _checked_squared_pass(avg, xt, m, kk, window, rows, steps, ub_sq, ub_ab,
+                                         it2 > 0, per_sq, per)
             # avg is the average of update it2 (it2 = 0: the start, scored in phase 1)
             if it2 > 0 and cost < best_cost:
                 best_cost = cost

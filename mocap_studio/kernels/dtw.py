@@ -48,7 +48,7 @@ STEP_VERTICAL = 2  # from (i-1, j)
 # --------------------------------------------------------------------------------------------
 
 
-@njit(nogil=True, cache=True, inline="always")
+@njit(nogil=True, cache=True)
 def _angle_diff(a, b):
     d = abs(a - b) % 360.0
     if d > 180.0:
@@ -56,7 +56,7 @@ def _angle_diff(a, b):
     return d
 
 
-@njit(nogil=True, cache=True, inline="always")
+@njit(nogil=True, cache=True)
 def _angle_diff_below_720(a, b):
     """eq. 6 for |a - b| < 720 without the libm call (so loops vectorise): there
     |a - b| mod 360 is |a - b| or |a - b| - 360, both exact (Sterbenz), as fmod is."""
@@ -81,7 +81,7 @@ def angle_metric_code(x, y):
     return 2 if _max_abs_difference(x, y) < 720.0 else METRIC_ANGLE
 
 
-@njit(nogil=True, cache=True, inline="always")
+@njit(nogil=True, cache=True)
 def _band(i, m, window):
     if window < 0:
         return 0, m - 1
@@ -184,7 +184,7 @@ def dtw_distance_1d_kernel(x, y, window, metric):
 # --------------------------------------------------------------------------------------------
 
 
-@njit(nogil=True, cache=True, inline="always")
+@njit(nogil=True, cache=True)
 def _lane_cost(a, b, metric):
     if metric == METRIC_ABS:
         return abs(a - b)
@@ -272,7 +272,7 @@ def dtw_lanes_kernel(x, yt, kk, window, metric, prev, cur, out):
 # --------------------------------------------------------------------------------------------
 
 
-@njit(nogil=True, cache=True, inline="always")
+@njit(nogil=True, cache=True)
 def _choose(diag, horiz, vert):
     """dtw-python's tie rule: first minimum among diagonal, (i, j-1), (i-1, j)."""
     best = diag

@@ -422,82 +422,83 @@ def _cubic_min(a, fa, ga, b, fb, gb):
 
 
 @njit(nogil=True, cache=True)
-def _line_search(z, x, f0, g0, direction, alpha1, shared, floor, n_obs, lo, hi, hbuf, dll, xt, gt):
+def _line_search(z, x, f0, g0, direction, alpha1, shared, floor, n_obs, lo, hi, hbuf, dll, xt, gt,
+                 x_lo, g_lo):
     """Strong-Wolfe line search (Nocedal & Wright, Alg. 3.5 and 3.6; c1 = 1e-4, c2 = 0.9, the
-    constants of scipy's BFGS) with cubic interpolation. On success returns (alpha, f) with
-    xt = x + alpha * direction and gt its gradient; alpha = 0 on failure."""
+    constants of scipy's BFGS) with cubic interpolation, written as one loop with a single
+    objective call (each call site of the likelihood is compiled in again). On success returns
+    (alpha, f) with xt = x + alpha * direction and gt its gradient; alpha = 0 on failure."""
+    npar = x.shape[0]
     c1 = 1e-4
     c2 = 0.9
     dphi0 = 0.0
-    for i in range(x.shape[0]):
+    for i in range(npar):
         dphi0 += g0[i] * direction[i]
     if not dphi0 < 0.0:
         return 0.0, f0
+    zooming = False
     a_prev = 0.0
     f_prev = f0
     d_prev = dphi0
-    a = alpha1
     lo_a = 0.0
-    hi_a = 0.0
     f_lo = f0
     d_lo = dphi0
+    hi_a = 0.0
     f_hi = 0.0
     d_hi = 0.0
-    bracketed = False
-    for it in range(30):
-        for i in range(x.shape[0]):
+    x_lo[:] = x
+    g_lo[:] = g0
+    a = alpha1
+    for evaluation in range(70):
+        for i in range(npar):
             xt[i] = x[i] + a * direction[i]
         f = _objective(z, xt, shared, floor, n_obs, lo, hi, hbuf, dll, gt)
         d = 0.0
-        for i in range(x.shape[0]):
+        for i in range(npar):
             d += gt[i] * direction[i]
-        if f > f0 + c1 * a * dphi0 or (it > 0 and f >= f_prev):
-            lo_a, f_lo, d_lo = a_prev, f_prev, d_prev
-            hi_a, f_hi, d_hi = a, f, d
-            bracketed = True
-            break
-        if abs(d) <= -c2 * dphi0:
-            return a, f
-        if d >= 0.0:
-            lo_a, f_lo, d_lo = a, f, d
-            hi_a, f_hi, d_hi = a_prev, f_prev, d_prev
-            bracketed = True
-            break
-        a_prev, f_prev, d_prev = a, f, d
-        a = 2.0 * a
-    if not bracketed:
-        return 0.0, f0
-    for it in range(40):
+        if not zooming:
+            if f > f0 + c1 * a * dphi0 or (evaluation > 0 and f >= f_prev):
+                hi_a, f_hi, d_hi = a, f, d  # lo stays at the previous trial
+                zooming = True
+            elif abs(d) <= -c2 * dphi0:
+                return a, f
+            elif d >= 0.0:
+                hi_a, f_hi, d_hi = a_prev, f_prev, d_prev
+                lo_a, f_lo, d_lo = a, f, d
+                x_lo[:] = xt
+                g_lo[:] = gt
+                zooming = True
+            else:
+                a_prev, f_prev, d_prev = a, f, d
+                lo_a, f_lo, d_lo = a, f, d
+                x_lo[:] = xt
+                g_lo[:] = gt
+                a = 2.0 * a
+                continue
+        else:
+            if f > f0 + c1 * a * dphi0 or f >= f_lo:
+                hi_a, f_hi, d_hi = a, f, d
+            else:
+                if abs(d) <= -c2 * dphi0:
+                    return a, f
+                if d * (hi_a - lo_a) >= 0.0:
+                    hi_a, f_hi, d_hi = lo_a, f_lo, d_lo
+                lo_a, f_lo, d_lo = a, f, d
+                x_lo[:] = xt
+                g_lo[:] = gt
         width = hi_a - lo_a
+        if abs(width) < 1e-12 * max(1.0, abs(lo_a)):
+            break
         a = np.nan
         if f_hi < 1e99:
             a = _cubic_min(lo_a, f_lo, d_lo, hi_a, f_hi, d_hi)
-        left = min(lo_a, hi_a)
-        right = max(lo_a, hi_a)
         margin = 0.1 * abs(width)
-        if not (left + margin <= a <= right - margin):
+        if not (min(lo_a, hi_a) + margin <= a <= max(lo_a, hi_a) - margin):
             a = lo_a + 0.5 * width
-        for i in range(x.shape[0]):
-            xt[i] = x[i] + a * direction[i]
-        f = _objective(z, xt, shared, floor, n_obs, lo, hi, hbuf, dll, gt)
-        d = 0.0
-        for i in range(x.shape[0]):
-            d += gt[i] * direction[i]
-        if f > f0 + c1 * a * dphi0 or f >= f_lo:
-            hi_a, f_hi, d_hi = a, f, d
-        else:
-            if abs(d) <= -c2 * dphi0:
-                return a, f
-            if d * (hi_a - lo_a) >= 0.0:
-                hi_a, f_hi, d_hi = lo_a, f_lo, d_lo
-            lo_a, f_lo, d_lo = a, f, d
-        if abs(hi_a - lo_a) < 1e-12 * max(1.0, abs(lo_a)):
-            break
     if lo_a > 0.0 and f_lo < f0:  # sufficient decrease without the curvature condition
-        for i in range(x.shape[0]):
-            xt[i] = x[i] + lo_a * direction[i]
-        f = _objective(z, xt, shared, floor, n_obs, lo, hi, hbuf, dll, gt)
-        return lo_a, f
+        xt[:] = x_lo
+        gt[:] = g_lo
+        return lo_a, f_lo
     return 0.0, f0
 
 
@@ -520,6 +521,8 @@ def local_level_bfgs_kernel(z, theta0, shared, floor, n_obs, lo, hi, maxiter, gt
     s = np.empty(npar)
     y = np.empty(npar)
     hy = np.empty(npar)
+    x_lo = np.empty(npar)
+    g_lo = np.empty(npar)
     gnorm2 = 0.0
     for i in range(npar):
         gnorm2 += grad[i] * grad[i]
@@ -546,7 +549,7 @@ def local_level_bfgs_kernel(z, theta0, shared, floor, n_obs, lo, hi, maxiter, gt
             if not alpha1 > 0.0:
                 alpha1 = 1.0
         alpha, f_new = _line_search(z, theta, f, grad, direction, alpha1, shared, floor, n_obs, lo,
-                                    hi, hbuf, dll, xt, gt)
+                                    hi, hbuf, dll, xt, gt, x_lo, g_lo)
         if alpha == 0.0:
             status = 2
             break
