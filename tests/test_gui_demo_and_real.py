@@ -66,11 +66,12 @@ def test_real_group_plots_and_flags(qtbot, tmp_path, real_session1):
     assert len(window.plots.recording_items("raw")) == 10
     x, y = window.plots.recording_items("rescaled")[9].getData()
     np.testing.assert_array_equal(y, result.stages[window.plots.channel()].rescaled[9])
-    # the shared data folder is read-only for the review: the session went to the config folder
+    # the shared data folder is marked read-only: the session went to the config folder
     session_path = window.workspace.session.path
     assert session_path is not None and session_path.is_file()
-    if not os.access(real_session1, os.W_OK):
+    if not real_session1.stat().st_mode & 0o222:
         assert real_session1 not in session_path.parents
+        assert not (real_session1 / ".mocap-studio-session.json").exists()
     window.close()
 
 

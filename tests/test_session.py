@@ -66,8 +66,7 @@ def test_read_only_dataset_falls_back_to_the_config_folder(tmp_path):
     dataset.mkdir()
     dataset.chmod(stat.S_IRUSR | stat.S_IXUSR)
     try:
-        if os.access(dataset, os.W_OK):
-            pytest.skip("running as a user who can write anywhere (root)")
+        # even root, who could write there, leaves a folder marked read-only alone
         saved = a_session(dataset).save()
         assert saved == config_session_path(dataset)
         assert not (dataset / SESSION_FILENAME).exists()

@@ -14,6 +14,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import stat
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -197,7 +198,13 @@ def config_session_path(dataset: str | Path) -> Path:
 
 
 def folder_is_writable(folder: Path) -> bool:
-    if not os.access(folder, os.W_OK):
+    """Writable, and not marked read-only: a folder without write permission bits (the shared
+    recordings) is left alone even by a user who could write there anyway (root)."""
+    try:
+        mode = folder.stat().st_mode
+    except OSError:
+        return False
+    if not mode & (stat.S_IWUSR | stat.S_IWGRP | stat.S_IWOTH) or not os.access(folder, os.W_OK):
         return False
     probe = folder / f".mocap-studio-write-probe-{os.getpid()}"
     try:
