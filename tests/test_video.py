@@ -51,6 +51,14 @@ def test_video_has_the_expected_frame_count_and_size(group_dir, tmp_path, capsys
     assert f"{len(frames)} frames" in capsys.readouterr().out
 
 
+def test_split_view_video(group_dir, tmp_path):
+    out = tmp_path / "split.gif"
+    assert main(["video", str(group_dir), "--out", str(out), "--compare", "split", "--speed", "2", "--fps", "10",
+                 "--size", "240x120", "--quiet"]) == 0  # fmt: skip
+    frames = read_back(out)
+    assert len(frames) == max(1, round(FRAMES * FRAME_TIME * 10 / 2)) and frames[0].shape[:2] == (120, 240)
+
+
 def test_one_template_only(group_dir, tmp_path):
     out = tmp_path / "la.gif"
     assert main(["video", str(group_dir), "--out", str(out), "--method", "la", "--speed", "2", "--fps", "10",

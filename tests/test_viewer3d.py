@@ -290,6 +290,36 @@ def test_overlaid_templates_and_arc_move_the_meshes_in_place(viewer, result):
     assert viewer.scene.overlapping_pairs() == []
 
 
+def orange(pixels):
+    r, g, b = pixels[..., 0], pixels[..., 1], pixels[..., 2]
+    return (r > 170) & (r > b + 80) & (g > 60)
+
+
+def blue(pixels):
+    r, g, b = pixels[..., 0], pixels[..., 1], pixels[..., 2]
+    return (b > 170) & (b > r + 80)
+
+
+@needs_gl
+def test_two_views_show_la_left_and_na_right_with_one_camera(viewer):
+    viewer.set_templates(("la", "na"), split=True)
+    assert viewer.template_box.currentText() == "LA | NA in two views"
+    second = viewer.renderer.split_renderer
+    assert second is not None and second.GetActiveCamera() is viewer.renderer.plotter.renderer.GetActiveCamera()
+    shot = image(viewer)[100:]  # below the legend, which names both in their colours
+    half = shot.shape[1] // 2
+    assert orange(shot[:, :half]).sum() > 30 and orange(shot[:, half:]).sum() == 0
+    assert blue(shot[:, half:]).sum() > 30 and blue(shot[:, :half]).sum() == 0
+    viewer.step(6)  # the shared meshes follow the frame in both views
+    np.testing.assert_allclose(
+        viewer.renderer.skeletons["na"].mesh.joint_centres(), viewer.scene.skeleton("na").positions(viewer.frame()), atol=1e-9
+    )
+    viewer.set_templates(("la", "na"))
+    assert viewer.renderer.split_renderer is None
+    shot = image(viewer)
+    assert orange(shot).sum() > 30 and blue(shot).sum() > 30
+
+
 @needs_gl
 def test_one_template_mode_and_screenshot(viewer, tmp_path):
     viewer.set_templates(("na",))

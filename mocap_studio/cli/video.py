@@ -24,6 +24,10 @@ def add_arguments(parser):
     parser.add_argument("--camera", choices=("front", "side", "top"), default="front", help="camera preset (default front)")
     parser.add_argument("--arrangement", choices=("row", "arc"), default="row", help="how the sources stand behind")
     parser.add_argument(
+        "--compare", choices=("side", "overlaid", "split"), default="side",
+        help="with both templates: side by side, overlaid on one spot, or split into two views (LA | NA)",
+    )  # fmt: skip
+    parser.add_argument(
         "--deviation", choices=("off", "frame", "overall"), default="off",
         help="colour template joints by their deviation from the sources",
     )  # fmt: skip
@@ -53,7 +57,9 @@ def run(args) -> int:
         _say(args, f"warning: {warning}")
     _say(args, f"averaging {len(group.recordings)} recordings ({', '.join(m.upper() for m in methods)}) …")
     result = average_group(group, AveragingParameters(methods=methods))
-    scene = ReviewScene.from_result(result, methods=methods, arrangement=args.arrangement)
+    scene = ReviewScene.from_result(
+        result, methods=methods, arrangement=args.arrangement, overlay_templates=args.compare != "side"
+    )
 
     from ..render.video import render_video
 
@@ -65,7 +71,7 @@ def run(args) -> int:
 
     count = render_video(
         scene, out, speed=args.speed, fps=args.fps, size=size, camera=args.camera,
-        deviation=args.deviation, progress=None if args.quiet else progress,
+        deviation=args.deviation, split=args.compare == "split", progress=None if args.quiet else progress,
     )  # fmt: skip
     if interactive:
         _say(args, "")

@@ -39,11 +39,12 @@ from ..review.scene import ReviewScene
 
 NO_GL_PLATFORMS = {"offscreen", "minimal", "vnc"}  # Qt platforms that cannot host a VTK render window
 TICK_MS = 15
-TEMPLATE_MODES = (  # text, templates shown, overlaid on one spot
-    ("LA and NA side by side", ("la", "na"), False),
-    ("LA and NA overlaid", ("la", "na"), True),
-    ("LA only", ("la",), False),
-    ("NA only", ("na",), False),
+TEMPLATE_MODES = (  # text, templates shown, overlaid on one spot, in two viewports
+    ("LA and NA side by side", ("la", "na"), False, False),
+    ("LA and NA overlaid", ("la", "na"), True, False),
+    ("LA | NA in two views", ("la", "na"), True, True),
+    ("LA only", ("la",), False, False),
+    ("NA only", ("na",), False, False),
 )
 ARRANGEMENT_MODES = (("Sources in a row", "row"), ("Sources in an arc", "arc"))
 COLOUR_MODES = (("Skeleton colours", "off"), ("Deviation at this frame", "frame"), ("Deviation over all frames", "overall"))
@@ -100,6 +101,7 @@ class SkeletonViewer(QWidget):
         self._last_camera = None  # survives an empty pane between two groups
         self._template_methods: tuple[str, ...] = ("la", "na")
         self._overlay_templates = False
+        self._split = False
         self._arrangement = "row"
         self._colour_mode = "off"
         self._hidden_sources: set[int] = set()
@@ -196,8 +198,8 @@ class SkeletonViewer(QWidget):
         self.camera_buttons.buttonClicked.connect(lambda b: self.set_camera(b.property("preset")))
         row.addSpacing(12)
         self.template_box = QComboBox(toolTip="Which templates stand in front, and how")
-        for text, methods, overlaid in TEMPLATE_MODES:
-            self.template_box.addItem(text, (methods, overlaid))
+        for text, methods, overlaid, split in TEMPLATE_MODES:
+            self.template_box.addItem(text, (methods, overlaid, split))
         self.template_box.currentIndexChanged.connect(lambda i: self.set_templates(*self.template_box.itemData(i)))
         row.addWidget(self.template_box)
         self.arrangement_box = QComboBox(toolTip="How the source recordings stand behind the templates")
@@ -262,6 +264,7 @@ class SkeletonViewer(QWidget):
             self._renderer = SceneRenderer(self._plotter, self._scene, overlay=False)  # the frame label says it
         self._apply_template_visibility()
         if self._renderer is not None:
+            self._renderer.set_split(self._split and len(self._scene.templates) > 1)
             self._renderer.set_deviation_mode(self._colour_mode if self._scene.templates else "off")
             if self._camera_placed and camera is not None:
                 self._renderer.restore_camera(camera)  # the camera keeps its place from group to group
@@ -333,17 +336,22 @@ class SkeletonViewer(QWidget):
             self._camera_placed = True
             self._render()
 
-    def set_templates(self, methods, overlaid: bool = False) -> None:
-        """Which templates stand in front: ("la", "na") side by side or overlaid, or one of them."""
+    def set_templates(self, methods, overlaid: bool = False, split: bool = False) -> None:
+        """Which templates stand in front: ("la", "na") side by side, overlaid, or in two
+        viewports with one camera (split: LA left, NA right, both on the same spot), or one."""
         self._template_methods = tuple(methods)
-        self._overlay_templates = bool(overlaid) and len(self._template_methods) > 1
+        two = len(self._template_methods) > 1
+        self._split = bool(split) and two
+        self._overlay_templates = (bool(overlaid) or self._split) and two
         for i in range(self.template_box.count()):
-            shown, together = self.template_box.itemData(i)
-            if tuple(shown) == self._template_methods and together == self._overlay_templates:
+            shown, together, apart = self.template_box.itemData(i)
+            if (tuple(shown), together, apart) == (self._template_methods, self._overlay_templates, self._split):
                 self.template_box.setCurrentIndex(i)
         if self._scene is not None:
             self._scene.overlay_templates = self._overlay_templates
         self._apply_template_visibility()
+        if self._renderer is not None:
+            self._renderer.set_split(self._split)
         self._relayout()
 
     def set_arrangement(self, arrangement: str) -> None:
@@ -412,7 +420,7 @@ class SkeletonViewer(QWidget):
             camera = self._renderer.camera_state() if self._renderer is not None else "front"
         return render_video(
             self._scene, path, speed=speed or self.playback.speed, fps=fps, size=size, camera=camera,
-            deviation=self._colour_mode, progress=progress, cancel=cancel,
+            deviation=self._colour_mode, split=self._split, progress=progress, cancel=cancel,
         )  # fmt: skip
 
     # ----- internals -----------------------------------------------------------------------------

@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 import pyvista as pv
-from vtkmodules.vtkRenderingCore import vtkCoordinate, vtkTextActor
+from vtkmodules.vtkRenderingCore import vtkCoordinate, vtkRenderer, vtkTextActor
 
 from ..review.scene import (
     DEVIATION_COLORMAP,
@@ -275,14 +275,15 @@ class SceneRenderer:
         self.floor_actors = self._add_floor()
         self.extra_actors = []
         self.skeletons = {s.key: SkeletonActors(plotter, s, self.size) for s in scene.skeletons}
-        if legend:
-            self.extra_actors.extend(self._add_legend())
+        self.legend_actors = self._add_legend() if legend else []
+        self.extra_actors.extend(self.legend_actors)
         self.overlay_actor = None
         if overlay:
             self.overlay_actor = plotter.add_text(" ", position=(0.012, 0.955), viewport=True, font_size=10, color=TEXT_COLOR, name="frame-info")
             self.extra_actors.append(self.overlay_actor)
         self.scalar_bar = None
         self.speed = None
+        self.split_renderer = None  # the right-hand viewport when LA and NA are shown in two views
         for key, actors in self.skeletons.items():
             actors.set_visible(self.scene.skeleton(key).visible)
         self.set_frame(0)
@@ -374,9 +375,17 @@ class SceneRenderer:
         """Re-place the scene (arrangement, overlay, which templates are shown) and move
         meshes, labels and floor to the new places; the camera is left where it is."""
         self.scene.place()
+        if self.split_renderer is not None:
+            for template in self.scene.templates:
+                template.label_align = "center"  # one template per view: nothing to keep apart
         for actor in self.floor_actors:
             self.plotter.remove_actor(actor, render=False)
+            if self.split_renderer is not None:
+                self.split_renderer.RemoveViewProp(actor)
         self.floor_actors = self._add_floor()
+        if self.split_renderer is not None:
+            for actor in self.floor_actors:
+                self.split_renderer.AddViewProp(actor)
         for actors in self.skeletons.values():
             anchor = actors.label_actor.GetPositionCoordinate().GetReferenceCoordinate()
             anchor.SetValue(*(float(v) for v in actors.skeleton.label_position()))
@@ -462,7 +471,7 @@ class SceneRenderer:
         camera = self.plotter.camera
         tan_half = math.tan(math.radians(camera.view_angle) / 2)
         width, height = self.plotter.window_size
-        aspect = width / max(height, 1)
+        aspect = width * (0.5 if self.split_renderer is not None else 1.0) / max(height, 1)
         distance = 1.08 * max(half_height / tan_half, half_width / (tan_half * aspect)) + half_depth
         camera.focal_point = tuple(centre)
         camera.position = tuple(centre + distance * direction)
@@ -485,7 +494,59 @@ class SceneRenderer:
             self.plotter.camera_position = state
             self.plotter.reset_camera_clipping_range()
 
+    # ----- two viewports ----------------------------------------------------------------------
+    def set_split(self, split: bool) -> None:
+        """LA on the left, NA on the right, each with the same sources and floor and one shared
+        camera; the meshes are shared too, so a frame still costs one update per skeleton."""
+        if bool(split) == (self.split_renderer is not None):
+            return
+        templates = [t.key for t in self.scene.templates]
+        left, right_only = templates[:1], templates[1:]
+        first = self.plotter.renderer
+        if split:
+            second = vtkRenderer()
+            second.SetViewport(0.5, 0.0, 1.0, 1.0)
+            second.GradientBackgroundOn()
+            second.SetBackground(*first.GetBackground())
+            second.SetBackground2(*first.GetBackground2())
+            second.SetUseOIT(False)
+            second.SetActiveCamera(first.GetActiveCamera())
+            second.AutomaticLightCreationOff()
+            lights = first.GetLights()
+            lights.InitTraversal()
+            for _ in range(lights.GetNumberOfItems()):
+                second.AddLight(lights.GetNextItem())  # the same light kit, so LA and NA shade alike
+            first.SetViewport(0.0, 0.0, 0.5, 1.0)
+            for actor in self.floor_actors:
+                second.AddViewProp(actor)
+            for actor in self.legend_actors:  # the legend keeps to the window's top right corner
+                first.RemoveViewProp(actor)
+                second.AddViewProp(actor)
+            for key, actors in self.skeletons.items():
+                if key in left:
+                    continue
+                for actor in actors.actors:
+                    second.AddViewProp(actor)
+                    if key in right_only:
+                        first.RemoveViewProp(actor)
+            self.plotter.ren_win.AddRenderer(second)
+            self.split_renderer = second
+        else:
+            second = self.split_renderer
+            self.plotter.ren_win.RemoveRenderer(second)
+            second.RemoveAllViewProps()
+            first.SetViewport(0.0, 0.0, 1.0, 1.0)
+            for key in right_only:
+                for actor in self.skeletons[key].actors:
+                    first.AddViewProp(actor)
+            for actor in self.legend_actors:
+                first.AddViewProp(actor)
+            self.split_renderer = None
+        self.relayout()
+        first.ResetCameraClippingRange()
+
     def remove(self) -> None:
+        self.set_split(False)
         for actors in self.skeletons.values():
             for actor in actors.actors:
                 self.plotter.remove_actor(actor, render=False)

@@ -57,6 +57,7 @@ def render_video(
     size: tuple[int, int] = DEFAULT_SIZE,
     camera="front",
     deviation: str = "off",
+    split: bool = False,
     progress: Callable[[int, int], None] | None = None,
     cancel: Callable[[], bool] | None = None,
 ) -> int:
@@ -86,6 +87,7 @@ def render_video(
     os.close(fd)
     try:
         renderer = SceneRenderer(plotter, scene)
+        renderer.set_split(split and len(scene.templates) > 1)
         renderer.set_speed_label(speed)
         if isinstance(camera, str):
             renderer.apply_camera(camera)
