@@ -302,3 +302,48 @@ def test_bad_commands_give_messages(window, tmp_path):
     assert "not a folder" in window.last_message
     window._guarded(window.average_current)
     assert window.last_message
+
+
+KILLED_SESSION_SCRIPT = """
+import os, sys
+from pathlib import Path
+from PySide6.QtCore import QSettings
+from mocap_studio.gui.app import application
+app = application()
+from mocap_studio.gui.main_window import MainWindow
+from mocap_studio.gui.smoke_test import pump, wait_until
+window = MainWindow(settings=QSettings(sys.argv[2], QSettings.IniFormat), auto_average=False, optional_views=())
+window.quiet = True
+window.show()
+window.open_dataset(sys.argv[1])
+window.select_group("session1/kick_left")
+window.average_current()
+wait_until(lambda: not window.controller.busy, 60, "averaging")
+window.workspace.select_channel("Head.Rz")
+window.flags_pane.apply_button.click()
+window.notes_pane.status_buttons["approved"].click()
+window.notes_pane.note.setPlainText("checked in 3D")
+window.notes_pane.flush()
+assert len(window.workspace.result().edits) == 1
+os._exit(9)  # killed: no close event, no final save
+"""
+
+
+def test_a_killed_window_loses_nothing_shown_as_done(qtbot, tmp_path, dataset):
+    import os
+    import subprocess
+    import sys
+
+    script = tmp_path / "killed.py"
+    script.write_text(KILLED_SESSION_SCRIPT)
+    env = dict(os.environ, XDG_CONFIG_HOME=str(tmp_path / "config"))
+    run = subprocess.run([sys.executable, str(script), str(dataset), str(tmp_path / "killed.ini")],
+                         capture_output=True, text=True, timeout=120, env=env)  # fmt: skip
+    assert run.returncode == 9, run.stderr
+    window = make_window(qtbot, tmp_path)
+    window.open_dataset(dataset)
+    assert window.workspace.status(GROUP) == "approved"
+    assert window.notes_pane.note.toPlainText() == "checked in 3D"
+    result = average(qtbot, window, GROUP)
+    assert [(e.channel, e.targets) for e in result.edits] == [("Head.Rz", ("la", "na"))]
+    assert window.plots.channel() == "Head.Rz"

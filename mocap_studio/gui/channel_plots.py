@@ -7,7 +7,6 @@ follows the 3D playback and, when dragged, tells the window which frame to show.
 
 from __future__ import annotations
 
-import numpy as np
 import pyqtgraph as pg
 from PySide6.QtCore import Qt, Signal
 from PySide6.QtGui import QColor, QFont
