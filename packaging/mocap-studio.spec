@@ -49,6 +49,9 @@ hidden_imports = (
 # Not used by the application; several are installed beside it for tests or by other packages
 # and would otherwise be pulled in through optional imports, adding hundreds of MB.
 EXCLUDES = [
+    # VTK's all-in-one modules: pyvista names `vtk` only for type checkers, yet PyInstaller
+    # follows the import and would collect all ~150 VTK libraries (550 MB instead of the ~30 used)
+    "vtk", "vtkmodules.all",
     "tkinter", "_tkinter", "matplotlib.backends._backend_tk", "matplotlib.backends.backend_tkagg",
     "IPython", "ipykernel", "jupyter_client", "notebook", "pytest", "_pytest", "hypothesis",
     "pandas", "statsmodels", "sklearn", "tslearn", "dtaidistance", "dtw", "bvh", "sympy",
