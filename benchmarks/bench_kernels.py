@@ -1,19 +1,23 @@
-"""Kernel benchmark: ours vs the reference libraries, side by side on real recordings.
+"""Kernel benchmark: ours vs the reference libraries, side by side in one run, on real recordings.
 
-(a) DBA over the 48 paper16 rotation channels of every group (or a few with --quick) of
-    shorin_ryu/session1: ours (dba_many, both cores) vs tslearn's dtw_barycenter_averaging,
-    same medoid start, max_iter=50, tol=1e-5.
-(b) LA fit + smooth per channel: ours (la_average_many) vs statsmodels MLEModel (BFGS on the
-    log-variances, same start values) + smoother.
-(c) DTW distance of two real channels: ours vs dtaidistance's C kernel (distance_fast; it uses
-    a different step pattern and squared cost, timed as the peer).
+(a) DBA over the 48 paper16 rotation channels of every group of shorin_ryu/session1 (576
+    channels, preprocessed as the engine does): ours (``dba_many``: the SPEC's abs-cost DBA plus
+    the replay of tslearn's DBA that guarantees the oracle) vs tslearn's
+    ``dtw_barycenter_averaging``; both from the same medoid start (precomputed, not timed),
+    max_iter=50, tol=1e-5. tslearn is timed on a subset of groups and scaled per channel.
+(b) LA fit + smooth per channel: ours (``la_average_many``) vs a statsmodels ``MLEModel`` of the
+    same model (BFGS on the log-variances from the same start values) + its smoother.
+(c) DTW distance of two real channels: ours vs dtaidistance's C kernel (``distance_fast``;
+    symmetric1 steps and squared cost, the usual fast peer) and dtw-python (same step pattern).
 
+"ours, 1 thread" is the like-for-like speed-up; "ours, all cores" is what the engine gets.
 Run:  python benchmarks/bench_kernels.py [--quick]
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import sys
 import time
@@ -24,55 +28,27 @@ import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
-DATA = REPO / ".." / "shared" / "data"
-SESSION = DATA / "shorin_ryu" / "session1"
-PAPER16 = ["Hips", "LeftThigh", "LeftLeg", "RightThigh", "RightLeg", "SpineLow", "SpineMid",
-           "Chest", "LeftShoulder", "LeftArm", "LeftForearm", "RightShoulder", "RightArm",
-           "RightForearm", "Neck", "Head"]
+SESSION = REPO.parent / "shared" / "data" / "shorin_ryu" / "session1"
 
 
-def _read(path):
-    try:
-        from mocap_studio.core.bvh import read_bvh
+def group_stack(folder) -> np.ndarray:
+    """(C=48, K, L): the paper16 rotation channels after resampling, Alg. 2 and Alg. 3."""
+    from mocap_studio.core.channels import select_channels
+    from mocap_studio.core.dataset import load_group
+    from mocap_studio.core.preprocessing import preprocess_channel, resample_motion
 
-        rec = read_bvh(path)
-        return list(rec.channel_names), np.asarray(rec.motion, dtype=float)
-    except ImportError:  # tiny fallback parser
-        names, rows, joint, motion, started = [], [], None, False, False
-        for line in Path(path).read_text().splitlines():
-            t = line.split()
-            if not t:
-                continue
-            if not motion:
-                if t[0] in ("ROOT", "JOINT"):
-                    joint = t[1]
-                elif t[0] == "CHANNELS":
-                    names += [f"{joint}.{'R' if c.endswith('rotation') else 'D'}{c[0].lower()}"
-                              for c in t[2:]]
-                elif t[0] == "MOTION":
-                    motion = True
-            elif started:
-                rows.append([float(v) for v in t])
-            elif t[0] == "Frame":
-                started = True
-        return names, np.array(rows)
+    group = load_group(folder)
+    recordings = group.recordings
+    skeleton = recordings[0].skeleton
+    length = max(r.frames for r in recordings)
+    motion = np.stack([resample_motion(r.motion, length) for r in recordings])
+    return np.stack([
+        preprocess_channel(motion[:, :, skeleton.channel_index(c)].copy()).rescaled
+        for c in select_channels(skeleton, "paper16")
+    ])  # fmt: skip
 
 
-def group_stack(folder):
-    """(C=48, K, L): paper16 rotations, nearest-neighbour resampled to the longest recording."""
-    recs = [_read(p) for p in sorted(Path(folder).glob("*.bvh"))]
-    names = recs[0][0]
-    length = max(m.shape[0] for _, m in recs)
-    cols = [names.index(f"{j}.{a}") for j in PAPER16 for a in ("Rx", "Ry", "Rz")]
-    out = []
-    for _, m in recs:
-        n = m.shape[0]
-        idx = np.rint(np.arange(length) * (n - 1) / max(length - 1, 1)).astype(int)
-        out.append(m[idx][:, cols])
-    return np.stack(out).transpose(2, 0, 1).copy()
-
-
-def timeit(fn, repeat):
+def median_time(fn, repeat):
     times = []
     for _ in range(repeat):
         t0 = time.perf_counter()
@@ -81,172 +57,178 @@ def timeit(fn, repeat):
     return statistics.median(times)
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="fewer groups and repeats")
-    args = ap.parse_args(argv)
-    if not SESSION.is_dir():
-        print(f"SKIP: real recordings not found at {SESSION.resolve()} "
-              "(the shared/ folder beside the repo); nothing to benchmark.")
-        return 0
-    warnings.simplefilter("ignore")
-    from mocap_studio.core.la import la_average_many
+def load_average():
+    try:
+        return "load %.1f" % os.getloadavg()[0]
+    except OSError:
+        return "load ?"
+
+
+def bench_dba(stacks, quick, repeat):
     from mocap_studio.kernels.dba import dba_many, medoid_index
     from mocap_studio.kernels.dtw import dtw_distance
-    from mocap_studio.kernels.kalman import local_level_smooth  # noqa: F401
 
+    starts = [np.array([medoid_index(s[c]) for c in range(s.shape[0])]) for s in stacks]
+    n_ch = sum(s.shape[0] for s in stacks)
+
+    def ours(n_jobs):
+        return [dba_many(s, i, max_iter=50, tol=1e-5, n_jobs=n_jobs) for s, i in zip(stacks, starts)]
+
+    ours(None)  # warm
+    t_one = median_time(lambda: ours(1), repeat)
+    t_all = median_time(lambda: ours(None), repeat)
+    results = ours(None)
+    try:
+        from tslearn.barycenters import dtw_barycenter_averaging
+    except ImportError:
+        return ("(a) DBA, %d paper16 channels" % n_ch, t_one, t_all, float("nan"), "tslearn missing")
+    subset = list(range(len(stacks))) if quick else [0, len(stacks) // 2]
+    sub_ch = sum(stacks[g].shape[0] for g in subset)
+
+    def peer():
+        out = []
+        for g in subset:
+            s = stacks[g]
+            for c in range(s.shape[0]):
+                out.append(dtw_barycenter_averaging(
+                    s[c][:, :, None], barycenter_size=s.shape[2], init_barycenter=s[c][starts[g][c]][:, None],
+                    max_iter=50, tol=1e-5)[:, 0])  # fmt: skip
+        return out
+
+    peer_averages = peer()  # also warms tslearn's numba
+    t_peer = median_time(peer, 1) * n_ch / sub_ch
+    worse = 0
+    i = 0
+    for g in subset:
+        for c in range(stacks[g].shape[0]):
+            theirs = sum(dtw_distance(peer_averages[i], x) for x in stacks[g][c])
+            worse += results[g][1][c] > theirs * (1 + 1e-9)
+            i += 1
+    note = (f"{len(stacks)} groups; same medoid start; tslearn timed on {sub_ch} channels and scaled; "
+            f"ours worse than tslearn under our cost on {worse}/{sub_ch}")
+    return (f"(a) DBA, {n_ch} paper16 channels", t_one, t_all, t_peer, note)
+
+
+def bench_la(stacks, repeat):
+    from mocap_studio.core.la import _start_values, la_average_many
+
+    la_stacks = [s.transpose(0, 2, 1).copy() for s in stacks]  # (C, L, K)
+    n_ch = sum(s.shape[0] for s in la_stacks)
+    la_average_many(la_stacks[0][:2])
+    t_one = median_time(lambda: [la_average_many(s, n_jobs=1) for s in la_stacks], repeat)
+    t_all = median_time(lambda: [la_average_many(s) for s in la_stacks], repeat)
+    ours = la_average_many(la_stacks[0])
+    try:
+        from statsmodels.tsa.statespace.mlemodel import MLEModel
+    except ImportError:
+        return ("(b) LA fit + smooth", t_one, t_all, float("nan"), "statsmodels missing")
+
+    class LocalLevel(MLEModel):
+        def __init__(self, endog):
+            super().__init__(endog, k_states=1, initialization="diffuse")
+            self.k = endog.shape[1]
+            self["design"] = np.ones((self.k, 1))
+            self["transition"] = [[1.0]]
+            self["selection"] = [[1.0]]
+
+        start_params = np.ones(2)
+
+        def transform_params(self, unconstrained):
+            return np.exp(unconstrained)
+
+        def untransform_params(self, constrained):
+            return np.log(constrained)
+
+        def update(self, params, **kw):
+            params = super().update(params, **kw)
+            self["state_cov", 0, 0] = params[0]
+            self["obs_cov"] = np.eye(self.k) * params[1]
+
+    sub = la_stacks[0]
+    starts = []
+    for c in range(sub.shape[0]):
+        start = _start_values(sub[c], True)
+        starts.append(np.exp(start[0]) if start is not None else None)
+
+    def peer():
+        out = []
+        for c in range(sub.shape[0]):
+            if starts[c] is None:
+                out.append(None)
+                continue
+            model = LocalLevel(sub[c])
+            fit = model.fit(start_params=starts[c], method="bfgs", disp=False, maxiter=500)
+            smoothed = model.smooth(fit.params)
+            out.append((fit.llf, smoothed.smoothed_state[0]))
+        return out
+
+    t0 = time.perf_counter()
+    theirs = peer()
+    t_peer = (time.perf_counter() - t0) * n_ch / sub.shape[0]
+    diffs = [ours[c].loglik - theirs[c][0] for c in range(sub.shape[0]) if theirs[c] is not None]
+    note = (f"{n_ch} channels, shared h; statsmodels timed on {sub.shape[0]} and scaled; "
+            f"loglik ours - statsmodels: min {min(diffs):+.1e}, max {max(diffs):+.1e}")
+    return ("(b) LA fit + smooth", t_one, t_all, t_peer, note)
+
+
+def bench_dtw(stacks, quick):
+    from mocap_studio.kernels.dtw import dtw_distance
+
+    a = np.ascontiguousarray(stacks[0][8, 0])
+    b = np.ascontiguousarray(stacks[0][8, 1])
+    reps = 300 if quick else 2000
+
+    def loop(fn, calls=reps):
+        def run():
+            for _ in range(calls):
+                fn(a, b)
+
+        run()
+        return median_time(run, 5) / calls
+
+    t_ours = loop(dtw_distance)
+    rows = []
+    try:
+        from dtaidistance import dtw as dtai
+
+        rows.append((f"(c) DTW distance {len(a)}x{len(b)} vs dtaidistance", t_ours, t_ours,
+                     loop(dtai.distance_fast), "dtaidistance.distance_fast (C; symmetric1, squared cost)"))
+    except ImportError:
+        rows.append(("(c) DTW distance", t_ours, t_ours, float("nan"), "dtaidistance missing"))
+    try:
+        import dtw as dtw_python
+
+        t_python = loop(lambda x, y: dtw_python.dtw(x, y, step_pattern="symmetric2", distance_only=True),
+                        calls=max(20, reps // 20))  # dtw-python is slow: fewer calls
+        rows.append((f"(c') DTW distance {len(a)}x{len(b)} vs dtw-python", t_ours, t_ours, t_python,
+                     "dtw-python, symmetric2 (the oracle; identical distance)"))
+    except ImportError:
+        pass
+    return rows
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="one group, one repeat")
+    args = parser.parse_args(argv)
+    if not SESSION.is_dir():
+        print(f"SKIP: real recordings not found at {SESSION} (the shared/ folder beside the repo).")
+        return 0
+    warnings.simplefilter("ignore")
     groups = sorted(p for p in SESSION.iterdir() if p.is_dir())
     if args.quick:
         groups = groups[:1]
     stacks = [group_stack(g) for g in groups]
     repeat = 1 if args.quick else 3
-    rows = []
-
-    # ---- warm the JIT (cache=True makes this cheap after the first run)
-    dba_many(stacks[0][:2])
-    la_average_many(stacks[0][:2].transpose(0, 2, 1))
-    dtw_distance(stacks[0][0, 0], stacks[0][0, 1])
-
-    # ---- (a) DBA
-    try:
-        from tslearn.barycenters import dtw_barycenter_averaging
-    except ImportError:
-        dtw_barycenter_averaging = None
-    n_ch = sum(s.shape[0] for s in stacks)
-    t_ours = timeit(lambda: [dba_many(s, max_iter=50, tol=1e-5) for s in stacks], repeat)
-    ours_res = [dba_many(s, max_iter=50, tol=1e-5) for s in stacks]
-    if dtw_barycenter_averaging is not None:
-        ts_stacks = stacks if not args.quick else stacks
-        sub = ts_stacks if args.quick else [s for s in ts_stacks[:2]]
-        sub_ch = sum(s.shape[0] for s in sub)
-        inits = [[s[c][medoid_index(s[c])] for c in range(s.shape[0])] for s in sub]
-
-        def run_ts():
-            out = []
-            for s, ini in zip(sub, inits):
-                for c in range(s.shape[0]):
-                    out.append(dtw_barycenter_averaging(
-                        s[c][:, :, None], barycenter_size=s.shape[2],
-                        init_barycenter=ini[c][:, None], max_iter=50, tol=1e-5)[:, 0])
-            return out
-
-        run_ts()  # warm tslearn's numba
-        t0 = time.perf_counter()
-        ts_avgs = run_ts()
-        t_ts_sub = time.perf_counter() - t0
-        t_ts = t_ts_sub * n_ch / sub_ch  # tslearn timed on a subset, scaled per channel
-        # quality under OUR cost (symmetric2 abs DTW total) on the subset
-        worse = 0
-        i = 0
-        for gi, s in enumerate(sub):
-            for c in range(s.shape[0]):
-                tc = sum(dtw_distance(ts_avgs[i], x) for x in s[c])
-                if ours_res[gi][1][c] > tc * (1 + 1e-9):
-                    worse += 1
-                i += 1
-        note = (f"{n_ch} channels ({len(stacks)} groups); tslearn timed on {sub_ch} channels "
-                f"and scaled; ours worse than tslearn under our cost on {worse}/{sub_ch}")
-        rows.append(("(a) DBA, paper16 channels", t_ours, t_ts, note))
-    else:
-        rows.append(("(a) DBA, paper16 channels", t_ours, float("nan"), "tslearn missing"))
-
-    # ---- (b) LA fit + smooth
-    try:
-        from statsmodels.tsa.statespace.mlemodel import MLEModel
-    except ImportError:
-        MLEModel = None
-    la_stacks = [s.transpose(0, 2, 1).copy() for s in stacks]  # (C, L, K)
-    t_la = timeit(lambda: [la_average_many(s) for s in la_stacks], repeat)
-    ours_fits = [la_average_many(s) for s in la_stacks]
-    if MLEModel is not None:
-        class LocalLevelSM(MLEModel):
-            def __init__(self, endog):
-                super().__init__(endog, k_states=1, initialization="diffuse")
-                self.k = endog.shape[1]
-                self["design"] = np.ones((self.k, 1))
-                self["transition"] = [[1.0]]
-                self["selection"] = [[1.0]]
-
-            start_params = np.ones(2)
-
-            def transform_params(self, u):
-                return np.exp(u)
-
-            def untransform_params(self, c):
-                return np.log(c)
-
-            def update(self, params, **kw):
-                params = super().update(params, **kw)
-                self["state_cov", 0, 0] = params[0]
-                self["obs_cov"] = np.eye(self.k) * params[1]
-
-        from mocap_studio.core.la import _start_values
-
-        sub = la_stacks[:1]
-        sub_ch = sum(s.shape[0] for s in sub)
-        starts = []
-        for s in sub:
-            for c in range(s.shape[0]):
-                st = _start_values(s[c], True)
-                starts.append(np.exp(st[0]) if st is not None else None)
-
-        def run_sm():
-            out = []
-            i = 0
-            for s in sub:
-                for c in range(s.shape[0]):
-                    if starts[i] is None:
-                        out.append(None)
-                    else:
-                        m = LocalLevelSM(s[c])
-                        r = m.fit(start_params=starts[i], method="bfgs", disp=False, maxiter=500)
-                        sm = m.smooth(r.params)
-                        out.append((r.llf, sm.smoothed_state[0]))
-                    i += 1
-            return out
-
-        t0 = time.perf_counter()
-        sm_out = run_sm()
-        t_sm = (time.perf_counter() - t0) * n_ch / sub_ch
-        diffs = [ours_fits[0][c].loglik - sm_out[c][0] for c in range(sub_ch) if sm_out[c]]
-        note = (f"{n_ch} channels, shared h; statsmodels timed on {sub_ch} and scaled; "
-                f"loglik ours - statsmodels: min {min(diffs):+.2e}, max {max(diffs):+.2e}")
-        rows.append(("(b) LA fit + smooth", t_la, t_sm, note))
-    else:
-        rows.append(("(b) LA fit + smooth", t_la, float("nan"), "statsmodels missing"))
-
-    # ---- (c) DTW distance, two real channels
-    a = np.ascontiguousarray(stacks[0][8, 0])
-    b = np.ascontiguousarray(stacks[0][8, 1])
-    reps = 200 if args.quick else 1000
-
-    def ours_dtw():
-        for _ in range(reps):
-            dtw_distance(a, b)
-
-    try:
-        from dtaidistance import dtw as dtai
-
-        dtai.distance_fast(a, b)
-
-        def peer_dtw():
-            for _ in range(reps):
-                dtai.distance_fast(a, b)
-
-        t_peer = timeit(peer_dtw, 5) / reps
-        peer_note = "dtaidistance.distance_fast (C, symmetric1 squared cost)"
-    except Exception as exc:  # pragma: no cover
-        t_peer = float("nan")
-        peer_note = f"dtaidistance unavailable: {exc}"
-    t_d = timeit(ours_dtw, 5) / reps
-    rows.append((f"(c) DTW distance, {len(a)}x{len(b)}", t_d, t_peer, peer_note))
-
+    rows = [bench_dba(stacks, args.quick, repeat), bench_la(stacks, repeat), *bench_dtw(stacks, args.quick)]
     print()
-    print("| benchmark | ours [s] | peer [s] | speed-up | notes |")
-    print("|---|---|---|---|---|")
-    for name, t1, t2, note in rows:
-        ratio = t2 / t1 if t1 > 0 else float("nan")
-        print(f"| {name} | {t1:.4g} | {t2:.4g} | {ratio:.1f}x | {note} |")
+    print(f"({os.cpu_count()} cores, {load_average()} at the end; medians of {repeat})")
+    print("| benchmark | ours, 1 thread [s] | ours, all cores [s] | peer [s] | speed-up 1 thread | "
+          "speed-up all cores | notes |")
+    print("|---|---|---|---|---|---|---|")
+    for name, t_one, t_all, t_peer, note in rows:
+        print(f"| {name} | {t_one:.4g} | {t_all:.4g} | {t_peer:.4g} | {t_peer / t_one:.1f}x | "
+              f"{t_peer / t_all:.1f}x | {note} |")
     return 0
 
 
