@@ -96,6 +96,20 @@ if [ -d "$group" ]; then
         --out "$work/installed/templates" --report "$work/installed/report.json" --quiet) \
         || fail "the installed package's average exited $?"
     "$python_bin" "$repo/packaging/compare_average_outputs.py" "$work/built" "$work/installed" || fail "numbers differ"
+
+    echo "== the jobs that need bundled binaries: heatmaps (matplotlib) and video (VTK off-screen, ffmpeg)"
+    "$executable" evaluate "$work/built/report.json" --figures "$work/figures" > "$work/evaluate.log" 2>&1 \
+        || { fail "evaluate exited $?"; tail -5 "$work/evaluate.log"; }
+    figures=$(find "$work/figures" -name '*.png' 2>/dev/null | wc -l)
+    echo "evaluate: $figures heatmap PNGs"
+    [ "$figures" -gt 0 ] || fail "evaluate wrote no heatmaps"
+    xvfb-run -a -s "-screen 0 1920x1080x24" "$executable" video "$group" --out "$work/group.mp4" --size 320x240 --quiet \
+        > "$work/video.log" 2>&1 || { fail "video exited $?"; tail -5 "$work/video.log"; }
+    if [ -s "$work/group.mp4" ] && head -c 12 "$work/group.mp4" | grep -q ftyp; then
+        echo "video: $(du -h "$work/group.mp4" | cut -f1) MP4"
+    else
+        fail "video wrote no MP4"
+    fi
 else
     echo "skipped: no real group at $group"
 fi
