@@ -454,6 +454,12 @@ class SkeletonViewer(QWidget):
             self.frameChanged.emit(frame)
 
     def _render(self) -> None:
+        # a pane behind another tab need not draw every tick; showEvent catches up
+        if self._plotter is not None and self.isVisible():
+            self._plotter.render()
+
+    def showEvent(self, event) -> None:
+        super().showEvent(event)
         if self._plotter is not None:
             self._plotter.render()
 
