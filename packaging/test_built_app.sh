@@ -60,6 +60,9 @@ print(f"{path}: PNG {width}×{height}, {len(colours)} distinct colours in a 1/7 
 PY
 }
 
+[ -f "$app/_internal/mocap_studio/resources/icon.png" ] || fail "the window icon is not in the bundle"
+[ -f "$app/share/mocap-studio.desktop" ] && [ -x "$app/install-desktop-entry.sh" ] || fail "the desktop entry or its installer is not in the folder"
+
 echo "== smoke test on the demo dataset (empty cache: includes numba's compiles)"
 start=$(now)
 if smoke "$work/smoke1.png" "$work/smoke1.log"; then

@@ -112,6 +112,11 @@ def test_desktop_entry_is_valid():
     assert entry["Icon"] == "mocap-studio" == (RESOURCES / "mocap-studio.svg").stem
     assert entry["Terminal"] == "false"
     assert entry["Categories"].endswith(";")
+    # docks match the running window to its entry by WM_CLASS, whose class Qt takes from the app name
+    app_source = ast.parse((REPO / "mocap_studio" / "gui" / "app.py").read_text(encoding="utf-8"))
+    app_name = next(ast.literal_eval(n.value) for n in app_source.body
+                    if isinstance(n, ast.Assign) and getattr(n.targets[0], "id", "") == "APP_NAME")  # fmt: skip
+    assert entry["StartupWMClass"] == app_name
     validator = shutil.which("desktop-file-validate")
     if validator:
         run = subprocess.run([validator, str(path)], capture_output=True, text=True)
