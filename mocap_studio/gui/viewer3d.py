@@ -104,7 +104,6 @@ class SkeletonViewer(QWidget):
         self._split = False
         self._arrangement = "row"
         self._colour_mode = "off"
-        self._hidden_sources: set[int] = set()
         self._last_tick = None
         self._unavailable_reason: str | None = None
 
@@ -256,7 +255,6 @@ class SkeletonViewer(QWidget):
         for template in self._scene.templates:
             template.visible = template.key in self._template_methods
         self._scene.place()
-        self._hidden_sources = set()
         self.playback.reset(result.frames, result.frame_time)
         if self._plotter is not None:
             from ..render.skeleton_actors import SceneRenderer
@@ -343,23 +341,19 @@ class SkeletonViewer(QWidget):
         two = len(self._template_methods) > 1
         self._split = bool(split) and two
         self._overlay_templates = (bool(overlaid) or self._split) and two
-        for i in range(self.template_box.count()):
-            shown, together, apart = self.template_box.itemData(i)
-            if (tuple(shown), together, apart) == (self._template_methods, self._overlay_templates, self._split):
-                self.template_box.setCurrentIndex(i)
+        wanted = (self._template_methods, self._overlay_templates, self._split)
+        _select_quietly(self.template_box, lambda data: (tuple(data[0]), data[1], data[2]) == wanted)
         if self._scene is not None:
             self._scene.overlay_templates = self._overlay_templates
         self._apply_template_visibility()
         if self._renderer is not None:
-            self._renderer.set_split(self._split)
+            self._renderer.set_split(self._split and len(self._scene.templates) > 1)
         self._relayout()
 
     def set_arrangement(self, arrangement: str) -> None:
         """"row" or "arc" for the sources behind the templates."""
         self._arrangement = arrangement
-        for i in range(self.arrangement_box.count()):
-            if self.arrangement_box.itemData(i) == arrangement:
-                self.arrangement_box.setCurrentIndex(i)
+        _select_quietly(self.arrangement_box, lambda data: data == arrangement)
         if self._scene is not None:
             self._scene.arrangement = arrangement
         self._relayout()
@@ -378,9 +372,7 @@ class SkeletonViewer(QWidget):
     def set_colour_mode(self, mode: str) -> None:
         """"off", "frame" (deviation at the shown frame) or "overall" (over all frames)."""
         self._colour_mode = mode
-        for i in range(self.colour_box.count()):
-            if self.colour_box.itemData(i) == mode:
-                self.colour_box.setCurrentIndex(i)
+        _select_quietly(self.colour_box, lambda data: data == mode)
         if self._renderer is not None:
             self._renderer.set_deviation_mode(mode)
             self._render()
@@ -388,7 +380,6 @@ class SkeletonViewer(QWidget):
     def set_source_visible(self, index: int, visible: bool) -> None:
         if self._scene is None:
             return
-        (self._hidden_sources.discard if visible else self._hidden_sources.add)(index)
         key = self._scene.sources[index].key
         if self._renderer is not None:
             self._renderer.set_visible(key, visible)
@@ -550,3 +541,13 @@ class SkeletonViewer(QWidget):
         if self._plotter is not None:
             self._plotter.close()
         super().closeEvent(event)
+
+
+def _select_quietly(box: QComboBox, matches) -> None:
+    """Show the entry whose data matches, without re-entering the handler that called this."""
+    for i in range(box.count()):
+        if matches(box.itemData(i)):
+            box.blockSignals(True)
+            box.setCurrentIndex(i)
+            box.blockSignals(False)
+            return
