@@ -17,6 +17,7 @@ from vtkmodules.vtkRenderingCore import vtkCoordinate, vtkRenderer, vtkTextActor
 
 from ..review.scene import (
     DEVIATION_COLORMAP,
+    DEVIATION_MODES,
     NO_DEVIATION_COLOR,
     SOURCE_COLOR,
     UP,
@@ -409,8 +410,8 @@ class SceneRenderer:
             self._apply_deviation()
 
     def set_deviation_mode(self, mode: str) -> None:
-        if mode not in ("off", "frame", "overall"):
-            raise ValueError(f"deviation mode must be off, frame or overall, got {mode!r}")
+        if mode not in DEVIATION_MODES:
+            raise ValueError(f"deviation mode must be one of {DEVIATION_MODES}, got {mode!r}")
         self.deviation_mode = mode
         self._apply_deviation()
 

@@ -13,7 +13,6 @@ import numpy as np
 MIN_SPEED = 0.05
 MAX_SPEED = 2.0
 DEFAULT_SPEED = 0.25  # the paper's expert watched the templates at a quarter of real time
-SPEED_PRESETS = (0.05, 0.1, 0.25, 0.5, 1.0, 2.0)
 
 
 def clamp_speed(speed: float) -> float:
