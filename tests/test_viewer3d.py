@@ -145,6 +145,28 @@ def test_quarter_speed_advances_four_times_slower_on_the_model_clock(viewer):
 
 
 @needs_gl
+def test_play_runs_on_the_timer_and_stops_at_the_end_without_loop(viewer, qtbot):
+    seen = []
+    viewer.frameChanged.connect(seen.append)
+    viewer.set_speed(1.0)
+    viewer.set_frame(0)
+    viewer.toggle_play()
+    assert viewer.play_button.text() == "❚❚"
+    qtbot.waitUntil(lambda: viewer.frame() >= 3, timeout=5000)
+    viewer.toggle_play()
+    stopped = viewer.frame()
+    qtbot.wait(100)
+    assert viewer.frame() == stopped and seen and seen == sorted(seen)
+    viewer.loop_box.setChecked(False)
+    viewer.set_frame(viewer.playback.last_frame - 2)
+    viewer.play()
+    viewer._timer.stop()
+    viewer.advance(1.0)  # far past the end
+    assert viewer.frame() == viewer.playback.last_frame and not viewer.playback.playing
+    assert viewer.play_button.text() == "▶" and not viewer._timer.isActive()
+
+
+@needs_gl
 def test_hiding_a_source_removes_it(viewer):
     x1 = viewer.scene.skeleton("X1")
     actions = [a for a in viewer.sources_menu.actions() if a.data() == 0]
