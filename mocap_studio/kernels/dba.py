@@ -19,10 +19,13 @@ That makes "no worse than tslearn from the same start" hold by construction, not
 
 Speed: the 1-D kernels align all K series in one pass per iteration, innermost loop over the
 series (vectorised; flat arrays with unsigned offsets so numba emits no negative-index fix-ups);
-the path of every series is backtracked from one step byte per cell chosen at fill time with
-the same comparisons a backtrack over the accumulated costs would make, so the results are
-those of the plain algorithm, bit for bit. The squared-cost pass computes our cost of the same
-average in the same sweep, so scoring the tslearn run costs almost nothing.
+the path of every series is backtracked from a step code per cell chosen at fill time with
+the same comparisons a backtrack over the accumulated costs would make; cells that cannot lie
+on an optimal path (accumulated cost above a bound) are skipped; an update that leaves the
+average unchanged ends the run. The results are those of the plain algorithm, bit for bit
+(checked against the unoptimised kernels on all 576 real paper16 channels of session1). The
+squared-cost pass computes our cost of the same average in the same sweep, so scoring every
+average of the tslearn run costs one extra DP per cell, not another pass.
 Multivariate (K, L, d) input uses the plain abs-cost DBA only.
 """
 
@@ -356,7 +359,7 @@ def _squared_pass(avg, xt, m, kk, window, sq_prev, sq_cur, ab_prev, ab_cur, step
 
 @njit(nogil=True, cache=True)
 def _mean_update(steps, xt, n, m, kk, sums, counts, avg, path, path_len):
-    """Walk every series' path back from (n-1, m-1) along its step bytes, summing the samples
+    """Walk every series' path back from (n-1, m-1) along its step codes, summing the samples
     aligned to each average index (series by series, each path from its end, as a backtrack
     over the cost matrix would), then avg = sums / counts. The paths are kept (path[k, p] =
     (i, j), end first) to bound the next iteration's distances."""
