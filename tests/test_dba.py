@@ -149,3 +149,55 @@ def test_validation():
         dba(np.full((3, 5), np.nan), np.zeros(5))
     with pytest.raises(ValueError):
         dba_many(np.zeros((3, 5)))
+
+
+def _literal_dba(series, initial, max_iter, tol, window):
+    """SPEC §5 written out plainly on top of dtw_path (itself checked against dtw-python): align
+    every series, mean of the aligned samples, stop on a relative fall below tol, keep the best.
+    Sums run series by series along each path from its end, the order the kernel uses, so the
+    comparison can be exact."""
+    from mocap_studio.kernels.dtw import dtw_path
+
+    avg = initial.copy()
+    best, best_cost, prev = avg.copy(), np.inf, np.inf
+    for it in range(max_iter + 1):
+        sums = np.zeros(avg.shape[0])
+        counts = np.zeros(avg.shape[0])
+        cost = 0.0
+        for s in series:
+            d, path = dtw_path(avg, s, window=window)
+            cost += d
+            for i, j in path[::-1]:
+                sums[i] += s[j]
+                counts[i] += 1.0
+        if cost < best_cost:
+            best, best_cost = avg.copy(), cost
+        if it == max_iter or (prev < np.inf and prev - cost <= tol * prev):
+            break
+        prev = cost
+        avg = sums / counts
+    return best, best_cost
+
+
+@pytest.mark.parametrize("window", [None, 6])
+def test_dba_equals_the_literal_algorithm_exactly(window):
+    """The optimised kernel (batched lanes, step codes, pruning beyond bounds, early end on an
+    unchanged average) returns exactly what the plain algorithm returns."""
+    for seed in range(14, 20):
+        x = _random_group(seed, k=7, length=35)
+        init = x[medoid_index(x, window=window)]
+        avg, cost, _ = dba(x, init, max_iter=50, tol=1e-5, window=window, refine=False)
+        ref_avg, ref_cost = _literal_dba(x, init, 50, 1e-5, window)
+        np.testing.assert_array_equal(avg, ref_avg)
+        assert cost == ref_cost
+
+
+@pytest.mark.real_data
+def test_dba_equals_the_literal_algorithm_real():
+    stack = _real_group(joints=("LeftLeg",))
+    for x in stack:
+        init = x[medoid_index(x)]
+        avg, cost, _ = dba(x, init, max_iter=50, tol=1e-5, refine=False)
+        ref_avg, ref_cost = _literal_dba(x, init, 50, 1e-5, None)
+        np.testing.assert_array_equal(avg, ref_avg)
+        assert cost == ref_cost
