@@ -36,7 +36,7 @@ from .averaging_worker import AveragingController
 from .channel_plots import ChannelPlots
 from .export_image import save_widget_png
 from .flags_pane import FlagsPane
-from .gui_thread_gc import collect_on_gui_thread
+from .gui_thread_gc import collect_on_gui_thread, freeze_long_lived
 from .log_pane import LogPane
 from .metrics_pane import MetricsPane
 from .parameters_pane import ParametersPane
@@ -55,6 +55,15 @@ PROGRESS_INTERVAL_MS = 250
 
 def make_settings() -> QSettings:
     return QSettings("MoCapStudio", "MoCap Studio")
+
+
+def _import_engine_now(log) -> None:
+    """Load the engine (numba, SciPy) with the window rather than at the first averaging, so its
+    modules are frozen out of garbage collection with the rest of what lives all along."""
+    try:
+        import mocap_studio.core.engine  # noqa: F401
+    except Exception as exc:  # noqa: BLE001 - averaging will report it where it matters
+        log(f"the averaging engine could not be loaded: {describe_exception(exc)}", "error")
 
 
 def _optional_widget(module_name: str, class_name: str, log):
@@ -114,6 +123,8 @@ class MainWindow(QMainWindow):
         self._restore_layout()
         self.welcome.set_recent(self.recent_datasets())
         self._update_actions()
+        _import_engine_now(self._log)
+        freeze_long_lived()
 
     # ================================================================== construction
     def _build_central(self) -> None:
