@@ -36,3 +36,19 @@ def test_errors_name_file_and_line(tmp_path, mutate, line, text):
     with pytest.raises(CsvError) as info:
         read_csv(path, rec.skeleton)
     assert info.value.line == line and text in info.value.message and str(path) in str(info.value)
+
+
+def test_atomic_write_gives_the_usual_file_mode_and_leaves_nothing_on_error(tmp_path):
+    import os
+
+    from mocap_studio.core.atomic import atomic_open, atomic_write_text
+
+    mask = os.umask(0)
+    os.umask(mask)
+    atomic_write_text(tmp_path / "a.txt", "x")
+    assert os.stat(tmp_path / "a.txt").st_mode & 0o777 == 0o666 & ~mask
+    with pytest.raises(RuntimeError):
+        with atomic_open(tmp_path / "a.txt") as fh:
+            fh.write("half")
+            raise RuntimeError
+    assert (tmp_path / "a.txt").read_text() == "x" and sorted(p.name for p in tmp_path.iterdir()) == ["a.txt"]
