@@ -201,3 +201,16 @@ def test_dba_equals_the_literal_algorithm_real():
         ref_avg, ref_cost = _literal_dba(x, init, 50, 1e-5, None)
         np.testing.assert_array_equal(avg, ref_avg)
         assert cost == ref_cost
+
+
+def test_dba_many_nested_in_pool_tasks_does_not_deadlock():
+    """Kernels asked for parallel work from a pool thread run it serially: same results."""
+    from mocap_studio.kernels.parallel import parallel_map, submit
+
+    stack = np.array([_random_group(s, k=4, length=20) for s in range(30, 34)])
+    serial = dba_many(stack, n_jobs=1)[0]
+    nested = parallel_map(lambda _: dba_many(stack)[0], range(4))
+    for averages in nested:
+        np.testing.assert_array_equal(averages, serial)
+    inner = submit(lambda: submit(lambda: dba_many(stack)[0]).result()).result(timeout=60)
+    np.testing.assert_array_equal(inner, serial)

@@ -12,7 +12,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from ..kernels.parallel import shared_pool
+from ..kernels.parallel import submit
 from .angles import circular_mean, correct
 from .channels import joint_of, select_channels, sibling_rotation_channels
 from .dataset import TechniqueGroup
@@ -123,9 +123,8 @@ def average_group(
     # Every channel of both methods is queued on the shared pool at once, so both cores stay
     # busy to the end (blocks run one after the other left a core idle at each block's tail);
     # results are collected block by block, in order, for progress and cancellation.
-    pool = shared_pool()
     futures = {
-        (method, c): pool.submit(_average_channel, method, stages[c].rescaled, parameters)
+        (method, c): submit(_average_channel, method, stages[c].rescaled, parameters)
         for method in parameters.methods
         for c in channels
     }

@@ -9,9 +9,9 @@ from __future__ import annotations
 
 import os
 import threading
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import Future, ThreadPoolExecutor
 
-__all__ = ["core_count", "parallel_map", "shared_pool"]
+__all__ = ["core_count", "parallel_map", "shared_pool", "submit"]
 
 _lock = threading.Lock()
 _pool: ThreadPoolExecutor | None = None
@@ -46,3 +46,16 @@ def parallel_map(function, items, n_jobs: int | None = None) -> list:
     if workers == 1 or len(items) <= 1 or getattr(_on_pool_thread, "active", False):
         return [function(item) for item in items]
     return list(shared_pool().map(function, items))
+
+
+def submit(function, *args) -> Future:
+    """function(*args) on the pool; run at once (a finished future) on a single core or when
+    called from a pool thread, where waiting for another task could deadlock the pool."""
+    if core_count() == 1 or getattr(_on_pool_thread, "active", False):
+        future: Future = Future()
+        try:
+            future.set_result(function(*args))
+        except BaseException as exc:  # handed to the caller by future.result(), as the pool does
+            future.set_exception(exc)
+        return future
+    return shared_pool().submit(function, *args)
