@@ -29,8 +29,13 @@ for argument in "$@"; do
 done
 
 refresh_caches() {
-    command -v update-desktop-database >/dev/null 2>&1 && update-desktop-database -q "$applications" || true
-    command -v gtk-update-icon-cache >/dev/null 2>&1 && gtk-update-icon-cache -q -t "$icons" 2>/dev/null || true
+    # only caches that already exist: a new, later stale cache would hide other apps' entries and icons
+    if [ -f "$applications/mimeinfo.cache" ] && command -v update-desktop-database >/dev/null 2>&1; then
+        update-desktop-database -q "$applications" || true
+    fi
+    if [ -f "$icons/icon-theme.cache" ] && command -v gtk-update-icon-cache >/dev/null 2>&1; then
+        gtk-update-icon-cache -q -t "$icons" 2>/dev/null || true
+    fi
 }
 
 if [ "$uninstall" = 1 ]; then

@@ -100,6 +100,15 @@ if [ -d "$group" ]; then
         || fail "the installed package's average exited $?"
     "$python_bin" "$repo/packaging/compare_average_outputs.py" "$work/built" "$work/installed" || fail "numbers differ"
 
+    dataset="$(dirname "$group")"
+    echo "== the window on the real dataset folder $dataset (smoke test: first group averaged, LCAC, viewer)"
+    if xvfb-run -a -s "-screen 0 1920x1080x24" "$executable" "$dataset" --smoke-test "$work/real.png" > "$work/real.log" 2>&1; then
+        check_png "$work/real.png" || fail "real-dataset screenshot"
+        cp "$work/real.png" "$repo/build/built-app-real-dataset.png" && echo "screenshot kept at build/built-app-real-dataset.png"
+    else
+        fail "smoke test on $dataset exited $?"; tail -20 "$work/real.log"
+    fi
+
     echo "== the jobs that need bundled binaries: heatmaps (matplotlib) and video (VTK off-screen, ffmpeg)"
     "$executable" evaluate "$work/built/report.json" --figures "$work/figures" > "$work/evaluate.log" 2>&1 \
         || { fail "evaluate exited $?"; tail -5 "$work/evaluate.log"; }
