@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import stat
 import sys
 import tempfile
 from pathlib import Path
@@ -56,14 +57,40 @@ def _writable_folder(folder: Path) -> bool:
 
 
 def numba_cache_folder(bundle: Path, environ: dict[str, str] | None = None) -> Path:
-    """``~/.cache/mocap-studio/numba/<fingerprint>``, or a temporary folder when home is not writable."""
+    """``~/.cache/mocap-studio/numba/<fingerprint>``, or a private temporary folder when home is not writable."""
     fingerprint = kernels_fingerprint(bundle / "mocap_studio" / "kernels")
     folder = user_cache_root(environ) / "numba" / fingerprint
     if _writable_folder(folder):
         return folder
-    fallback = Path(tempfile.gettempdir()) / f"{APP_CACHE_NAME}-{os.getuid() if hasattr(os, 'getuid') else 'user'}" / "numba" / fingerprint
-    fallback.mkdir(parents=True, exist_ok=True)
+    fallback = _private_temporary_folder() / "numba" / fingerprint
+    fallback.mkdir(mode=0o700, parents=True, exist_ok=True)
     return fallback
+
+
+def _private_temporary_folder() -> Path:
+    """``$TMPDIR/mocap-studio-<uid>``, only if this user alone can write it; else a fresh one.
+
+    numba loads machine code from its cache, so a folder someone else created (or can write)
+    in a shared temporary directory must never be used.
+    """
+    uid = os.getuid() if hasattr(os, "getuid") else None
+    shared = Path(tempfile.gettempdir()) / f"{APP_CACHE_NAME}-{uid if uid is not None else 'user'}"
+    try:
+        shared.mkdir(mode=0o700)
+    except FileExistsError:
+        pass
+    except OSError:
+        return Path(tempfile.mkdtemp(prefix=f"{APP_CACHE_NAME}-"))
+    try:
+        status = shared.lstat()
+    except OSError:
+        return Path(tempfile.mkdtemp(prefix=f"{APP_CACHE_NAME}-"))
+    is_private_folder = (
+        stat.S_ISDIR(status.st_mode)
+        and (uid is None or status.st_uid == uid)
+        and not status.st_mode & (stat.S_IWGRP | stat.S_IWOTH)
+    )
+    return shared if is_private_folder else Path(tempfile.mkdtemp(prefix=f"{APP_CACHE_NAME}-"))
 
 
 def configure_frozen_environment(environ: dict[str, str] | None = None) -> None:

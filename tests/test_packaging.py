@@ -338,3 +338,27 @@ def test_build_and_check_the_built_application():
     check = subprocess.run(["bash", str(PACKAGING / "test_built_app.sh")], cwd=REPO, capture_output=True, text=True, timeout=3600)
     assert check.returncode == 0, check.stdout[-4000:] + check.stderr[-2000:]
     assert "built app OK" in check.stdout
+
+
+def test_frozen_setup_never_uses_a_temporary_folder_another_user_could_write(tmp_path, monkeypatch):
+    """numba loads machine code from the cache: a planted, world-writable folder must be passed over."""
+    from mocap_studio import frozen
+
+    blocked = tmp_path / "cache"
+    blocked.write_text("not a folder")  # home's cache unusable: the temporary fallback is taken
+    temporary = tmp_path / "tmp"
+    temporary.mkdir()
+    planted = temporary / f"mocap-studio-{os.getuid()}"
+    planted.mkdir()
+    planted.chmod(0o777)
+    monkeypatch.setattr(sys, "frozen", True, raising=False)
+    monkeypatch.setattr(sys, "_MEIPASS", str(fake_bundle(tmp_path / "bundle")), raising=False)
+    monkeypatch.delitem(sys.modules, "numba", raising=False)
+    monkeypatch.setenv("TMPDIR", str(temporary))
+    import tempfile
+
+    monkeypatch.setattr(tempfile, "tempdir", None)
+    environ = {"XDG_CACHE_HOME": str(blocked)}
+    frozen.configure_frozen_environment(environ)
+    folder = Path(environ["NUMBA_CACHE_DIR"])
+    assert folder.is_dir() and temporary in folder.parents and planted not in folder.parents
