@@ -111,3 +111,30 @@ def test_evaluate_prints_table1_and_writes_heatmaps(dataset, tmp_path):
     bad.write_text("{not json")
     proc = cli("evaluate", bad)
     assert proc.returncode == 2 and "bad.json:1" in proc.stderr
+
+
+def test_interrupted_run_leaves_no_half_written_file_and_says_what_finished(tmp_path):
+    import signal
+    import time
+
+    root = tmp_path / "many"
+    for g in range(12):
+        for i, rec in enumerate(synthetic_group(6, seed=g)):
+            write_bvh(rec, root / f"group{g:02d}" / f"sample{i}.bvh")
+    out = tmp_path / "out"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "mocap_studio", "average", str(root), "--out", str(out)],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    deadline = time.monotonic() + 120
+    while not list(out.rglob("template_na.bvh")) and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    _, stderr = proc.communicate(timeout=120)
+    if proc.returncode == 0:
+        pytest.skip("the run finished before it could be interrupted")
+    assert proc.returncode == 130 and "Traceback" not in stderr
+    assert "interrupted" in stderr and "group00" in stderr
+    assert not list(out.rglob("*.part"))
+    for template in out.rglob("*.bvh"):
+        read_bvh(template)  # every file there is complete
