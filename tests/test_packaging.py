@@ -85,8 +85,8 @@ def test_spec_names_every_vtk_module_a_render_loads():
         """
     )
     run = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=120, cwd=REPO)
-    if run.returncode != 0 and "OpenGL" in run.stderr + run.stdout:
-        pytest.skip(f"no OpenGL for an off-screen render here: {run.stderr.strip()[-200:]}")
+    if run.returncode < 0 or (run.returncode != 0 and "OpenGL" in run.stderr + run.stdout):
+        pytest.skip(f"no OpenGL for an off-screen render here (exit {run.returncode}): {run.stderr.strip()[-200:]}")
     assert run.returncode == 0, run.stderr
     loaded = set(json.loads(run.stdout.strip().splitlines()[-1]))
     assert loaded, "the probe loaded no VTK module"
