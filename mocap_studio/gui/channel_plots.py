@@ -78,6 +78,7 @@ class ChannelPlots(QWidget):
             plot.showGrid(x=False, y=True, alpha=0.2)  # an x grid doubles the axis painting time
             plot.setLabel("left", "degrees")
             plot.getAxis("left").setWidth(52)
+            plot.getAxis("bottom").enableAutoSIPrefix(False)  # seconds stay seconds, never "(x0.001)"
             plot.setMenuEnabled(True)
             if stage != STAGES[0]:
                 plot.setXLink(self.plots[STAGES[0]])
@@ -158,7 +159,7 @@ class ChannelPlots(QWidget):
         for stage in STAGES:
             for k, color in enumerate(colors):
                 # thin source curves drawn without antialiasing: 30 of them repaint in half the time
-                item = pg.PlotDataItem(pen=pg.mkPen(color, width=1.3), antialias=False)
+                item = pg.PlotDataItem(pen=pg.mkPen((*color, 150), width=1.2), antialias=False)  # sources recede, templates stand out
                 item.setZValue(10)
                 self.plots[stage].addItem(item)
                 if stage == "raw":

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..core.results import GroupResult
+from .scene import TEMPLATE_COLORS as SCENE_TEMPLATE_COLORS
 
 STAGES = ("raw", "corrected", "rescaled")
 STAGE_TITLES = {
@@ -19,7 +20,8 @@ STAGE_TITLES = {
     "corrected": "After angle correction (Alg. 2)",
     "rescaled": "After rescaling (Alg. 3) + templates",
 }
-TEMPLATE_COLORS = {"la": (230, 25, 75), "na": (0, 0, 0)}  # bold red and black stand out of the ten hues
+# the same colours as the 3D view, so LA and NA read the same everywhere (scene's are 0–1 floats)
+TEMPLATE_COLORS = {m: tuple(int(round(255 * c)) for c in rgb) for m, rgb in SCENE_TEMPLATE_COLORS.items()}
 BAND_SD = 2.0  # the LA band is ±2 smoothed standard deviations (≈ 95 %)
 
 
