@@ -12,10 +12,12 @@ Because that abs-cost DBA often stalls in a worse average than the classic squar
 (tslearn's ``dtw_barycenter_averaging``, Petitjean's original), ``refine=True`` (default, 1-D)
 also runs tslearn's algorithm from the same start: squared local cost, symmetric1 steps, its
 tie rule, the mean update, at most ``max_iter`` updates, stopping after the update whose mean
-squared cost changed by less than ``tol`` or rose. Every average it produces -- its final one
-included, which is what tslearn returns -- is scored under OUR cost, and the best average under
-our cost over both runs is returned (``iterations`` = updates of the run that produced it).
-That makes "no worse than tslearn from the same start" hold by construction, not by luck.
+squared cost changed by less than ``tol`` or rose. Its final average, which is what tslearn
+returns, is scored exactly under OUR cost, and so is every intermediate one whose bound (our
+DP over the cells tslearn's alignment needs) is below the best so far -- on the 576 real
+paper16 channels of session1 that loses nothing against scoring every one exactly. The best
+average under our cost over both runs is returned (``iterations`` = updates of the run that
+produced it). That makes "no worse than tslearn from the same start" hold by construction.
 
 Speed: the 1-D kernels align all K series in one pass per iteration, innermost loop over the
 series (vectorised; flat arrays with unsigned offsets so numba emits no negative-index fix-ups);
@@ -24,8 +26,8 @@ the same comparisons a backtrack over the accumulated costs would make; cells th
 on an optimal path (accumulated cost above a bound) are skipped; an update that leaves the
 average unchanged ends the run. The results are those of the plain algorithm, bit for bit
 (checked against the unoptimised kernels on all 576 real paper16 channels of session1). The
-squared-cost pass computes our cost of the same average in the same sweep, so scoring every
-average of the tslearn run costs one extra DP per cell, not another pass.
+squared-cost pass bounds our cost of the same average in the same sweep, so the tslearn run
+needs an exact pass of our DTW only for the few averages that may beat the best.
 Multivariate (K, L, d) input uses the plain abs-cost DBA only.
 """
 
@@ -528,16 +530,23 @@ def dba_batch_kernel(series, initial, max_iter, tol, window, history, refine):
     if refine and max_iter > 0:
         avg[:] = initial
         ub_sq[:] = start_ub_sq
-        ub_ab[:] = -1.0  # the start is scored already: leave our DP out of the pruning
+        never = np.full(kk, -1.0)
         mean_sq_prev = np.inf
         for it2 in range(max_iter):
-            cost = _checked_squared_pass(avg, xt, m, kk, window, rows, steps, ub_sq, ub_ab,
-                                         it2 > 0, per_sq, per)
-            # avg is the average of update it2 (it2 = 0: the start, scored in phase 1)
-            if it2 > 0 and cost < best_cost:
-                best_cost = cost
-                best[:] = avg
-                best_it = it2
+            # tslearn's alignment, pruned by its own bounds only; our DP runs in the same sweep
+            # over those cells, so its values are costs of real paths: bounds of our distances
+            # (exact unless one of our optimal paths leaves the cells tslearn's needs)
+            bound = _checked_squared_pass(avg, xt, m, kk, window, rows, steps, ub_sq, never,
+                                          False, per_sq, per)
+            # avg is the average of update it2 (it2 = 0: the start, scored in phase 1); when it
+            # may beat the best, its exact cost, pruned by those bounds
+            if it2 > 0 and bound < best_cost:
+                ub_ab[:] = per
+                cost = _checked_abs_pass(avg, xt, m, kk, window, rows, steps, False, ub_ab, per)
+                if cost < best_cost:
+                    best_cost = cost
+                    best[:] = avg
+                    best_it = it2
             mean_sq = 0.0
             for k in range(kk):
                 r = math.sqrt(per_sq[k])  # tslearn squares the distance it returns
