@@ -126,16 +126,7 @@ def render_png(svg_text: str, size: int) -> bytes:
 
 def main() -> int:
     sys.path.insert(0, str(REPO))
-    from mocap_studio.core.atomic import atomic_write_bytes as _write_bytes, atomic_write_text as _write_text
-
-    # atomic writes create private (0600) files; icons are read by the desktop and by other users
-    def atomic_write_text(path: Path, text: str) -> None:
-        _write_text(path, text)
-        os.chmod(path, 0o644)
-
-    def atomic_write_bytes(path: Path, data: bytes) -> None:
-        _write_bytes(path, data)
-        os.chmod(path, 0o644)
+    from mocap_studio.core.atomic import atomic_write_bytes, atomic_write_text
 
     svg_text = icon_svg()
     resources = REPO / "resources"
