@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import os
 import sys
+import shutil
 import tempfile
 import threading
 import time
@@ -62,6 +63,7 @@ def step(message: str) -> None:
 def run_smoke_test(app, out_png: str, *, path: str | None = None, demo: bool = False) -> int:
     watchdog = _watchdog(WATCHDOG_SECONDS)
     window = None
+    settings_dir = None
     try:
         from .main_window import MainWindow
 
@@ -147,7 +149,7 @@ def run_smoke_test(app, out_png: str, *, path: str | None = None, demo: bool = F
         restored = load_session(saved).review(group)
         if not any(r.channel == channel for r in restored.edits) or not restored.note.startswith("smoke test"):
             raise SmokeFailure(f"the session at {saved} does not hold the edit and the note")
-        step(f"session saved to {saved}")
+        step(f"session saved and read back ({saved}, a throwaway copy removed at exit)")
         window.metrics_pane.refresh_dataset()
         pump(0.5)
         from .main_window import save_window_png
@@ -168,3 +170,5 @@ def run_smoke_test(app, out_png: str, *, path: str | None = None, demo: bool = F
             window.close()
             pump(0.1)
         watchdog.cancel()
+        if settings_dir is not None:
+            shutil.rmtree(settings_dir, ignore_errors=True)
