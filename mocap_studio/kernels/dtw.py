@@ -76,12 +76,6 @@ def _max_abs_difference(x, y):
 
 
 @njit(nogil=True, cache=True)
-def angle_metric_code(x, y):
-    """METRIC_ANGLE, or 2 (the vectorisable angle cost) when every |x_i - y_j| < 720."""
-    return 2 if _max_abs_difference(x, y) < 720.0 else METRIC_ANGLE
-
-
-@njit(nogil=True, cache=True)
 def _band(i, m, window):
     if window < 0:
         return 0, m - 1
