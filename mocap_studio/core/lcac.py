@@ -8,7 +8,6 @@ with LA, median-filter, and come back with atan2.
 from __future__ import annotations
 
 import numpy as np
-from scipy.ndimage import median_filter
 
 from ..kernels.dtw import dtw_path
 from .angles import wrap
@@ -53,6 +52,8 @@ def last_chance_correction(
         warped_cos[k] = warp_onto_reference(path, cosines[k], length)
     mean_sin = fit_local_level(warped_sin.T, shared_variance=shared_variance).mean
     mean_cos = fit_local_level(warped_cos.T, shared_variance=shared_variance).mean
+    from scipy.ndimage import median_filter  # here, not at import: scipy.ndimage costs every run ~0.15 s
+
     mean_sin = median_filter(mean_sin, size=median_window, mode="nearest")
     mean_cos = median_filter(mean_cos, size=median_window, mode="nearest")
     return wrap(np.degrees(np.arctan2(mean_sin, mean_cos)))
