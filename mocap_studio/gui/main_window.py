@@ -83,6 +83,17 @@ def _optional_widget(module_name: str, class_name: str, log):
         return None, describe_exception(exc)
 
 
+def keep_opengl_to_itself(widget: QWidget) -> None:
+    """Give a pane that holds an OpenGL widget (a 3D view) a native window of its own.
+
+    A QOpenGLWidget anywhere in a window of plain widgets, even on a hidden tab, makes Qt compose
+    the whole window through OpenGL on every repaint: 15-80 ms per progress-bar step under Mesa,
+    long enough to stall the GUI thread. In a native child window only that pane composes so.
+    """
+    widget.setAttribute(Qt.WA_DontCreateNativeAncestors)
+    widget.setAttribute(Qt.WA_NativeWindow)
+
+
 class MainWindow(QMainWindow):
     def __init__(
         self,
@@ -149,10 +160,10 @@ class MainWindow(QMainWindow):
         self.tabs.addTab(self.metrics_pane, "Metrics")
         self.recognition_view, _ = self._optional("recognition_view", "RecognitionView")
         self.compare_view, _ = self._optional("compare_view", "CompareView")
-        if self.recognition_view is not None:
-            self.tabs.addTab(self.recognition_view, "Recognition")
-        if self.compare_view is not None:
-            self.tabs.addTab(self.compare_view, "Compare")
+        for view, title in ((self.recognition_view, "Recognition"), (self.compare_view, "Compare")):
+            if view is not None:
+                keep_opengl_to_itself(view)
+                self.tabs.addTab(view, title)
         self.setCentralWidget(self.tabs)
 
     def _optional(self, module_name: str, class_name: str):
@@ -307,6 +318,7 @@ class MainWindow(QMainWindow):
         self.cancel_button.clicked.connect(self.controller.cancel)
         if self.viewer is not None:
             self.viewer.frameChanged.connect(self._viewer_frame_changed)
+            self.viewer.sceneReady.connect(lambda: self._guarded(self._viewer_scene_ready))
 
     # ================================================================== guarded commands
     def _guarded(self, command):
@@ -620,9 +632,12 @@ class MainWindow(QMainWindow):
     def _show_in_viewer(self, result) -> None:
         if result is not self._shown_result or self.viewer is None:
             return  # another group was chosen meanwhile
-        self._guarded(lambda: self.viewer.set_result(result))
-        self._viewer_result = result
-        if result is not None:
+        # the scene is made off the GUI thread's critical path; _viewer_scene_ready follows
+        self._guarded(lambda: self.viewer.show_result(result))
+
+    def _viewer_scene_ready(self) -> None:
+        self._viewer_result = self.viewer.result
+        if self._viewer_result is not None and self._viewer_in_step():
             self._set_frame(self._frame)
 
     def _viewer_in_step(self) -> bool:

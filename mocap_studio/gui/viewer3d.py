@@ -4,11 +4,20 @@ A thin widget over three Qt-free pieces: the playback clock (``review.playback``
 model (``review.scene``) and the renderer (``render.skeleton_actors``). Where no OpenGL context
 can exist (``QT_QPA_PLATFORM=offscreen``, a broken driver) the pane says so in words and keeps
 its clock and controls working, so frame synchronisation with the channel plots still holds.
+
+A new group's scene takes a few hundred milliseconds to make (forward kinematics of a dozen
+recordings, then a dozen skeletons' meshes and actors). ``show_result`` keeps that off the
+GUI thread's critical path: the scene model is computed on a helper thread, the actors are added
+one skeleton per event-loop turn while the previous group stays on screen, and a group whose
+skeletons match the shown ones takes over their meshes and actors instead (only the points move).
+``set_result`` does the same at once, for callers that want the scene before it returns.
 """
 
 from __future__ import annotations
 
 import time
+from concurrent.futures import Future, ThreadPoolExecutor
+from dataclasses import dataclass
 from pathlib import Path
 
 from PySide6.QtCore import QEvent, Qt, QTimer, Signal
@@ -49,6 +58,7 @@ TEMPLATE_MODES = (  # text, templates shown, overlaid on one spot, in two viewpo
 ARRANGEMENT_MODES = (("Sources in a row", "row"), ("Sources in an arc", "arc"))
 COLOUR_MODES = (("Skeleton colours", "off"), ("Deviation at this frame", "frame"), ("Deviation over all frames", "overall"))
 CAMERA_BUTTONS = (("Front", "front"), ("Side", "side"), ("Top", "top"), ("Free", "free"))
+SCENE_POLL_MS = 5  # how often the GUI thread looks whether the helper thread has the scene
 
 
 SOFTWARE_RENDERERS = ("llvmpipe", "softpipe", "swiftshader", "software rasterizer", "gdi generic")
@@ -85,8 +95,32 @@ def is_software_renderer(name: str) -> bool:
     return any(s in name.lower() for s in SOFTWARE_RENDERERS)
 
 
+def compose_scene(sources, templates, *, arrangement: str, overlay_templates: bool, shown_methods) -> ReviewScene:
+    """The scene model of a group, placed for the templates shown (runs on the helper thread:
+    it reads only the recordings it is given)."""
+    scene = ReviewScene(sources, templates, arrangement=arrangement, overlay_templates=overlay_templates)
+    for template in scene.templates:
+        template.visible = template.key in shown_methods
+    scene.place()
+    return scene
+
+
+@dataclass
+class _SceneLoading:
+    """A group on its way to the screen (``SkeletonViewer.show_result``)."""
+
+    result: GroupResult
+    layout: tuple  # (arrangement, overlay, shown methods) the scene is being placed for
+    future: Future
+    scene: ReviewScene | None = None
+    renderer: object = None  # a SceneRenderer being built, or one that takes the scene over
+    steps: object = None  # the renderer's build_steps() still to run
+    templates_changed: bool = False  # an LCAC edit or undo arrived meanwhile
+
+
 class SkeletonViewer(QWidget):
     frameChanged = Signal(int)  # emitted whenever the shown frame changes (playback, slider, step)
+    sceneReady = Signal()  # the group given to show_result (or set_result) is on screen now
 
     def __init__(self, parent: QWidget | None = None):
         super().__init__(parent)
@@ -106,6 +140,11 @@ class SkeletonViewer(QWidget):
         self._colour_mode = "off"
         self._last_tick = None
         self._unavailable_reason: str | None = None
+        self._spare_renderer = None  # the last group's actors, hidden, for the next group to take over
+        self._loading: _SceneLoading | None = None
+        self._scene_thread: ThreadPoolExecutor | None = None
+        self._loading_timer = QTimer(self)
+        self._loading_timer.timeout.connect(self._continue_loading)
 
         layout = QVBoxLayout(self)
         layout.setContentsMargins(0, 0, 0, 0)
@@ -130,7 +169,14 @@ class SkeletonViewer(QWidget):
                 # Anti-aliasing on a software renderer (Mesa llvmpipe) costs 4× (MSAA) to 6× (FXAA)
                 # the whole frame, measured here: there the view plays smoothly without it.
                 software = is_software_renderer(self.gl_renderer)
-                self._plotter = QtInteractor(self, auto_update=False, multi_samples=0 if software else 4)
+                # The interactor is a QOpenGLWidget: in a window of plain widgets it would make Qt
+                # compose the whole window through OpenGL on every repaint (20-80 ms per progress
+                # bar step under Mesa). In a native child window of its own only this area is
+                # composed that way, and the rest of the window repaints as plain raster.
+                container = QWidget(self)
+                container.setAttribute(Qt.WA_DontCreateNativeAncestors)
+                container.setAttribute(Qt.WA_NativeWindow)
+                self._plotter = QtInteractor(container, auto_update=False, multi_samples=0 if software else 4)
                 self._plotter.set_background("#1c2026", top="#3b434d")
                 # VTK's and pyvista's one-letter keys (q quits the render window, w turns every mesh
                 # into wireframe, arrows zoom) would fight the workspace's own shortcuts: keys go to Qt
@@ -138,7 +184,10 @@ class SkeletonViewer(QWidget):
                 self._plotter.installEventFilter(self)
                 # orbiting with the mouse leaves the preset: the Free button lights up
                 self._plotter.iren.add_observer("StartInteractionEvent", lambda *_: self._mark_free_camera())
-                return self._plotter
+                box = QVBoxLayout(container)
+                box.setContentsMargins(0, 0, 0, 0)
+                box.addWidget(self._plotter)
+                return container
             except Exception as exc:  # any VTK/GL failure must leave a usable window behind
                 self._plotter = None
                 reason = f"no OpenGL context ({type(exc).__name__}: {exc})"
@@ -238,30 +287,154 @@ class SkeletonViewer(QWidget):
     def scene(self) -> ReviewScene | None:
         return self._scene
 
+    @property
+    def result(self) -> GroupResult | None:
+        """The group on screen (a group still loading is not: see ``loading``)."""
+        return self._result
+
+    @property
+    def loading(self) -> bool:
+        return self._loading is not None
+
     def set_result(self, result: GroupResult | None) -> None:
-        if self._renderer is not None:
-            self._last_camera = self._renderer.camera_state()
-            self._renderer.remove()
-            self._renderer = None
+        """Show ``result`` (None: an empty pane) before returning."""
+        self._stop_loading()
+        if result is None:
+            self._install(None, None, None)
+            return
+        layout = self._layout_wanted()
+        scene = compose_scene(list(result.sources), self._templates_of(result), **self._layout_options(layout))
+        renderer = None
+        if self._plotter is not None:
+            renderer = self._take_over(scene)
+            if renderer is None:
+                from ..render.skeleton_actors import SceneRenderer
+
+                renderer = SceneRenderer(self._plotter, scene, overlay=False)  # the frame label says it
+        self._install(result, scene, renderer)
+
+    def show_result(self, result: GroupResult | None) -> None:
+        """Show ``result`` without holding the GUI thread: the scene model is made on a helper
+        thread, new actors are added a skeleton per event-loop turn, and what is on screen stays
+        until the new scene is complete; sceneReady follows. A later call replaces this one."""
+        self._stop_loading()
+        if result is None:
+            self._install(None, None, None)
+            return
+        if self._scene_thread is None:
+            self._scene_thread = ThreadPoolExecutor(max_workers=1, thread_name_prefix="review-scene")
+        layout = self._layout_wanted()
+        templates = self._templates_of(result)  # read here: LCAC edits change the result on this thread
+        future = self._scene_thread.submit(compose_scene, list(result.sources), templates, **self._layout_options(layout))
+        self._loading = _SceneLoading(result=result, layout=layout, future=future)
+        self._loading_timer.setInterval(SCENE_POLL_MS)
+        self._loading_timer.start()
+
+    def _continue_loading(self) -> None:
+        """One short piece of the loading per timer tick: wait for the scene, then one skeleton's
+        actors per tick, then the switch (taking over the actors on screen when they fit)."""
+        loading = self._loading
+        if loading is None:
+            self._loading_timer.stop()
+            return
+        if loading.scene is None:
+            if not loading.future.done():
+                return
+            loading.scene = loading.future.result()  # an error in the scene model surfaces here, on the GUI thread
+            if self._plotter is not None and not any(r is not None and r.fits(loading.scene) for r in (self._renderer, self._spare_renderer)):
+                from ..render.skeleton_actors import SceneRenderer
+
+                loading.renderer = SceneRenderer(self._plotter, loading.scene, overlay=False, build=False)
+                loading.steps = loading.renderer.build_steps()
+                self._loading_timer.setInterval(0)  # the actors: as fast as the event loop turns
+                return
+        if loading.steps is not None:
+            try:
+                next(loading.steps)
+                return
+            except StopIteration:
+                loading.steps = None
+        self._loading = None
+        self._loading_timer.stop()
+        scene = loading.scene
+        if loading.templates_changed:
+            for template in scene.templates:
+                scene.replace_template(template.key, loading.result.template(template.key))
+        renderer = loading.renderer
+        if loading.layout != self._layout_wanted():  # the template or arrangement choice changed meanwhile
+            self._apply_layout(scene)
+            if renderer is not None:
+                renderer.relayout()
+        if renderer is None and self._plotter is not None:
+            renderer = self._take_over(scene)
+        self._install(loading.result, scene, renderer)
+
+    def _stop_loading(self) -> None:
+        loading, self._loading = self._loading, None
+        self._loading_timer.stop()
+        if loading is not None and loading.steps is not None:
+            loading.renderer.remove()  # the half-built actors of a group nobody waits for any more
+
+    def _take_over(self, scene: ReviewScene):
+        """The renderer on screen (or kept from the last group) when its skeletons fit ``scene``,
+        moved over to ``scene``; None when new actors are needed."""
+        for renderer in (self._renderer, self._spare_renderer):
+            if renderer is not None and renderer.fits(scene):
+                renderer.rebind(scene)
+                return renderer
+        return None
+
+    def _templates_of(self, result: GroupResult) -> dict:
+        from ..core.results import METHODS
+
+        return {m: result.template(m) for m in METHODS if m in result.methods}
+
+    def _layout_wanted(self) -> tuple:
+        return (self._arrangement, self._overlay_templates, self._template_methods)
+
+    @staticmethod
+    def _layout_options(layout: tuple) -> dict:
+        arrangement, overlay, methods = layout
+        return dict(arrangement=arrangement, overlay_templates=overlay, shown_methods=methods)
+
+    def _apply_layout(self, scene: ReviewScene) -> None:
+        scene.arrangement = self._arrangement
+        scene.overlay_templates = self._overlay_templates
+        for template in scene.templates:
+            template.visible = template.key in self._template_methods
+        scene.place()
+
+    def _install(self, result: GroupResult | None, scene: ReviewScene | None, renderer) -> None:
+        """Put ``scene`` drawn by ``renderer`` on screen in one go (the old actors go, or stay
+        hidden for the next group when the pane becomes empty) and render once."""
+        previous = self._renderer
+        if previous is not None:
+            self._last_camera = previous.camera_state()
         camera = self._last_camera
-        self._result, self._scene = result, None
+        if result is None:
+            if previous is not None:
+                previous.set_shown(False)
+                if self._spare_renderer is not None and self._spare_renderer is not previous:
+                    self._spare_renderer.remove()
+                self._spare_renderer = previous
+        else:
+            for old in {id(r): r for r in (previous, self._spare_renderer) if r is not None}.values():
+                if old is not renderer:
+                    old.remove()
+            self._spare_renderer = None
+        self._renderer = renderer if result is not None else None
+        self._result, self._scene = result, scene
         if result is None:
             self.pause()
             self._rebuild_sources_menu()
             self._update_controls()
             self._render()
+            self.sceneReady.emit()
             return
-        self._scene = ReviewScene.from_result(result, arrangement=self._arrangement, overlay_templates=self._overlay_templates)
-        for template in self._scene.templates:
-            template.visible = template.key in self._template_methods
-        self._scene.place()
         self.playback.reset(result.frames, result.frame_time)
-        if self._plotter is not None:
-            from ..render.skeleton_actors import SceneRenderer
-
-            self._renderer = SceneRenderer(self._plotter, self._scene, overlay=False)  # the frame label says it
         self._apply_template_visibility()
         if self._renderer is not None:
+            self._renderer.set_shown(True)
             self._renderer.set_split(self._split and len(self._scene.templates) > 1)
             self._renderer.set_deviation_mode(self._colour_mode if self._scene.templates else "off")
             if self._camera_placed and camera is not None:
@@ -272,9 +445,12 @@ class SkeletonViewer(QWidget):
         self._rebuild_sources_menu()
         self._update_controls()
         self._show(self.playback.frame, force=True)
+        self.sceneReady.emit()
 
     def refresh_templates(self) -> None:
         """The templates changed (LCAC edit or undo): new poses for the same skeletons, in place."""
+        if self._loading is not None:
+            self._loading.templates_changed = True  # the group being loaded takes them when it lands
         if self._result is None or self._scene is None:
             return
         for template in self._scene.templates:
@@ -538,6 +714,10 @@ class SkeletonViewer(QWidget):
 
     def closeEvent(self, event) -> None:
         self._timer.stop()
+        self._stop_loading()
+        if self._scene_thread is not None:
+            self._scene_thread.shutdown(wait=False, cancel_futures=True)
+            self._scene_thread = None
         if self._plotter is not None:
             self._plotter.close()
         super().closeEvent(event)

@@ -3,8 +3,12 @@
 Every skeleton's meshes are built once (templates: real tube and sphere geometry; sources: one
 polyline the GPU draws as tubes and spheres); showing another frame rewrites their point (and
 normal) arrays in place, so playback never creates an actor and costs one numpy pass per
-skeleton. The same renderer serves the Qt viewer (a pyvistaqt QtInteractor is a Plotter) and
-the off-screen video export.
+skeleton. Another group with the same skeletons takes over the existing meshes too
+(``SceneRenderer.rebind``), and a new set of actors can be built a skeleton at a time
+(``build_steps``) so that a GUI never waits for all of them at once. Nothing here renders: the
+caller renders once when it is done (every pyvista ``add_*`` would otherwise render the whole
+scene, 30 renders for one group). The same renderer serves the Qt viewer (a pyvistaqt
+QtInteractor is a Plotter) and the off-screen video export.
 """
 
 from __future__ import annotations
@@ -41,6 +45,8 @@ LEGEND_LINE_PIXELS = 22
 CAMERA_PRESETS = ("front", "side", "top", "free")
 DEVIATION_TITLE = "Joint deviation from the sources (°)"
 DEVIATION_JOINT_SCALE = 1.45
+TEMPLATE_BONE_RADIUS = 0.016  # of the performers' height
+TEMPLATE_JOINT_RADIUS = 0.026
 
 
 def _unit_ring(sides: int) -> np.ndarray:
@@ -74,6 +80,7 @@ class SkeletonMesh:
         self.bones = np.asarray(bones, dtype=np.int64).reshape(-1, 2)
         self.point_count = int(point_count)
         self.bone_radius = float(bone_radius)
+        self.joint_radius = float(joint_radius)
         self.ring = _unit_ring(sides)
         b, s = len(self.bones), sides
         # tube of bone i: ring at the parent (rows i·2s … i·2s+s−1), ring at the child after it
@@ -89,11 +96,12 @@ class SkeletonMesh:
 
         unit, faces = _unit_sphere(sphere_resolution)
         n = len(unit)
-        radii = np.full(self.point_count, float(joint_radius))
-        radii[end_site_from:] *= 0.7  # End Sites are tips, not joints
-        self._unit_offsets = (unit[None, :, :] * radii[:, None, None]).reshape(-1, 3)
-        self._sphere_offsets = self._unit_offsets
+        self._unit_sphere = unit
+        self._radius_factors = np.ones(self.point_count)
+        self._radius_factors[end_site_from:] = 0.7  # End Sites are tips, not joints
+        self._joint_scale = 1.0
         self._sphere_vertices = n
+        self._update_sphere_offsets()
         face_blocks = faces.reshape(-1, 4)  # pv.Sphere is all triangles: [3, a, b, c]
         all_faces = np.concatenate(
             [np.column_stack([face_blocks[:, 0], face_blocks[:, 1:] + j * n]) for j in range(self.point_count)]
@@ -129,9 +137,20 @@ class SkeletonMesh:
             self.bones_mesh.GetPoints().Modified()
             self.bones_mesh.GetPointData().GetNormals().Modified()
 
+    def _update_sphere_offsets(self) -> None:
+        radii = self.joint_radius * self._joint_scale * self._radius_factors
+        self._sphere_offsets = (self._unit_sphere[None, :, :] * radii[:, None, None]).reshape(-1, 3)
+
     def set_joint_scale(self, factor: float) -> None:
         """Grow the spheres (deviation colouring needs bigger dots to be read); applied on the next update."""
-        self._sphere_offsets = self._unit_offsets * float(factor)
+        self._joint_scale = float(factor)
+        self._update_sphere_offsets()
+
+    def set_radii(self, bone_radius: float, joint_radius: float) -> None:
+        """New tube and sphere radii (another group's performer size); applied on the next update."""
+        self.bone_radius = float(bone_radius)
+        self.joint_radius = float(joint_radius)
+        self._update_sphere_offsets()
 
     def set_point_values(self, values: np.ndarray) -> None:
         """Per skeleton point scalars (deviation) spread over that point's sphere."""
@@ -175,19 +194,32 @@ class SkeletonActors:
         self.skeleton = skeleton
         template = skeleton.is_template
         pose = skeleton.pose
+        self.bones = np.array(pose.bones, dtype=np.int64).reshape(-1, 2)
         if template:
             self.mesh = SkeletonMesh(
-                pose.bones, pose.positions.shape[1], bone_radius=size * 0.016, joint_radius=size * 0.026,
-                end_site_from=pose.joint_count, sides=12, sphere_resolution=12,
+                pose.bones, pose.positions.shape[1], bone_radius=size * TEMPLATE_BONE_RADIUS,
+                joint_radius=size * TEMPLATE_JOINT_RADIUS, end_site_from=pose.joint_count, sides=12, sphere_resolution=12,
             )  # fmt: skip
             self.mesh.update(skeleton.positions(0))
-            style = dict(smooth_shading=True, reset_camera=False, pickable=False, specular=0.35, specular_power=20, ambient=0.18)
+            # The meshes carry their own exact normals. pyvista's smooth_shading would put a Python
+            # filter in the pipeline that recomputes them from the triangles at every frame (and at
+            # the first bounds query of a new scene): Phong shading on our normals looks the same.
+            style = dict(smooth_shading=False, reset_camera=False, pickable=False, specular=0.35, specular_power=20, ambient=0.18, render=False)
             self.bones_actor = plotter.add_mesh(self.mesh.bones_mesh, color=skeleton.color, **style)
-            self.joints_actor = plotter.add_mesh(
-                self.mesh.joints_mesh, color=skeleton.color, scalars="deviation", cmap=DEVIATION_COLORMAP,
-                clim=(0.0, 1.0), nan_color=NO_DEVIATION_COLOR, show_scalar_bar=False, **style,
-            )  # fmt: skip
-            self.joints_actor.mapper.scalar_visibility = False
+            self.joints_actor = plotter.add_mesh(self.mesh.joints_mesh, color=skeleton.color, show_scalar_bar=False, **style)
+            for actor in (self.bones_actor, self.joints_actor):
+                actor.prop.interpolation = "phong"
+            # deviation colouring reads the mesh's active "deviation" point scalars straight through
+            # its lookup table (add_mesh(scalars=...) would splice another Python filter in)
+            mapper = self.joints_actor.mapper
+            table = pv.LookupTable(cmap=DEVIATION_COLORMAP, n_values=256)
+            table.nan_color = NO_DEVIATION_COLOR
+            mapper.lookup_table = table
+            mapper.SetScalarModeToUsePointData()
+            mapper.SetColorModeToMapScalars()
+            mapper.scalar_range = (0.0, 1.0)
+            mapper.scalar_visibility = False
+            self.end_site_from = pose.joint_count
             drawn = [self.bones_actor, self.joints_actor]
         else:
             self.mesh = LineSkeletonMesh(pose.bones, pose.positions.shape[1])
@@ -195,15 +227,34 @@ class SkeletonActors:
             self.bones_actor = self.joints_actor = plotter.add_mesh(
                 self.mesh.mesh, color=skeleton.color, opacity=SOURCE_OPACITY, render_lines_as_tubes=True,
                 line_width=SOURCE_LINE_WIDTH, render_points_as_spheres=True, point_size=SOURCE_POINT_SIZE,
-                ambient=0.35, reset_camera=False, pickable=False,
+                ambient=0.35, reset_camera=False, pickable=False, render=False,
             )  # fmt: skip
             drawn = [self.bones_actor]
+            self.end_site_from = None
         self.label_actor = _world_label(
             plotter, skeleton.label_position(), skeleton.label, size=18 if template else 14, bold=template,
-            color=skeleton.color if template else TEXT_RGB, name=f"label-{skeleton.key}",
+            color=skeleton.color if template else TEXT_RGB,
         )  # fmt: skip
         _align_label(self.label_actor, skeleton.label, skeleton.label_align)
         self.actors = drawn + [self.label_actor]
+
+    def fits(self, skeleton: SceneSkeleton) -> bool:
+        """Can these meshes draw ``skeleton``: same role, same bones, same number of points?"""
+        pose = skeleton.pose
+        if skeleton.is_template != self.skeleton.is_template or pose.positions.shape[1] != self.mesh.point_count:
+            return False
+        if skeleton.is_template and pose.joint_count != self.end_site_from:
+            return False
+        return np.array_equal(np.asarray(pose.bones, dtype=np.int64).reshape(-1, 2), self.bones)
+
+    def rebind(self, skeleton: SceneSkeleton, size: float) -> None:
+        """Draw ``skeleton`` (another group's, which ``fits``) with these meshes and actors; the
+        pose reaches the meshes and the label its place with the renderer's next relayout."""
+        self.skeleton = skeleton
+        if skeleton.is_template:
+            self.mesh.set_radii(size * TEMPLATE_BONE_RADIUS, size * TEMPLATE_JOINT_RADIUS)
+        for actor in {id(a): a for a in (self.bones_actor, self.joints_actor)}.values():
+            actor.prop.color = skeleton.color
 
     def set_visible(self, visible: bool) -> None:
         for actor in self.actors:
@@ -224,7 +275,7 @@ class SkeletonActors:
         self.bones_actor.prop.color = DEVIATION_BONE_COLOR
 
 
-def _world_label(plotter, position, text, *, size, bold, color, name):
+def _world_label(plotter, position, text, *, size, bold, color):
     """A 2D caption pinned to a world point: never hidden by geometry, and far cheaper per
     frame than point-label placement (which re-sorts its labels on every render)."""
     actor = vtkTextActor()
@@ -246,7 +297,9 @@ def _world_label(plotter, position, text, *, size, bold, color, name):
     prop.SetBackgroundColor(0.08, 0.09, 0.11)
     prop.SetBackgroundOpacity(0.6)
     prop.SetFrame(False)
-    plotter.add_actor(actor, reset_camera=False, name=name, pickable=False)
+    # no name: a pyvista name is unique per plotter, and the next group's actors are built
+    # while this group's are still on screen
+    plotter.add_actor(actor, reset_camera=False, pickable=False, render=False)
     return actor
 
 
@@ -260,34 +313,92 @@ def _align_label(actor, text: str, align: str) -> None:
 
 
 class SceneRenderer:
-    """Draws a ReviewScene on a plotter and moves it frame by frame in place."""
+    """Draws a ReviewScene on a plotter and moves it frame by frame in place.
 
-    def __init__(self, plotter: pv.Plotter, scene: ReviewScene, *, legend: bool = True, overlay: bool = True):
+    ``SceneRenderer(plotter, scene)`` adds every actor at once. With ``build=False`` nothing is
+    added yet: iterate ``build_steps()`` (one skeleton per step, drawn hidden) and the scene
+    appears at the last step, so the actors of the next group can be built while this one plays.
+    """
+
+    def __init__(self, plotter: pv.Plotter, scene: ReviewScene, *, legend: bool = True, overlay: bool = True, build: bool = True):
         self.plotter = plotter
         self.scene = scene
         self.frame = 0
         self.deviation_mode = "off"
-        low, high = scene.bounds()
-        self.size = float(max(high[1] - low[1], 1e-6))  # the performers' height sets tube and sphere sizes
+        self.size = _performer_size(scene)  # sets tube and sphere sizes
+        self.floor_actors = []
+        self.extra_actors = []
+        self.legend_actors = []
+        self.skeletons: dict[str, SkeletonActors] = {}
+        self.overlay_actor = None
+        self.scalar_bar = None
+        self.speed = None
+        self.split_renderer = None  # the right-hand viewport when LA and NA are shown in two views
+        self.built = False
+        self.shown = True
+        self._legend, self._overlay = legend, overlay
+        if build:
+            for _ in self.build_steps():
+                pass
+
+    def build_steps(self):
+        """Add the actors a skeleton per step (hidden while they are made); the last step adds
+        the floor, legend and overlay and shows the whole scene at frame 0. Nothing renders."""
+        plotter = self.plotter
         plotter.set_background(BACKGROUND_BOTTOM, top=BACKGROUND_TOP)
         # Only the thin sources are translucent and they rarely cross each other, so plain alpha
         # blending is enough; order-independent transparency costs a third of a software frame.
         plotter.renderer.SetUseOIT(False)
+        for skeleton in self.scene.skeletons:
+            actors = SkeletonActors(plotter, skeleton, self.size)
+            actors.set_visible(False)
+            self.skeletons[skeleton.key] = actors
+            yield skeleton.key
         self.floor_actors = self._add_floor()
-        self.extra_actors = []
-        self.skeletons = {s.key: SkeletonActors(plotter, s, self.size) for s in scene.skeletons}
-        self.legend_actors = self._add_legend() if legend else []
+        self.legend_actors = self._add_legend() if self._legend else []
         self.extra_actors.extend(self.legend_actors)
-        self.overlay_actor = None
-        if overlay:
-            self.overlay_actor = plotter.add_text(" ", position=(0.012, 0.955), viewport=True, font_size=10, color=TEXT_COLOR, name="frame-info")
+        if self._overlay:
+            self.overlay_actor = plotter.add_text(" ", position=(0.012, 0.955), viewport=True, font_size=10, color=TEXT_COLOR, render=False)
             self.extra_actors.append(self.overlay_actor)
-        self.scalar_bar = None
-        self.speed = None
-        self.split_renderer = None  # the right-hand viewport when LA and NA are shown in two views
-        for key, actors in self.skeletons.items():
-            actors.set_visible(self.scene.skeleton(key).visible)
+        self.built = True
+        self.set_shown(True)
         self.set_frame(0)
+
+    # ----- another group on the same actors ------------------------------------------------------
+    def fits(self, scene: ReviewScene) -> bool:
+        """Can this renderer's actors draw ``scene``: the same skeletons (keys, roles, bones)?"""
+        if not self.built or [s.key for s in scene.skeletons] != list(self.skeletons):
+            return False
+        return all(self.skeletons[s.key].fits(s) for s in scene.skeletons)
+
+    def rebind(self, scene: ReviewScene) -> None:
+        """Show ``scene`` (which ``fits``) with the existing meshes and actors: new poses, labels
+        and floor, nothing created but the floor; the camera stays where it is."""
+        self.scene = scene
+        self.size = _performer_size(scene)
+        for skeleton in scene.skeletons:
+            self.skeletons[skeleton.key].rebind(skeleton, self.size)
+        self.frame = min(self.frame, scene.frames - 1)
+        self._move_to_places()  # the scene comes placed
+        for key, actors in self.skeletons.items():
+            actors.set_visible(self.shown and scene.skeleton(key).visible)
+        self._apply_deviation()
+        self._update_overlay()
+
+    def set_shown(self, shown: bool) -> None:
+        """Show or hide the whole scene (an empty pane between two groups keeps its actors for
+        the next group); a shown scene shows only the skeletons the scene has visible."""
+        self.shown = bool(shown)
+        for key, actors in self.skeletons.items():
+            actors.set_visible(self.shown and self.scene.skeleton(key).visible)
+        for actor in self.floor_actors + self.extra_actors:
+            actor.SetVisibility(self.shown)
+        if self.scalar_bar is not None:
+            self.scalar_bar.SetVisibility(self.shown and self.deviation_mode != "off")
+        if self.shown:
+            for actors in self.skeletons.values():
+                if actors.skeleton.visible:
+                    actors.mesh.update(actors.skeleton.positions(self.frame))
 
     # ----- fixed furniture -------------------------------------------------------------------
     def _add_floor(self) -> list:
@@ -315,8 +426,8 @@ class SceneRenderer:
         grid = pv.PolyData(points, lines=lines.ravel())
         self.floor_spacing = spacing
         return [
-            self.plotter.add_mesh(plane, color=FLOOR_COLOR, lighting=False, reset_camera=False, pickable=False),
-            self.plotter.add_mesh(grid, color=GRID_COLOR, line_width=1, lighting=False, reset_camera=False, pickable=False),
+            self.plotter.add_mesh(plane, color=FLOOR_COLOR, lighting=False, reset_camera=False, pickable=False, render=False),
+            self.plotter.add_mesh(grid, color=GRID_COLOR, line_width=1, lighting=False, reset_camera=False, pickable=False, render=False),
         ]
 
     def _add_legend(self) -> list:
@@ -345,7 +456,7 @@ class SceneRenderer:
             prop.SetVerticalJustificationToBottom()
             prop.SetBackgroundColor(0.08, 0.09, 0.11)
             prop.SetBackgroundOpacity(0.6)
-            self.plotter.add_actor(actor, reset_camera=False, name=f"legend-{i}", pickable=False)
+            self.plotter.add_actor(actor, reset_camera=False, pickable=False, render=False)
             actors.append(actor)
         return actors
 
@@ -376,6 +487,10 @@ class SceneRenderer:
         """Re-place the scene (arrangement, overlay, which templates are shown) and move
         meshes, labels and floor to the new places; the camera is left where it is."""
         self.scene.place()
+        self._move_to_places()
+
+    def _move_to_places(self) -> None:
+        """Meshes, labels and floor to where the scene has placed the skeletons."""
         if self.split_renderer is not None:
             for template in self.scene.templates:
                 template.label_align = "center"  # one template per view: nothing to keep apart
@@ -384,6 +499,8 @@ class SceneRenderer:
             if self.split_renderer is not None:
                 self.split_renderer.RemoveViewProp(actor)
         self.floor_actors = self._add_floor()
+        for actor in self.floor_actors:
+            actor.SetVisibility(self.shown)
         if self.split_renderer is not None:
             for actor in self.floor_actors:
                 self.split_renderer.AddViewProp(actor)
@@ -400,7 +517,7 @@ class SceneRenderer:
         actors = self.skeletons[key]
         if visible:
             actors.mesh.update(skeleton.positions(self.frame))  # hidden skeletons are not kept up to date
-        actors.set_visible(visible)
+        actors.set_visible(visible and self.shown)
 
     def refresh_template(self, method: str) -> None:
         """Re-read a template skeleton's pose from the scene (after ReviewScene.replace_template)."""
@@ -443,7 +560,7 @@ class SceneRenderer:
             self.scalar_bar.SetTextPositionToPrecedeScalarBar()  # numbers under the bar, clear of the title
         else:
             self.scalar_bar.SetTitle(title)
-        self.scalar_bar.SetVisibility(True)
+        self.scalar_bar.SetVisibility(self.shown)
 
     # ----- cameras ---------------------------------------------------------------------------
     def apply_camera(self, preset: str) -> None:
@@ -469,7 +586,10 @@ class SceneRenderer:
         half_width = np.abs(rel @ right).max()
         half_height = np.abs(rel @ up).max()
         half_depth = np.abs(rel @ direction).max()
-        camera = self.plotter.camera
+        # the renderer's camera, not plotter.camera: on first use that one frames the scene its
+        # own way first, with two renders of the whole scene
+        camera = self.plotter.renderer.camera
+        camera.is_set = True
         tan_half = math.tan(math.radians(camera.view_angle) / 2)
         width, height = self.plotter.window_size
         aspect = width * (0.5 if self.split_renderer is not None else 1.0) / max(height, 1)
@@ -559,6 +679,12 @@ class SceneRenderer:
         self.skeletons = {}
         self.extra_actors = []
         self.floor_actors = []
+
+
+def _performer_size(scene: ReviewScene) -> float:
+    """The performers' height over the take (scene units)."""
+    low, high = scene.bounds()
+    return float(max(high[1] - low[1], 1e-6))
 
 
 def project_to_display(plotter: pv.Plotter, points: np.ndarray) -> np.ndarray:
