@@ -59,6 +59,27 @@ ARRANGEMENT_MODES = (("Sources in a row", "row"), ("Sources in an arc", "arc"))
 COLOUR_MODES = (("Skeleton colours", "off"), ("Deviation at this frame", "frame"), ("Deviation over all frames", "overall"))
 CAMERA_BUTTONS = (("Front", "front"), ("Side", "side"), ("Top", "top"), ("Free", "free"))
 SCENE_POLL_MS = 5  # how often the GUI thread looks whether the helper thread has the scene
+WARM_UP_BVH = """HIERARCHY
+ROOT Hips
+{
+  OFFSET 0 0 0
+  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation
+  JOINT Chest
+  {
+    OFFSET 0 10 0
+    CHANNELS 3 Zrotation Xrotation Yrotation
+    End Site
+    {
+      OFFSET 0 10 0
+    }
+  }
+}
+MOTION
+Frames: 2
+Frame Time: 0.01
+0 10 0 0 0 0 0 0 0
+0 10 0 0 0 0 0 0 10
+"""
 
 
 SOFTWARE_RENDERERS = ("llvmpipe", "softpipe", "swiftshader", "software rasterizer", "gdi generic")
@@ -143,6 +164,7 @@ class SkeletonViewer(QWidget):
         self._spare_renderer = None  # the last group's actors, hidden, for the next group to take over
         self._loading: _SceneLoading | None = None
         self._scene_thread: ThreadPoolExecutor | None = None
+        self._drawing_prepared = False
         self._loading_timer = QTimer(self)
         self._loading_timer.timeout.connect(self._continue_loading)
 
@@ -367,7 +389,7 @@ class SkeletonViewer(QWidget):
                 renderer.relayout()
         if renderer is None and self._plotter is not None:
             renderer = self._take_over(scene)
-        self._install(loading.result, scene, renderer)
+        self._install(loading.result, scene, renderer, render_now=False)
 
     def _stop_loading(self) -> None:
         loading, self._loading = self._loading, None
@@ -404,9 +426,11 @@ class SkeletonViewer(QWidget):
             template.visible = template.key in self._template_methods
         scene.place()
 
-    def _install(self, result: GroupResult | None, scene: ReviewScene | None, renderer) -> None:
+    def _install(self, result: GroupResult | None, scene: ReviewScene | None, renderer, render_now: bool = True) -> None:
         """Put ``scene`` drawn by ``renderer`` on screen in one go (the old actors go, or stay
-        hidden for the next group when the pane becomes empty) and render once."""
+        hidden for the next group when the pane becomes empty) and render once, now or (not
+        ``render_now``) at the next event-loop turn, so that the switch and the first render of
+        the new actors do not hold the GUI thread in one piece."""
         previous = self._renderer
         if previous is not None:
             self._last_camera = previous.camera_state()
@@ -444,7 +468,9 @@ class SkeletonViewer(QWidget):
                 self._camera_placed = True
         self._rebuild_sources_menu()
         self._update_controls()
-        self._show(self.playback.frame, force=True)
+        self._show(self.playback.frame, force=True, render=render_now)
+        if not render_now:
+            QTimer.singleShot(0, self._render)
         self.sceneReady.emit()
 
     def refresh_templates(self) -> None:
@@ -605,7 +631,7 @@ class SkeletonViewer(QWidget):
         self._last_tick = now
         self.advance(dt)
 
-    def _show(self, frame: int, force: bool = False) -> None:
+    def _show(self, frame: int, force: bool = False, render: bool = True) -> None:
         changed = frame != self._shown_frame
         if not (changed or force):
             return
@@ -616,7 +642,8 @@ class SkeletonViewer(QWidget):
         self.slider.setValue(frame)
         self.slider.blockSignals(False)
         self._update_frame_label()
-        self._render()
+        if render:
+            self._render()
         if changed:
             self.frameChanged.emit(frame)
 
@@ -629,6 +656,26 @@ class SkeletonViewer(QWidget):
         super().showEvent(event)
         if self._plotter is not None:
             self._plotter.render()
+            if not self._drawing_prepared:
+                self._drawing_prepared = True
+                QTimer.singleShot(0, self._prepare_drawing)
+
+    def _prepare_drawing(self) -> None:
+        """Draw a throwaway two-bone scene once, as soon as the pane is on screen: the first
+        picture of each kind of actor compiles OpenGL shaders and builds font textures (50-90 ms
+        under Mesa), a one-off cost better paid while the window opens than when the first
+        group appears. Skipped once a real scene is there."""
+        if self._plotter is None or self._renderer is not None or self._spare_renderer is not None or self._loading is not None:
+            return
+        from ..core.bvh import parse_bvh
+        from ..render.skeleton_actors import SceneRenderer
+
+        figure = parse_bvh(WARM_UP_BVH, source="warm-up")
+        renderer = SceneRenderer(self._plotter, ReviewScene([figure, figure], {"la": figure, "na": figure}), overlay=False)
+        renderer.apply_camera("front")
+        self._plotter.render()
+        renderer.remove()
+        self._plotter.render()  # the pane shows the empty scene again before anyone sees the other
 
     def _mark_free_camera(self) -> None:
         self._camera_preset = "free"
