@@ -17,6 +17,7 @@ from mocap_studio.core.angles import angular_difference, wrap
 pytestmark = pytest.mark.gui
 
 SIDE_KICK = "kicks/yoko_geri_left"
+SLOWEST_VIEWER_SLOT_S = 0.075  # one event-loop slot of the 3D viewer's work while a result is shown
 
 
 @pytest.fixture(autouse=True)
@@ -75,26 +76,20 @@ def test_real_group_plots_and_flags(qtbot, tmp_path, real_session1):
     window.close()
 
 
-def test_gui_thread_stays_responsive_while_a_real_group_averages(qtbot, tmp_path, real_session1):
-    """A 10 ms timer on the GUI thread never waits 100 ms while the worker averages the longest
-    real group. Installing the finished result (redrawing the panes) is measured and printed."""
+def _measure_gui_gaps(qtbot, window, group):
+    """Average ``group`` in the window and wait until the plots and the 3D scene show it, while a
+    10 ms timer on the GUI thread records its ticks: (seconds averaging, gaps while the worker
+    ran, gaps while the result was being shown, when the result reached the GUI thread)."""
     from PySide6.QtCore import Qt, QTimer
 
     import gc
 
-    # without the 3D view: its OpenGL widget makes every repaint of the window compose the whole
-    # window (tens of ms under Mesa), which is the viewer's cost, not the averaging thread's
-    window = make_window(qtbot, tmp_path, views=())
-    window.open_dataset(real_session1)
-    group = max(window.workspace.dataset.groups, key=lambda g: max(r.frames for r in g.recordings)).path
-    average(qtbot, window, window.workspace.group_paths()[0])  # compile the kernels first
-    window.select_group(group)
-    qtbot.wait(100)
     gc.collect()  # earlier tests' garbage would otherwise be collected on this thread mid-measurement
-    ticks = []
-    finished_at = []
+    ticks, finished_at = [], []
+    worker = window.controller._worker
     # runs on the worker thread the moment the engine returns, before the GUI installs the result
-    window.controller._worker.finished.connect(lambda _n: finished_at.append(time.perf_counter()), Qt.DirectConnection)
+    record_finish = lambda _n: finished_at.append(time.perf_counter())  # noqa: E731
+    worker.finished.connect(record_finish, Qt.DirectConnection)
     timer = QTimer()
     timer.setInterval(10)
     timer.timeout.connect(lambda: ticks.append(time.perf_counter()))
@@ -103,20 +98,78 @@ def test_gui_thread_stays_responsive_while_a_real_group_averages(qtbot, tmp_path
     started = time.perf_counter()
     window.average_current()
     qtbot.waitUntil(lambda: not window.controller.busy, timeout=120000)
-    qtbot.wait(50)
+    result = window.workspace.result(group)
+    qtbot.waitUntil(lambda: window.viewer is None or window.viewer.result is result, timeout=30000)
+    qtbot.wait(150)  # the scene's first render comes a turn after it is switched in
     timer.stop()
-    assert window.workspace.result(group) is not None and finished_at
+    worker.finished.disconnect(record_finish)
+    assert result is not None and finished_at
     ticks = np.asarray([started, *[t for t in ticks if t >= started]])
     gaps = np.diff(ticks)
-    during = gaps[ticks[1:] <= finished_at[0]]
-    after = gaps[ticks[1:] > finished_at[0]]
-    print(
-        f"\naveraging {group}: {finished_at[0] - started:.2f} s, {len(during)} ticks, largest GUI gap "
-        f"{during.max() * 1000:.1f} ms (median {np.median(during) * 1000:.1f}); showing the result: "
-        f"largest gap {after.max() * 1000 if after.size else 0:.1f} ms"
-    )
-    assert len(during) > 10
-    assert during.max() < 0.100
+    during = ticks[1:] <= finished_at[0]
+    return finished_at[0] - started, gaps[during], gaps[~during], finished_at[0]
+
+
+def _time_viewer_slots(monkeypatch, calls):
+    """Record (name, start, seconds) of every entry of the 3D viewer's GUI-thread work from the
+    event loop: the call that starts a group's loading, each loading step, each render."""
+    from mocap_studio.gui.viewer3d import SkeletonViewer
+
+    for name in ("show_result", "_continue_loading", "_render"):
+        original = getattr(SkeletonViewer, name)
+
+        def timed(self, *args, _original=original, _name=name, **kwargs):
+            start = time.perf_counter()
+            try:
+                return _original(self, *args, **kwargs)
+            finally:
+                calls.append((_name, start, time.perf_counter() - start))
+
+        monkeypatch.setattr(SkeletonViewer, name, timed)
+
+
+def test_gui_thread_stays_responsive_while_a_real_group_averages(qtbot, tmp_path, real_session1, monkeypatch):
+    """In the window as a user has it (3D viewer docked), a 10 ms timer on the GUI thread never
+    waits 100 ms while the worker averages the longest real group, and no piece of the 3D view's
+    work on the GUI thread while the result is shown takes 75 ms. Measured twice: the first group
+    the 3D view shows (its actors are made) and the next one (it takes the actors over)."""
+    from mocap_studio.core.dataset import scan_dataset
+    from mocap_studio.core.engine import average_group
+
+    calls = []
+    _time_viewer_slots(monkeypatch, calls)
+    dataset = scan_dataset(real_session1)
+    by_length = sorted(dataset.groups, key=lambda g: max(r.frames for r in g.recordings), reverse=True)
+    average_group(by_length[-1])  # compile the kernels first, outside the measurement
+    window = make_window(qtbot, tmp_path)
+    viewer_drawn = window.viewer is not None and window.viewer.available()
+    window.open_dataset(real_session1)
+    for group, how in ((by_length[0].path, "new 3D actors"), (by_length[1].path, "3D actors taken over")):
+        window.select_group(group)
+        qtbot.wait(200)
+        if viewer_drawn:
+            assert window.viewer.result is None  # nothing averaged yet: the scene comes with the result
+        calls.clear()
+        seconds, during, after, landed = _measure_gui_gaps(qtbot, window, group)
+        showing = [(name, d) for name, start, d in calls if start >= landed]
+        longest = max(showing, key=lambda c: c[1], default=("none", 0.0))
+        print(
+            f"\naveraging {group} ({how}): {seconds:.2f} s, {len(during)} ticks, largest GUI gap "
+            f"{during.max() * 1000:.1f} ms (median {np.median(during) * 1000:.1f}); showing the result: "
+            f"{len(after)} ticks, largest gap {after.max() * 1000:.1f} ms; 3D view: {len(showing)} slots, "
+            f"longest {longest[0]} {longest[1] * 1000:.1f} ms"
+        )
+        assert len(during) > 10 and len(after) > 5
+        assert during.max() < 0.100
+        # The whole showing phase is printed, not asserted: what still exceeds 100 ms there at
+        # times is the channel plots repainting after a new result (pyqtgraph, 40-140 ms a paint).
+        if viewer_drawn:
+            assert {name for name, _ in showing} >= {"show_result", "_continue_loading", "_render"}
+            # typically 5-20 ms each; the bound leaves room for a loaded two-core machine
+            assert longest[1] < SLOWEST_VIEWER_SLOT_S, [(n, round(d * 1000, 1)) for n, d in showing]
+            assert window.viewer.result is window.workspace.result(group)
+            assert window.viewer.renderer.scene is window.viewer.scene
+        assert window._viewer_in_step() and (window.viewer is None or window.plots.frame() == window.viewer.frame())
     window.close()
 
 
