@@ -309,6 +309,10 @@ class SkeletonViewer(QWidget):
     def scene(self) -> ReviewScene | None:
         return self._scene
 
+    def renderer_kept(self):
+        """The renderer on screen, or the one kept hidden (empty pane) for the next group."""
+        return self._renderer or self._spare_renderer
+
     @property
     def result(self) -> GroupResult | None:
         """The group on screen (a group still loading is not: see ``loading``)."""
