@@ -138,8 +138,10 @@ class SkeletonMesh:
             self.bones_mesh.GetPointData().GetNormals().Modified()
 
     def _update_sphere_offsets(self) -> None:
-        radii = self.joint_radius * self._joint_scale * self._radius_factors
-        self._sphere_offsets = (self._unit_sphere[None, :, :] * radii[:, None, None]).reshape(-1, 3)
+        # _unit_offsets: every sphere at its own radius (the compare view scales single spheres from it)
+        radii = self.joint_radius * self._radius_factors
+        self._unit_offsets = (self._unit_sphere[None, :, :] * radii[:, None, None]).reshape(-1, 3)
+        self._sphere_offsets = self._unit_offsets * self._joint_scale
 
     def set_joint_scale(self, factor: float) -> None:
         """Grow the spheres (deviation colouring needs bigger dots to be read); applied on the next update."""
