@@ -739,7 +739,7 @@ class MainWindow(QMainWindow):
         if self.workspace.session is not None:
             self._guarded(self.workspace.save_session)
         if self.viewer is not None:
-            self._guarded(self.viewer.pause)
+            self._guarded(self.viewer.shutdown)
         for view in (self.recognition_view, self.compare_view):
             # their worker threads must stop before the widgets go, or Qt aborts the process
             if view is not None and hasattr(view, "shutdown"):

@@ -763,12 +763,16 @@ class SkeletonViewer(QWidget):
             dialog.close()
         QMessageBox.information(self, "Export video", f"Wrote {path}\n{count} frames at {self.playback.speed:g}× speed.")
 
-    def closeEvent(self, event) -> None:
-        self._timer.stop()
+    def shutdown(self) -> None:
+        """Stop playing and loading, and let the helper thread go (the window is closing)."""
+        self.pause()
         self._stop_loading()
         if self._scene_thread is not None:
             self._scene_thread.shutdown(wait=False, cancel_futures=True)
             self._scene_thread = None
+
+    def closeEvent(self, event) -> None:
+        self.shutdown()
         if self._plotter is not None:
             self._plotter.close()
         super().closeEvent(event)
