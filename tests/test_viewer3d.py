@@ -494,3 +494,23 @@ def test_an_edit_during_loading_reaches_the_loaded_scene(viewer, qtbot, other_re
         )
     finally:
         other_result.curves["la"][channel] = saved
+
+
+@needs_gl
+def test_a_scene_that_cannot_be_made_is_dropped_once(viewer, qtbot, other_result, monkeypatch):
+    import time
+
+    import mocap_studio.gui.viewer3d as viewer3d
+
+    def broken(*args, **kwargs):
+        raise ValueError("no scene for this group")
+
+    monkeypatch.setattr(viewer3d, "compose_scene", broken)
+    shown = viewer.result
+    viewer.show_result(other_result)
+    viewer._loading_timer.stop()  # the test turns the loading steps itself
+    with pytest.raises(ValueError, match="no scene"):
+        for _ in range(400):
+            viewer._continue_loading()
+            time.sleep(0.005)
+    assert not viewer.loading and not viewer._loading_timer.isActive() and viewer.result is shown

@@ -357,6 +357,13 @@ class SkeletonViewer(QWidget):
         self._loading_timer.start()
 
     def _continue_loading(self) -> None:
+        try:
+            self._loading_step()
+        except Exception:
+            self._stop_loading()  # a failed group is dropped once, not retried on every tick
+            raise  # on to the window's log through the application's exception hook
+
+    def _loading_step(self) -> None:
         """One short piece of the loading per timer tick: wait for the scene, then one skeleton's
         actors per tick, then the switch (taking over the actors on screen when they fit)."""
         loading = self._loading
