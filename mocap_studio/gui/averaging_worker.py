@@ -12,7 +12,13 @@ import traceback
 
 from PySide6.QtCore import QObject, QThread, Signal, Slot
 
+from ..kernels.parallel import lower_this_thread_priority, run_workers_in_background
+
 from ..review.workspace import AveragingJob, Workspace, describe_exception
+
+# Averaging yields the CPU to the GUI thread and the display server: with every core computing,
+# a window at the same priority can wait a whole time slice for its turn.
+WORKER_NICENESS = 10
 
 
 class AveragingWorker(QObject):
@@ -48,6 +54,7 @@ class AveragingWorker(QObject):
     def run(self, number: int) -> None:
         """Exactly one of finished, failed or cancelled is emitted per job, whatever happens."""
         self._cancel.clear()
+        lower_this_thread_priority(WORKER_NICENESS)  # this thread runs the engine's Python parts
         with self._lock:
             job = self._jobs.pop(number)
         group = job.group_path
@@ -81,6 +88,7 @@ class AveragingController(QObject):
     def __init__(self, workspace: Workspace, parent: QObject | None = None):
         super().__init__(parent)
         self._workspace = workspace
+        run_workers_in_background(WORKER_NICENESS)
         self._thread = QThread()
         self._thread.setObjectName("averaging")
         self._worker = AveragingWorker(workspace)

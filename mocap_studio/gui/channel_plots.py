@@ -75,10 +75,13 @@ class ChannelPlots(QWidget):
         for row, stage in enumerate(STAGES, start=1):
             plot = self.graphics.addPlot(row=row, col=0)
             plot.setTitle(STAGE_TITLES[stage], size="8pt")
-            plot.showGrid(x=False, y=True, alpha=0.2)  # an x grid doubles the axis painting time
+            # no grid: a pyqtgraph grid is drawn by the axis across the whole plot with alpha
+            # blending, which on a software display doubles the cost of every repaint (~35 → 70 ms)
             plot.setLabel("left", "degrees")
             plot.getAxis("left").setWidth(52)
             plot.getAxis("bottom").enableAutoSIPrefix(False)  # seconds stay seconds, never "(x0.001)"
+            if stage != STAGES[-1]:
+                plot.getAxis("bottom").setStyle(showValues=False)  # the shared time axis is labelled once, below
             plot.setMenuEnabled(True)
             if stage != STAGES[0]:
                 plot.setXLink(self.plots[STAGES[0]])

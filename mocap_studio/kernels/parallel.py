@@ -11,7 +11,7 @@ import os
 import threading
 from concurrent.futures import Future, ThreadPoolExecutor
 
-__all__ = ["core_count", "parallel_map", "shared_pool", "submit"]
+__all__ = ["core_count", "lower_this_thread_priority", "parallel_map", "run_workers_in_background", "shared_pool", "submit"]
 
 _lock = threading.Lock()
 _pool: ThreadPoolExecutor | None = None
@@ -25,8 +25,37 @@ def core_count() -> int:
         return max(1, os.cpu_count() or 1)
 
 
+_worker_niceness = 0
+
+
+def lower_this_thread_priority(niceness: int) -> None:
+    """Raise the calling thread's nice value (Linux schedules threads one by one; elsewhere, and
+    when the system refuses, nothing changes)."""
+    if niceness <= 0 or not hasattr(os, "setpriority"):
+        return
+    try:
+        current = os.getpriority(os.PRIO_PROCESS, threading.get_native_id())
+        os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), max(current, niceness))
+    except OSError:
+        pass
+
+
+def run_workers_in_background(niceness: int = 10) -> None:
+    """Give the kernel threads a lower CPU priority than the caller's, for good.
+
+    A window calls this: averaging then takes the cores the GUI thread and the display server do
+    not need, so the window never waits for a time slice while both cores compute.
+    """
+    global _worker_niceness
+    _worker_niceness = max(_worker_niceness, niceness)
+    if _pool is not None:  # threads already running lower themselves before their next task
+        for _ in range(core_count()):
+            _pool.submit(lower_this_thread_priority, _worker_niceness)
+
+
 def _mark_pool_thread():
     _on_pool_thread.active = True
+    lower_this_thread_priority(_worker_niceness)
 
 
 def shared_pool() -> ThreadPoolExecutor:
