@@ -15,6 +15,8 @@ def test_parallel_map_keeps_order():
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="per-thread nice values are a Linux feature")
 def test_workers_in_background_run_at_a_lower_priority_than_the_caller():
+    if parallel.core_count() < 2:
+        pytest.skip("one core: the pool runs work on the caller's thread")
     parallel.run_workers_in_background(10)
     caller = os.getpriority(os.PRIO_PROCESS, threading.get_native_id())
     seen = parallel.parallel_map(lambda _: os.getpriority(os.PRIO_PROCESS, threading.get_native_id()), range(8))
