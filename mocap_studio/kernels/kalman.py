@@ -70,6 +70,33 @@ def _step_stats_diffuse(zt, w, logh):
 
 
 @njit(nogil=True, cache=True)
+def _proper_step(zt, w, logh, a, p, log2pi):
+    """One filter step once the state is proper: (its term of −loglik, updated mean, variance).
+
+    With diagonal H the K observations of a step are one precision-weighted scalar update.
+    """
+    s = 0.0
+    sv = 0.0
+    svv = 0.0
+    lh = 0.0
+    n = 0
+    for j in range(zt.shape[0]):
+        v = zt[j]
+        if v == v:  # not NaN
+            v = v - a
+            s += w[j]
+            sv += w[j] * v
+            svv += w[j] * v * v
+            lh += logh[j]
+            n += 1
+    if n == 0:
+        return 0.0, a, p
+    denom = 1.0 + p * s
+    term = 0.5 * (n * log2pi + lh + math.log(denom) + svv - p * sv * sv / denom)
+    return term, a + p * sv / denom, p / denom
+
+
+@njit(nogil=True, cache=True)
 def local_level_filter_kernel(z, q, h, a_f, p_f):
     """Filtered mean a_f (L,) and variance p_f (L,) (inf while diffuse); returns loglik."""
     length = z.shape[0]
@@ -97,25 +124,8 @@ def local_level_filter_kernel(z, q, h, a_f, p_f):
             p = 1.0 / s
             diffuse = False
         else:
-            s = 0.0
-            sv = 0.0
-            svv = 0.0
-            lh = 0.0
-            n = 0
-            for j in range(k):
-                v = zt[j]
-                if v == v:
-                    v = v - a
-                    s += w[j]
-                    sv += w[j] * v
-                    svv += w[j] * v * v
-                    lh += logh[j]
-                    n += 1
-            if n > 0:
-                denom = 1.0 + p * s
-                ll -= 0.5 * (n * log2pi + lh + math.log(denom) + svv - p * sv * sv / denom)
-                a = a + p * sv / denom
-                p = p / denom
+            term, a, p = _proper_step(zt, w, logh, a, p, log2pi)
+            ll -= term
         a_f[t] = a
         p_f[t] = p
         p = p + q
@@ -148,25 +158,8 @@ def local_level_loglik_kernel(z, q, h):
             p = 1.0 / s
             diffuse = False
         else:
-            s = 0.0
-            sv = 0.0
-            svv = 0.0
-            lh = 0.0
-            n = 0
-            for j in range(k):
-                v = zt[j]
-                if v == v:
-                    v = v - a
-                    s += w[j]
-                    sv += w[j] * v
-                    svv += w[j] * v * v
-                    lh += logh[j]
-                    n += 1
-            if n > 0:
-                denom = 1.0 + p * s
-                ll -= 0.5 * (n * log2pi + lh + math.log(denom) + svv - p * sv * sv / denom)
-                a = a + p * sv / denom
-                p = p / denom
+            term, a, p = _proper_step(zt, w, logh, a, p, log2pi)
+            ll -= term
         p = p + q
     return ll
 
