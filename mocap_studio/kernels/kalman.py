@@ -133,38 +133,6 @@ def local_level_filter_kernel(z, q, h, a_f, p_f):
 
 
 @njit(nogil=True, cache=True)
-def local_level_loglik_kernel(z, q, h):
-    """Log-likelihood only (no arrays written): the inner loop of the ML fit."""
-    length = z.shape[0]
-    k = z.shape[1]
-    w = np.empty(k)
-    logh = np.empty(k)
-    for j in range(k):
-        w[j] = 1.0 / h[j]
-        logh[j] = math.log(h[j])
-    log2pi = math.log(2.0 * math.pi)
-    ll = 0.0
-    diffuse = True
-    a = 0.0
-    p = 0.0
-    for t in range(length):
-        zt = z[t]
-        if diffuse:
-            mean, s, n, lh, ss = _step_stats_diffuse(zt, w, logh)
-            if n == 0:
-                continue
-            ll -= 0.5 * (n * log2pi + lh + math.log(s) + ss)
-            a = mean
-            p = 1.0 / s
-            diffuse = False
-        else:
-            term, a, p = _proper_step(zt, w, logh, a, p, log2pi)
-            ll -= term
-        p = p + q
-    return ll
-
-
-@njit(nogil=True, cache=True)
 def local_level_smooth_kernel(z, q, h, mean, var):
     """Smoothed mean/var written into mean (L,), var (L,); returns loglik."""
     length = z.shape[0]
@@ -221,8 +189,7 @@ def _prepare(z, q, h):
 
 def local_level_loglik(z, q, h) -> float:
     """Exact-diffuse log-likelihood of z (L, K) under the local-level model (q, diag(h))."""
-    z, q, h = _prepare(z, q, h)
-    return float(local_level_loglik_kernel(z, q, h))
+    return local_level_filter(z, q, h)[2]
 
 
 def local_level_filter(z, q, h):
