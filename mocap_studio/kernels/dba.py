@@ -41,6 +41,7 @@ from numba import njit, uint64
 from mocap_studio.kernels.dtw import (
     STEP_HORIZONTAL,
     STEP_VERTICAL,
+    _band,
     backtrack_steps,
     dtw_distance_1d_kernel,
     dtw_distance_nd_kernel,
@@ -105,19 +106,6 @@ def medoid_index_nd_kernel(series, window):
 # --------------------------------------------------------------------------------------------
 
 
-@njit(nogil=True, cache=True)
-def _band_lims(i, m, window):
-    if window < 0:
-        return 0, m - 1
-    jlo = i - window
-    if jlo < 0:
-        jlo = 0
-    jhi = i + window
-    if jhi > m - 1:
-        jhi = m - 1
-    return jlo, jhi
-
-
 # Pruning (as PrunedDTW, Silva & Batista 2016, here over all lanes at once). Local costs are
 # >= 0, so accumulated costs never fall along a path: a cell whose cost exceeds an upper bound
 # ub[k] >= distance[k] cannot be on lane k's optimal path, nor be the chosen predecessor of a
@@ -153,7 +141,7 @@ def _abs_pass(avg, xt, m, kk, window, prev, cur, steps, keep_steps, ub, per):
     plo = 0  # columns of the previous row that some lane has within its bound
     phi = m - 1
     for i in range(n):
-        jlo, jhi = _band_lims(i, m, window)
+        jlo, jhi = _band(i, m, window)
         ai = avg[i]
         row = uint64(i) * M * K
         sc = max(jlo, plo)
@@ -266,7 +254,7 @@ def _squared_pass(avg, xt, m, kk, window, sq_prev, sq_cur, ab_prev, ab_cur, step
     plo = 0
     phi = m - 1
     for i in range(n):
-        jlo, jhi = _band_lims(i, m, window)
+        jlo, jhi = _band(i, m, window)
         ai = avg[i]
         row = uint64(i) * M * K
         sc = max(jlo, plo)
