@@ -286,7 +286,6 @@ def apply_lcac(
         median_window=window,
         reference=result.parameters.reference,
         curve=curve,
-        previous={m: result.curves[m][channel] for m in targets},
         metrics_before={m: result.metrics[m][channel] for m in targets},
         metrics_after={},
     )

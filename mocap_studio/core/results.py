@@ -102,7 +102,6 @@ class LcacEdit:
     median_window: int
     reference: int
     curve: np.ndarray  # (L,) result in [−180, 180)
-    previous: dict  # method -> (L,) template channel before the edit (display curve)
     metrics_before: dict  # method -> ChannelMetrics
     metrics_after: dict  # method -> ChannelMetrics
 
