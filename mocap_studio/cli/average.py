@@ -90,7 +90,7 @@ def average_dataset(path: Path, parameters: AveragingParameters, *, skip_bad_fil
 
             def step(done, total, message, _index=index):
                 if progress is not None:
-                    progress(_index + done / max(total, 1), f"{group.path}: {message}")
+                    progress(_index + done / max(total, 1), len(dataset.groups), f"{group.path}: {message}")
 
             result = average_group(group, parameters, progress=step)
         except MocapInputError as exc:
@@ -105,7 +105,7 @@ def average_dataset(path: Path, parameters: AveragingParameters, *, skip_bad_fil
             if on_group_done is not None:
                 on_group_done(result)
         if progress is not None:
-            progress(index + 1, group.path)
+            progress(index + 1, len(dataset.groups), group.path)
     timing = {"total_seconds": time.perf_counter() - started, "groups": len(dataset.groups)}
     return reports, results, timing
 
@@ -116,7 +116,6 @@ def run(args) -> int:
         raise MocapInputError("no such folder", path)
     parameters = parameters_from(args)
     out = Path(args.out)
-    written: list[Path] = []
     finished: list[str] = []
 
     def save_templates(result):
@@ -124,18 +123,15 @@ def run(args) -> int:
         for method in result.methods:
             template = result.template(method)
             write_bvh(template, folder / f"template_{method}.bvh")
-            written.append(folder / f"template_{method}.bvh")
             if args.csv:
                 write_csv(template, folder / f"template_{method}.csv")
-                written.append(folder / f"template_{method}.csv")
         finished.append(result.group_path)
 
-    groups_total = len(scan_group_count(path))
-    bar = ProgressBar(groups_total, "averaging")
+    bar = ProgressBar("averaging")
     try:
         reports, _, timing = average_dataset(
             path, parameters, skip_bad_files=args.skip_bad_files, on_group_done=save_templates,
-            progress=lambda done, message: bar.update(done, message),
+            progress=bar.update,
         )
     except KeyboardInterrupt:
         bar.close()
@@ -156,9 +152,3 @@ def run(args) -> int:
             where = e["file"] + (f":{e['line']}" if e.get("line") else "") + ": " if e.get("file") else ""
             print(f"mocap-studio average: {g['path']}: {where}{e['message']}", file=sys.stderr)
     return 1 if failed else 0
-
-
-def scan_group_count(path: Path) -> list[Path]:
-    from ..core.dataset import find_group_directories
-
-    return find_group_directories(path)

@@ -7,16 +7,16 @@ import time
 
 
 class ProgressBar:
-    def __init__(self, total: int, label: str = "", stream=None, width: int = 28):
+    def __init__(self, label: str = "", stream=None, width: int = 28):
         self.stream = stream or sys.stderr
         self.enabled = hasattr(self.stream, "isatty") and self.stream.isatty()
-        self.total, self.label, self.width = max(total, 1), label, width
+        self.label, self.width = label, width
         self.started = time.perf_counter()
 
-    def update(self, done: float, message: str = "") -> None:
+    def update(self, done: float, total: float, message: str = "") -> None:
         if not self.enabled:
             return
-        fraction = min(max(done / self.total, 0.0), 1.0)
+        fraction = min(max(done / max(total, 1), 0.0), 1.0)
         filled = int(round(fraction * self.width))
         elapsed = time.perf_counter() - self.started
         bar = "#" * filled + "·" * (self.width - filled)
