@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .bvh import read_bvh
-from .errors import GroupError, MocapInputError
+from .errors import MocapInputError
 from .recording import Recording
 
 RECORDING_SUFFIXES = (".bvh",)
@@ -55,13 +55,6 @@ class TechniqueGroup:
 
     def relative(self, file: Path) -> str:
         return file.relative_to(self.root).as_posix()
-
-    def require_averageable(self, minimum: int = 2) -> None:
-        if len(self.recordings) < minimum:
-            raise GroupError(
-                f"{len(self.recordings)} readable recording(s); averaging needs at least {minimum}",
-                self.path,
-            )
 
 
 @dataclass

@@ -6,7 +6,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .recording import Recording
 from .skeleton import Skeleton
 
 
@@ -100,7 +99,3 @@ def forward_kinematics(skeleton: Skeleton, motion: np.ndarray) -> Pose:
             parents.append(i)
             k += 1
     return Pose(tuple(names), np.asarray(parents, dtype=np.int64), positions, joint_count)
-
-
-def recording_pose(recording: Recording) -> Pose:
-    return forward_kinematics(recording.skeleton, recording.motion)
