@@ -165,10 +165,18 @@ def test_written_file_accepted_by_bvh_package(tmp_path):
     np.testing.assert_allclose(np.array(mocap.frames, dtype=float), rec.motion, atol=1e-6)
 
 
+# Files per dataset under ../shared/data; a dataset that is not there is skipped, saying so.
+REAL_DATASET_FILES = {"shorin_ryu": 240, "bandai_namco_1": 174}
+
+
 @pytest.mark.real_data
-def test_round_trip_every_real_file(shared_data, tmp_path):
-    files = sorted(shared_data.rglob("*.bvh"))
-    assert len(files) == 240
+@pytest.mark.parametrize("dataset", sorted(REAL_DATASET_FILES))
+def test_round_trip_every_real_file(shared_data, tmp_path, dataset):
+    root = shared_data / dataset
+    if not root.is_dir():
+        pytest.skip(f"{root} not found")
+    files = sorted(root.rglob("*.bvh"))
+    assert len(files) == REAL_DATASET_FILES[dataset]
     bvh = pytest.importorskip("bvh")
     for i, file in enumerate(files):
         rec = read_bvh(file)

@@ -317,7 +317,8 @@ def format_bvh(recording: Recording, precision: int = 6) -> str:
     out = ["HIERARCHY"]
 
     def fmt(values):
-        return " ".join(_fmt_number(v) for v in values)
+        # offsets keep every digit they were read with (1.87007e-05 must not become 1.9e-05)
+        return " ".join(_fmt_exact(v) for v in values)
 
     def emit(index: int, depth: int):
         joint = skeleton.joints[index]
@@ -352,6 +353,12 @@ def format_bvh(recording: Recording, precision: int = 6) -> str:
 def _fmt_number(value: float, digits: int = 6) -> str:
     text = f"{float(value):.{digits}f}".rstrip("0").rstrip(".")
     return "0" if text in ("-0", "") else text
+
+
+def _fmt_exact(value: float) -> str:
+    """The shortest positional decimal that reads back as the same float."""
+    text = np.format_float_positional(float(value), trim="-")
+    return "0" if text == "-0" else text
 
 
 def write_bvh(recording: Recording, path: str | Path, precision: int = 6) -> None:
