@@ -91,3 +91,39 @@ def test_bone_lengths_equal_offsets_on_real_frames(real_session1):
     lengths = np.linalg.norm(pose.positions[:, pose.bones[:, 1]] - pose.positions[:, pose.bones[:, 0]], axis=2)
     np.testing.assert_allclose(lengths, np.broadcast_to(offsets, lengths.shape), atol=1e-9)
     assert np.ptp(pose.positions[:, 3], axis=0).max() > 5  # the foot really moves in a kick
+
+
+# A child joint with position channels (every joint of Bandai Namco's skeleton has six).
+SIX_CHANNEL_ARM = ARM.replace(
+    "OFFSET 10 0 0\n    CHANNELS 3 Zrotation Yrotation Xrotation",
+    "OFFSET 10 0 0\n    CHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation",
+).replace("0 0 0 0 0 0 0 0 0\n", "0 0 0 0 0 0 10 0 0 0 0 0\n")
+
+
+def test_position_channels_of_a_child_replace_its_offset():
+    rec = parse_bvh(SIX_CHANNEL_ARM)
+    pose = forward_kinematics(rec.skeleton, rec.motion)
+    np.testing.assert_allclose(pose.positions[0], [[0, 0, 0], [10, 0, 0], [15, 0, 0]], atol=1e-12)
+    moved = rec.motion.copy()
+    moved[0, 6:9] = (0, 4, 0)  # the channels, not the offset, place the elbow; root Rz 90 turns it
+    moved[0, 3] = 90
+    pose = forward_kinematics(rec.skeleton, moved)
+    np.testing.assert_allclose(pose.positions[0, 1], [-4, 0, 0], atol=1e-12)
+    np.testing.assert_allclose(pose.positions[0, 2], [-4, 5, 0], atol=1e-12)
+
+
+@pytest.mark.real_data
+def test_bone_lengths_on_another_producers_skeleton(shared_data):
+    folder = shared_data / "bandai_namco_1" / "walk"
+    if not folder.is_dir():
+        pytest.skip(f"{folder} not found")
+    rec = read_bvh(sorted(folder.glob("*.bvh"))[0])
+    pose = forward_kinematics(rec.skeleton, rec.motion)
+    lengths = np.linalg.norm(pose.positions[:, pose.bones[:, 1]] - pose.positions[:, pose.bones[:, 0]], axis=2)
+    offsets = [np.linalg.norm(j.offset) for j in rec.skeleton.joints[1:]]
+    offsets += [np.linalg.norm(s) for j in rec.skeleton.joints for s in j.end_sites]
+    hips_up = rec.skeleton.joint_names.index("Hips")
+    # the channels repeat the offsets of every joint below Hips: bones keep their lengths
+    np.testing.assert_allclose(lengths[:, hips_up:], np.broadcast_to(offsets[hips_up:], lengths[:, hips_up:].shape), atol=1e-3)
+    head = pose.positions[:, rec.skeleton.joint_names.index("Head"), 1]
+    assert 120 < np.median(head) < 180  # the base of a standing adult's head in cm (was 279: bones doubled)

@@ -59,10 +59,13 @@ def joint_rotations(skeleton: Skeleton, motion: np.ndarray) -> list[np.ndarray]:
 
 
 def forward_kinematics(skeleton: Skeleton, motion: np.ndarray) -> Pose:
-    """P_j = P_p + R_p·(offset_j + translation_j), R_j = R_p·Rot(j); root P = its translation.
+    """P_j = P_p + R_p·local_j, R_j = R_p·Rot(j); root P = its translation.
 
-    The root has no parent, so its position is its translation channels alone (its offset when it
-    has none), as SPEC §9 says; for the suit the root offset is zero and both readings agree.
+    local_j is the joint's translation channels where it has them, else its offset: position
+    channels *replace* the offset, as SPEC §9 says of the root. Producers that give every joint six
+    channels (Bandai Namco's, MotionBuilder exports) write the offset again into them; adding
+    the two would double every bone. For the suit the root offset is zero and only the root has
+    translation channels, so both readings agree there.
     """
     motion = np.asarray(motion, dtype=np.float64)
     if motion.ndim == 1:
@@ -83,12 +86,12 @@ def forward_kinematics(skeleton: Skeleton, motion: np.ndarray) -> Pose:
             if channel[0] == "D":
                 translation[:, "xyz".index(channel[1])] = motion[:, slices[i].start + k]
                 has_translation = True
+        local = translation if has_translation else np.broadcast_to(np.asarray(joint.offset, dtype=float), (frames, 3))
         if joint.parent < 0:
-            positions[:, i] = translation if has_translation else np.asarray(joint.offset)
+            positions[:, i] = local
             world_rot[i] = rotations[i]
         else:
             p = joint.parent
-            local = np.asarray(joint.offset) + translation
             positions[:, i] = positions[:, p] + np.einsum("fij,fj->fi", world_rot[p], local)
             world_rot[i] = world_rot[p] @ rotations[i]
     k = joint_count
