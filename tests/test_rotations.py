@@ -117,6 +117,21 @@ def test_a_track_keeps_its_branch_across_90_degrees(order):
 
 
 @pytest.mark.parametrize("order", TAIT_BRYAN_ORDERS)
+def test_start_angles_choose_the_first_frames_branch_and_turn(order):
+    t = np.linspace(0.0, 1.0, 100)
+    angles = np.column_stack([150 + 60 * t, 100 + 50 * t, -170 - 30 * t])  # all on the other branch
+    q = scipy_quaternions(angles, order)
+    principal = np.unwrap(other_euler_branch(angles), period=360.0, axis=0)  # |b| < 90 from frame 0
+    assert np.allclose(quaternion_to_euler(q, order), principal, atol=1e-9)
+    assert np.allclose(quaternion_to_euler(q, order, start=angles[0]), angles, atol=1e-9)
+    assert np.allclose(quaternion_to_euler(q, order, start=angles[0] + 720), angles + 720, atol=1e-9)
+    wrapped = quaternion_to_euler(q, order, start=angles[0], unwrapped=False)
+    assert np.allclose(np.abs(wrap(wrapped - angles)), 0, atol=1e-9) and np.all(np.abs(wrapped) <= 180)
+    with pytest.raises(ValueError, match="start"):
+        quaternion_to_euler(q, order, start=[0.0, np.nan, 0.0])
+
+
+@pytest.mark.parametrize("order", TAIT_BRYAN_ORDERS)
 def test_smooth_tracks_through_gimbal_lock_stay_continuous(order):
     """Smooth random rotation paths that pass at 1e-9..1e-1 rad from a lock, or through it."""
     rng = np.random.default_rng(3)

@@ -97,13 +97,15 @@ def _order_axes(orders, joints: int) -> np.ndarray:
 
 
 def quaternion_to_euler(
-    quaternions, orders, *, unwrapped: bool = True, lock_tolerance: float = GIMBAL_LOCK_TOLERANCE
+    quaternions, orders, *, unwrapped: bool = True, start=None, lock_tolerance: float = GIMBAL_LOCK_TOLERANCE
 ) -> np.ndarray:
     """Back conversion of tracks (F, J, 4) — or one track (F, 4) — to Euler angles in degrees,
     (F, J, 3) or (F, 3), in each joint's order (a string for all joints, or one per joint).
 
-    Per frame the Tait–Bryan solution nearest the previous frame (the first frame takes
-    |middle| ≤ 90°); at gimbal lock the undetermined split of the outer angles is the one
+    Per frame the Tait–Bryan solution nearest the previous frame; the first frame takes
+    |middle| ≤ 90°, or with ``start`` — angles (J, 3) or (3,) in degrees, e.g. a source
+    recording's first frame, so that channel plots compare like with like — the branch and (when
+    unwrapped) the whole turn nearest them. At gimbal lock the undetermined split of the outer angles is the one
     nearest the previous frame (see ``kernels/euler``). ``unwrapped=False``: wrapped into
     [−180, 180), as written to files (§11). ``unwrapped=True`` (the curves for display and
     averaging, in ℝ): then Alg. 2's unwrapping — a whole turn added or taken at every wrap-around —
@@ -119,12 +121,19 @@ def quaternion_to_euler(
     if q.ndim != 3 or q.shape[-1] != 4:
         raise ValueError(f"quaternions must be (frames, joints, 4) or (frames, 4); got {np.shape(quaternions)}")
     axes = _order_axes(orders, q.shape[1])
+    begin = np.zeros((q.shape[1], 3)) if start is None else np.asarray(start, dtype=np.float64)
+    if begin.shape not in ((3,), (q.shape[1], 3)) or not np.all(np.isfinite(begin)):
+        raise ValueError(f"start must be finite angles (3,) or ({q.shape[1]}, 3); got {np.shape(start)}")
+    begin = np.broadcast_to(begin, (q.shape[1], 3))
     radians = tait_bryan_tracks_kernel(
-        np.ascontiguousarray(q), axes, float(lock_tolerance), np.empty(q.shape[:2] + (3,))
-    )
+        np.ascontiguousarray(q), axes, float(lock_tolerance), np.radians(begin), start is not None,
+        np.empty(q.shape[:2] + (3,)),
+    )  # fmt: skip
     degrees = wrap(np.degrees(radians))
     if unwrapped:
         degrees = np.unwrap(degrees, period=360.0, axis=0)
+        if start is not None:
+            degrees += 360.0 * np.round((begin - degrees[0]) / 360.0)
     return degrees[:, 0] if single else degrees
 
 
@@ -248,12 +257,13 @@ def recording_tracks(recording: Recording, frames: int | None = None) -> tuple[n
     return slerp_resample(quaternions, frames), linear_resample(translations, frames)
 
 
-def template_motion(skeleton: Skeleton, quaternions, translations, fallback=None) -> np.ndarray:
+def template_motion(skeleton: Skeleton, quaternions, translations, fallback=None, start=None) -> np.ndarray:
     """The motion matrix (L, channels) of a rotation-space template: every Tait–Bryan joint's
     channels from its quaternion track (L, J, 4) by :func:`quaternion_to_euler` (unwrapped, Alg. 2:
     the caller wraps at write time), the translation channels from ``translations`` (L, P), and
     every other column (joints averaged per channel) from ``fallback`` (L, channels), which is
-    required when the skeleton has such rotation channels."""
+    required when the skeleton has such rotation channels. ``start``: a motion row (channels,),
+    e.g. the reference recording's first frame, whose branch and turn the angles start nearest."""
     q = np.asarray(quaternions, dtype=np.float64)
     frames = q.shape[0]
     if q.shape != (frames, len(skeleton.joints), 4):
@@ -268,6 +278,7 @@ def template_motion(skeleton: Skeleton, quaternions, translations, fallback=None
     motion[:, translation_columns(skeleton)] = np.asarray(translations, dtype=np.float64).reshape(frames, -1)
     triples = [j for j in joints if j.tait_bryan]
     if triples:
-        angles = quaternion_to_euler(q[:, [j.index for j in triples]], [j.order for j in triples])
-        motion[:, np.array([j.columns for j in triples])] = angles
+        columns = np.array([j.columns for j in triples])
+        begin = None if start is None else np.asarray(start, dtype=np.float64)[columns]
+        motion[:, columns] = quaternion_to_euler(q[:, [j.index for j in triples]], [j.order for j in triples], start=begin)
     return motion

@@ -18,8 +18,8 @@ Gimbal lock: when |C, D| (b ≈ +90°) or |A, B| (b ≈ −90°) is below ``lock
 determined combination is kept and the change needed to reach it is shared equally between a
 and c (the least-squares split). Giving up the undetermined combination moves the rotation by at
 most 2√2·lock_tolerance radians (1e-12 → 1.6e-10°); the default is far above the rounding noise
-(~1e-16) of a quaternion built at exactly ±90°. The first frame takes |b| ≤ 90°, and at lock is
-split as if the previous frame were all zeros.
+(~1e-16) of a quaternion built at exactly ±90°. The first frame takes |b| ≤ 90°, or the branch
+nearest given start angles; at lock it is split as if those (or zeros) were the previous frame.
 
 Axes are 0, 1, 2 for x, y, z; angles are radians, wrapped into [−π, π).
 """
@@ -81,20 +81,25 @@ def _is_even(i, j, k):
 
 
 @njit(nogil=True, cache=True)
-def tait_bryan_tracks_kernel(q, axes, lock_tolerance, out):
+def tait_bryan_tracks_kernel(q, axes, lock_tolerance, start, use_start, out):
     """q (F, J, 4) unit quaternions, axes (J, 3) the intrinsic order of each joint; fills
-    out (F, J, 3) with the angles in that order, each frame on the branch nearest the previous."""
+    out (F, J, 3) with the angles in that order, each frame on the branch nearest the previous.
+    With ``use_start`` the first frame too is on the branch nearest start (J, 3)."""
     frames, joints = q.shape[0], q.shape[1]
     for joint in range(joints):
         i, j, k = axes[joint, 0], axes[joint, 1], axes[joint, 2]
         even = _is_even(i, j, k)
-        pa, pb, pc = 0.0, 0.0, 0.0  # previous frame, in the even order's angles
+        # the previous frame, in the even order's angles
+        if even:
+            pa, pb, pc = start[joint, 0], start[joint, 1], start[joint, 2]
+        else:
+            pa, pb, pc = -start[joint, 2], -start[joint, 1], -start[joint, 0]
         for f in range(frames):
             if even:
                 qi, qj, qk = q[f, joint, 1 + i], q[f, joint, 1 + j], q[f, joint, 1 + k]
             else:  # the conjugate in the reversed order k-j-i, whose angles are (−c, −b, −a)
                 qi, qj, qk = -q[f, joint, 1 + k], -q[f, joint, 1 + j], -q[f, joint, 1 + i]
-            pa, pb, pc = _even_order_angles(q[f, joint, 0], qi, qj, qk, pa, pb, pc, lock_tolerance, f > 0)
+            pa, pb, pc = _even_order_angles(q[f, joint, 0], qi, qj, qk, pa, pb, pc, lock_tolerance, use_start or f > 0)
             if even:
                 out[f, joint, 0], out[f, joint, 1], out[f, joint, 2] = pa, pb, pc
             else:
