@@ -267,6 +267,9 @@ def test_real_recordings_round_trip_through_a_written_template(dataset, tmp_path
         write_bvh(recording.with_motion(motion), tmp_path / "template.bvh")
         back = read_bvh(tmp_path / "template.bvh")
         assert np.max(geodesic_angle(joint_quaternions(back.skeleton, back.motion), q)) < 1e-6
+        started = template_motion(skeleton, q, translations, start=recording.motion[0])
+        assert np.allclose(started[0], recording.motion[0], atol=1e-9)  # the file's own branch and turn
+        assert np.max(geodesic_angle(joint_quaternions(skeleton, started), q)) < 1e-9
         per_joint = np.array([Rotation.from_euler(j.order, recording.motion[:, j.columns], degrees=True).as_quat()
                               for j in rotation_joints(skeleton)])  # fmt: skip
         assert np.max(geodesic_angle(q, np.moveaxis(per_joint, 0, 1)[..., [3, 0, 1, 2]])) < 1e-9

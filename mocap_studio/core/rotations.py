@@ -105,8 +105,8 @@ def quaternion_to_euler(
     Per frame the Tait–Bryan solution nearest the previous frame; the first frame takes
     |middle| ≤ 90°, or with ``start`` — angles (J, 3) or (3,) in degrees, e.g. a source
     recording's first frame, so that channel plots compare like with like — the branch and (when
-    unwrapped) the whole turn nearest them. At gimbal lock the undetermined split of the outer angles is the one
-    nearest the previous frame (see ``kernels/euler``). ``unwrapped=False``: wrapped into
+    unwrapped) the whole turn nearest them. At gimbal lock the undetermined split of the outer
+    angles is the one nearest the previous frame (see ``kernels/euler``). ``unwrapped=False``: wrapped into
     [−180, 180), as written to files (§11). ``unwrapped=True`` (the curves for display and
     averaging, in ℝ): then Alg. 2's unwrapping — a whole turn added or taken at every wrap-around —
     with the turn nearest the previous frame instead of Alg. 2's ±120° test. The two agree while
