@@ -107,6 +107,30 @@ def test_the_other_branch_is_the_same_rotation_for_every_order(order):
         assert np.min(geodesic_angle(scipy_quaternions(wrong, order), scipy_quaternions(tilted, order))) > 1.0
 
 
+def naive_branch_choice(q, order):
+    """The definition, frame by frame, from scipy's principal angles: keep frame 0's, then of the
+    two solutions the one with the smaller sum of squared wrapped differences to the previous."""
+    principal = Rotation.from_quat(q[:, [1, 2, 3, 0]]).as_euler(order, degrees=True)
+    chosen = [principal[0]]
+    for angles in principal[1:]:
+        candidates = (angles, other_euler_branch(angles))
+        chosen.append(min(candidates, key=lambda c: float(np.sum(wrap(c - chosen[-1]) ** 2))))
+    return np.array(chosen)
+
+
+@pytest.mark.parametrize("order", TAIT_BRYAN_ORDERS)
+def test_branch_choice_equals_the_naive_frame_by_frame_definition(order):
+    rng = np.random.default_rng(12)
+    steps = rng.normal(scale=0.15, size=(600, 3))  # a random walk of rotations, middle angle anywhere
+    q = np.empty((600, 4))
+    q[0] = scipy_quaternions(random_angles(rng, 1), order)[0]
+    for f in range(1, 600):
+        q[f] = quaternion_multiply(q[f - 1], expmap(steps[f]))
+    ours = quaternion_to_euler(q, order, unwrapped=False)
+    assert np.max(np.abs(wrap(ours - naive_branch_choice(q, order)))) < 1e-9
+    assert np.any(np.abs(ours[:, 1]) > 90.0)  # the walk did leave the principal branch
+
+
 @pytest.mark.parametrize("order", TAIT_BRYAN_ORDERS)
 def test_a_track_keeps_its_branch_across_90_degrees(order):
     t = np.linspace(0.0, 1.0, 300)
