@@ -58,3 +58,14 @@ MALFORMED = {
     "non-numeric OFFSET": replace("OFFSET 3 0 -2", "OFFSET 3 zero -2"),
     "missing Frames line": replace("Frames: 3\n", ""),
 }
+
+
+def nested_chain(depth: int, frames: int = 2) -> str:
+    """A valid BVH whose joints form one chain ``depth`` joints deep (J0 the root)."""
+    lines = ["HIERARCHY", "ROOT J0", "{", "OFFSET 0 0 0", "CHANNELS 3 Zrotation Xrotation Yrotation"]
+    for i in range(1, depth):
+        lines += [f"JOINT J{i}", "{", "OFFSET 0 0 1", "CHANNELS 3 Zrotation Xrotation Yrotation"]
+    lines += ["End Site", "{", "OFFSET 0 0 1", "}"] + ["}"] * depth
+    lines += ["MOTION", f"Frames: {frames}", "Frame Time: 0.01"]
+    lines += [" ".join(f"{(f + c) % 90}" for c in range(3 * depth)) for f in range(frames)]
+    return "\n".join(lines) + "\n"

@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 from mocap_studio.core.bvh import format_bvh, parse_bvh, read_bvh, write_bvh
 from mocap_studio.core.errors import BvhError
 
-from bvh_samples import MALFORMED, VALID
+from bvh_samples import MALFORMED, VALID, nested_chain
 
 
 def test_valid_file_structure():
@@ -96,6 +96,61 @@ def test_cli_info_exit_2_one_line_no_traceback(case, tmp_path):
     assert len(lines) == 1 and str(path) in lines[0]
     assert "Traceback" not in proc.stderr and proc.stdout == ""
 
+
+def test_utf8_byte_order_mark_is_read(tmp_path):
+    path = tmp_path / "bom.bvh"
+    path.write_bytes(b"\xef\xbb\xbf" + VALID.encode())
+    reference = parse_bvh(VALID)
+    for rec in (read_bvh(path), parse_bvh("\ufeff" + VALID)):
+        assert rec.skeleton == reference.skeleton
+        np.testing.assert_array_equal(rec.motion, reference.motion)
+
+
+def test_a_byte_order_mark_elsewhere_is_still_an_error():
+    with pytest.raises(BvhError) as info:
+        parse_bvh(VALID.replace("ROOT Hips", "\ufeffROOT Hips"), "x.bvh")
+    assert info.value.line == 2
+
+
+def test_duplicate_joint_name_names_the_line_and_the_name():
+    text = VALID.replace("JOINT Leg", "JOINT Chest")
+    with pytest.raises(BvhError) as info:
+        parse_bvh(text, "dup.bvh")
+    assert info.value.line == 15 and info.value.file == "dup.bvh"
+    assert "'Chest'" in info.value.message and "line 6" in info.value.message
+
+
+def test_a_skeleton_nested_a_thousand_joints_deep_round_trips(tmp_path):
+    rec = parse_bvh(nested_chain(1000), "deep.bvh")
+    assert len(rec.skeleton.joints) == 1000 and rec.skeleton.joints[999].parent == 998
+    write_bvh(rec, tmp_path / "deep.bvh")
+    back = read_bvh(tmp_path / "deep.bvh")
+    assert back.skeleton == rec.skeleton
+    np.testing.assert_array_equal(back.motion, rec.motion)
+
+
+@pytest.mark.parametrize(
+    "old, new, line, name",
+    [
+        ("1.5 2 3 11", "1.5 2 3 1e100", 29, "Hips.Rz"),  # an angle
+        ("1.5 2 3 11", "-1e7 2 3 11", 29, "Hips.Dx"),  # a translation
+        ("2 2 3 12 22 32 1 2 3 4 5 -6e-1", "2 2 3 12 22 32 1 2 3 4 5 -1.5e6", 30, "Leg.Rz"),
+    ],
+)
+def test_values_beyond_the_sane_range_are_an_error_naming_line_frame_and_channel(old, new, line, name):
+    with pytest.raises(BvhError) as info:
+        parse_bvh(VALID.replace(old, new), "big.bvh")
+    assert info.value.line == line and info.value.file == "big.bvh"
+    assert name in info.value.message and f"frame {line - 28}" in info.value.message
+    assert "1e+06" in info.value.message or "1e6" in info.value.message
+
+
+def test_the_sane_range_is_inclusive_and_covers_offsets():
+    rec = parse_bvh(VALID.replace("1.5 2 3 11", "1e6 2 3 -1e6"))
+    assert rec.motion[1, 0] == 1e6 and rec.motion[1, 3] == -1e6
+    with pytest.raises(BvhError) as info:
+        parse_bvh(VALID.replace("OFFSET 3 0 -2", "OFFSET 3 0 -2e9"), "x.bvh")
+    assert info.value.line == 17 and "OFFSET" in info.value.message
 
 _valid_bytes = VALID.encode()
 

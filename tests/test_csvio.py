@@ -52,3 +52,30 @@ def test_atomic_write_gives_the_usual_file_mode_and_leaves_nothing_on_error(tmp_
             fh.write("half")
             raise RuntimeError
     assert (tmp_path / "a.txt").read_text() == "x" and sorted(p.name for p in tmp_path.iterdir()) == ["a.txt"]
+
+
+def test_utf8_byte_order_mark_is_read(tmp_path):
+    rec = parse_bvh(VALID)
+    path = tmp_path / "bom.csv"
+    path.write_bytes(b"\xef\xbb\xbf" + format_csv(rec).encode())
+    np.testing.assert_allclose(read_csv(path, rec.skeleton).motion, rec.motion, atol=1e-6)
+
+
+def test_values_beyond_the_sane_range_name_line_and_column(tmp_path):
+    rec = parse_bvh(VALID)
+    rec.motion[2, 7] = 1e100
+    path = tmp_path / "big.csv"
+    path.write_text(format_csv(rec, precision=1))
+    with pytest.raises(CsvError) as info:
+        read_csv(path, rec.skeleton)
+    assert info.value.line == 4 and rec.channel_names[7] in info.value.message
+    assert "1e+06" in info.value.message
+
+
+def test_undecodable_bytes_name_the_line(tmp_path):
+    rec = parse_bvh(VALID)
+    path = tmp_path / "latin.csv"
+    path.write_bytes(format_csv(rec).encode().replace(b"0.020000", b"0.02\xe9", 1))
+    with pytest.raises(CsvError) as info:
+        read_csv(path, rec.skeleton)
+    assert info.value.line == 3 and "UTF-8" in info.value.message

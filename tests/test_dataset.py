@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
-from mocap_studio.core.dataset import load_group, scan_dataset
+from mocap_studio.core.dataset import dataset_summary, load_group, scan_dataset
 
 from bvh_samples import MALFORMED, VALID
 
@@ -79,3 +81,94 @@ def test_info_json_on_a_file(tmp_path):
 def test_info_on_missing_path_is_one_line_exit_2(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "mocap_studio", "info", str(tmp_path / "nope")], capture_output=True, text=True)
     assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1 and "Traceback" not in proc.stderr
+
+
+def test_a_symlinked_group_folder_is_followed_and_a_cycle_is_listed_not_walked(tmp_path):
+    elsewhere = tmp_path / "elsewhere" / "kick"
+    write(elsewhere / "s0.bvh", VALID)
+    write(elsewhere / "s1.bvh", other_motion(1))
+    root = tmp_path / "data"
+    write(root / "punch" / "p0.bvh", VALID)
+    (root / "linked kick").symlink_to(elsewhere, target_is_directory=True)
+    (root / "punch" / "again").symlink_to(root / "punch", target_is_directory=True)  # a cycle
+    (root / "alias").symlink_to(root / "punch", target_is_directory=True)  # the same folder twice
+    dataset = scan_dataset(root)
+    assert [g.path for g in dataset.groups] == ["linked kick", "punch"]
+    assert [r.source.name for r in dataset.group("linked kick").recordings] == ["s0.bvh", "s1.bvh"]
+    skipped = {s.file: s.message for s in dataset.skipped}
+    assert set(skipped) == {"alias", "punch/again"}
+    assert all("'punch'" in message for message in skipped.values())
+    summary = dataset_summary(dataset)
+    assert {s["file"] for s in summary["skipped"]} == {"alias", "punch/again"}
+
+
+def test_the_real_folder_wins_over_a_link_to_it_whatever_the_order(tmp_path):
+    write(tmp_path / "zz real" / "s0.bvh", VALID)
+    (tmp_path / "aa link").symlink_to(tmp_path / "zz real", target_is_directory=True)
+    dataset = scan_dataset(tmp_path)
+    assert [g.path for g in dataset.groups] == ["zz real"]
+    assert [s.file for s in dataset.skipped] == ["aa link"]
+
+
+def test_a_dangling_bvh_link_is_listed_as_an_error_of_its_group(tmp_path):
+    write(tmp_path / "g" / "s0.bvh", VALID)
+    write(tmp_path / "g" / "s1.bvh", other_motion(1))
+    (tmp_path / "g" / "s2.bvh").symlink_to(tmp_path / "gone" / "s2.bvh")
+    (tmp_path / "only links").mkdir()
+    (tmp_path / "only links" / "x.bvh").symlink_to(tmp_path / "nowhere.bvh")
+    dataset = scan_dataset(tmp_path)
+    assert [g.path for g in dataset.groups] == ["g", "only links"]
+    group = dataset.group("g")
+    assert [r.source.name for r in group.recordings] == ["s0.bvh", "s1.bvh"]
+    assert [f.name for f in group.files] == ["s0.bvh", "s1.bvh", "s2.bvh"]
+    (error,) = group.errors
+    assert error.file == "g/s2.bvh" and "broken link" in error.message and "gone" in error.message
+    assert dataset.group("only links").errors[0].file == "only links/x.bvh"
+
+
+def _non_utf8_dataset(tmp_path):
+    root = os.fsdecode(os.fsencode(tmp_path) + b"/data\xe9set")
+    group = os.path.join(root, os.fsdecode(b"caf\xe9 kick"))
+    write(Path(group) / "s0.bvh", VALID)
+    write(Path(group) / "s1.bvh", other_motion(1))
+    write(Path(group) / os.fsdecode(b"s\xff2.bvh"), other_motion(2))
+    write(Path(group) / "bad.bvh", MALFORMED["non-numeric value"])
+    return Path(root)
+
+
+def test_non_utf8_folder_and_file_names_are_shown_with_escaped_bytes(tmp_path):
+    dataset = scan_dataset(_non_utf8_dataset(tmp_path))
+    (group,) = dataset.groups
+    assert group.path == "caf\\xe9 kick" and group.name == "caf\\xe9 kick"
+    assert [group.relative(r.source) for r in group.recordings] == [
+        "caf\\xe9 kick/s0.bvh", "caf\\xe9 kick/s1.bvh", "caf\\xe9 kick/s\\xff2.bvh"
+    ]
+    assert group.errors[0].file == "caf\\xe9 kick/bad.bvh"
+    text = json.dumps(dataset_summary(dataset), ensure_ascii=False)
+    text.encode("utf-8")  # no lone surrogate anywhere
+    assert "data\\\\xe9set" in text
+    assert dataset.group("caf\\xe9 kick") is group
+
+
+def test_non_utf8_dataset_scanned_listed_and_averaged_by_the_cli(tmp_path):
+    root = _non_utf8_dataset(tmp_path)
+    (root / "caf\udce9 kick" / "bad.bvh").unlink()
+    env = {**os.environ, "PYTHONIOENCODING": "utf-8"}  # a strict stdout, as under most UTF-8 locales
+
+    def cli(*args):
+        proc = subprocess.run([sys.executable, "-m", "mocap_studio", *args], capture_output=True, text=True,
+                              env=env, cwd=tmp_path, errors="replace")
+        assert "Traceback" not in proc.stderr, proc.stderr
+        return proc
+
+    assert cli("info", str(root)).returncode == 0
+    assert "caf\\xe9 kick" in cli("info", str(root)).stdout
+    assert json.loads(cli("info", str(root), "--json").stdout)["groups"][0]["path"] == "caf\\xe9 kick"
+    proc = cli("info", str(root / "caf\udce9 kick" / "s\udcff2.bvh"))
+    assert proc.returncode == 0 and "s\\xff2.bvh" in proc.stdout
+    proc = cli("average", str(root), "--method", "la", "--out", "out", "--report", "r.json", "--quiet")
+    assert proc.returncode == 0
+    report = json.loads((tmp_path / "r.json").read_text(encoding="utf-8"))
+    assert report["groups"][0]["path"] == "caf\\xe9 kick"
+    assert (tmp_path / "out" / "caf\\xe9 kick" / "template_la.bvh").is_file()
+    assert cli("evaluate", "r.json", "--figures", "figs").returncode == 0

@@ -7,10 +7,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
 
 from mocap_studio.core.la import LocalLevelFit, fit_local_level, la_average, la_average_many
 from mocap_studio.kernels.kalman import local_level_loglik, local_level_smooth
 
+from fuzz_support import fuzz_examples
 from test_kalman import LocalLevelSM  # noqa: E402  (same oracle model)
 
 DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data"
@@ -101,3 +105,66 @@ def test_many_and_alias():
         assert fits[c].q == single.q
     fits = la_average_many(stack, shared_variance=False)
     assert all(f.h.shape == (4,) for f in fits)
+
+
+def _assert_sane_fit(z, fit):
+    lo, hi = float(np.min(z)), float(np.max(z))
+    slack = 1e-9 * max(abs(lo), abs(hi))
+    assert np.all(np.isfinite(fit.mean)) and np.all(np.isfinite(fit.var)) and np.all(fit.var >= 0)
+    # the smoothed state is a weighted mean of the observations with non-negative weights
+    assert np.all(fit.mean >= lo - slack) and np.all(fit.mean <= hi + slack)
+    assert np.isfinite(fit.q) and fit.q >= 0 and np.all(np.isfinite(fit.h)) and np.all(fit.h >= 0)
+    assert not np.isnan(fit.loglik)
+
+
+@pytest.mark.parametrize("shared", [True, False])
+def test_one_value_of_1e100_does_not_break_the_fit(shared):
+    z = _data(4, 60, 5)
+    z[17, 2] = 1e100
+    _assert_sane_fit(z, fit_local_level(z, shared_variance=shared))
+
+
+@pytest.mark.parametrize("scale", [1e-300, 1e-150, 1e150, 1e300])
+@pytest.mark.parametrize("shared", [True, False])
+def test_extreme_but_finite_scales(scale, shared):
+    z = _data(5, 40, 3) * scale
+    fit = fit_local_level(z, shared_variance=shared)
+    _assert_sane_fit(z, fit)
+    # the model is scale-equivariant: the same fit as on ordinary numbers, scaled
+    plain = fit_local_level(z / scale, shared_variance=shared)
+    np.testing.assert_allclose(fit.mean / scale, plain.mean, rtol=1e-6, atol=1e-9 * np.ptp(plain.mean))
+
+
+@pytest.mark.parametrize("shape", [(2, 2), (1, 2), (2, 1), (1, 1), (3, 2)])
+def test_tiny_groups(shape):
+    z = np.arange(1.0, 1.0 + np.prod(shape)).reshape(shape) ** 2
+    for shared in (True, False):
+        _assert_sane_fit(z, fit_local_level(z, shared_variance=shared))
+
+
+finite = st.floats(allow_nan=False, allow_infinity=False)
+
+
+@settings(max_examples=fuzz_examples(150), deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    arrays(np.float64, st.tuples(st.integers(1, 30), st.integers(1, 6)), elements=finite),
+    st.booleans(),
+)
+def test_never_raises_for_finite_input(z, shared):
+    _assert_sane_fit(z, fit_local_level(z, shared_variance=shared))
+
+
+@settings(max_examples=fuzz_examples(100), deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    st.integers(0, 2**32 - 1),
+    st.integers(2, 40),
+    st.integers(2, 6),
+    st.sampled_from([1e-200, 1e-8, 1.0, 1e6, 1e100, 1e200]),
+    st.lists(st.tuples(st.integers(0, 10**6), finite), max_size=3),
+    st.booleans(),
+)
+def test_never_raises_on_real_shaped_series_with_outliers(seed, length, k, scale, outliers, shared):
+    z = _data(seed % 1000, length, k) * scale
+    for position, value in outliers:
+        z.flat[position % z.size] = value
+    _assert_sane_fit(z, fit_local_level(z, shared_variance=shared))
