@@ -1,7 +1,9 @@
 """BVH reading and writing.
 
 The hierarchy is parsed line by line (it is small and errors must name the line); the motion block,
-which is nearly all of a file, is converted to floats by numpy in one call.
+which is nearly all of a file, is converted to floats by numpy in one call. A UTF-8 byte-order mark
+at the start is skipped; values beyond ``VALUE_LIMIT`` (see ``recording.py``) are an error. Reading
+and writing are iterative, so a hierarchy of any depth round-trips.
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ import numpy as np
 
 from .atomic import atomic_write_text
 from .errors import BvhError
-from .recording import DEFAULT_FRAME_TIME, Recording
+from .recording import DEFAULT_FRAME_TIME, VALUE_LIMIT, Recording, first_value_beyond_limit
 from .skeleton import BVH_TO_SHORT, SHORT_TO_BVH, Joint, Skeleton
 
 _FRAMES_RE = re.compile(r"^Frames\s*:\s*(\S+)\s*$", re.IGNORECASE)
@@ -36,7 +38,7 @@ def _decode(data: bytes, path) -> str:
     if nul >= 0:
         raise BvhError("binary content (NUL byte), not a BVH text file", path, data.count(b"\n", 0, nul) + 1)
     try:
-        return data.decode("utf-8")
+        return data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
         line = data.count(b"\n", 0, exc.start) + 1
         raise BvhError("binary or non-UTF-8 content, not a BVH text file", path, line) from None
@@ -57,7 +59,7 @@ class _OpenBlock:
 def parse_bvh(text: str, source: str | Path | None = None) -> Recording:
     src = Path(source) if source is not None else None
     where = str(source) if source is not None else "<bvh>"
-    lines = text.splitlines()
+    lines = text.removeprefix("\ufeff").splitlines()
     if not any(line.strip() for line in lines):
         raise BvhError("empty file", where)
 
@@ -69,7 +71,7 @@ def parse_bvh(text: str, source: str | Path | None = None) -> Recording:
     skeleton = _parse_hierarchy(lines, motion_line, where)
     if motion_line is None:
         raise BvhError("no MOTION section", where, len(lines))
-    motion, frame_time, warnings = _parse_motion(lines, motion_line, skeleton.channel_count, where)
+    motion, frame_time, warnings = _parse_motion(lines, motion_line, skeleton, where)
     return Recording(skeleton=skeleton, frame_time=frame_time, motion=motion, source=src, warnings=warnings)
 
 
@@ -80,6 +82,7 @@ def _parse_hierarchy(lines: list[str], motion_line: int | None, where: str) -> S
     pending: _OpenBlock | None = None
     seen_header = False
     root_done = False
+    line_of_name: dict[str, int] = {}
 
     def fail(msg, i):
         raise BvhError(msg, where, i + 1)
@@ -107,8 +110,11 @@ def _parse_hierarchy(lines: list[str], motion_line: int | None, where: str) -> S
                 fail("more than one ROOT, or ROOT inside a joint", i)
             if upper == "JOINT" and (not stack or stack[-1].kind == "End Site"):
                 fail("JOINT outside a ROOT or inside an End Site (unbalanced braces?)", i)
-            parent = stack[-1] if stack else None
-            pending = _OpenBlock(upper, " ".join(tokens[1:]), i, parent)
+            name = " ".join(tokens[1:])
+            if name in line_of_name:
+                fail(f"joint name {name!r} is used twice (first on line {line_of_name[name]})", i)
+            line_of_name[name] = i + 1
+            pending = _OpenBlock(upper, name, i, stack[-1] if stack else None)
         elif upper == "END":
             if len(tokens) < 2 or tokens[1].upper() != "SITE":
                 fail(f"expected 'End Site', found {' '.join(tokens)!r}", i)
@@ -222,10 +228,49 @@ def _number(token: str, what: str, where, i) -> float:
         raise BvhError(f"{what} {token!r} is not a number", where, i + 1) from None
     if not np.isfinite(value):
         raise BvhError(f"{what} {token!r} is not finite", where, i + 1)
+    if abs(value) > VALUE_LIMIT:
+        raise BvhError(f"{what} {token!r} is beyond ±{VALUE_LIMIT:g}, the sane range of a length", where, i + 1)
     return value
 
 
-def _parse_motion(lines: list[str], motion_line: int, channels: int, where):
+def _parse_motion(lines: list[str], motion_line: int, skeleton: Skeleton, where):
+    declared, frames_line, frame_time, warnings, first = _parse_motion_header(lines, motion_line, where)
+    # Blank lines between frames carry nothing; keep each frame's line number for errors.
+    rows, numbers = [], []
+    for k in range(first, len(lines)):
+        row = lines[k].split()
+        if row:
+            rows.append(row)
+            numbers.append(k + 1)
+    channels = skeleton.channel_count
+    lengths = np.fromiter((len(r) for r in rows), dtype=np.int64, count=len(rows))
+    bad = np.flatnonzero(lengths != channels)
+    if bad.size:
+        k = int(bad[0])
+        raise BvhError(
+            f"frame line has {lengths[k]} values, expected {channels} (one per channel)", where, numbers[k]
+        )
+    if len(rows) != declared:
+        raise BvhError(
+            f"'Frames: {declared}' but {len(rows)} frame lines follow (truncated file?)", where, frames_line + 1
+        )
+    if channels == 0:
+        motion = np.zeros((declared, 0))
+    else:
+        try:
+            motion = np.array(rows, dtype=np.float64) if rows else np.zeros((0, channels))
+        except ValueError:
+            raise _non_numeric(rows, numbers, where) from None
+    finite = np.isfinite(motion)
+    if not finite.all():
+        k, c = (int(v) for v in np.argwhere(~finite)[0])
+        raise BvhError(f"value {rows[k][c]!r} in column {c + 1} is not finite", where, numbers[k])
+    _check_range(motion, skeleton, numbers, where)
+    return motion, frame_time, warnings
+
+
+def _parse_motion_header(lines: list[str], motion_line: int, where):
+    """'Frames: N' and 'Frame Time: T': (N, its line index, T, warnings, index of the first frame line)."""
     warnings: list[str] = []
     i = motion_line + 1
     n = len(lines)
@@ -264,37 +309,19 @@ def _parse_motion(lines: list[str], motion_line: int, channels: int, where):
     elif frame_time <= 0:
         warnings.append(f"Frame Time {frame_time:g} is not positive; using {DEFAULT_FRAME_TIME} s (100 Hz)")
         frame_time = DEFAULT_FRAME_TIME
+    return declared, frames_line, frame_time, warnings, i
 
-    # Blank lines between frames carry nothing; keep each frame's line number for errors.
-    rows, numbers = [], []
-    for k in range(i, n):
-        row = lines[k].split()
-        if row:
-            rows.append(row)
-            numbers.append(k + 1)
-    lengths = np.fromiter((len(r) for r in rows), dtype=np.int64, count=len(rows))
-    bad = np.flatnonzero(lengths != channels)
-    if bad.size:
-        k = int(bad[0])
+
+def _check_range(motion: np.ndarray, skeleton: Skeleton, numbers: list[int], where) -> None:
+    found = first_value_beyond_limit(motion)
+    if found is not None:
+        k, c = found
         raise BvhError(
-            f"frame line has {lengths[k]} values, expected {channels} (one per channel)", where, numbers[k]
+            f"value {motion[k, c]:g} of {skeleton.channel_names[c]} (column {c + 1}) in frame {k} (from 0) "
+            f"is beyond ±{VALUE_LIMIT:g}, the sane range of angles and positions",
+            where,
+            numbers[k],
         )
-    if len(rows) != declared:
-        raise BvhError(
-            f"'Frames: {declared}' but {len(rows)} frame lines follow (truncated file?)", where, frames_line + 1
-        )
-    if channels == 0:
-        motion = np.zeros((declared, 0))
-    else:
-        try:
-            motion = np.array(rows, dtype=np.float64) if rows else np.zeros((0, channels))
-        except ValueError:
-            raise _non_numeric(rows, numbers, where) from None
-    finite = np.isfinite(motion)
-    if not finite.all():
-        k, c = (int(v) for v in np.argwhere(~finite)[0])
-        raise BvhError(f"value {rows[k][c]!r} in column {c + 1} is not finite", where, numbers[k])
-    return motion, frame_time, warnings
 
 
 def _non_numeric(rows, numbers, where) -> BvhError:
@@ -309,36 +336,7 @@ def _non_numeric(rows, numbers, where) -> BvhError:
 
 def format_bvh(recording: Recording, precision: int = 6) -> str:
     """The BVH text of a recording: tabs for indentation, one frame a line."""
-    skeleton = recording.skeleton
-    children: dict[int, list[int]] = {i: [] for i in range(len(skeleton.joints))}
-    for i, joint in enumerate(skeleton.joints):
-        if joint.parent >= 0:
-            children[joint.parent].append(i)
-    out = ["HIERARCHY"]
-
-    def fmt(values):
-        # offsets keep every digit they were read with (1.87007e-05 must not become 1.9e-05)
-        return " ".join(_fmt_exact(v) for v in values)
-
-    def emit(index: int, depth: int):
-        joint = skeleton.joints[index]
-        pad = "\t" * depth
-        out.append(f"{pad}{'ROOT' if joint.parent < 0 else 'JOINT'} {joint.name}")
-        out.append(f"{pad}{{")
-        out.append(f"{pad}\tOFFSET {fmt(joint.offset)}")
-        if joint.channels:
-            names = " ".join(SHORT_TO_BVH[c] for c in joint.channels)
-            out.append(f"{pad}\tCHANNELS {len(joint.channels)} {names}")
-        for child in children[index]:
-            emit(child, depth + 1)
-        for site in joint.end_sites:
-            out.append(f"{pad}\tEnd Site")
-            out.append(f"{pad}\t{{")
-            out.append(f"{pad}\t\tOFFSET {fmt(site)}")
-            out.append(f"{pad}\t}}")
-        out.append(f"{pad}}}")
-
-    emit(0, 0)
+    out = ["HIERARCHY", *_hierarchy_lines(recording.skeleton)]
     out.append("MOTION")
     out.append(f"Frames: {recording.frames}")
     out.append(f"Frame Time: {_fmt_number(recording.frame_time, 9)}")
@@ -348,6 +346,44 @@ def format_bvh(recording: Recording, precision: int = 6) -> str:
     if recording.frames and recording.motion.shape[1]:
         np.savetxt(buffer, recording.motion, fmt=f"%.{precision}f", delimiter=" ")
     return buffer.getvalue()
+
+
+# Deeper blocks are written at this indentation: readers ignore it, and a pathological chain of
+# thousands of joints would otherwise cost depth² tabs.
+_MAX_INDENT = 64
+
+
+def _hierarchy_lines(skeleton: Skeleton) -> list[str]:
+    """Pre-order walk with an explicit stack (a recursive one fails on a 1000-joint-deep chain)."""
+    children: dict[int, list[int]] = {i: [] for i in range(len(skeleton.joints))}
+    for i, joint in enumerate(skeleton.joints):
+        if joint.parent >= 0:
+            children[joint.parent].append(i)
+    out: list[str] = []
+    stack: list[tuple[int, int, bool]] = [(0, 0, False)]  # (joint, depth, its children are written)
+    while stack:
+        index, depth, closing = stack.pop()
+        joint = skeleton.joints[index]
+        pad = "\t" * min(depth, _MAX_INDENT)
+        inner = "\t" * min(depth + 1, _MAX_INDENT)
+        if closing:
+            for site in joint.end_sites:
+                out += [f"{inner}End Site", f"{inner}{{", f"{inner}\tOFFSET {_fmt_offset(site)}", f"{inner}}}"]
+            out.append(f"{pad}}}")
+            continue
+        out.append(f"{pad}{'ROOT' if joint.parent < 0 else 'JOINT'} {joint.name}")
+        out.append(f"{pad}{{")
+        # offsets keep every digit they were read with (1.87007e-05 must not become 1.9e-05)
+        out.append(f"{inner}OFFSET {_fmt_offset(joint.offset)}")
+        if joint.channels:
+            out.append(f"{inner}CHANNELS {len(joint.channels)} {' '.join(SHORT_TO_BVH[c] for c in joint.channels)}")
+        stack.append((index, depth, True))
+        stack.extend((child, depth + 1, False) for child in reversed(children[index]))
+    return out
+
+
+def _fmt_offset(values) -> str:
+    return " ".join(_fmt_exact(v) for v in values)
 
 
 def _fmt_number(value: float, digits: int = 6) -> str:

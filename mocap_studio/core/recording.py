@@ -11,6 +11,23 @@ from .skeleton import Skeleton
 
 DEFAULT_FRAME_TIME = 0.01  # the suit records at 100 Hz
 
+# The sane range of a recorded value: |value| <= VALUE_LIMIT for every motion channel and offset.
+# Angles are degrees (1e6° is 2,800 turns, far beyond any unwrapped motion); positions are the
+# file's lengths (mm, cm, m or inches: 1e6 of any is a kilometre or more, beyond any capture
+# volume). A value beyond it cannot come from a suit, overflows the averaging's squares and sums
+# and throws the 3D view off, so the readers reject the file, naming line, frame and channel:
+# the error belongs to that recording, not to the group or the run that averages it.
+VALUE_LIMIT = 1e6
+
+
+def first_value_beyond_limit(values: np.ndarray) -> tuple[int, int] | None:
+    """(row, column) of the first |value| > VALUE_LIMIT in row order, or None."""
+    beyond = np.abs(values) > VALUE_LIMIT
+    if not beyond.any():
+        return None
+    row, column = np.argwhere(beyond)[0]
+    return int(row), int(column)
+
 
 @dataclass
 class Recording:
