@@ -9,7 +9,7 @@ import numpy as np
 
 from .atomic import atomic_write_text
 from .errors import CsvError
-from .recording import DEFAULT_FRAME_TIME, Recording
+from .recording import DEFAULT_FRAME_TIME, VALUE_LIMIT, Recording, first_value_beyond_limit
 from .skeleton import Skeleton
 
 
@@ -29,11 +29,7 @@ def write_csv(recording: Recording, path: str | Path, precision: int = 6) -> Non
 def read_csv_table(path: str | Path) -> tuple[list[str], np.ndarray]:
     """Header (channel names, without Time) and values (frames, 1 + channels), Time first."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise CsvError(f"cannot read file: {exc}", path) from None
-    lines = text.splitlines()
+    lines = _read_lines(path)
     if not lines or not lines[0].strip():
         raise CsvError("empty file", path, 1)
     header = [h.strip() for h in lines[0].split(",")]
@@ -67,7 +63,30 @@ def read_csv_table(path: str | Path) -> tuple[list[str], np.ndarray]:
     if bad.any():
         k, c = np.argwhere(bad)[0]
         raise CsvError(f"value in column {header[c]!r} is not finite", path, numbers[k])
+    found = first_value_beyond_limit(values[:, 1:])
+    if found is not None:
+        k, c = found
+        raise CsvError(
+            f"value {values[k, c + 1]:g} in column {names[c]!r} is beyond ±{VALUE_LIMIT:g}, "
+            "the sane range of angles and positions",
+            path,
+            numbers[k],
+        )
     return names, values
+
+
+def _read_lines(path: Path) -> list[str]:
+    """The file's lines, a leading UTF-8 byte-order mark dropped."""
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise CsvError(f"cannot read file: {exc.strerror or exc}", path) from None
+    if b"\x00" in data:
+        raise CsvError("binary content (NUL byte), not a CSV text file", path, data.count(b"\n", 0, data.index(b"\x00")) + 1)
+    try:
+        return data.decode("utf-8-sig").splitlines()
+    except UnicodeDecodeError as exc:
+        raise CsvError("binary or non-UTF-8 content, not a CSV text file", path, data.count(b"\n", 0, exc.start) + 1) from None
 
 
 def read_csv(path: str | Path, skeleton: Skeleton) -> Recording:
