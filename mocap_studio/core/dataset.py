@@ -1,4 +1,17 @@
-"""A dataset is a folder tree; every folder that holds recordings is a technique group (SPEC §1)."""
+"""A dataset is a folder tree; every folder that holds recordings is a technique group (SPEC §1).
+
+Folders whose name starts with "." are not scanned. A symlinked folder is followed, once: every
+folder is scanned at most once (by device and inode), real folders before links, so a link that
+leads back to a folder already scanned (a cycle, or a second way to the same folder) is listed in
+``Dataset.skipped`` with the folder it leads to, and so is a folder that cannot be listed. A
+``.bvh`` link whose target is missing is an error of its group, like an unreadable file.
+
+Names: ``TechniqueGroup.path``, ``TechniqueGroup.relative()`` and every ``FileError.file`` are
+relative to the dataset root, "/"-separated and always valid Unicode: bytes of a name that are not
+UTF-8 are written ``\\xNN`` (see ``errors.printable``), so reports, JSON and messages can hold
+them. The files themselves are reached through the ``Path`` objects (``directory``, ``files``,
+``Recording.source``), which keep the original bytes.
+"""
 
 from __future__ import annotations
 
@@ -9,7 +22,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .bvh import read_bvh
-from .errors import MocapInputError
+from .errors import MocapInputError, printable
 from .recording import Recording
 
 RECORDING_SUFFIXES = (".bvh",)
@@ -46,21 +59,25 @@ class TechniqueGroup:
     @property
     def path(self) -> str:
         """Relative to the dataset root, "/"-separated ("." when the root itself is the group)."""
-        rel = self.directory.relative_to(self.root).as_posix()
-        return rel or "."
+        return _relative(self.directory, self.root)
 
     @property
     def name(self) -> str:
-        return self.directory.name
+        return printable(self.directory.name)
 
     def relative(self, file: Path) -> str:
-        return file.relative_to(self.root).as_posix()
+        return _relative(file, self.root)
+
+
+def _relative(path: Path, root: Path) -> str:
+    return printable(path.relative_to(root).as_posix()) or "."
 
 
 @dataclass
 class Dataset:
     root: Path
     groups: list[TechniqueGroup]
+    skipped: list[FileError] = field(default_factory=list)  # folders not scanned, with the reason
 
     def group(self, path: str) -> TechniqueGroup:
         for group in self.groups:
@@ -70,26 +87,100 @@ class Dataset:
 
 
 def find_group_directories(root: Path) -> list[Path]:
-    found = []
-    for directory, subdirs, files in os.walk(root):
-        subdirs[:] = sorted((d for d in subdirs if not d.startswith(".")), key=natural_key)
-        if any(f.lower().endswith(RECORDING_SUFFIXES) for f in files):
-            found.append(Path(directory))
-    return sorted(found, key=lambda p: natural_key(p.relative_to(root).as_posix()))
+    return _scan_folders(Path(root))[0]
+
+
+def _scan_folders(root: Path) -> tuple[list[Path], list[FileError]]:
+    """The folders holding recordings, and the folders not scanned with why (module docstring)."""
+    groups: list[Path] = []
+    skipped: list[FileError] = []
+    seen: dict[tuple[int, int], Path] = {}
+    links: list[Path] = []  # symlinked folders, followed once every real folder is scanned
+    queue = [root]
+    _first_visit(root, seen, skipped, root)
+    while queue or links:
+        if not queue:
+            link = links.pop(0)
+            if _first_visit(link, seen, skipped, root):
+                queue.append(link)
+            continue
+        folder = queue.pop()
+        try:
+            entries = list(os.scandir(folder))
+        except OSError as exc:
+            skipped.append(FileError(_relative(folder, root), f"cannot list the folder: {exc.strerror or exc}"))
+            continue
+        holds_recordings = False
+        for entry in entries:
+            if _is_folder(entry):
+                if entry.name.startswith("."):
+                    continue
+                if entry.is_symlink():
+                    links.append(Path(entry.path))
+                elif _first_visit(Path(entry.path), seen, skipped, root):
+                    queue.append(Path(entry.path))
+            elif entry.name.lower().endswith(RECORDING_SUFFIXES):
+                holds_recordings = True
+        if holds_recordings:
+            groups.append(folder)
+    groups.sort(key=lambda folder: natural_key(folder.relative_to(root).as_posix()))
+    return groups, sorted(skipped, key=lambda error: natural_key(error.file))
+
+
+def _is_folder(entry: os.DirEntry) -> bool:
+    try:
+        return entry.is_dir()  # follows a link
+    except OSError:
+        return False
+
+
+def _first_visit(folder: Path, seen: dict, skipped: list[FileError], root: Path) -> bool:
+    """True the first time a folder is reached; otherwise lists it in skipped with the first path."""
+    try:
+        info = os.stat(folder)
+    except OSError as exc:
+        skipped.append(FileError(_relative(folder, root), f"cannot open the folder: {exc.strerror or exc}"))
+        return False
+    key = (info.st_dev, info.st_ino)
+    if key in seen:
+        first = _relative(seen[key], root)
+        skipped.append(FileError(_relative(folder, root), f"leads to the folder {first!r}, already scanned: not scanned again"))
+        return False
+    seen[key] = folder
+    return True
+
+
+def _recording_files(directory: Path) -> list[Path]:
+    """Every .bvh entry that is not a folder: files, and links whether or not their target exists."""
+    files = []
+    try:
+        entries = list(os.scandir(directory))
+    except OSError as exc:
+        raise MocapInputError(f"cannot list the folder: {exc.strerror or exc}", directory) from None
+    for entry in entries:
+        if entry.name.lower().endswith(RECORDING_SUFFIXES) and not _is_folder(entry):
+            files.append(Path(entry.path))
+    return sorted(files, key=lambda p: natural_key(p.name))
+
+
+def _broken_link(file: Path) -> str | None:
+    if file.is_symlink() and not file.exists():
+        return f"broken link: its target {printable(os.readlink(file))} does not exist"
+    return None
 
 
 def load_group(directory: str | Path, root: str | Path | None = None) -> TechniqueGroup:
     """Read every recording of one folder; unreadable or mismatched files become errors, not stops."""
     directory = Path(directory)
     root = Path(root) if root is not None else directory
-    files = sorted(
-        (p for p in directory.iterdir() if p.is_file() and p.suffix.lower() in RECORDING_SUFFIXES),
-        key=lambda p: natural_key(p.name),
-    )
-    group = TechniqueGroup(root=root, directory=directory, files=files)
+    group = TechniqueGroup(root=root, directory=directory, files=_recording_files(directory))
     digests: dict[str, str] = {}
-    for file in files:
+    for file in group.files:
         rel = group.relative(file)
+        broken = _broken_link(file)
+        if broken is not None:
+            group.errors.append(FileError(rel, broken))
+            continue
         try:
             recording = read_bvh(file)
         except MocapInputError as exc:
@@ -114,7 +205,8 @@ def scan_dataset(root: str | Path) -> Dataset:
     root = Path(root)
     if not root.is_dir():
         raise MocapInputError("not a folder", root)
-    return Dataset(root=root, groups=[load_group(d, root) for d in find_group_directories(root)])
+    directories, skipped = _scan_folders(root)
+    return Dataset(root=root, groups=[load_group(d, root) for d in directories], skipped=skipped)
 
 
 def recording_summary(recording: Recording, name: str) -> dict:
@@ -136,12 +228,16 @@ def group_summary(group: TechniqueGroup) -> dict:
 
 
 def dataset_summary(dataset: Dataset) -> dict:
-    return {"root": str(dataset.root), "groups": [group_summary(g) for g in dataset.groups]}
+    return {
+        "root": printable(dataset.root),
+        "groups": [group_summary(g) for g in dataset.groups],
+        "skipped": [s.to_json() for s in dataset.skipped],
+    }
 
 
 def file_summary(recording: Recording, name: str) -> dict:
     return {
-        "file": name,
+        "file": printable(name),
         "frames": recording.frames,
         "frame_time": recording.frame_time,
         "joints": recording.skeleton.joint_names,
