@@ -110,10 +110,13 @@ def test_many_and_alias():
 def _assert_sane_fit(z, fit):
     lo, hi = float(np.min(z)), float(np.max(z))
     slack = 1e-9 * max(abs(lo), abs(hi))
-    assert np.all(np.isfinite(fit.mean)) and np.all(np.isfinite(fit.var)) and np.all(fit.var >= 0)
+    assert np.all(np.isfinite(fit.mean))
     # the smoothed state is a weighted mean of the observations with non-negative weights
     assert np.all(fit.mean >= lo - slack) and np.all(fit.mean <= hi + slack)
-    assert np.isfinite(fit.q) and fit.q >= 0 and np.all(np.isfinite(fit.h)) and np.all(fit.h >= 0)
+    variances = np.r_[fit.var, fit.q, fit.h]
+    assert not np.any(np.isnan(variances)) and np.all(variances >= 0)
+    if hi / 2 - lo / 2 < 1e150:  # beyond, a variance (spread squared) exceeds float64
+        assert np.all(np.isfinite(variances))
     assert not np.isnan(fit.loglik)
 
 
@@ -168,3 +171,15 @@ def test_never_raises_on_real_shaped_series_with_outliers(seed, length, k, scale
     for position, value in outliers:
         z.flat[position % z.size] = value
     _assert_sane_fit(z, fit_local_level(z, shared_variance=shared))
+
+
+@pytest.mark.parametrize("scale", [1e-25, 1e25])
+def test_a_standardised_fit_reports_the_likelihood_of_the_original_numbers(scale):
+    z = _data(6, 50, 4) * scale + 3 * scale  # spread beyond 2^60 or below 2^-60: standardised
+    fit = fit_local_level(z)
+    assert fit.converged
+    # the kernel evaluates these scales directly; it is the oracle for the scaled-back fit
+    assert fit.loglik == pytest.approx(local_level_loglik(z, fit.q, fit.h), rel=1e-9)
+    mean, var = local_level_smooth(z, fit.q, fit.h)
+    np.testing.assert_allclose(fit.mean, mean, rtol=1e-9)
+    np.testing.assert_allclose(fit.var, var, rtol=1e-6)

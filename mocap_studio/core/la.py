@@ -17,12 +17,20 @@ Numerical choices:
   real data) do not drive h to 0 and the likelihood to infinity; the floor is far below any
   meaningful variance and does not change fitted values on ordinary data;
 - a channel whose values are all equal returns that value with variance 0, q = h = 0 and
-  loglik = +inf (degenerate likelihood), converged=True, iterations=0.
+  loglik = +inf (degenerate likelihood), converged=True, iterations=0;
+- a channel whose values spread over more than 2^60 or less than 2^-60 (only reachable through
+  the API: the readers reject |value| > 1e6) is centred on its median and scaled by a power of
+  two before the fit, and the fit is scaled back: the model is equivariant, and the kernels' sums
+  of squared precisions would otherwise overflow or underflow (ZeroDivisionError at spreads near
+  1e77). Ordinary channels take the plain path, bit for bit. Variances beyond float64 (spreads
+  above ~1e154) come back as inf; the mean is always finite.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+
+import math
 
 import numpy as np
 
@@ -102,9 +110,9 @@ def _unpack(theta, k, shared, floor):
     return q, np.ascontiguousarray(h)
 
 
-def _constant_fit(z, shared) -> LocalLevelFit:
+def _constant_fit(z, shared, value=None) -> LocalLevelFit:
     length, k = z.shape
-    value = float(np.nanmean(z))
+    value = float(np.nanmean(z)) if value is None else value
     return LocalLevelFit(
         mean=np.full(length, value),
         var=np.zeros(length),
@@ -124,6 +132,41 @@ def fit_local_level(z, *, shared_variance=True, maxiter=500, gtol=1e-6) -> Local
     (q, h) with one h for all recordings; False fits (q, h_1..h_K).
     """
     z = _as_obs(z)
+    lo, hi = float(np.nanmin(z)), float(np.nanmax(z))
+    if lo == hi:  # exactly constant: any mean of the values would only add rounding (or overflow)
+        return _constant_fit(z, shared_variance, lo)
+    standard = _standardisation(z, lo, hi)
+    if standard is None:
+        return _fit(z, shared_variance, maxiter, gtol)
+    centre, exponent = standard
+    # z' = (z - centre) * 2^-exponent, halved first so that no difference overflows
+    scaled = np.ldexp(z / 2.0 - centre / 2.0, 1 - exponent)
+    fit = _fit(scaled, shared_variance, maxiter, gtol)
+    observed = int(np.sum(~np.isnan(z)))
+    return LocalLevelFit(
+        mean=2.0 * (centre / 2.0 + np.ldexp(fit.mean, exponent - 1)),
+        var=np.ldexp(fit.var, 2 * exponent),
+        q=float(np.ldexp(fit.q, 2 * exponent)),
+        h=np.ldexp(fit.h, 2 * exponent),
+        # the diffuse likelihood of n observations scaled by f changes by -(n - 1) log f
+        loglik=fit.loglik - (observed - 1) * exponent * math.log(2.0),
+        converged=fit.converged,
+        iterations=fit.iterations,
+        shared_variance=fit.shared_variance,
+    )
+
+
+def _standardisation(z: np.ndarray, lo: float, hi: float) -> tuple[float, int] | None:
+    """(median, exponent e) when the spread about the median is outside [2^-60, 2^60], so that
+    (z - median) * 2^-e lies within ±1; None for an ordinary channel."""
+    centre = float(np.nanmedian(z / 2.0)) * 2.0  # halved: the median of two values cannot overflow
+    half_spread = max(hi / 2.0 - centre / 2.0, centre / 2.0 - lo / 2.0)  # halves: no overflow
+    if 2.0**-61 <= half_spread <= 2.0**59:
+        return None
+    return centre, math.frexp(half_spread)[1] + 1
+
+
+def _fit(z: np.ndarray, shared_variance, maxiter, gtol) -> LocalLevelFit:
     length, k = z.shape
     start = _start_values(z, shared_variance)
     if start is None:
