@@ -339,7 +339,7 @@ def format_bvh(recording: Recording, precision: int = 6) -> str:
     out = ["HIERARCHY", *_hierarchy_lines(recording.skeleton)]
     out.append("MOTION")
     out.append(f"Frames: {recording.frames}")
-    out.append(f"Frame Time: {_fmt_number(recording.frame_time, 9)}")
+    out.append(f"Frame Time: {_fmt_exact(recording.frame_time)}")
     buffer = io.StringIO()
     buffer.write("\n".join(out))
     buffer.write("\n")
@@ -384,11 +384,6 @@ def _hierarchy_lines(skeleton: Skeleton) -> list[str]:
 
 def _fmt_offset(values) -> str:
     return " ".join(_fmt_exact(v) for v in values)
-
-
-def _fmt_number(value: float, digits: int = 6) -> str:
-    text = f"{float(value):.{digits}f}".rstrip("0").rstrip(".")
-    return "0" if text in ("-0", "") else text
 
 
 def _fmt_exact(value: float) -> str:
