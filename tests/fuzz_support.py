@@ -30,8 +30,8 @@ def fuzz_examples(default: int) -> int:
 COUNTS: dict[str, Counter] = {}
 
 
-def count(suite: str, outcome: str) -> None:
-    COUNTS.setdefault(suite, Counter())[outcome] += 1
+def count(suite: str, outcome: str, how_many: int = 1) -> None:
+    COUNTS.setdefault(suite, Counter())[outcome] += how_many
 
 
 @pytest.fixture(scope="module", autouse=False)
