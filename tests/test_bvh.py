@@ -181,9 +181,9 @@ def test_mutated_files_raise_nothing_but_bvh_error(mutations):
         text = None
     try:
         if text is None or "\x00" in text:
-            from mocap_studio.core.bvh import _decode
+            from mocap_studio.core.textfile import decode_text
 
-            text = _decode(bytes(data), "mutated.bvh")
+            text = decode_text(bytes(data), "mutated.bvh", BvhError, "BVH")
         parse_bvh(text, "mutated.bvh")
     except BvhError:
         pass

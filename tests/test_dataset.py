@@ -172,3 +172,38 @@ def test_non_utf8_dataset_scanned_listed_and_averaged_by_the_cli(tmp_path):
     assert report["groups"][0]["path"] == "caf\\xe9 kick"
     assert (tmp_path / "out" / "caf\\xe9 kick" / "template_la.bvh").is_file()
     assert cli("evaluate", "r.json", "--figures", "figs").returncode == 0
+
+
+def test_average_one_value_of_1e100_fails_only_its_group_naming_file_line_and_channel(tmp_path, capsys):
+    from mocap_studio.cli.main import main
+
+    write(tmp_path / "data" / "a" / "s0.bvh", VALID)
+    write(tmp_path / "data" / "a" / "s1.bvh", other_motion(1).replace("11.0 21.0", "1e100 21.0", 1))
+    write(tmp_path / "data" / "b" / "s0.bvh", VALID)
+    write(tmp_path / "data" / "b" / "s1.bvh", other_motion(1))
+    out = tmp_path / "out"
+    code = main(["average", str(tmp_path / "data"), "--method", "both", "--out", str(out),
+                 "--report", str(tmp_path / "r.json"), "--quiet"])
+    assert code == 1
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert all(line.startswith("mocap-studio average: a: ") for line in lines)
+    assert "a/s1.bvh:28" in lines[0] and "Hips.Rz" in lines[0] and "frame 0" in lines[0]
+    assert (out / "b" / "template_la.bvh").is_file() and not (out / "a").exists()
+    report = json.loads((tmp_path / "r.json").read_text())
+    assert [g["path"] for g in report["groups"]] == ["a", "b"]
+
+
+def test_average_a_skeleton_nested_a_thousand_joints_deep(tmp_path, capsys):
+    from mocap_studio.cli.main import main
+    from mocap_studio.core.bvh import read_bvh
+
+    from bvh_samples import nested_chain
+
+    text = nested_chain(1000, frames=4)
+    write(tmp_path / "deep" / "s0.bvh", text)
+    lines = text.splitlines()
+    lines[-1] = " ".join("7" for _ in lines[-1].split())
+    write(tmp_path / "deep" / "s1.bvh", "\n".join(lines) + "\n")
+    out = tmp_path / "out"
+    assert main(["average", str(tmp_path / "deep"), "--method", "la", "--out", str(out), "--quiet"]) == 0
+    assert len(read_bvh(out / "template_la.bvh").skeleton.joints) == 1000

@@ -18,6 +18,7 @@ from .atomic import atomic_write_text
 from .errors import BvhError
 from .recording import DEFAULT_FRAME_TIME, VALUE_LIMIT, Recording, first_value_beyond_limit
 from .skeleton import BVH_TO_SHORT, SHORT_TO_BVH, Joint, Skeleton
+from .textfile import read_text_file
 
 _FRAMES_RE = re.compile(r"^Frames\s*:\s*(\S+)\s*$", re.IGNORECASE)
 _FRAME_TIME_RE = re.compile(r"^Frame\s+Time\s*:\s*(\S*)\s*$", re.IGNORECASE)
@@ -26,22 +27,7 @@ _FRAME_TIME_RE = re.compile(r"^Frame\s+Time\s*:\s*(\S*)\s*$", re.IGNORECASE)
 def read_bvh(path: str | Path) -> Recording:
     """Read a BVH file; raise :class:`BvhError` naming the file and line for anything malformed."""
     path = Path(path)
-    try:
-        data = path.read_bytes()
-    except OSError as exc:
-        raise BvhError(f"cannot read file: {exc.strerror or exc}", path) from None
-    return parse_bvh(_decode(data, path), source=path)
-
-
-def _decode(data: bytes, path) -> str:
-    nul = data.find(b"\x00")
-    if nul >= 0:
-        raise BvhError("binary content (NUL byte), not a BVH text file", path, data.count(b"\n", 0, nul) + 1)
-    try:
-        return data.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        line = data.count(b"\n", 0, exc.start) + 1
-        raise BvhError("binary or non-UTF-8 content, not a BVH text file", path, line) from None
+    return parse_bvh(read_text_file(path, BvhError, "BVH"), source=path)
 
 
 class _OpenBlock:
@@ -317,7 +303,7 @@ def _check_range(motion: np.ndarray, skeleton: Skeleton, numbers: list[int], whe
     if found is not None:
         k, c = found
         raise BvhError(
-            f"value {motion[k, c]:g} of {skeleton.channel_names[c]} (column {c + 1}) in frame {k} (from 0) "
+            f"value {motion[k, c]:g} of {skeleton.channel_names[c]} (column {c + 1}) in frame {k} (counting from 0) "
             f"is beyond ±{VALUE_LIMIT:g}, the sane range of angles and positions",
             where,
             numbers[k],

@@ -11,6 +11,7 @@ from .atomic import atomic_write_text
 from .errors import CsvError
 from .recording import DEFAULT_FRAME_TIME, VALUE_LIMIT, Recording, first_value_beyond_limit
 from .skeleton import Skeleton
+from .textfile import read_text_file
 
 
 def format_csv(recording: Recording, precision: int = 6) -> str:
@@ -29,7 +30,7 @@ def write_csv(recording: Recording, path: str | Path, precision: int = 6) -> Non
 def read_csv_table(path: str | Path) -> tuple[list[str], np.ndarray]:
     """Header (channel names, without Time) and values (frames, 1 + channels), Time first."""
     path = Path(path)
-    lines = _read_lines(path)
+    lines = read_text_file(path, CsvError, "CSV").splitlines()
     if not lines or not lines[0].strip():
         raise CsvError("empty file", path, 1)
     header = [h.strip() for h in lines[0].split(",")]
@@ -73,20 +74,6 @@ def read_csv_table(path: str | Path) -> tuple[list[str], np.ndarray]:
             numbers[k],
         )
     return names, values
-
-
-def _read_lines(path: Path) -> list[str]:
-    """The file's lines, a leading UTF-8 byte-order mark dropped."""
-    try:
-        data = path.read_bytes()
-    except OSError as exc:
-        raise CsvError(f"cannot read file: {exc.strerror or exc}", path) from None
-    if b"\x00" in data:
-        raise CsvError("binary content (NUL byte), not a CSV text file", path, data.count(b"\n", 0, data.index(b"\x00")) + 1)
-    try:
-        return data.decode("utf-8-sig").splitlines()
-    except UnicodeDecodeError as exc:
-        raise CsvError("binary or non-UTF-8 content, not a CSV text file", path, data.count(b"\n", 0, exc.start) + 1) from None
 
 
 def read_csv(path: str | Path, skeleton: Skeleton) -> Recording:

@@ -144,7 +144,8 @@ def _first_visit(folder: Path, seen: dict, skipped: list[FileError], root: Path)
     key = (info.st_dev, info.st_ino)
     if key in seen:
         first = _relative(seen[key], root)
-        skipped.append(FileError(_relative(folder, root), f"leads to the folder {first!r}, already scanned: not scanned again"))
+        message = f"leads to the folder {first!r}, already scanned: not scanned again"
+        skipped.append(FileError(_relative(folder, root), message))
         return False
     seen[key] = folder
     return True
