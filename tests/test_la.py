@@ -14,7 +14,7 @@ from hypothesis.extra.numpy import arrays
 from mocap_studio.core.la import LocalLevelFit, fit_local_level, la_average, la_average_many
 from mocap_studio.kernels.kalman import local_level_loglik, local_level_smooth
 
-from fuzz_support import fuzz_examples
+from fuzz_support import count, fuzz_counts, fuzz_examples  # noqa: F401
 from test_kalman import LocalLevelSM  # noqa: E402  (same oracle model)
 
 DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data"
@@ -148,6 +148,7 @@ def test_tiny_groups(shape):
 finite = st.floats(allow_nan=False, allow_infinity=False)
 
 
+@pytest.mark.usefixtures("fuzz_counts")
 @settings(max_examples=fuzz_examples(150), deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     arrays(np.float64, st.tuples(st.integers(1, 30), st.integers(1, 6)), elements=finite),
@@ -155,8 +156,10 @@ finite = st.floats(allow_nan=False, allow_infinity=False)
 )
 def test_never_raises_for_finite_input(z, shared):
     _assert_sane_fit(z, fit_local_level(z, shared_variance=shared))
+    count("la: finite arrays", "cases")
 
 
+@pytest.mark.usefixtures("fuzz_counts")
 @settings(max_examples=fuzz_examples(100), deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     st.integers(0, 2**32 - 1),
@@ -171,6 +174,7 @@ def test_never_raises_on_real_shaped_series_with_outliers(seed, length, k, scale
     for position, value in outliers:
         z.flat[position % z.size] = value
     _assert_sane_fit(z, fit_local_level(z, shared_variance=shared))
+    count("la: series with outliers", "cases")
 
 
 @pytest.mark.parametrize("scale", [1e-25, 1e25])
