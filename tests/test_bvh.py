@@ -106,6 +106,14 @@ def test_utf8_byte_order_mark_is_read(tmp_path):
         np.testing.assert_array_equal(rec.motion, reference.motion)
 
 
+def test_undecodable_bytes_after_a_byte_order_mark_name_their_line(tmp_path):
+    path = tmp_path / "bom.bvh"
+    path.write_bytes(b"\xef\xbb\xbf" + VALID.encode().replace(b"JOINT Leg", b"JOINT L\xe9g"))
+    with pytest.raises(BvhError) as info:
+        read_bvh(path)
+    assert info.value.line == 15
+
+
 def test_a_byte_order_mark_elsewhere_is_still_an_error():
     with pytest.raises(BvhError) as info:
         parse_bvh(VALID.replace("ROOT Hips", "\ufeffROOT Hips"), "x.bvh")
@@ -134,14 +142,16 @@ def test_a_skeleton_nested_a_thousand_joints_deep_round_trips(tmp_path):
     [
         ("1.5 2 3 11", "1.5 2 3 1e100", 29, "Hips.Rz"),  # an angle
         ("1.5 2 3 11", "-1e7 2 3 11", 29, "Hips.Dx"),  # a translation
-        ("2 2 3 12 22 32 1 2 3 4 5 -6e-1", "2 2 3 12 22 32 1 2 3 4 5 -1.5e6", 30, "Leg.Rz"),
+        ("2 2 3 12 22 32 1 2 3 4 5 -6e-1", "2 2 3 12 22 32 1 2 3 4 5 -1000000.5", 30, "Leg.Rz -1000000.5"),
     ],
 )
 def test_values_beyond_the_sane_range_are_an_error_naming_line_frame_and_channel(old, new, line, name):
     with pytest.raises(BvhError) as info:
         parse_bvh(VALID.replace(old, new), "big.bvh")
     assert info.value.line == line and info.value.file == "big.bvh"
-    assert name in info.value.message and f"frame {line - 28}" in info.value.message
+    channel, *value = name.split()
+    assert channel in info.value.message and f"frame {line - 28}" in info.value.message
+    assert all(v in info.value.message for v in value)
     assert "1e+06" in info.value.message or "1e6" in info.value.message
 
 
