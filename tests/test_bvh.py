@@ -108,7 +108,7 @@ def test_utf8_byte_order_mark_is_read(tmp_path):
 
 def test_undecodable_bytes_after_a_byte_order_mark_name_their_line(tmp_path):
     path = tmp_path / "bom.bvh"
-    path.write_bytes(b"\xef\xbb\xbf" + VALID.encode().replace(b"JOINT Leg", b"JOINT L\xe9g"))
+    path.write_bytes(b"\xef\xbb\xbf" + VALID.encode().replace(b"\tJOINT Leg", b"\xe9\tJOINT Leg"))
     with pytest.raises(BvhError) as info:
         read_bvh(path)
     assert info.value.line == 15

@@ -80,7 +80,7 @@ def check_average_outputs(out: Path) -> None:
     assert not list(out.rglob("*.part"))
 
 
-FUZZ = settings(max_examples=fuzz_examples(30), deadline=None,
+FUZZ = settings(max_examples=fuzz_examples(60), deadline=None,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 
 
