@@ -1,6 +1,6 @@
 """BVH reading and writing.
 
-The hierarchy is parsed line by line (it is small and errors must name the line); the motion block,
+The hierarchy is parsed line by line (``bvh_hierarchy``: it is small and errors must name the line); the motion block,
 which is nearly all of a file, is converted to floats by numpy in one call. A UTF-8 byte-order mark
 at the start is skipped; values beyond ``VALUE_LIMIT`` (see ``recording.py``) are an error. Reading
 and writing are iterative, so a hierarchy of any depth round-trips.
@@ -17,7 +17,8 @@ import numpy as np
 from .atomic import atomic_write_text
 from .errors import BvhError
 from .recording import DEFAULT_FRAME_TIME, VALUE_LIMIT, Recording, first_value_beyond_limit
-from .skeleton import BVH_TO_SHORT, SHORT_TO_BVH, Joint, Skeleton
+from .bvh_hierarchy import parse_hierarchy
+from .skeleton import SHORT_TO_BVH, Skeleton
 from .textfile import read_text_file
 
 _FRAMES_RE = re.compile(r"^Frames\s*:\s*(\S+)\s*$", re.IGNORECASE)
@@ -28,18 +29,6 @@ def read_bvh(path: str | Path) -> Recording:
     """Read a BVH file; raise :class:`BvhError` naming the file and line for anything malformed."""
     path = Path(path)
     return parse_bvh(read_text_file(path, BvhError, "BVH"), source=path)
-
-
-class _OpenBlock:
-    __slots__ = ("kind", "name", "line", "offset", "channels", "has_channels", "joint_index", "parent", "end_sites")
-
-    def __init__(self, kind, name, line, parent):
-        self.kind, self.name, self.line, self.parent = kind, name, line, parent
-        self.offset = None
-        self.channels = ()
-        self.has_channels = False
-        self.joint_index = None
-        self.end_sites = []
 
 
 def parse_bvh(text: str, source: str | Path | None = None) -> Recording:
@@ -54,169 +43,11 @@ def parse_bvh(text: str, source: str | Path | None = None) -> Recording:
         if line.strip().upper() == "MOTION":
             motion_line = i
             break
-    skeleton = _parse_hierarchy(lines, motion_line, where)
+    skeleton = parse_hierarchy(lines, motion_line, where)
     if motion_line is None:
         raise BvhError("no MOTION section", where, len(lines))
     motion, frame_time, warnings = _parse_motion(lines, motion_line, skeleton, where)
     return Recording(skeleton=skeleton, frame_time=frame_time, motion=motion, source=src, warnings=warnings)
-
-
-def _parse_hierarchy(lines: list[str], motion_line: int | None, where: str) -> Skeleton:
-    end = motion_line if motion_line is not None else len(lines)
-    blocks: list[_OpenBlock] = []
-    stack: list[_OpenBlock] = []
-    pending: _OpenBlock | None = None
-    seen_header = False
-    root_done = False
-    line_of_name: dict[str, int] = {}
-
-    def fail(msg, i):
-        raise BvhError(msg, where, i + 1)
-
-    for i in range(end):
-        tokens = lines[i].split()
-        if not tokens:
-            continue
-        if not seen_header:
-            if tokens[0].upper() != "HIERARCHY":
-                fail(f"expected HIERARCHY, found {tokens[0]!r} (no HIERARCHY section)", i)
-            seen_header = True
-            continue
-        opens = tokens[-1] == "{" and tokens[0] != "{"
-        if opens:
-            tokens = tokens[:-1]
-        keyword = tokens[0]
-        upper = keyword.upper()
-        if pending is not None and upper != "{":
-            fail(f"expected '{{' after {pending.kind} {pending.name!r}", i)
-        if upper in ("ROOT", "JOINT"):
-            if len(tokens) < 2:
-                fail(f"{keyword} without a name", i)
-            if upper == "ROOT" and (stack or root_done):
-                fail("more than one ROOT, or ROOT inside a joint", i)
-            if upper == "JOINT" and (not stack or stack[-1].kind == "End Site"):
-                fail("JOINT outside a ROOT or inside an End Site (unbalanced braces?)", i)
-            name = " ".join(tokens[1:])
-            if name in line_of_name:
-                fail(f"joint name {name!r} is used twice (first on line {line_of_name[name]})", i)
-            line_of_name[name] = i + 1
-            pending = _OpenBlock(upper, name, i, stack[-1] if stack else None)
-        elif upper == "END":
-            if len(tokens) < 2 or tokens[1].upper() != "SITE":
-                fail(f"expected 'End Site', found {' '.join(tokens)!r}", i)
-            if not stack or stack[-1].kind == "End Site":
-                fail("End Site outside a joint (unbalanced braces?)", i)
-            pending = _OpenBlock("End Site", "End Site", i, stack[-1])
-        elif upper == "{":
-            if pending is None:
-                fail("'{' without ROOT, JOINT or End Site before it", i)
-            if len(tokens) > 1:
-                fail(f"unexpected {' '.join(tokens[1:])!r} after '{{'", i)
-            opens = True
-        elif upper == "OFFSET":
-            if not stack:
-                fail("OFFSET outside a joint", i)
-            block = stack[-1]
-            if block.offset is not None:
-                fail(f"second OFFSET in {block.name!r}", i)
-            if len(tokens) != 4:
-                fail(f"OFFSET needs 3 numbers, found {len(tokens) - 1}", i)
-            block.offset = tuple(_number(t, "OFFSET value", where, i) for t in tokens[1:])
-        elif upper == "CHANNELS":
-            if not stack or stack[-1].kind == "End Site":
-                fail("CHANNELS outside a joint", i)
-            block = stack[-1]
-            if block.has_channels:
-                fail(f"second CHANNELS in {block.name!r}", i)
-            if len(tokens) < 2:
-                fail("CHANNELS without a count", i)
-            try:
-                count = int(tokens[1])
-            except ValueError:
-                fail(f"CHANNELS count {tokens[1]!r} is not a whole number", i)
-            names = tokens[2:]
-            if count != len(names):
-                fail(f"CHANNELS says {count} but lists {len(names)} names", i)
-            short = []
-            for name in names:
-                if name not in BVH_TO_SHORT:
-                    fail(f"unknown channel name {name!r}", i)
-                short.append(BVH_TO_SHORT[name])
-            if len(set(short)) != len(short):
-                fail("a channel is listed twice", i)
-            block.channels = tuple(short)
-            block.has_channels = True
-        elif upper == "}":
-            if not stack:
-                fail("unbalanced braces: '}' closes nothing", i)
-            if len(tokens) > 1:
-                fail(f"unexpected {' '.join(tokens[1:])!r} after '}}'", i)
-            block = stack.pop()
-            if block.offset is None:
-                fail(f"{block.kind} {block.name!r} has no OFFSET", block.line)
-            if block.kind == "End Site":
-                block.parent.end_sites.append(block.offset)
-            if block.kind == "ROOT":
-                root_done = True
-            continue
-        else:
-            fail(f"unexpected {keyword!r} in HIERARCHY", i)
-
-        if opens:
-            if pending is None:
-                fail("'{' without ROOT, JOINT or End Site before it", i)
-            block = pending
-            pending = None
-            if block.kind != "End Site":
-                # Joints are numbered when opened, so the order is the file's pre-order,
-                # which is also the order of the motion columns.
-                block.joint_index = len(blocks)
-                blocks.append(block)
-            stack.append(block)
-
-    if not seen_header:
-        raise BvhError("no HIERARCHY section", where, 1)
-    if pending is not None:
-        raise BvhError(f"expected '{{' after {pending.kind} {pending.name!r}", where, pending.line + 1)
-    if stack:
-        block = stack[-1]
-        raise BvhError(
-            f"unbalanced braces: '{{' of {block.kind} {block.name!r} is never closed", where, block.line + 1
-        )
-    if not blocks:
-        raise BvhError("no ROOT in HIERARCHY", where, end)
-    return _build_skeleton(blocks, where)
-
-
-def _build_skeleton(blocks: list[_OpenBlock], where) -> Skeleton:
-    joints = []
-    for block in blocks:
-        parent = block.parent.joint_index if block.parent is not None else -1
-        joints.append(
-            Joint(
-                name=block.name,
-                parent=parent,
-                offset=block.offset,
-                channels=block.channels,
-                end_sites=tuple(block.end_sites),
-            )
-        )
-    try:
-        return Skeleton(tuple(joints))
-    except ValueError as exc:
-        raise BvhError(str(exc), where) from None
-
-
-def _number(token: str, what: str, where, i) -> float:
-    try:
-        value = float(token)
-    except ValueError:
-        raise BvhError(f"{what} {token!r} is not a number", where, i + 1) from None
-    if not np.isfinite(value):
-        raise BvhError(f"{what} {token!r} is not finite", where, i + 1)
-    if abs(value) > VALUE_LIMIT:
-        raise BvhError(f"{what} {token!r} is beyond ±{VALUE_LIMIT:g}, the sane range of a length", where, i + 1)
-    return value
 
 
 def _parse_motion(lines: list[str], motion_line: int, skeleton: Skeleton, where):
@@ -303,7 +134,7 @@ def _check_range(motion: np.ndarray, skeleton: Skeleton, numbers: list[int], whe
     if found is not None:
         k, c = found
         raise BvhError(
-            f"value {motion[k, c]:g} of {skeleton.channel_names[c]} (column {c + 1}) in frame {k} (counting from 0) "
+            f"value {float(motion[k, c])!r} of {skeleton.channel_names[c]} (column {c + 1}) in frame {k} (counting from 0) "
             f"is beyond ±{VALUE_LIMIT:g}, the sane range of angles and positions",
             where,
             numbers[k],

@@ -68,7 +68,7 @@ def read_csv_table(path: str | Path) -> tuple[list[str], np.ndarray]:
     if found is not None:
         k, c = found
         raise CsvError(
-            f"value {values[k, c + 1]:g} in column {names[c]!r} is beyond ±{VALUE_LIMIT:g}, "
+            f"value {float(values[k, c + 1])!r} in column {names[c]!r} is beyond ±{VALUE_LIMIT:g}, "
             "the sane range of angles and positions",
             path,
             numbers[k],

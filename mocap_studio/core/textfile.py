@@ -26,5 +26,5 @@ def decode_text(data: bytes, where, error: type[MocapInputError], kind: str) -> 
     try:
         return data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
-        line = data.count(b"\n", 0, exc.start) + 1
+        line = exc.object.count(b"\n", 0, exc.start) + 1  # exc.object: the bytes after a byte-order mark
         raise error(f"binary or non-UTF-8 content, not a {kind} text file", where, line) from None
