@@ -207,3 +207,59 @@ def test_average_a_skeleton_nested_a_thousand_joints_deep(tmp_path, capsys):
     out = tmp_path / "out"
     assert main(["average", str(tmp_path / "deep"), "--method", "la", "--out", str(out), "--quiet"]) == 0
     assert len(read_bvh(out / "template_la.bvh").skeleton.joints) == 1000
+
+
+# ---- what other areas still need (issue 14); each xfail names the fix ---------------------------
+
+STRICT_STDOUT = {**os.environ, "PYTHONIOENCODING": "utf-8"}
+
+
+@pytest.mark.xfail(strict=True, reason="cli/average.py prints `templates in {out}` raw: needs printable(out)")
+def test_average_with_a_non_utf8_out_folder_prints_it(tmp_path):
+    root = _non_utf8_dataset(tmp_path)
+    (root / "caf\udce9 kick" / "bad.bvh").unlink()
+    proc = subprocess.run([sys.executable, "-m", "mocap_studio", "average", str(root), "--method", "la",
+                           "--out", os.fsdecode(b"out\xe9")], capture_output=True, text=True, errors="replace",
+                          env=STRICT_STDOUT, cwd=tmp_path)
+    assert proc.returncode == 0 and "Traceback" not in proc.stderr and "out\\xe9" in proc.stdout
+
+
+@pytest.mark.xfail(strict=True, reason="cli/average.py passes str(path) to build_report: needs printable(path)")
+def test_average_report_root_of_a_non_utf8_dataset_is_valid_unicode(tmp_path):
+    from mocap_studio.cli.main import main
+
+    root = _non_utf8_dataset(tmp_path)
+    (root / "caf\udce9 kick" / "bad.bvh").unlink()
+    assert main(["average", str(root), "--method", "la", "--out", str(tmp_path / "out"),
+                 "--report", str(tmp_path / "r.json"), "--quiet"]) == 0
+    report = json.loads((tmp_path / "r.json").read_text(encoding="utf-8"))
+    report["root"].encode("utf-8")
+
+
+@pytest.mark.xfail(strict=True, reason="cli/compare.py sets template_name = str(args.template): needs printable()")
+def test_compare_non_utf8_file_names(tmp_path):
+    root = _non_utf8_dataset(tmp_path)
+    group = root / "caf\udce9 kick"
+    proc = subprocess.run([sys.executable, "-m", "mocap_studio", "compare", str(group / "s0.bvh"),
+                           str(group / "s\udcff2.bvh")], capture_output=True, text=True, errors="replace",
+                          env=STRICT_STDOUT)
+    assert proc.returncode == 0 and "Traceback" not in proc.stderr
+
+
+@pytest.mark.xfail(strict=True, reason="review/workspace.build_tree names nodes dataset.root.name and file.name "
+                   "raw: needs printable() (Qt cannot show lone surrogates)")
+def test_review_tree_names_of_a_non_utf8_dataset_are_valid_unicode(tmp_path):
+    from mocap_studio.review.workspace import build_tree
+
+    tree = build_tree(scan_dataset(_non_utf8_dataset(tmp_path)))
+    for node in tree.walk():
+        node.name.encode("utf-8")
+        node.path.encode("utf-8")
+
+
+@pytest.mark.xfail(strict=True, reason="cli/info.py's text output does not print Dataset.skipped (--json does)")
+def test_info_text_lists_the_folders_not_scanned(tmp_path):
+    write(tmp_path / "punch" / "p0.bvh", VALID)
+    (tmp_path / "punch" / "again").symlink_to(tmp_path / "punch", target_is_directory=True)
+    proc = subprocess.run([sys.executable, "-m", "mocap_studio", "info", str(tmp_path)], capture_output=True, text=True)
+    assert proc.returncode == 0 and "punch/again" in proc.stdout
