@@ -83,9 +83,10 @@ class _Group:
         self.quats = quaternions
         self.trans = translations
         self.parents, self.offsets = parents, offsets
-        self.poses = self.positions(quaternions.reshape(-1, *quaternions.shape[2:])).reshape(len(quaternions), quaternions.shape[1], -1)
-        self.poses_t = np.ascontiguousarray(self.poses.transpose(0, 2, 1))
-        self.norms = np.stack([row_norms(p) for p in self.poses])
+        poses = self.positions(quaternions.reshape(-1, *quaternions.shape[2:])).reshape(len(quaternions), quaternions.shape[1], -1)
+        self.medoid_poses = poses  # (K, L, D), dropped once the medoid is known
+        self.poses_t = np.ascontiguousarray(poses.transpose(0, 2, 1))  # (K, D, L): the kernels' layout
+        self.norms = np.stack([row_norms(p) for p in poses])
         self.window = window
         self.n_jobs = n_jobs
         k = len(quaternions)
@@ -176,7 +177,8 @@ def na_rot_average(
     w = window_code(window, q.shape[1], q.shape[1])
     with single_threaded_blas():
         group = _Group(q, t, par, off, w, n_jobs)
-        medoid, sampled = pose_medoid(group.poses, window=window, sample=medoid_sample, seed=seed, n_jobs=n_jobs)
+        medoid, sampled = pose_medoid(group.medoid_poses, window=window, sample=medoid_sample, seed=seed, n_jobs=n_jobs)
+        group.medoid_poses = None
         best, costs = _iterate(group, q[medoid].copy(), t[medoid].copy(), int(max_iter), float(tol))
     quats = best[0].copy()
     continuous_from_positive_start(quats)

@@ -145,6 +145,18 @@ def backtrack_diagonal(steps, n, m):
 
 
 @njit(nogil=True, cache=True)
+def dtw_path_kernel(a, a_sq, b_t, b_sq, window):
+    """(distance, path (P, 2)) of a (N, D) against b given as b_t (D, M) = bᵀ, squared row norms."""
+    n = a.shape[0]
+    m = b_t.shape[1]
+    products = np.empty((n, m))
+    np.dot(a, b_t, products)
+    steps = np.empty((n + m - 1) * n, dtype=np.uint8)
+    distance = symmetric1_sweep(products, a_sq, b_sq, window, steps, True)
+    return distance, backtrack_diagonal(steps, n, m)
+
+
+@njit(nogil=True, cache=True)
 def pairwise_distances_kernel(poses, poses_t, norms, pairs, window, out):
     """out[p] = symmetric1 distance between poses[a] and poses[b] for (a, b) = pairs[p];
     poses (K, N, D), poses_t (K, D, N) its transpose per sequence, norms (K, N)."""
@@ -222,10 +234,8 @@ def pose_dtw_distance(a, b, *, window=None) -> float:
 def pose_dtw(a, b, *, window=None) -> tuple[float, np.ndarray]:
     """Distance and warping path (P, 2) int64 of (i, j) pairs from (0, 0) to (N−1, M−1)."""
     x, y, w = _prepare(a, b, window)
-    n, m = x.shape[0], y.shape[0]
-    steps = np.empty((n + m - 1) * n, dtype=np.uint8)
-    dist = symmetric1_sweep(_products(x, y), row_norms(x), row_norms(y), w, steps, True)
-    return float(dist), backtrack_diagonal(steps, n, m)
+    dist, path = dtw_path_kernel(x, row_norms(x), np.ascontiguousarray(y.T), row_norms(y), w)
+    return float(dist), path
 
 
 def pairwise_pose_dtw(poses, *, window=None, n_jobs=None) -> np.ndarray:
