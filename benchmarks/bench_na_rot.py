@@ -27,9 +27,7 @@ from __future__ import annotations
 import argparse
 import os
 import resource
-import statistics
 import sys
-import time
 import tracemalloc
 import warnings
 from pathlib import Path
@@ -43,21 +41,7 @@ DATA = REPO.parent / "shared" / "data"
 DATASETS = ("shorin_ryu", "bandai_namco_1")
 SPEED_GROUP = DATA / "shorin_ryu" / "session1" / "mae_geri_left"
 
-
-def median_time(function, repeat: int) -> float:
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
-
-
-def load_average() -> str:
-    try:
-        return "load %.1f" % os.getloadavg()[0]
-    except OSError:
-        return "load ?"
+from bench_kernels import load_average, median_time  # noqa: E402 -- the benchmarks' shared timing helpers
 
 
 def tracks(recordings, length=None):

@@ -18,6 +18,7 @@ import numpy as np
 from numba import njit, uint64
 
 from mocap_studio.kernels.dtw import STEP_DIAGONAL, STEP_HORIZONTAL, STEP_VERTICAL
+from mocap_studio.kernels.dtw import _window_code as window_code  # -1: no band; checked to reach the end cell
 
 __all__ = [
     "pairwise_pose_dtw",
@@ -185,21 +186,6 @@ def as_pose_sequence(x, name: str = "poses") -> np.ndarray:
     if not np.isfinite(arr).all():
         raise ValueError(f"{name} contains NaN or infinite values")
     return np.ascontiguousarray(arr)
-
-
-def window_code(window, n: int, m: int) -> int:
-    """-1 for no band, else the half-width, checked to reach the end cell."""
-    if window is None:
-        return -1
-    w = int(window)
-    if w < 0:
-        raise ValueError(f"window must be >= 0 or None; got {window}")
-    if abs(n - m) > w:
-        raise ValueError(
-            f"Sakoe-Chiba window {w} is too narrow for lengths {n} and {m}: "
-            "the end cell is unreachable (need window >= |N - M|)"
-        )
-    return w
 
 
 def _prepare(a, b, window):
