@@ -106,7 +106,7 @@ def test_a_template_against_itself_has_no_error():
     flipped = -tq  # the same rotations
     for errors in (aligned_errors(pos, tq, [pos], [flipped]), plain_errors(pos, tq, pos[None], flipped[None])):
         assert errors.mpjpe == 0.0
-        np.testing.assert_allclose(errors.geodesic_per_joint, 0.0, atol=1e-6)
+        np.testing.assert_allclose(errors.geodesic_per_joint, 0.0, atol=1e-9)
 
 
 def test_bad_inputs_are_named():
@@ -176,7 +176,23 @@ def test_real_recordings_equal_the_loop_reference(shared_data, folder):
     got = aligned_errors(root_relative_positions(tq, parents, offsets), tq, _positions(qs[1:], parents, offsets), qs[1:])
     per_joint, geo_joint, _, _ = reference_aligned(tq, qs[1:], parents, offsets)
     np.testing.assert_allclose(got.mpjpe_per_joint, per_joint, rtol=1e-9, atol=1e-9)
-    np.testing.assert_allclose(got.geodesic_per_joint, geo_joint, rtol=1e-9, atol=1e-6)
+    np.testing.assert_allclose(got.geodesic_per_joint, geo_joint, rtol=1e-9, atol=1e-9)
+
+
+@pytest.mark.real_data
+def test_real_plain_errors_equal_the_loop_reference(shared_data):
+    recs, qs = _real(shared_data, "bandai_namco_1/run")
+    parents, offsets = skeleton_arrays(recs[0].skeleton)
+    length = max(len(q) for q in qs)
+    stack = np.stack([slerp_resample(q, length) for q in qs])  # time-normalised by slerp
+    got = plain_errors(root_relative_positions(stack[0], parents, offsets), stack[0],
+                       root_relative_positions(stack[1:], parents, offsets), stack[1:])  # fmt: skip
+    tpos = scipy_positions(stack[0], parents, offsets)
+    identity = [(i, i) for i in range(length)]
+    for r, rq in enumerate(stack[1:]):
+        per_joint, geo_joint, _, _ = reference_errors(tpos, stack[0], scipy_positions(rq, parents, offsets), rq, identity)
+        np.testing.assert_allclose(got.mpjpe_per_joint[r], per_joint, rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(got.geodesic_per_joint[r], geo_joint, rtol=1e-9, atol=1e-9)
 
 
 @pytest.mark.real_data
