@@ -69,7 +69,7 @@ def bench_speed(repeat: int):
     from tslearn.barycenters import dtw_barycenter_averaging
 
     from mocap_studio.core.metrics3d import aligned_errors, plain_errors
-    from mocap_studio.core.na_rot import na_rot_average
+    from mocap_studio.core.na_rot import na_rot_average, pose_medoid
     from mocap_studio.core.pose_positions import root_relative_positions, skeleton_arrays
     from mocap_studio.kernels.blas_threads import single_threaded_blas
 
@@ -90,9 +90,12 @@ def bench_speed(repeat: int):
     t_peer = median_time(peer, repeat)
     t_one = median_time(lambda: na_rot_average(q, t, parents, offsets, n_jobs=1, **capped), repeat)
     t_all = median_time(lambda: na_rot_average(q, t, parents, offsets, **capped), repeat)
+    positions = flat.reshape(k, length, joints, 3)
+    t_medoid = median_time(lambda: pose_medoid(positions), repeat)
     print(f"10 updates, same start: tslearn {t_peer * 1e3:7.1f} ms | NA-rot (with its medoid search) "
           f"1 thread {t_one * 1e3:6.1f} ms ({t_peer / t_one:4.1f}×), all cores {t_all * 1e3:6.1f} ms "
-          f"({t_peer / t_all:4.1f}×); NA-rot made {ours.iterations} updates")  # fmt: skip
+          f"({t_peer / t_all:4.1f}×); NA-rot made {ours.iterations} updates; its medoid search alone "
+          f"{t_medoid * 1e3:.1f} ms (all cores), so the updates from the same start {t_peer / (t_all - t_medoid):4.1f}×")  # fmt: skip
     full = na_rot_average(q, t, parents, offsets)
     t_full = median_time(lambda: na_rot_average(q, t, parents, offsets), repeat)
     tq = full.quaternions

@@ -89,7 +89,8 @@ def test_plain_errors_equal_the_loop_reference():
     parents, offsets = skeleton_arrays(skeleton)
     tq = motion_quaternions(skeleton, random_motion(rng, skeleton, 9))
     recs = np.stack([motion_quaternions(skeleton, random_motion(rng, skeleton, 9)) for _ in range(3)])
-    got = plain_errors(root_relative_positions(tq, parents, offsets), tq, root_relative_positions(recs, parents, offsets), recs)
+    tpos_ours = root_relative_positions(tq, parents, offsets)
+    got = plain_errors(tpos_ours, tq, root_relative_positions(recs, parents, offsets), recs)
     tpos = scipy_positions(tq, parents, offsets)
     identity = [(i, i) for i in range(9)]
     ref = [reference_errors(tpos, tq, scipy_positions(r, parents, offsets), r, identity) for r in recs]

@@ -11,7 +11,15 @@ from mocap_studio.core.pose_positions import root_relative_positions, skeleton_a
 from mocap_studio.kernels.pose_dtw import pose_dtw_distance
 
 from naive_pose import naive_alignment, naive_medoid, naive_na_rot, scipy_positions
-from rotation_support import linear_resample, motion_quaternions, random_motion, random_skeleton, recording_quaternions, recording_translation, slerp_resample
+from rotation_support import (
+    linear_resample,
+    motion_quaternions,
+    random_motion,
+    random_skeleton,
+    recording_quaternions,
+    recording_translation,
+    slerp_resample,
+)
 
 
 def warped_group(seed, k=5, length=16, joints=5, noise=12.0):
@@ -129,7 +137,8 @@ def test_large_groups_take_the_medoid_of_a_seeded_sample():
         assert sampled and index == naive_medoid([scipy_positions(x, parents, offsets) for x in q], seed=seed)
     got = na_rot_average(q, t, parents, offsets, medoid_sample=30, seed=5, max_iter=2)
     assert got.medoid_sampled and got.medoid == pose_medoid(positions, seed=5)[0]
-    assert pose_medoid(positions, sample=40) == (naive_medoid([scipy_positions(x, parents, offsets) for x in q], sample=40), False)
+    everyone = naive_medoid([scipy_positions(x, parents, offsets) for x in q], sample=40)
+    assert pose_medoid(positions, sample=40) == (everyone, False)
 
 
 def test_bad_inputs_are_named():

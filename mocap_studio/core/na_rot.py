@@ -83,13 +83,13 @@ class _Group:
         self.quats = quaternions
         self.trans = translations
         self.parents, self.offsets = parents, offsets
-        poses = self.positions(quaternions.reshape(-1, *quaternions.shape[2:])).reshape(len(quaternions), quaternions.shape[1], -1)
+        k, length = quaternions.shape[:2]
+        poses = self.positions(quaternions.reshape(k * length, -1, 4)).reshape(k, length, -1)
         self.medoid_poses = poses  # (K, L, D), dropped once the medoid is known
         self.poses_t = np.ascontiguousarray(poses.transpose(0, 2, 1))  # (K, D, L): the kernels' layout
         self.norms = np.stack([row_norms(p) for p in poses])
         self.window = window
         self.n_jobs = n_jobs
-        k = len(quaternions)
         bounds = np.linspace(0, k, min(k, _CHUNKS) + 1).astype(np.int64)
         self.blocks = list(zip(bounds[:-1], bounds[1:]))
 
