@@ -1,6 +1,7 @@
 """NA-rot (SPEC §12) and the 3D measures (SPEC §13) on the real data: speed, memory, quality.
 
-(a) Speed, warm (median of repeats after a compiling run), a 10-recording suit group, every
+(a) Speed, warm (medians of repeats after a compiling run, ours and the peer in turn), a
+    10-recording suit group, every
     joint: NA-rot (medoid + DBA) on 1 thread and on the pool, beside tslearn's
     ``dtw_barycenter_averaging`` on the same flattened pose vectors (root-relative positions,
     K × L × 3J) from the same start (our medoid, given to tslearn for free; ours finds it in
@@ -27,7 +28,9 @@ from __future__ import annotations
 import argparse
 import os
 import resource
+import statistics
 import sys
+import time
 import tracemalloc
 import warnings
 from pathlib import Path
@@ -42,6 +45,19 @@ DATASETS = ("shorin_ryu", "bandai_namco_1")
 SPEED_GROUP = DATA / "shorin_ryu" / "session1" / "mae_geri_left"
 
 from bench_kernels import load_average, median_time  # noqa: E402 -- the benchmarks' shared timing helpers
+
+
+def interleaved_medians(functions, repeat: int) -> list[float]:
+    """Median seconds of each function, run in turn round after round (after one warm round),
+    so that a machine whose load changes during the run weighs on all of them alike."""
+    times = [[] for _ in functions]
+    for round_ in range(repeat + 1):
+        for f, out in zip(functions, times):
+            t0 = time.perf_counter()
+            f()
+            if round_:
+                out.append(time.perf_counter() - t0)
+    return [statistics.median(t) for t in times]
 
 
 def tracks(recordings, length=None):
@@ -86,12 +102,13 @@ def bench_speed(repeat: int):
         with single_threaded_blas():
             return dtw_barycenter_averaging(flat, init_barycenter=flat[ours.medoid], max_iter=10, tol=0.0)
 
-    peer()
-    t_peer = median_time(peer, repeat)
-    t_one = median_time(lambda: na_rot_average(q, t, parents, offsets, n_jobs=1, **capped), repeat)
-    t_all = median_time(lambda: na_rot_average(q, t, parents, offsets, **capped), repeat)
     positions = flat.reshape(k, length, joints, 3)
-    t_medoid = median_time(lambda: pose_medoid(positions), repeat)
+    t_peer, t_one, t_all, t_medoid = interleaved_medians([
+        peer,
+        lambda: na_rot_average(q, t, parents, offsets, n_jobs=1, **capped),
+        lambda: na_rot_average(q, t, parents, offsets, **capped),
+        lambda: pose_medoid(positions),
+    ], repeat)  # fmt: skip
     print(f"10 updates, same start: tslearn {t_peer * 1e3:7.1f} ms | NA-rot (with its medoid search) "
           f"1 thread {t_one * 1e3:6.1f} ms ({t_peer / t_one:4.1f}×), all cores {t_all * 1e3:6.1f} ms "
           f"({t_peer / t_all:4.1f}×); NA-rot made {ours.iterations} updates; its medoid search alone "
