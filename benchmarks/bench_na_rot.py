@@ -1,8 +1,8 @@
 """NA-rot (SPEC §12) and the 3D measures (SPEC §13) on the real data: speed, memory, quality.
 
 (a) Speed, warm (medians of repeats after a compiling run, ours and the peer in turn), a
-    10-recording suit group, every
-    joint: NA-rot (medoid + DBA) on 1 thread and on the pool, beside tslearn's
+    10-recording suit group, every joint: NA-rot (medoid + DBA) on 1 thread and on the pool,
+    beside tslearn's
     ``dtw_barycenter_averaging`` on the same flattened pose vectors (root-relative positions,
     K × L × 3J) from the same start (our medoid, given to tslearn for free; ours finds it in
     the timed run) and the same cap of 10 updates, tol = 0 for both, both under one BLAS thread
