@@ -2,12 +2,11 @@
 
 (a) Speed, warm (medians of repeats after a compiling run, ours and the peer in turn), a
     10-recording suit group, every joint: NA-rot (medoid + DBA) on 1 thread and on the pool,
-    beside tslearn's
-    ``dtw_barycenter_averaging`` on the same flattened pose vectors (root-relative positions,
-    K × L × 3J) from the same start (our medoid, given to tslearn for free; ours finds it in
-    the timed run) and the same cap of 10 updates, tol = 0 for both, both under one BLAS thread
-    (``kernels.blas_threads``; without it both suffer on a loaded machine). Also the default run
-    (max_iter 50, tol 1e-5) and the 3D measures of one template.
+    beside tslearn's ``dtw_barycenter_averaging`` on the same flattened pose vectors
+    (root-relative positions, K × L × 3J) from the same start (our medoid, given to tslearn for
+    free; ours finds it in the timed run) and the same cap of 10 updates, tol = 0 for both, both
+    under one BLAS thread (``kernels.blas_threads``; without it both suffer on a loaded
+    machine). Also the default run (max_iter 50, tol 1e-5) and the 3D measures of one template.
 (b) Size: NA-rot of 100 suit recordings (both sessions, ten techniques, time-normalised
     together: a size test, not a technique; the medoid among a seeded 30).
 (c) Memory: 100 recordings of 500 frames (the suit's resampled by slerp): NA-rot, then aligned
