@@ -6,7 +6,8 @@
     (root-relative positions, K × L × 3J) from the same start (our medoid, given to tslearn for
     free; ours finds it in the timed run) and the same cap of 10 updates, tol = 0 for both, both
     under one BLAS thread (``kernels.blas_threads``; without it both suffer on a loaded
-    machine). Also the default run (max_iter 50, tol 1e-5) and the 3D measures of one template.
+    machine). Also the default run (max_iter 50, tol 1e-5), the 3D measures of one template, and
+    LA-rot + NA-rot from the recordings (the issue's aim for both: under 0.3 s).
 (b) Size: NA-rot of 100 suit recordings (both sessions, ten techniques, time-normalised
     together: a size test, not a technique; the medoid among a seeded 30).
 (c) Memory: 100 recordings of 500 frames (the suit's resampled by slerp): NA-rot, then aligned
@@ -17,9 +18,8 @@
     of the NA-rot template, of the medoid recording taken as the template, and of the paper
     NA template (``engine.average_group(..., methods=("na",)).template("na")``).
 
-Inputs: joint quaternions from the Euler channels with scipy's Rotation (the yardstick of the
-product's own conversion, equal to it to 1e-12; conversion is not timed), time normalisation by
-slerp for NA-rot and plain measures. Run:  python benchmarks/bench_na_rot.py [--quick] [--only a,b,c,d]
+Inputs: the product's joint quaternions and slerp time normalisation (``la_rot.la_rot_inputs``,
+shared by LA-rot and NA-rot; not timed except where said). Run:  python benchmarks/bench_na_rot.py [--quick] [--only a,b,c,d]
 """
 
 from __future__ import annotations
@@ -38,7 +38,6 @@ import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
-sys.path.insert(0, str(REPO / "tests"))  # rotation_support: scipy-based conversions (benchmark input only)
 DATA = REPO.parent / "shared" / "data"
 DATASETS = ("shorin_ryu", "bandai_namco_1")
 SPEED_GROUP = DATA / "shorin_ryu" / "session1" / "mae_geri_left"
@@ -60,13 +59,10 @@ def interleaved_medians(functions, repeat: int) -> list[float]:
 
 
 def tracks(recordings, length=None):
-    """(Q (K, L, J, 4), T (K, L, P)) time-normalised to L (default: the longest)."""
-    from rotation_support import linear_resample, recording_quaternions, recording_translation, slerp_resample
+    """(Q (K, L, J, 4), T (K, L, P)) time-normalised to L (default: the longest), as LA-rot's."""
+    from mocap_studio.core.la_rot import la_rot_inputs
 
-    length = length or max(r.frames for r in recordings)
-    q = np.stack([slerp_resample(recording_quaternions(r), length) for r in recordings])
-    t = np.stack([linear_resample(recording_translation(r), length) for r in recordings])
-    return q, t
+    return la_rot_inputs(recordings, length)
 
 
 def load(folder):
@@ -83,6 +79,7 @@ def load(folder):
 def bench_speed(repeat: int):
     from tslearn.barycenters import dtw_barycenter_averaging
 
+    from mocap_studio.core.la_rot import la_rot_average
     from mocap_studio.core.metrics3d import aligned_errors, plain_errors
     from mocap_studio.core.na_rot import na_rot_average, pose_medoid
     from mocap_studio.core.pose_positions import root_relative_positions, skeleton_arrays
@@ -121,6 +118,15 @@ def bench_speed(repeat: int):
     t_plain = median_time(lambda: plain_errors(tpos, tq, pos, q), repeat)
     print(f"default run (max_iter 50, tol 1e-5): {t_full * 1e3:.1f} ms, {full.iterations} updates, medoid X{full.medoid + 1}; "
           f"3D measures of one template: aligned {t_aligned * 1e3:.1f} ms, plain {t_plain * 1e3:.1f} ms")  # fmt: skip
+
+    def both_methods():  # what the engine will run per group: one time normalisation, two templates
+        q, t = tracks(recordings)
+        la_rot_average(q, t)
+        na_rot_average(q, t, parents, offsets)
+
+    t_both = median_time(both_methods, repeat)
+    print(f"LA-rot + NA-rot from the recordings (Euler → quaternions and slerp included): {t_both * 1e3:.1f} ms "
+          f"(the issue's aim: under 300 ms)")  # fmt: skip
 
 
 def hundred_recordings():
@@ -195,7 +201,9 @@ def quality_row(recordings):
     from mocap_studio.core.na_rot import na_rot_average
     from mocap_studio.core.pose_positions import root_relative_positions, skeleton_arrays
     from mocap_studio.core.results import AveragingParameters
-    from rotation_support import recording_quaternions
+    from mocap_studio.core.rotations import joint_quaternions
+
+    recording_quaternions = lambda r: joint_quaternions(r.skeleton, r.motion)  # noqa: E731
 
     parents, offsets = skeleton_arrays(recordings[0].skeleton)
     q, t = tracks(recordings)

@@ -2,7 +2,8 @@
 
 recording_quaternions turns a recording's Euler channels into local joint quaternions
 (w, x, y, z): a joint's rotation is its rotation channels composed in file order, which is
-scipy's intrinsic (upper-case) sequence of the same axes.
+scipy's intrinsic (upper-case) sequence of the same axes. Tests that only need inputs
+time-normalised use the product's ``rotations.slerp_resample`` (tested by test_rotations).
 """
 
 from __future__ import annotations
@@ -45,12 +46,6 @@ def recording_quaternions(recording: Recording) -> np.ndarray:
     return motion_quaternions(recording.skeleton, recording.motion)
 
 
-def recording_translation(recording: Recording) -> np.ndarray:
-    """(frames, T): every translation channel of the recording, in file order."""
-    cols = [i for i, n in enumerate(recording.channel_names) if n.rsplit(".", 1)[1][0] == "D"]
-    return recording.motion[:, cols]
-
-
 def oracle_positions(skeleton: Skeleton, motion: np.ndarray) -> np.ndarray:
     """§9 FK (the product's Euler path) with the root's translation zeroed and every other
     translation channel set to its joint's offset: (frames, J, 3)."""
@@ -61,25 +56,6 @@ def oracle_positions(skeleton: Skeleton, motion: np.ndarray) -> np.ndarray:
                 axis = "xyz".index(c[1])
                 motion[:, cols.start + k] = 0.0 if joint.parent < 0 else joint.offset[axis]
     return forward_kinematics(skeleton, motion).positions[:, : len(skeleton.joints)]
-
-
-def slerp_resample(q: np.ndarray, length: int) -> np.ndarray:
-    """(N, J, 4) -> (length, J, 4) by scipy's Slerp at i·(N−1)/(length−1) (test-only time
-    normalisation until the product's own slerp is available)."""
-    from scipy.spatial.transform import Slerp
-
-    n = q.shape[0]
-    times = np.arange(length) * (n - 1) / max(length - 1, 1)
-    out = np.empty((length, q.shape[1], 4))
-    for j in range(q.shape[1]):
-        out[:, j] = scipy_to_wxyz(Slerp(np.arange(n), wxyz_to_scipy(q[:, j]))(times))
-    return out
-
-
-def linear_resample(x: np.ndarray, length: int) -> np.ndarray:
-    n = x.shape[0]
-    times = np.arange(length) * (n - 1) / max(length - 1, 1)
-    return np.stack([np.interp(times, np.arange(n), x[:, c]) for c in range(x.shape[1])], axis=1)
 
 
 def random_skeleton(rng, joints: int = 7, six_channels: bool = False) -> Skeleton:

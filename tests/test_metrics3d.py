@@ -17,6 +17,7 @@ from mocap_studio.core.metrics3d import (
 from mocap_studio.core.na_rot import na_rot_average
 from mocap_studio.core.pose_positions import root_relative_positions, skeleton_arrays
 from mocap_studio.core.results import Flag
+from mocap_studio.core.rotations import slerp_resample
 
 from naive_pose import naive_alignment, scipy_positions
 from rotation_support import (
@@ -24,7 +25,6 @@ from rotation_support import (
     random_motion,
     random_skeleton,
     recording_quaternions,
-    slerp_resample,
     wxyz_to_scipy,
 )
 

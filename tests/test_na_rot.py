@@ -6,20 +6,13 @@ import numpy as np
 import pytest
 
 from mocap_studio.core.bvh import read_bvh
-from mocap_studio.core.na_rot import na_rot_average, pose_medoid
+from mocap_studio.core.na_rot import na_rot_average, na_rot_recordings, pose_medoid
 from mocap_studio.core.pose_positions import root_relative_positions, skeleton_arrays
+from mocap_studio.core.rotations import linear_resample, slerp_resample, translation_columns
 from mocap_studio.kernels.pose_dtw import pose_dtw_distance
 
 from naive_pose import naive_alignment, naive_medoid, naive_na_rot, scipy_positions
-from rotation_support import (
-    linear_resample,
-    motion_quaternions,
-    random_motion,
-    random_skeleton,
-    recording_quaternions,
-    recording_translation,
-    slerp_resample,
-)
+from rotation_support import motion_quaternions, random_motion, random_skeleton, recording_quaternions
 
 
 def warped_group(seed, k=5, length=16, joints=5, noise=12.0):
@@ -60,7 +53,7 @@ def test_equals_the_naive_reference(seed, window):
     np.testing.assert_allclose(got.costs, costs, rtol=1e-9)
     assert got.iterations == len(costs) - 1
     same_rotations(got.quaternions, template)
-    np.testing.assert_allclose(got.translation, trans, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(got.translations, trans, rtol=0, atol=1e-9)
     assert got.cost == pytest.approx(total_cost(got.quaternions, q, parents, offsets, window), rel=1e-9)
 
 
@@ -95,7 +88,7 @@ def test_identical_recordings_give_themselves():
     parents, offsets = skeleton_arrays(skeleton)
     got = na_rot_average(np.repeat(q, 4, axis=0), np.repeat(t, 4, axis=0), parents, offsets)
     same_rotations(got.quaternions, q[0])
-    np.testing.assert_allclose(got.translation, t[0], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(got.translations, t[0], rtol=0, atol=1e-9)
     assert got.cost == pytest.approx(0.0, abs=1e-9 * np.sum(root_relative_positions(q[0], parents, offsets) ** 2))
 
 
@@ -168,7 +161,7 @@ def _real_group(shared_data, folder, count=6):
     recs = [read_bvh(f) for f in files]
     length = max(r.frames for r in recs)
     q = np.stack([slerp_resample(recording_quaternions(r), length) for r in recs])
-    t = np.stack([linear_resample(recording_translation(r), length) for r in recs])
+    t = np.stack([linear_resample(r.motion[:, translation_columns(r.skeleton)], length) for r in recs])
     return recs, q, t
 
 
@@ -190,6 +183,9 @@ def test_real_group_sign_and_branch_invariance(shared_data, folder):
     parents, offsets = skeleton_arrays(recs[0].skeleton)
     before = na_rot_average(q, t, parents, offsets)
     assert before.cost < before.costs[0]  # averaging beat the medoid on real data
+    product = na_rot_recordings(recs)  # the product's own Euler conversion and time normalisation
+    np.testing.assert_allclose(product.quaternions, before.quaternions, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(product.translations, before.translations, rtol=0, atol=1e-9)
     assert before.cost == pytest.approx(total_cost(before.quaternions, q, parents, offsets), rel=1e-9)
     # recording 2 with a stretch of every joint on the other branch, and random frames of 3 negated
     rec = recs[2]
@@ -204,4 +200,4 @@ def test_real_group_sign_and_branch_invariance(shared_data, folder):
     rewritten[3] = np.where(rng.random((length, q.shape[2], 1)) < 0.5, -q[3], q[3])
     after = na_rot_average(rewritten, t, parents, offsets)
     np.testing.assert_allclose(after.quaternions, before.quaternions, rtol=0, atol=1e-9)
-    np.testing.assert_allclose(after.translation, before.translation, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(after.translations, before.translations, rtol=0, atol=1e-9)

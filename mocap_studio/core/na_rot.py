@@ -38,9 +38,9 @@ from mocap_studio.kernels.pose_dba import accumulate_alignments, chordal_mean_up
 from mocap_studio.kernels.pose_dtw import pairwise_pose_dtw, row_norms, window_code
 from mocap_studio.kernels.pose_kinematics import root_relative_positions_kernel
 
-from .pose_positions import check_skeleton, check_quaternions
+from .pose_positions import check_quaternions, check_skeleton, skeleton_arrays
 
-__all__ = ["NaRotResult", "na_rot_average", "pose_medoid"]
+__all__ = ["NaRotResult", "na_rot_average", "na_rot_recordings", "pose_medoid"]
 
 _CHUNKS = 8  # recordings are aligned in this many blocks (fixed, so results do not depend on cores)
 
@@ -48,7 +48,7 @@ _CHUNKS = 8  # recordings are aligned in this many blocks (fixed, so results do 
 @dataclass(frozen=True)
 class NaRotResult:
     quaternions: np.ndarray  # (L, J, 4) template, local joint rotations (w, x, y, z)
-    translation: np.ndarray  # (L, T) template translation channels
+    translations: np.ndarray | None  # (L, T) template translation channels (None if none were given)
     cost: float  # total symmetric1 DTW distance of the recordings to the returned template
     costs: np.ndarray  # (iterations + 1,) total cost of the medoid, then of each update
     iterations: int  # updates made
@@ -166,9 +166,9 @@ def na_rot_average(
 ) -> NaRotResult:  # fmt: skip
     """NA-rot template of a group (SPEC §12).
 
-    quaternions (K, L, J, 4): every recording's local joint rotations, unit, (w, x, y, z),
-    time-normalised to L frames; translations (K, L, T): the translation channels to average
-    (the root's, T = 3), or None; parents (J,), offsets (J, 3): the reference recording's
+    quaternions (K, L, J, 4): every recording's local joint rotations, unit, (w, x, y, z), any
+    signs, time-normalised to L frames; translations (K, L, T): the translation channels to
+    average (the suit's root, T = 3; Bandai Namco's 66), or None; parents (J,), offsets (J, 3): the reference recording's
     (``pose_positions.skeleton_arrays``). window: Sakoe–Chiba half-width or None.
     """
     q, t, par, off = _check_inputs(quaternions, translations, parents, offsets)
@@ -182,4 +182,17 @@ def na_rot_average(
         best, costs = _iterate(group, q[medoid].copy(), t[medoid].copy(), int(max_iter), float(tol))
     quats = best[0].copy()
     continuous_from_positive_start(quats)
-    return NaRotResult(quats, best[1], best[2], np.array(costs), len(costs) - 1, medoid, sampled)
+    averaged_translations = None if translations is None else best[1]
+    return NaRotResult(quats, averaged_translations, best[2], np.array(costs), len(costs) - 1, medoid, sampled)
+
+
+def na_rot_recordings(recordings, **options) -> NaRotResult:
+    """NA-rot of recordings of one skeleton: time-normalised as for LA-rot
+    (``la_rot.la_rot_inputs``: slerp to the longest recording's frame count, every translation
+    channel linearly), with the first recording's offsets (the group's skeleton, SPEC §1).
+    Options as :func:`na_rot_average`; translations None when the skeleton has none."""
+    from .la_rot import la_rot_inputs
+
+    quaternions, translations = la_rot_inputs(recordings)
+    parents, offsets = skeleton_arrays(recordings[0].skeleton)
+    return na_rot_average(quaternions, translations if translations.shape[-1] else None, parents, offsets, **options)
