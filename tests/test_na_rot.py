@@ -94,11 +94,9 @@ def test_identical_recordings_give_themselves():
 
 def test_output_track_is_continuous_with_a_positive_start():
     skeleton, q, t = warped_group(14)
-    got = na_rot_average(q, t, *skeleton_arrays(skeleton))
+    got = na_rot_average(-q, t, *skeleton_arrays(skeleton))
     assert np.all(np.sum(got.quaternions[1:] * got.quaternions[:-1], axis=-1) >= 0)
-    first = got.quaternions[0]
-    lead = first[np.arange(len(first)), np.argmax(first != 0, axis=1)]
-    assert np.all(lead > 0)
+    assert np.all(got.quaternions[0, :, 0] >= 0)
 
 
 def test_sign_flips_on_random_frames_leave_the_template_unchanged():

@@ -22,8 +22,8 @@ own lengths a longer recording would contribute more samples per frame); the med
 recording of length L as it is; and NA-rot, LA-rot and the plain 3D measures share one time
 normalisation.
 
-Output sign: per joint the template track is continuous, its first frame's first non-zero
-component positive. The result does not depend on the signs of the input quaternions.
+Output sign: per joint the template track is continuous with w ≥ 0 at its first frame (as
+LA-rot's). The result does not depend on the signs of the input quaternions.
 """
 
 from __future__ import annotations
@@ -34,11 +34,12 @@ import numpy as np
 
 from mocap_studio.kernels.blas_threads import single_threaded_blas
 from mocap_studio.kernels.parallel import parallel_map
-from mocap_studio.kernels.pose_dba import accumulate_alignments, chordal_mean_update, continuous_from_positive_start
+from mocap_studio.kernels.pose_dba import accumulate_alignments, chordal_mean_update
 from mocap_studio.kernels.pose_dtw import pairwise_pose_dtw, row_norms, window_code
 from mocap_studio.kernels.pose_kinematics import root_relative_positions_kernel
 
 from .pose_positions import check_quaternions, check_skeleton, skeleton_arrays
+from .quaternions import make_continuous
 
 __all__ = ["NaRotResult", "na_rot_average", "na_rot_recordings", "pose_medoid"]
 
@@ -180,8 +181,8 @@ def na_rot_average(
         medoid, sampled = pose_medoid(group.medoid_poses, window=window, sample=medoid_sample, seed=seed, n_jobs=n_jobs)
         group.medoid_poses = None
         best, costs = _iterate(group, q[medoid].copy(), t[medoid].copy(), int(max_iter), float(tol))
-    quats = best[0].copy()
-    continuous_from_positive_start(quats)
+    quats = make_continuous(best[0], axis=0)  # one sign per track, as LA-rot's: w ≥ 0 at frame 0
+    quats *= np.where(quats[0, :, 0] < 0.0, -1.0, 1.0)[None, :, None]
     averaged_translations = None if translations is None else best[1]
     return NaRotResult(quats, averaged_translations, best[2], np.array(costs), len(costs) - 1, medoid, sampled)
 

@@ -20,7 +20,7 @@ from numba import njit
 from mocap_studio.kernels.dtw import STEP_HORIZONTAL, STEP_VERTICAL
 from mocap_studio.kernels.pose_dtw import symmetric1_sweep
 
-__all__ = ["accumulate_alignments", "chordal_mean_update", "continuous_from_positive_start"]
+__all__ = ["accumulate_alignments", "chordal_mean_update"]
 
 
 @njit(nogil=True, cache=True)
@@ -90,24 +90,3 @@ def chordal_mean_update(qsum, tsum, counts, previous, out_quat, out_trans):
         for c in range(tsum.shape[1]):
             out_trans[i, c] = tsum[i, c] / counts[i]
 
-
-@njit(nogil=True, cache=True)
-def continuous_from_positive_start(quats):
-    """In place, per joint of quats (L, J, 4): the first frame's first non-zero component made
-    positive, then q_t negated wherever ⟨q_t, q_t−1⟩ < 0 -- one sign for a track whatever signs
-    it came in (the same rotations)."""
-    for j in range(quats.shape[1]):
-        for c in range(4):
-            v = quats[0, j, c]
-            if v != 0.0:
-                if v < 0.0:
-                    for cc in range(4):
-                        quats[0, j, cc] = -quats[0, j, cc]
-                break
-        for t in range(1, quats.shape[0]):
-            d = 0.0
-            for c in range(4):
-                d += quats[t, j, c] * quats[t - 1, j, c]
-            if d < 0.0:
-                for c in range(4):
-                    quats[t, j, c] = -quats[t, j, c]
