@@ -9,7 +9,8 @@ import pytest
 
 from mocap_studio.core.angles import angular_difference
 from mocap_studio.core.dataset import scan_dataset
-from mocap_studio.core.engine import apply_lcac, average_group
+from mocap_studio.core.edits import LcacEdit, apply_edit
+from mocap_studio.core.engine import average_group
 
 
 def rmsd(a, b) -> float:
@@ -46,7 +47,7 @@ def test_injected_failures_defeat_plain_la_and_lcac_repairs_them(averaged):
         result = results[path]
         t = truth[path][channel]
         assert rmsd(result.curves["la"][channel], t) > 15.0, (path, channel)
-        apply_lcac(result, channel, targets=("la",))
+        apply_edit(result, LcacEdit.on(result, channel, targets=("la",)))
         assert rmsd(result.curves["la"][channel], t) < 5.0, (path, channel)
 
 

@@ -248,7 +248,8 @@ def test_gimbal_flip_keeps_the_pose_and_is_undone_by_the_other_branch(demo_any):
 
 
 def test_engine_flags_exactly_the_injected_failures_and_lcac_repairs_them(demo_dataset):
-    from mocap_studio.core.engine import apply_lcac, average_group
+    from mocap_studio.core.edits import LcacEdit, apply_edit
+    from mocap_studio.core.engine import average_group
 
     manifest = manifest_of(demo_dataset)
     injected = {(f["group"], f["channel"]) for f in manifest["correction_failures"]}
@@ -262,7 +263,7 @@ def test_engine_flags_exactly_the_injected_failures_and_lcac_repairs_them(demo_d
                 continue
             truth = np.array(truths[path][channel])
             assert rmsd(result.curves["la"][channel], truth) > FAR_OFF
-            apply_lcac(result, channel)
+            apply_edit(result, LcacEdit.on(result, channel))
             assert rmsd(result.curves["la"][channel], truth) < FEW_DEGREES, (path, channel)
     assert flagged == injected
 

@@ -18,7 +18,8 @@ HEATMAPS = {
 }
 
 
-def heatmap_png(groups: list[dict], key: str, title: str | None = None) -> bytes | None:
+def heatmap_png(groups: list[dict], key: str) -> bytes | None:
+    """One of HEATMAPS as PNG bytes, or None when no group has a value of it."""
     import matplotlib
 
     matplotlib.use("Agg", force=False)
@@ -35,7 +36,7 @@ def heatmap_png(groups: list[dict], key: str, title: str | None = None) -> bytes
     image = ax.imshow(matrix, aspect="auto", cmap="viridis", vmin=0.0, vmax=max(vmax, 1e-9), interpolation="nearest")
     ax.set_xticks(range(len(columns)), columns, rotation=90, fontsize=6)
     ax.set_yticks(range(len(rows)), rows, fontsize=7)
-    ax.set_title(title or HEATMAPS.get(key, key))
+    ax.set_title(HEATMAPS[key])
     colorbar = fig.colorbar(image, ax=ax, fraction=0.03, pad=0.01)
     colorbar.set_label("degrees (colour clipped at the 98th percentile)", fontsize=7)
     fig.tight_layout()
@@ -47,8 +48,8 @@ def heatmap_png(groups: list[dict], key: str, title: str | None = None) -> bytes
 def write_heatmaps(groups: list[dict], directory: str | Path) -> list[Path]:
     directory = Path(directory)
     written = []
-    for key, title in HEATMAPS.items():
-        png = heatmap_png(groups, key, title)
+    for key in HEATMAPS:
+        png = heatmap_png(groups, key)
         if png is None:
             continue
         path = directory / f"heatmap_{key}.png"

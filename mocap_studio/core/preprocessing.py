@@ -1,4 +1,4 @@
-"""Preprocessing of a group channel (SPEC §3): resample, correct, rescale — every stage kept."""
+"""Preprocessing (SPEC §3): resample, correct, rescale — every stage kept, per channel and per group."""
 
 from __future__ import annotations
 
@@ -7,6 +7,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from .angles import CORRECTION_TOLERANCE, RESCALING_TOLERANCE, correct, rescale
+from .channels import select_channels
+from .errors import GroupError
+from .group_input import GroupInput
+from .recording import Recording
+from .skeleton import Skeleton
 
 
 def resample_indices(source_frames: int, target_frames: int) -> np.ndarray:
@@ -41,3 +46,49 @@ def preprocess_channel(
     corrected = correct(raw, correction_tolerance)
     rescaled = rescale(corrected, reference, rescaling_tolerance)
     return ChannelStages(raw=raw, corrected=corrected, rescaled=rescaled)
+
+
+@dataclass(frozen=True)
+class PreparedGroup:
+    """A group ready to average (step 1 of the engine): on the common L-frame axis, every chosen
+    channel through Alg. 2 and 3. The averaging methods read it; nothing here is mutated."""
+
+    input: GroupInput
+    frames: int  # L, the longest recording's frame count
+    channels: list[str]  # the rotation channels of the chosen set, in skeleton order
+    sources: list[Recording]  # each recording resampled to L frames (raw values)
+    stack: np.ndarray  # (K, L, every channel of the file) the sources' motion
+    stages: dict[str, ChannelStages]  # channel -> its stages
+
+    @property
+    def skeleton(self) -> Skeleton:
+        return self.input.recordings[0].skeleton
+
+
+def preprocess_group(group_input: GroupInput, parameters) -> PreparedGroup:
+    """Check the input, resample every recording to the longest one's length (SPEC §3) and
+    correct and rescale each channel of the chosen set; GroupError for what cannot be averaged."""
+    group_input.check_averageable()
+    recordings = group_input.recordings
+    if not 0 <= parameters.reference < len(recordings):
+        raise GroupError(
+            f"reference recording {parameters.reference + 1} is not among the {len(recordings)}", group_input.path
+        )
+    skeleton = recordings[0].skeleton
+    try:
+        channels = select_channels(skeleton, parameters.channel_set)
+    except ValueError as exc:
+        raise GroupError(str(exc), group_input.path) from None
+    frames = max(r.frames for r in recordings)
+    sources = [r.with_motion(resample_motion(r.motion, frames)) for r in recordings]
+    stack = np.stack([s.motion for s in sources])
+    stages = {
+        c: preprocess_channel(
+            stack[:, :, skeleton.channel_index(c)].copy(),
+            parameters.correction_tolerance,
+            parameters.rescaling_tolerance,
+            parameters.reference,
+        )
+        for c in channels
+    }
+    return PreparedGroup(group_input, frames, channels, sources, stack, stages)

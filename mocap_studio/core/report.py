@@ -9,23 +9,28 @@ import numpy as np
 
 from .atomic import atomic_write_text
 from .dataset import TechniqueGroup
+from .methods import method_group_name
 from .metrics import METRIC_KEYS, table1
-from .results import GroupResult
+from .parameters import AveragingParameters
+from .results import METHODS, FlagChoice, GroupResult
 
 REPORT_VERSION = 1
 
 
 def channel_report(result: GroupResult, channel: str) -> dict:
     entry = {"name": channel}
-    for method in ("la", "na"):
+    for method in METHODS:
         m = result.metrics.get(method, {}).get(channel)
         entry[f"rmsd_{method}"] = m.rmsd if m is not None else None
         entry[f"dtwn_{method}"] = m.dtwn if m is not None else None
     entry["flags"] = [f.to_json(result.recording_names) for f in result.flags_of(channel)]
-    if channel in result.manual_flags:
+    if result.flag_choice(channel) is FlagChoice.FLAGGED:
         entry["flags"].append({"channel": channel, "kind": "manual", "reason": "flagged by hand", "recordings": [], "method": None})
     entry["flagged"] = channel in result.flagged_channels()
-    entry["lcac"] = [e.to_json() for e in result.edits if e.channel == channel]
+    records = [r for r in result.applied if channel in r.edit.channels]
+    entry["edits"] = [r.to_json(channel) for r in records]
+    # the LCAC edits alone, in the shape reports had before edits of other kinds existed
+    entry["lcac"] = [{**r.to_json(channel), "reference": result.parameters.reference} for r in records if r.edit.kind == "lcac"]
     return entry
 
 
@@ -84,12 +89,13 @@ def metric_matrix(groups: list[dict], key: str) -> tuple[list[str], list[str], n
     return rows, columns, matrix
 
 
-def build_report(root: str, method: str, channel_set: str, groups: list[dict], timing: dict) -> dict:
+def build_report(root: str, parameters: AveragingParameters, groups: list[dict], timing: dict) -> dict:
     return {
         "version": REPORT_VERSION,
         "root": root,
-        "method": method,
-        "channels": channel_set,
+        "method": method_group_name(parameters.methods),
+        "channels": parameters.channel_set,
+        "parameters": parameters.to_json(),
         "groups": groups,
         "summary": summary(groups),
         "timing": timing,

@@ -1,67 +1,32 @@
-"""What averaging a group produces: parameters in, templates, stages, metrics, flags and edits out.
+"""What averaging a group produces: templates, stages, metrics, flags and the edits on them.
 
 These types are the contract between the engine and everything that shows or saves its work
-(the CLI report, the review workspace, the 3D viewer, recognition).
+(the CLI report, the review workspace, the 3D viewer, recognition). A result keeps its templates
+as averaged (``unedited_*``) and its current, edited state (``curves``, ``metrics``,
+``flag_choices``), which :func:`mocap_studio.core.edits.apply_edits` rebuilds from a list of
+edits; ``applied`` records every edit in place with what it changed.
 """
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
 
-from .angles import CORRECTION_TOLERANCE, RESCALING_TOLERANCE
+from .angles import wrap
+from .methods import METHOD_LABELS, METHODS
+from .parameters import AveragingParameters
 from .preprocessing import ChannelStages
 from .recording import Recording
 
-METHODS = ("la", "na")
-METHOD_LABELS = {"la": "LA (Kalman)", "na": "NA (DBA)"}
+if TYPE_CHECKING:
+    from .edits import Edit, EditRecord
 
-
-@dataclass(frozen=True)
-class AveragingParameters:
-    methods: tuple[str, ...] = METHODS
-    channel_set: str = "all"  # "all" | "paper16"
-    correction_tolerance: float = CORRECTION_TOLERANCE  # τc
-    rescaling_tolerance: float = RESCALING_TOLERANCE  # τr
-    reference: int = 0  # index of the rescaling (and LCAC) reference recording
-    shared_variance: bool = True  # LA: one observation variance; False = per recording ("robust")
-    dba_max_iter: int = 50
-    dba_tol: float = 1e-5
-    dtw_window: int | None = None  # Sakoe–Chiba half-width for NA, None = no band
-    median_window: int = 5  # LCAC median filter
-    outlier_factor: float = 3.0  # flagging: recording RMSD > factor × group median
-    outlier_floor: float = 10.0  # flagging: ...and more than this many degrees
-    lcac: str = "off"  # "off" | "flagged": apply LCAC to every flagged channel
-
-    def __post_init__(self):
-        bad = [m for m in self.methods if m not in METHODS]
-        if bad or not self.methods:
-            raise ValueError(f"methods must be among {METHODS}, got {self.methods}")
-        if self.lcac not in ("off", "flagged"):
-            raise ValueError(f"lcac must be 'off' or 'flagged', got {self.lcac!r}")
-        if self.median_window < 1 or self.median_window % 2 == 0:
-            raise ValueError("median_window must be a positive odd number")
-        if self.reference < 0:
-            raise ValueError("reference must be a recording index ≥ 0")
-        if self.dba_max_iter < 1 or self.dba_tol < 0:
-            raise ValueError("dba_max_iter must be ≥ 1 and dba_tol ≥ 0")
-
-    def to_json(self) -> dict:
-        data = asdict(self)
-        data["methods"] = list(self.methods)
-        return data
-
-    @classmethod
-    def from_json(cls, data: dict) -> "AveragingParameters":
-        data = dict(data)
-        data["methods"] = tuple(data.get("methods", METHODS))
-        known = {f for f in cls.__dataclass_fields__}
-        return cls(**{k: v for k, v in data.items() if k in known})
-
-    def key(self) -> tuple:
-        """Hashable identity for caching results per group and parameter set."""
-        return tuple((k, tuple(v) if isinstance(v, list) else v) for k, v in sorted(self.to_json().items()))
+# AveragingParameters and the method names have their own homes (parameters.py, methods/);
+# they are re-exported here because every reader of a result needs them
+__all__ = ["METHODS", "METHOD_LABELS", "AveragingParameters", "ChannelMetrics", "Flag", "FlagChoice", "GroupResult"]
 
 
 @dataclass(frozen=True)
@@ -72,6 +37,9 @@ class ChannelMetrics:
     dtwn: float
     rmsd_per_recording: np.ndarray  # (K,)
     dtwn_per_recording: np.ndarray  # (K,)
+
+    def to_json(self) -> dict:
+        return {"rmsd": self.rmsd, "dtwn": self.dtwn}
 
 
 @dataclass(frozen=True)
@@ -92,33 +60,19 @@ class Flag:
         }
 
 
-@dataclass(frozen=True)
-class LcacEdit:
-    """One LCAC replacement of a template channel; enough to redo, undo and save it."""
+class FlagChoice(str, Enum):
+    """The expert's choice for a channel's flag: by hand either way, or the rules' (SPEC §7)."""
 
-    channel: str
-    companion: str
-    targets: tuple[str, ...]  # methods whose template channel was replaced
-    median_window: int
-    reference: int
-    curve: np.ndarray  # (L,) result in [−180, 180)
-    metrics_before: dict  # method -> ChannelMetrics
-    metrics_after: dict  # method -> ChannelMetrics
+    AUTOMATIC = "automatic"
+    FLAGGED = "flagged"  # flagged by hand, whatever the rules say
+    UNFLAGGED = "unflagged"  # unflagged by hand, even an automatic flag
 
-    def to_json(self) -> dict:
-        return {
-            "channel": self.channel,
-            "companion": self.companion,
-            "targets": list(self.targets),
-            "median_window": self.median_window,
-            "reference": self.reference,
-            "metrics_before": {m: _metrics_json(v) for m, v in self.metrics_before.items()},
-            "metrics_after": {m: _metrics_json(v) for m, v in self.metrics_after.items()},
-        }
+    @classmethod
+    def from_bool(cls, flagged: bool | None) -> "FlagChoice":
+        return {True: cls.FLAGGED, False: cls.UNFLAGGED, None: cls.AUTOMATIC}[flagged]
 
-
-def _metrics_json(m: ChannelMetrics) -> dict:
-    return {"rmsd": m.rmsd, "dtwn": m.dtwn}
+    def decide(self, automatic: bool) -> bool:
+        return automatic if self is FlagChoice.AUTOMATIC else self is FlagChoice.FLAGGED
 
 
 @dataclass
@@ -131,45 +85,68 @@ class GroupResult:
     channels: list[str]  # the averaged (rotation) channels of the chosen set
     stages: dict[str, ChannelStages]  # channel -> raw / corrected / rescaled (K, L)
     sources: list[Recording]  # each recording resampled to L frames (raw values): shared time axis
-    curves: dict[str, dict[str, np.ndarray]]  # method -> channel -> (L,) template as displayed (unwrapped)
-    unedited_curves: dict[str, dict[str, np.ndarray]]  # the same before any LCAC edit
-    la_variance: dict[str, np.ndarray]  # channel -> (L,) smoothed state variance
-    metrics: dict[str, dict[str, ChannelMetrics]]  # method -> channel -> metrics of the current template
-    flags: list[Flag] = field(default_factory=list)  # automatic
-    manual_flags: set[str] = field(default_factory=set)
-    manual_unflags: set[str] = field(default_factory=set)
-    edits: list[LcacEdit] = field(default_factory=list)
+    unedited_curves: dict[str, dict[str, np.ndarray]]  # method -> channel -> (L,) template as averaged
+    unedited_metrics: dict[str, dict[str, ChannelMetrics]]  # method -> channel -> its metrics
+    variances: dict[str, dict[str, np.ndarray]]  # method -> channel -> (L,) where the method has one
+    flags: list[Flag] = field(default_factory=list)  # automatic (SPEC §7)
+    automatic_edits: tuple["Edit", ...] = ()  # made by the parameters (lcac = flagged), before the expert's
     warnings: list[str] = field(default_factory=list)
     timings: dict[str, float] = field(default_factory=dict)
     skeleton_template: Recording | None = None  # first recording: skeleton and offsets for templates
     base_motion: np.ndarray | None = None  # (L, channels) non-averaged columns of the templates
+    # the edited state, rebuilt by edits.apply_edits (equal to the unedited one before any edit)
+    curves: dict[str, dict[str, np.ndarray]] = field(default_factory=dict)  # as displayed (unwrapped)
+    metrics: dict[str, dict[str, ChannelMetrics]] = field(default_factory=dict)
+    flag_choices: dict[str, FlagChoice] = field(default_factory=dict)  # channels chosen by hand
+    applied: list["EditRecord"] = field(default_factory=list)
+    _memo: dict = field(default_factory=dict, repr=False, compare=False)
+
+    def __post_init__(self):
+        if not self.curves:
+            self.reset_to_unedited()
+
+    def reset_to_unedited(self) -> None:
+        self.curves = {m: dict(v) for m, v in self.unedited_curves.items()}
+        self.metrics = {m: dict(v) for m, v in self.unedited_metrics.items()}
+        self.flag_choices = {}
+        self.applied = []
+
+    def memo(self, key, compute: Callable[[], Any]):
+        """compute() once per key for this result: an edit's costly part, reused when edits are replayed."""
+        if key not in self._memo:
+            self._memo[key] = compute()
+        return self._memo[key]
 
     @property
     def methods(self) -> tuple[str, ...]:
         return tuple(self.curves)
 
+    @property
+    def edits(self) -> list["Edit"]:
+        """The edits in place, in the order they were applied (the automatic ones first)."""
+        return [record.edit for record in self.applied]
+
+    @property
+    def la_variance(self) -> dict[str, np.ndarray]:
+        """LA's smoothed state variance per channel: the plots' ±2 sd band."""
+        return self.variances.get("la", {})
+
+    def flag_choice(self, channel: str) -> FlagChoice:
+        return self.flag_choices.get(channel, FlagChoice.AUTOMATIC)
+
     def flagged_channels(self) -> list[str]:
         automatic = {f.channel for f in self.flags}
-        chosen = (automatic | self.manual_flags) - self.manual_unflags
-        return [c for c in self.channels if c in chosen]
+        return [c for c in self.channels if self.flag_choice(c).decide(c in automatic)]
 
     def flags_of(self, channel: str) -> list[Flag]:
         return [f for f in self.flags if f.channel == channel]
 
     def template(self, method: str) -> Recording:
         """The complete template of a method as a recording: the group's skeleton and frame time,
-        averaged channels from ``curves`` (with LCAC edits) wrapped into [−180, 180), every other
+        averaged channels from ``curves`` (with the edits) wrapped into [−180, 180), every other
         rotation channel the per-frame circular mean and the root translation the per-frame mean."""
-        from .angles import wrap
-
         base = self.skeleton_template
         motion = np.array(self.base_motion, dtype=np.float64, copy=True)
         for channel, curve in self.curves[method].items():
             motion[:, base.skeleton.channel_index(channel)] = wrap(curve)
-        return Recording(
-            skeleton=base.skeleton,
-            frame_time=self.frame_time,
-            motion=motion,
-            source=None,
-            warnings=[],
-        )
+        return Recording(skeleton=base.skeleton, frame_time=self.frame_time, motion=motion, source=None, warnings=[])

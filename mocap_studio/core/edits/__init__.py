@@ -1,0 +1,12 @@
+"""Edits of a group's templates and flags: one type per kind, one list per group (``base.py``)."""
+
+from __future__ import annotations
+
+from .base import EDIT_KINDS, Edit, EditHistory, EditRecord, apply_edit, apply_edits, edit_from_json, edit_kind
+from .flag import FlagEdit, flag_choice_in
+from .lcac import LcacEdit, companion_candidates, default_companion
+
+__all__ = [
+    "EDIT_KINDS", "Edit", "EditHistory", "EditRecord", "FlagEdit", "LcacEdit", "apply_edit", "apply_edits",
+    "companion_candidates", "default_companion", "edit_from_json", "edit_kind", "flag_choice_in",
+]  # fmt: skip

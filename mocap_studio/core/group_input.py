@@ -1,0 +1,82 @@
+"""What goes into averaging a group: the recordings, their names, and what was left out and why.
+
+The CLI and the review workspace both build it with :meth:`GroupInput.from_group`, so a group
+with unreadable or mismatched files is handled one way: those files are left out, by name and
+with the reader's reason, and the result says so. (The CLI refuses such a group unless
+``--skip-bad-files`` is given; that is its policy, not another path.)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .dataset import TechniqueGroup
+from .errors import GroupError
+from .recording import Recording
+
+
+@dataclass(frozen=True)
+class LeftOut:
+    name: str  # dataset-relative file name
+    reason: str
+
+    def describe(self) -> str:
+        return f"left out {self.name}: {self.reason}"
+
+
+@dataclass(frozen=True)
+class GroupInput:
+    path: str  # the group's dataset-relative path ("." for the dataset root)
+    recordings: tuple[Recording, ...]  # X1..XK
+    names: tuple[str, ...]  # their dataset-relative file names, in the same order
+    left_out: tuple[LeftOut, ...] = ()
+
+    @classmethod
+    def from_group(cls, group: TechniqueGroup) -> "GroupInput":
+        """The readable recordings of a group; its unreadable or mismatched files are left out."""
+        return cls(
+            path=group.path,
+            recordings=tuple(group.recordings),
+            names=tuple(group.relative(r.source) for r in group.recordings),
+            left_out=tuple(LeftOut(e.file, e.message if e.line is None else f"line {e.line}: {e.message}") for e in group.errors),
+        )
+
+    @classmethod
+    def from_recordings(cls, recordings: Sequence[Recording], path: str = ".") -> "GroupInput":
+        names = [r.source.name if r.source is not None else f"recording{i + 1}" for i, r in enumerate(recordings)]
+        return cls(path=path, recordings=tuple(recordings), names=tuple(names))
+
+    def check_averageable(self) -> None:
+        """Raise GroupError naming the first recording that cannot be averaged with the others."""
+        if len(self.recordings) < 2:
+            raise GroupError(f"{len(self.recordings)} recording(s); averaging needs at least 2", self.path)
+        reference = self.recordings[0]
+        for recording, name in zip(self.recordings[1:], self.names[1:]):
+            difference = reference.skeleton.first_difference(recording.skeleton)
+            if difference is not None:
+                raise GroupError(f"{name} does not match {self.names[0]}: {difference}", self.path)
+        for recording, name in zip(self.recordings, self.names):
+            if recording.frames < 2:
+                raise GroupError(f"{name} has {recording.frames} frame(s); averaging needs at least 2", self.path)
+            bad = ~np.isfinite(recording.motion)
+            if bad.any():
+                frame, column = (int(v) for v in np.argwhere(bad)[0])
+                raise GroupError(
+                    f"{name} has a NaN or infinite value in {recording.channel_names[column]} at frame {frame}", self.path
+                )
+
+    def warnings(self) -> list[str]:
+        """What a user should know about the input: left-out files, recording warnings, frame times."""
+        warnings = [left.describe() for left in self.left_out]
+        for recording, name in zip(self.recordings, self.names):
+            warnings += [f"{name}: {w}" for w in recording.warnings if "Frame Time" not in w]
+        frame_times = {r.frame_time for r in self.recordings}
+        if len(frame_times) > 1:
+            warnings.append(
+                f"recordings have different frame times ({', '.join(f'{t:g}' for t in sorted(frame_times))}); "
+                f"the template uses the first's"
+            )
+        return warnings

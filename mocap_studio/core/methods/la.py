@@ -1,0 +1,14 @@
+"""LA: the paper's linear averaging, a Kalman local-level fit of each channel (SPEC §4)."""
+
+from __future__ import annotations
+
+from ..la import fit_local_level
+from .base import AveragingMethod, per_channel, register
+
+
+def _average_channel(rescaled, parameters):
+    fit = fit_local_level(rescaled.T, shared_variance=parameters.shared_variance)
+    return fit.mean, fit.var
+
+
+register(AveragingMethod("la", "LA (Kalman)", per_channel(_average_channel)))

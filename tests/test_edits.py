@@ -1,0 +1,199 @@
+"""Edits (core/edits): LCAC and manual flags applied, undone by replay, described, saved; the
+undo/redo list; and an edit that acts before averaging, to show the interface carries one."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+import pytest
+
+from mocap_studio.core import lcac as lcac_algorithm
+from mocap_studio.core.edits import (
+    EDIT_KINDS,
+    Edit,
+    EditHistory,
+    FlagEdit,
+    LcacEdit,
+    apply_edit,
+    apply_edits,
+    default_companion,
+    edit_from_json,
+    edit_kind,
+    flag_choice_in,
+)
+from mocap_studio.core.edits import base as edits_base
+from mocap_studio.core.engine import average_group
+from mocap_studio.core.errors import GroupError
+from mocap_studio.core.lcac import last_chance_correction
+from mocap_studio.core.metrics import channel_metrics
+from mocap_studio.core.parameters import AveragingParameters
+from mocap_studio.core.results import FlagChoice
+
+from test_engine import synthetic_group
+
+
+@pytest.fixture(scope="module")
+def flipped():
+    return synthetic_group(6, flip=(1, 3))
+
+
+@pytest.fixture
+def result(flipped):
+    return average_group(flipped, group_path="g")
+
+
+def test_lcac_edit_puts_the_corrected_curve_into_its_targets_only(result):
+    edit = LcacEdit("Arm.Rz", "Arm.Ry", ("la",), 5)
+    record = apply_edit(result, edit)
+    raw = result.stages["Arm.Rz"].raw
+    companion = np.stack([s.motion[:, result.skeleton_template.skeleton.channel_index("Arm.Ry")] for s in result.sources])
+    corrected = last_chance_correction(raw, companion, reference=0, median_window=5, shared_variance=True)
+    shown = result.curves["la"]["Arm.Rz"]
+    np.testing.assert_allclose(np.mod(shown - corrected + 180, 360) - 180, 0, atol=1e-9)  # the same angles
+    assert abs(np.median(shown) - np.median(result.stages["Arm.Rz"].rescaled)) <= 180  # in their period
+    np.testing.assert_array_equal(result.curves["na"]["Arm.Rz"], result.unedited_curves["na"]["Arm.Rz"])
+    assert result.metrics["la"]["Arm.Rz"].rmsd == channel_metrics(shown, result.stages["Arm.Rz"].rescaled).rmsd
+    assert record.before["la"]["Arm.Rz"] is result.unedited_metrics["la"]["Arm.Rz"]
+    assert record.after["la"]["Arm.Rz"] is result.metrics["la"]["Arm.Rz"]
+    assert list(record.after) == ["la"]
+
+
+def test_undo_is_the_replay_without_the_edit_and_composes_edits_of_one_channel(result):
+    first = LcacEdit("Arm.Rz", "Arm.Ry", ("la", "na"), 5)
+    second = LcacEdit("Arm.Rz", "Arm.Rx", ("la",), 3)
+    apply_edits(result, [first, second])
+    after_both = {m: result.curves[m]["Arm.Rz"].copy() for m in ("la", "na")}
+    apply_edits(result, [second])  # the first undone: LA keeps the second, NA goes back to as averaged
+    np.testing.assert_array_equal(result.curves["la"]["Arm.Rz"], after_both["la"])
+    np.testing.assert_array_equal(result.curves["na"]["Arm.Rz"], result.unedited_curves["na"]["Arm.Rz"])
+    assert result.metrics["na"]["Arm.Rz"] is result.unedited_metrics["na"]["Arm.Rz"]
+    apply_edits(result, [first])
+    np.testing.assert_array_equal(result.curves["na"]["Arm.Rz"], after_both["na"])
+    assert result.edits == [first]
+
+
+def test_replay_reuses_the_computed_curve(result, monkeypatch):
+    calls = []
+    real = lcac_algorithm.last_chance_correction
+
+    def counting(*args, **kwargs):
+        calls.append(1)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr("mocap_studio.core.edits.lcac.last_chance_correction", counting)
+    edit = LcacEdit("Arm.Rz", "Arm.Ry", ("la",), 5)
+    for edits in ([edit], [], [edit], [edit, replace(edit, targets=("na",))]):
+        apply_edits(result, edits)
+    assert len(calls) == 1
+
+
+def test_lcac_on_fills_in_spec_defaults(result):
+    edit = LcacEdit.on(result, "Arm.Rz")
+    # Arm.Ry swings ±30° (cos), Arm.Rx only 0..10°: Ry's sine varies more (SPEC §6)
+    assert edit == LcacEdit("Arm.Rz", "Arm.Ry", ("la", "na"), 5) and default_companion(result, "Arm.Rz") == "Arm.Ry"
+    assert LcacEdit.on(result, "Arm.Rz", targets=("na", "xx"), median_window=7).targets == ("na",)
+
+
+def test_edits_that_cannot_apply_are_refused_and_skipped_with_a_reason(flipped):
+    result = average_group(flipped, AveragingParameters(methods=("la",)), group_path="g")
+    with pytest.raises(GroupError, match="companion Hips.Ry is not another rotation channel of Arm"):
+        apply_edit(result, LcacEdit("Arm.Rz", "Hips.Ry", ("la",), 5))
+    with pytest.raises(GroupError, match="not averaged"):
+        apply_edit(result, LcacEdit("Leg.Rz", "Leg.Ry", ("la",), 5))
+    skipped = apply_edits(result, [LcacEdit("Arm.Rz", "Arm.Ry", ("na",), 5), LcacEdit("Arm.Rx", "Arm.Ry", ("la",), 5),
+                                   LcacEdit("Leg.Rz", "Leg.Ry", ("la",), 5)])  # fmt: skip
+    assert [r.edit.channel for r in result.applied] == ["Arm.Rx"]
+    assert skipped == ["LCAC on Arm.Rz (companion Arm.Ry, NA): none of the templates NA was computed (not applied)"]
+    with pytest.raises(ValueError, match="odd"):
+        LcacEdit("Arm.Rz", "Arm.Ry", ("la",), 4)
+    with pytest.raises(ValueError, match="targets"):
+        LcacEdit("Arm.Rz", "Arm.Ry", (), 5)
+
+
+def test_manual_flag_tri_state(result):
+    automatic = result.flags[0].channel
+    assert [c for c in result.flagged_channels()] == sorted({f.channel for f in result.flags}, key=result.channels.index)
+    apply_edits(result, [FlagEdit("Hips.Rx", FlagChoice.FLAGGED), FlagEdit(automatic, FlagChoice.UNFLAGGED)])
+    assert "Hips.Rx" in result.flagged_channels() and automatic not in result.flagged_channels()
+    assert result.flag_choice("Hips.Rx") is FlagChoice.FLAGGED and result.flag_choice("Arm.Ry") is FlagChoice.AUTOMATIC
+    apply_edit(result, FlagEdit(automatic, "automatic"))
+    assert automatic in result.flagged_channels() and automatic not in result.flag_choices
+    edits = [FlagEdit("Hips.Rx", "flagged"), FlagEdit("Hips.Rx", "unflagged")]
+    assert flag_choice_in(edits, "Hips.Rx") is FlagChoice.UNFLAGGED and flag_choice_in(edits, "Arm.Rz") is FlagChoice.AUTOMATIC
+    assert FlagChoice.from_bool(True) is FlagChoice.FLAGGED and FlagChoice.from_bool(None) is FlagChoice.AUTOMATIC
+    assert [c.decide(True) for c in FlagChoice] == [True, True, False]
+    assert [c.decide(False) for c in FlagChoice] == [False, True, False]
+
+
+def test_records_describe_the_change_of_their_metrics(result):
+    record = apply_edit(result, LcacEdit("Arm.Rz", "Arm.Ry", ("la", "na"), 5))
+    before, after = record.before["la"]["Arm.Rz"].rmsd, record.after["la"]["Arm.Rz"].rmsd
+    assert record.describe().startswith(f"LCAC on Arm.Rz (companion Arm.Ry, LA+NA): LA RMSD {before:.2f}° → {after:.2f}°, NA")
+    assert apply_edit(result, FlagEdit("Arm.Rx", "flagged")).describe() == "flagged Arm.Rx by hand"
+    entry = record.to_json("Arm.Rz")
+    assert entry["kind"] == "lcac" and entry["companion"] == "Arm.Ry" and entry["automatic"] is False
+    assert entry["metrics_before"]["la"] == {"rmsd": before, "dtwn": record.before["la"]["Arm.Rz"].dtwn}
+
+
+def test_every_kind_round_trips_through_json():
+    edits = [LcacEdit("Arm.Rz", "Arm.Ry", ("la", "na"), 7), FlagEdit("Hips.Rx", FlagChoice.UNFLAGGED)]
+    data = [e.to_json() for e in edits]
+    assert data[1] == {"kind": "flag", "channel": "Hips.Rx", "choice": "unflagged"}
+    assert data[0] == {"kind": "lcac", "channel": "Arm.Rz", "companion": "Arm.Ry", "targets": ["la", "na"], "median_window": 7}
+    assert [edit_from_json(d) for d in data] == edits
+    assert set(EDIT_KINDS) >= {"lcac", "flag"}
+    for bad in ({"kind": "nope"}, {"channel": "A.Rz"}):
+        with pytest.raises(ValueError, match="edit kind"):
+            edit_from_json(bad)
+    with pytest.raises(KeyError):
+        edit_from_json({"kind": "lcac", "channel": "A.Rz"})
+
+
+def test_history_undo_redo_are_list_operations():
+    a, b, c = (FlagEdit(ch, "flagged") for ch in ("A.Rz", "B.Rz", "C.Rz"))
+    history = EditHistory()
+    for edit in (a, b, a):
+        history.push(edit)
+    assert history.undo(b) == b and history.edits == [a, a] and history.undone == [b]
+    assert history.undo() == a and history.edits == [a] and history.undone == [b, a]
+    assert history.redo() == a and history.edits == [a, a] and history.undone == [b]
+    history.push(c)  # a new edit forgets what was undone
+    assert history.undone == [] and history.redo() is None
+    with pytest.raises(ValueError, match="not among"):
+        history.undo(b)
+    assert EditHistory().undo() is None
+
+
+@dataclass(frozen=True)
+class LeaveOut(Edit):
+    """An edit that acts before averaging: the shape 'exclude recording X, with a reason' takes."""
+
+    kind = "test-leave-out"
+    acts_before_averaging = True
+    name: str
+
+    @property
+    def channels(self):
+        return ()
+
+    def apply_to_input(self, group_input):
+        keep = [i for i, n in enumerate(group_input.names) if n != self.name]
+        return replace(group_input, recordings=tuple(group_input.recordings[i] for i in keep),
+                       names=tuple(group_input.names[i] for i in keep))  # fmt: skip
+
+    def describe(self):
+        return f"left {self.name} out"
+
+
+def test_an_edit_can_change_what_is_averaged(flipped, monkeypatch):
+    monkeypatch.setattr(edits_base, "EDIT_KINDS", dict(EDIT_KINDS))  # registered for this test only
+    edit_kind(LeaveOut)
+    names = [f"recording{i + 1}" for i in range(6)]
+    edited = average_group(flipped, edits=[LeaveOut("recording2"), LeaveOut("recording4")], group_path="g")
+    without = average_group([r for i, r in enumerate(flipped) if i not in (1, 3)], group_path="g")
+    assert edited.recording_names == [n for n in names if n not in ("recording2", "recording4")]
+    np.testing.assert_array_equal(edited.curves["la"]["Arm.Rz"], without.curves["la"]["Arm.Rz"])
+    assert [r.describe() for r in edited.applied] == ["left recording2 out", "left recording4 out"]
+    assert edit_from_json(LeaveOut("recording2").to_json()) == LeaveOut("recording2")
+    assert EditHistory([LeaveOut("x"), FlagEdit("A.Rz", "flagged")]).input_edits() == (LeaveOut("x"),)
