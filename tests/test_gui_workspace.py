@@ -175,8 +175,8 @@ def test_parameters_mark_results_stale_and_rerun(window, dataset, qtbot):
     window.open_dataset(dataset)
     average(qtbot, window, GROUP)
     pane = window.parameters_pane
-    pane.correction.setValue(100.0)
-    pane.channel_set.setCurrentText("all")
+    pane.editors["correction_tolerance"].setValue(100.0)
+    pane.editors["channel_set"].setCurrentText("all")
     assert pane.apply_button.isEnabled()
     pane.apply_button.click()
     assert window.workspace.parameters.correction_tolerance == 100.0
@@ -203,20 +203,22 @@ def test_flag_unflag_lcac_and_undo_from_the_flags_pane(window, dataset, qtbot):
     assert pane.companion.itemData(0) == "" and "default" in pane.companion.itemText(0)
     pane.targets.setCurrentIndex(2)  # NA only
     pane.apply_button.click()
-    assert [e.channel for e in result.edits] == ["Head.Ry"] and result.edits[0].targets == ("na",)
-    assert pane.edit_list.count() == 1
+    # the flag by hand is an edit too, before the LCAC
+    assert [(e.kind, e.channel) for e in result.edits] == [("flag", "Head.Ry"), ("lcac", "Head.Ry")]
+    assert result.edits[1].targets == ("na",)
+    assert pane.edit_list.count() == 2
     assert window.plots.template_item("na", before=True).isVisible()  # before and after at once
     np.testing.assert_array_equal(window.plots.template_item("na", before=True).getData()[1], before)
     assert "✎" in window.tree.group_item(GROUP).text(2)
 
-    undo_button = pane.edit_list.itemWidget(pane.edit_list.item(0)).findChildren(type(pane.apply_button))[0]
+    undo_button = pane.edit_list.itemWidget(pane.edit_list.item(1)).findChildren(type(pane.apply_button))[0]
     undo_button.click()
-    assert result.edits == [] and pane.edit_list.count() == 0
+    assert [e.kind for e in result.edits] == ["flag"] and pane.edit_list.count() == 1
     np.testing.assert_array_equal(result.curves["na"]["Head.Ry"], before)
     assert not window.plots.template_item("na", before=True).isVisible()
     assert pane.redo_button.isEnabled()
     pane.redo_button.click()
-    assert len(result.edits) == 1
+    assert len(result.edits) == 2
 
     pane.select_channels(["Head.Ry"])
     pane.unflag_button.click()
@@ -232,7 +234,8 @@ def test_lcac_on_several_channels_with_a_chosen_companion(window, dataset, qtbot
     pane.select_channels(["Chest.Rz", "Chest.Rx"])
     pane.companion.setCurrentIndex(pane.companion.findData("Chest.Ry"))
     pane.apply_button.click()
-    assert sorted((e.channel, e.companion) for e in result.edits) == [("Chest.Rx", "Chest.Ry"), ("Chest.Rz", "Chest.Ry")]
+    lcac = [e for e in result.edits if e.kind == "lcac"]  # after the two flags by hand
+    assert sorted((e.channel, e.companion) for e in lcac) == [("Chest.Rx", "Chest.Ry"), ("Chest.Rz", "Chest.Ry")]
 
 
 def test_metrics_table_sorts_by_value_and_cells_open_group_and_channel(window, dataset, qtbot):

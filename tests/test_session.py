@@ -4,14 +4,16 @@ from __future__ import annotations
 
 import json
 import stat
+from pathlib import Path
 
 import pytest
 
+from mocap_studio.core.edits import FlagEdit, LcacEdit
 from mocap_studio.core.errors import MocapInputError
-from mocap_studio.core.results import AveragingParameters
+from mocap_studio.core.parameters import AveragingParameters
+from mocap_studio.core.results import FlagChoice
 from mocap_studio.review.session import (
     SESSION_FILENAME,
-    EditRecipe,
     GroupReview,
     Session,
     config_session_path,
@@ -30,9 +32,9 @@ def a_session(dataset) -> Session:
     review = session.review("s1/kick")
     review.status = "needs work"
     review.note = "hips look wrong — check Rz"
-    review.manual_flags.add("Hips.Rz")
-    review.manual_unflags.add("Chest.Rx")
-    review.edits.append(EditRecipe("Hips.Rz", "Hips.Rx", ("la",), 7))
+    review.history.push(FlagEdit("Hips.Rz", FlagChoice.FLAGGED))
+    review.history.push(FlagEdit("Chest.Rx", FlagChoice.UNFLAGGED))
+    review.history.push(LcacEdit("Hips.Rz", "Hips.Rx", ("la",), 7))
     session.ui["group"] = "s1/kick"
     return session
 
@@ -49,7 +51,9 @@ def test_round_trip_beside_the_dataset(tmp_path):
     assert restored.groups["s1/kick"] == original.groups["s1/kick"]
     assert restored.ui == original.ui
     data = json.loads(saved.read_text(encoding="utf-8"))
-    assert data["version"] == 1 and data["groups"]["s1/kick"]["edits"][0]["companion"] == "Hips.Rx"
+    assert data["version"] == 2
+    assert [e["kind"] for e in data["groups"]["s1/kick"]["edits"]] == ["flag", "flag", "lcac"]
+    assert data["groups"]["s1/kick"]["edits"][2]["companion"] == "Hips.Rx"
 
 
 def test_untouched_groups_are_not_written(tmp_path):
@@ -111,6 +115,12 @@ def test_atomic_save_leaves_the_old_file_when_writing_fails(tmp_path, monkeypatc
             '{"format": "mocap-studio-session", "version": 1, "groups": {"g": {"edits": [{"channel": "A.Rz"}]}}}',
             "invalid session content",
         ),
+        ('{"format": "mocap-studio-session", "version": 2, "groups": {"g": {"edits": [{"kind": "x"}]}}}', "edit kind"),
+        (
+            '{"format": "mocap-studio-session", "version": 2, "groups": {"g": {"edits": [{"kind": "flag", "channel": "A.Rz", '
+            '"choice": "maybe"}]}}}',
+            "invalid session content",
+        ),
     ],
 )
 def test_bad_session_files_are_clear_errors(tmp_path, content, words):
@@ -135,6 +145,30 @@ def test_a_broken_session_is_reported_and_never_overwritten(tmp_path):
 def test_group_review_emptiness():
     assert GroupReview().is_empty()
     assert not GroupReview(status="approved").is_empty()
+    review = GroupReview()
+    review.history.push(FlagEdit("A.Rz", "flagged"))
+    assert not review.is_empty()
+
+
+V1_FILE = Path(__file__).parent / "data" / "session_v1.json"  # written by the code of main at f583578
+
+
+def test_a_version_1_session_reads_into_the_list_of_edits(tmp_path):
+    session = load_session(V1_FILE)
+    review = session.groups["session1/kick_left"]
+    assert review.edits == [
+        FlagEdit("LeftLeg.Ry", FlagChoice.FLAGGED),
+        FlagEdit("Head.Rx", FlagChoice.UNFLAGGED),
+        LcacEdit("Chest.Rz", "Chest.Ry", ("la", "na"), 7),
+        LcacEdit("Head.Rz", "Head.Rx", ("na",), 3),
+    ]
+    assert (review.status, review.note) == ("needs work", "hips jerky — check Rz")
+    assert session.groups["session2/punch"].status == "approved" and session.groups["session2/punch"].edits == []
+    # parameter keys of version 1 (dba_max_iter, dba_tol) are read under today's names
+    assert session.parameters == AveragingParameters(dba_iterations=30, dba_tolerance=1e-4, dtw_window=20, median_window=7)
+    assert session.ui == {"group": "session1/kick_left", "channel": "Chest.Rz"}
+    saved = json.loads(session.save(tmp_path / "again.json").read_text(encoding="utf-8"))
+    assert saved["version"] == 2 and load_session(tmp_path / "again.json").groups == session.groups
 
 
 def test_unwritable_dataset_folder_uses_the_config_folder_even_as_root(tmp_path, monkeypatch):

@@ -10,7 +10,9 @@ import pytest
 from review_datasets import write_broken_dataset, write_small_dataset
 
 from mocap_studio.core import engine
-from mocap_studio.core.results import AveragingParameters
+from mocap_studio.core.edits import FlagEdit, LcacEdit, apply_edit, default_companion
+from mocap_studio.core.group_input import GroupInput
+from mocap_studio.core.parameters import AveragingParameters
 from mocap_studio.review.session import SESSION_FILENAME, load_session
 from mocap_studio.review.workspace import (
     CURRENT_GROUP,
@@ -146,11 +148,12 @@ def test_lcac_edit_undo_redo_match_the_engine(workspace):
     [edit] = workspace.apply_lcac([channel], targets=("la",))
     # oracle: the engine applied to a fresh copy of the same group gives the same curve
     fresh = engine.average_group(workspace.group(GROUP), workspace.parameters, group_path=GROUP)
-    expected = engine.apply_lcac(fresh, channel, targets=("la",))
+    expected = LcacEdit.on(fresh, channel, targets=("la",))
+    apply_edit(fresh, expected)
     np.testing.assert_allclose(result.curves["la"][channel], fresh.curves["la"][channel])
-    assert edit.companion == expected.companion == engine.default_companion(result, channel)
+    assert edit == expected and edit.companion == default_companion(result, channel)
     np.testing.assert_array_equal(result.curves["na"][channel], before["na"])  # not a target
-    assert workspace.session.review(GROUP).edits[0].channel == channel
+    assert workspace.session.review(GROUP).edits == [edit]
 
     undone = workspace.undo_edit(edit)
     assert undone is edit
@@ -197,7 +200,7 @@ def test_session_restores_edits_flags_status_note_after_reopening(dataset):
     assert second.status(GROUP) == "needs work"
     assert second.note(GROUP) == "left arm jerky around frame 30"
     restored = second.average_now(GROUP)
-    assert [e.channel for e in restored.edits] == ["Chest.Rz"]
+    assert [(e.kind, e.channel) for e in restored.edits] == [("lcac", "Chest.Rz"), ("flag", "Head.Rx")]
     np.testing.assert_allclose(restored.curves["na"]["Chest.Rz"], edited)
     assert "Head.Rx" in restored.flagged_channels()
 
@@ -254,3 +257,69 @@ def test_export_templates_and_report_carry_the_lcac_edit(workspace, tmp_path):
     chest = next(c for c in group["channels"] if c["name"] == "Chest.Rz")
     assert chest["lcac"][0]["companion"] == edit.companion
     assert report["review"]["note"] == "fine"
+
+
+def test_a_version_1_session_reopens_with_its_edits(dataset):
+    """A session written by the code before edits had one home (tests/data/session_v1.json) gives
+    the same templates as that code did (tests/data/session_v1_expected.json)."""
+    import json
+    import shutil
+    from pathlib import Path
+
+    data = Path(__file__).parent / "data"
+    shutil.copy(data / "session_v1.json", dataset / SESSION_FILENAME)
+    expected = json.loads((data / "session_v1_expected.json").read_text())
+    ws = Workspace()
+    ws.open_dataset(dataset)
+    assert ws.current_group == GROUP and ws.parameters.dba_iterations == 30 and ws.parameters.dtw_window == 20
+    result = ws.average_now(GROUP)
+    assert [e.kind for e in result.edits] == ["flag", "flag", "lcac", "lcac"]
+    assert result.flagged_channels() == expected["flagged"]
+    for key, curve in expected["curves"].items():
+        method, channel = key.split("/")
+        np.testing.assert_allclose(result.curves[method][channel], curve, rtol=0, atol=1e-9)
+    ws.set_note("seen again")  # the next save writes version 2, edits included
+    saved = json.loads((dataset / SESSION_FILENAME).read_text())
+    assert saved["version"] == 2 and len(saved["groups"][GROUP]["edits"]) == 4
+
+
+def test_flags_are_edits_in_the_one_undo_list(workspace):
+    result = workspace.average_now(GROUP)
+    workspace.apply_lcac(["Chest.Rz"])
+    workspace.set_manual_flag("LeftLeg.Ry", True)
+    workspace.set_manual_flag("LeftLeg.Ry", True)  # already so: not a second edit
+    assert workspace.session.review(GROUP).edits[1:] == [FlagEdit("LeftLeg.Ry", "flagged")]
+    assert "LeftLeg.Ry" in result.flagged_channels()
+    assert workspace.undo_edit().channel == "LeftLeg.Ry"  # the last edit, whatever its kind
+    assert "LeftLeg.Ry" not in result.flagged_channels() and [e.kind for e in result.edits] == ["lcac"]
+    assert workspace.redo() == FlagEdit("LeftLeg.Ry", "flagged") and "LeftLeg.Ry" in result.flagged_channels()
+    workspace.set_manual_flag("LeftLeg.Ry", None)
+    assert "LeftLeg.Ry" not in result.flagged_channels() and not workspace.can_redo()
+
+
+def test_edits_from_the_parameters_stay_under_the_experts(workspace):
+    workspace.set_parameters(AveragingParameters(lcac="flagged", outlier_factor=1.0, outlier_floor=0.0))
+    result = workspace.average_now(GROUP)
+    automatic = list(result.automatic_edits)
+    assert automatic and result.edits == automatic and not workspace.can_undo()
+    [mine] = workspace.apply_lcac([automatic[0].channel], targets=("na",), median_window=3)
+    assert result.edits == [*automatic, mine]
+    assert workspace.undo_edit() == mine and result.edits == automatic
+    with pytest.raises(Exception, match="averaging parameters"):
+        workspace.undo_edit(automatic[0])
+
+
+def test_an_edit_that_changes_the_input_makes_its_own_result(workspace):
+    from test_edits import LeaveOut
+
+    first = workspace.average_now(GROUP)
+    left = first.recording_names[1]
+    workspace.add_edits([LeaveOut(left)])
+    assert workspace.result(GROUP) is None and workspace.group_state(GROUP) is GroupState.STALE
+    second = workspace.average_now(GROUP)
+    assert left not in second.recording_names and len(second.recording_names) == len(first.recording_names) - 1
+    assert second.edits == [LeaveOut(left)]
+    workspace.undo_edit()
+    assert workspace.result(GROUP) is first  # the result without it was kept
+    expected = engine.average_group(GroupInput.from_group(workspace.group(GROUP)), workspace.parameters, edits=[LeaveOut(left)])
+    np.testing.assert_array_equal(second.curves["la"]["Chest.Rz"], expected.curves["la"]["Chest.Rz"])

@@ -237,10 +237,9 @@ class ChannelPlots(QWidget):
             self._band_high.setData(data.time, data.band[1])
         self.band.setVisible(data.band is not None)
         state = f"  {FLAG_MARK} flagged" if data.flagged else ""
-        edits = [e for e in self._result.edits if e.channel == channel]
+        edits = [e for e in self._result.edits if channel in e.channels and e.targets]  # those that change templates
         if edits:
-            last = edits[-1]
-            state += f"  {EDIT_MARK} LCAC ({'+'.join(t.upper() for t in last.targets)}, companion {last.companion})"
+            state += f"  {EDIT_MARK} {edits[-1].describe()}"
         self.title.setText(f"{self._result.group_path} — {channel}{state}")
         self.title.setToolTip("\n".join(data.reasons) or "no automatic flag")
         self.set_frame(self._frame)
@@ -272,7 +271,7 @@ class ChannelPlots(QWidget):
 
     def _update_list_marks(self) -> None:
         flagged = set(self._result.flagged_channels())
-        edited = {e.channel for e in self._result.edits}
+        edited = {c for e in self._result.edits if e.targets for c in e.channels}
         bold = QFont(self.channel_list.font())
         bold.setBold(True)
         for row in range(self.channel_list.count()):

@@ -21,7 +21,7 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
-from ..core.results import GroupResult
+from ..core.results import FlagChoice, GroupResult
 
 DEFAULT_COMPANION = ""  # the companion combo's data for "the default of each channel"
 TARGET_CHOICES = (("LA and NA", ("la", "na")), ("LA only", ("la",)), ("NA only", ("na",)))
@@ -135,7 +135,7 @@ class FlagsPane(QWidget):
             )
             for channel in flagged:
                 reasons = [(KIND_LABELS.get(f.kind, f.kind), f.reason) for f in result.flags_of(channel)]
-                if channel in result.manual_flags:
+                if result.flag_choice(channel) is FlagChoice.FLAGGED:
                     reasons.append(("by hand", "flagged by hand"))
                 short = ", ".join(dict.fromkeys(k for k, _ in reasons))
                 item = QTreeWidgetItem([channel, short + ": " + reasons[0][1] if reasons else ""])
@@ -154,29 +154,21 @@ class FlagsPane(QWidget):
         self.edit_list.clear()
         if self._result is None:
             return
-        for position, edit in enumerate(self._result.edits):
-            targets = "+".join(t.upper() for t in edit.targets)
-            changes = []
-            for method in edit.targets:
-                before, after = edit.metrics_before.get(method), edit.metrics_after.get(method)
-                if before is not None and after is not None:
-                    changes.append(f"{method.upper()} {before.rmsd:.2f}° → {after.rmsd:.2f}°")
+        for position, record in enumerate(self._result.applied):
+            edit = record.edit
             row = QWidget()
-            label = QLabel(
-                f"<b>{edit.channel}</b> ← {edit.companion} ({targets})<br>"
-                f"<span style='color:#555'>RMSD {', '.join(changes)}</span>"
-            )
+            label = QLabel(record.describe())
             label.setWordWrap(True)
-            label.setToolTip(f"median window {edit.median_window}, reference X{edit.reference + 1}")
             undo = QPushButton("Undo")
-            undo.setToolTip(f"undo the LCAC of {edit.channel}")
+            undo.setToolTip(f"undo: {edit.describe()}")
+            undo.setEnabled(not record.automatic)  # made by the parameters (LCAC: flagged)
             undo.clicked.connect(lambda _checked=False, i=position: self.undoRequested.emit(i))
             line = QHBoxLayout(row)
             line.setContentsMargins(4, 2, 4, 2)
             line.addWidget(label, 1)
             line.addWidget(undo)
             item = QListWidgetItem()
-            item.setData(Qt.UserRole, edit.channel)
+            item.setData(Qt.UserRole, edit.channels[0] if edit.channels else None)
             item.setSizeHint(row.sizeHint())
             self.edit_list.addItem(item)
             self.edit_list.setItemWidget(item, row)

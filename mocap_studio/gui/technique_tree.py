@@ -125,8 +125,7 @@ class TechniqueTree(QTreeWidget):
         flagged = workspace.flagged_channels(group_path)
         if flagged:
             lines.append("flagged: " + ", ".join(flagged))
-        for edit in edits:
-            lines.append(f"LCAC {edit.channel} (companion {edit.companion}, {'+'.join(t.upper() for t in edit.targets)})")
+        lines += [edit.describe() for edit in edits]
         item.setToolTip(STATE, "\n".join(lines))
         if state is GroupState.ERROR:
             item.setIcon(NAME, self._icons["error"])

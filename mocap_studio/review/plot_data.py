@@ -57,7 +57,7 @@ def channel_plot_data(result: GroupResult, channel: str) -> ChannelPlotData:
     stages = result.stages[channel]
     time = np.arange(result.frames) * result.frame_time
     templates = {m: np.asarray(result.curves[m][channel]) for m in result.methods}
-    edited = {t for e in result.edits if e.channel == channel for t in e.targets}
+    edited = {t for e in result.edits if channel in e.channels for t in e.targets}
     unedited = getattr(result, "unedited_curves", None) or {}
     before = {m: np.asarray(unedited[m][channel]) for m in edited if m in unedited}
     band = None

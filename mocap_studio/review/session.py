@@ -1,12 +1,16 @@
 """The review session file: everything an expert decided about a dataset, saved after every edit.
 
-A session holds the dataset path, the averaging parameters, and per technique group the manual
-flags and unflags, the LCAC edits (as recipes: channel, companion, targets, median window; the
-curves are recomputed when the group is averaged again), the review status and a free-text
-note, plus the UI selection. It is JSON with a version field, written atomically, and lives
+A session holds the dataset path, the averaging parameters, and per technique group the list of
+edits (``core/edits``: LCAC, flags by hand, ...; each knows how to save itself and is made again
+when the group is averaged again), the review status and a free-text note, plus the UI
+selection. It is JSON with a version field, written atomically, and lives
 beside the dataset as ``.mocap-studio-session.json`` unless the user saves it elsewhere. When
 the dataset folder is read-only (the shared real recordings are) it goes to the user's config
 folder under a name derived from the dataset path, so reopening the dataset still finds it.
+
+Version 2 keeps one list of edits per group, each with its ``kind``. Version 1 (until issue 10)
+kept the manual flags and unflags as two lists and the LCAC edits without a kind; it is read and
+turned into the list (flags first: they commute with LCAC), and written back as version 2.
 """
 
 from __future__ import annotations
@@ -21,82 +25,45 @@ from pathlib import Path
 
 from ..core.atomic import atomic_write_text
 from ..core.errors import MocapInputError
-from ..core.results import METHODS, AveragingParameters
+from ..core.edits import Edit, EditHistory, FlagEdit, LcacEdit, edit_from_json
+from ..core.parameters import AveragingParameters
+from ..core.results import FlagChoice
 
 SESSION_FILENAME = ".mocap-studio-session.json"
-SESSION_VERSION = 1
+SESSION_VERSION = 2
 REVIEW_STATUSES = ("to review", "approved", "needs work")
 DEFAULT_STATUS = REVIEW_STATUSES[0]
-
-
-@dataclass(frozen=True)
-class EditRecipe:
-    """What is needed to redo one LCAC edit on a freshly averaged group."""
-
-    channel: str
-    companion: str
-    targets: tuple[str, ...]
-    median_window: int
-
-    def to_json(self) -> dict:
-        return {
-            "channel": self.channel,
-            "companion": self.companion,
-            "targets": list(self.targets),
-            "median_window": self.median_window,
-        }
-
-    @classmethod
-    def from_json(cls, data: dict) -> "EditRecipe":
-        targets = tuple(data["targets"])
-        if not targets or any(t not in METHODS for t in targets):
-            raise ValueError(f"targets must be among {METHODS}, got {list(targets)}")
-        return cls(
-            channel=str(data["channel"]),
-            companion=str(data["companion"]),
-            targets=targets,
-            median_window=int(data["median_window"]),
-        )
 
 
 @dataclass
 class GroupReview:
     status: str = DEFAULT_STATUS
     note: str = ""
-    manual_flags: set[str] = field(default_factory=set)
-    manual_unflags: set[str] = field(default_factory=set)
-    edits: list[EditRecipe] = field(default_factory=list)
+    history: EditHistory = field(default_factory=EditHistory)  # the undone edits are not saved
+
+    @property
+    def edits(self) -> list[Edit]:
+        return self.history.edits
 
     def is_empty(self) -> bool:
-        return (
-            self.status == DEFAULT_STATUS
-            and not self.note
-            and not self.manual_flags
-            and not self.manual_unflags
-            and not self.edits
-        )
+        return self.status == DEFAULT_STATUS and not self.note and not self.edits
 
     def to_json(self) -> dict:
-        return {
-            "status": self.status,
-            "note": self.note,
-            "manual_flags": sorted(self.manual_flags),
-            "manual_unflags": sorted(self.manual_unflags),
-            "edits": [e.to_json() for e in self.edits],
-        }
+        return {"status": self.status, "note": self.note, "edits": [e.to_json() for e in self.edits]}
 
     @classmethod
-    def from_json(cls, data: dict) -> "GroupReview":
+    def from_json(cls, data: dict, version: int = SESSION_VERSION) -> "GroupReview":
         status = data.get("status", DEFAULT_STATUS)
         if status not in REVIEW_STATUSES:
             raise ValueError(f"status {status!r} is not one of {', '.join(REVIEW_STATUSES)}")
-        return cls(
-            status=status,
-            note=str(data.get("note", "")),
-            manual_flags=set(data.get("manual_flags", [])),
-            manual_unflags=set(data.get("manual_unflags", [])),
-            edits=[EditRecipe.from_json(e) for e in data.get("edits", [])],
-        )
+        edits = _version1_edits(data) if version == 1 else [edit_from_json(e) for e in data.get("edits", [])]
+        return cls(status=status, note=str(data.get("note", "")), history=EditHistory(edits))
+
+
+def _version1_edits(data: dict) -> list[Edit]:
+    flags = [FlagEdit(str(c), FlagChoice.FLAGGED) for c in sorted(data.get("manual_flags", []))]
+    flags += [FlagEdit(str(c), FlagChoice.UNFLAGGED) for c in sorted(data.get("manual_unflags", []))]
+    return flags + [LcacEdit.from_json(e) for e in data.get("edits", [])]  # v1 edits were LCAC only
 
 
 @dataclass
@@ -153,7 +120,7 @@ def parse_session(data: dict, path: str | Path) -> Session:
             path,
         )
     try:
-        groups = {str(p): GroupReview.from_json(r) for p, r in data.get("groups", {}).items()}
+        groups = {str(p): GroupReview.from_json(r, version) for p, r in data.get("groups", {}).items()}
         parameters = AveragingParameters.from_json(data.get("parameters", {}))
     except (KeyError, TypeError, ValueError) as exc:
         raise MocapInputError(f"invalid session content: {exc}", path) from None

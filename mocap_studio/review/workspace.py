@@ -1,32 +1,43 @@
 """The review model behind the main window, free of Qt so it is tested without a screen.
 
-It owns the open dataset and its tree, the averaging parameters, the results (cached per group
-and parameter set), the flags, the LCAC edits with undo and redo, the review status and note of
-every group, and the session file that keeps all of that. The GUI calls its commands and
-listens to its events (plain callbacks ``callback(event, **data)``); it holds no algorithm, the
-engine (``mocap_studio.core.engine``) does the averaging and the LCAC.
-
-Averaging is split so that it can run on a worker thread: ``averaging_job`` snapshots what the
-engine needs, ``run_job`` touches nothing of the workspace, and ``finish_averaging`` installs the
-result back on the thread that owns the workspace.
+It owns the open dataset and its tree (``tree.py``), the averaging parameters, the results
+(cached per group, parameter set and the edits that change what is averaged), the edits of every
+group with undo and redo (``core/edits``), the review status and note of every group, and the
+session file that keeps all of that (``session.py``). The GUI calls its commands and listens to
+its events (plain callbacks ``callback(event, **data)``); it holds no algorithm: the engine
+averages (``averaging_jobs.py`` runs it off the GUI thread), the edits apply themselves.
+Dataset-wide metrics and exports are in ``dataset_metrics.py`` and ``export.py``.
 """
 
 from __future__ import annotations
 
-import importlib
-import math
-from dataclasses import dataclass, field
 from enum import Enum
 from pathlib import Path
 from typing import Callable
 
 import numpy as np
 
-from ..core.channels import sibling_rotation_channels
 from ..core.dataset import Dataset, TechniqueGroup, scan_dataset
+from ..core.edits import (
+    Edit,
+    EditHistory,
+    FlagEdit,
+    LcacEdit,
+    apply_edit,
+    apply_edits,
+    companion_candidates,
+    default_companion,
+    flag_choice_in,
+)
 from ..core.errors import MocapInputError
-from ..core.results import METHODS, AveragingParameters, GroupResult, LcacEdit
-from .session import REVIEW_STATUSES, EditRecipe, Session, open_session
+from ..core.group_input import GroupInput
+from ..core.methods import METHODS
+from ..core.parameters import AveragingParameters
+from ..core.results import FlagChoice, GroupResult
+from . import dataset_metrics, export
+from .averaging_jobs import AveragingJob, describe_exception, result_key, run_job
+from .session import REVIEW_STATUSES, Session, open_session
+from .tree import TreeNode, build_tree
 
 Observer = Callable[..., None]
 
@@ -41,122 +52,20 @@ PROGRESS = "progress"  # (group, done, total, message)
 LOG = "log"  # (level, message)
 SESSION_SAVED = "session_saved"  # (path)
 
+__all__ = ["AveragingJob", "GroupState", "TreeNode", "Workspace", "describe_exception"]
+
 
 class GroupState(str, Enum):
     NOT_AVERAGED = "not averaged"
     RUNNING = "running"
     AVERAGED = "averaged"
     FLAGGED = "flagged"
-    STALE = "stale"  # averaged with other parameters; re-run on request
+    STALE = "stale"  # averaged with other parameters (or edits of its input); re-run on request
     ERROR = "error"
 
 
-@dataclass
-class TreeNode:
-    """One row of the technique tree."""
-
-    kind: str  # "dataset" | "folder" | "group" | "recording" | "broken"
-    name: str
-    path: str  # dataset-relative: folder or group path, or file path for recordings
-    children: list["TreeNode"] = field(default_factory=list)
-    frames: int | None = None  # recordings: frame count
-    errors: list[str] = field(default_factory=list)
-    warnings: list[str] = field(default_factory=list)
-    group: str | None = None  # the group path this row belongs to (recordings and groups)
-
-    def walk(self):
-        yield self
-        for child in self.children:
-            yield from child.walk()
-
-    @property
-    def recording_count(self) -> int:
-        return sum(1 for n in self.walk() if n.kind == "recording")
-
-    @property
-    def broken_count(self) -> int:
-        return sum(1 for n in self.walk() if n.kind == "broken")
-
-    @property
-    def group_count(self) -> int:
-        return sum(1 for n in self.walk() if n.kind == "group")
-
-
-def build_tree(dataset: Dataset) -> TreeNode:
-    """Dataset → folders → technique groups → recordings; unreadable files stay in as "broken"."""
-    root = TreeNode(kind="dataset", name=dataset.root.name or str(dataset.root), path=".")
-    folders: dict[str, TreeNode] = {".": root}
-    for group in dataset.groups:
-        parts = [] if group.path == "." else group.path.split("/")
-        parent = root
-        for depth in range(len(parts) - 1):
-            folder_path = "/".join(parts[: depth + 1])
-            if folder_path not in folders:
-                node = TreeNode(kind="folder", name=parts[depth], path=folder_path)
-                parent.children.append(node)
-                folders[folder_path] = node
-            parent = folders[folder_path]
-        group_node = TreeNode(
-            kind="group",
-            name=group.name,
-            path=group.path,
-            group=group.path,
-            warnings=list(group.warnings),
-            errors=[e.describe() for e in group.errors],
-        )
-        parent.children.append(group_node)
-        errors_by_file = {}
-        for error in group.errors:
-            errors_by_file.setdefault(error.file, []).append(error.describe())
-        readable = {group.relative(r.source): r for r in group.recordings if r.source is not None}
-        for file in group.files:
-            rel = group.relative(file)
-            if rel in readable:
-                recording = readable[rel]
-                node = TreeNode(
-                    kind="recording",
-                    name=file.name,
-                    path=rel,
-                    frames=recording.frames,
-                    warnings=list(recording.warnings) + [w for w in group.warnings if w.startswith(rel + " ")],
-                    group=group.path,
-                )
-            else:
-                node = TreeNode(
-                    kind="broken",
-                    name=file.name,
-                    path=rel,
-                    errors=errors_by_file.get(rel, ["could not be read"]),
-                    group=group.path,
-                )
-            group_node.children.append(node)
-    return root
-
-
-@dataclass(frozen=True)
-class AveragingJob:
-    """Everything the engine needs for one group, snapshotted so a worker thread can run it."""
-
-    group: TechniqueGroup
-    parameters: AveragingParameters
-    recipes: tuple[EditRecipe, ...]
-    manual_flags: frozenset[str]
-    manual_unflags: frozenset[str]
-
-    @property
-    def group_path(self) -> str:
-        return self.group.path
-
-
-@dataclass
-class JobOutcome:
-    result: GroupResult
-    skipped: list[str]  # saved edits that could not be re-applied, with the reason
-
-
 class Workspace:
-    def __init__(self, engine=None):
-        self._engine = engine
+    def __init__(self):
         self._observers: list[Observer] = []
         self.dataset: Dataset | None = None
         self.tree: TreeNode | None = None
@@ -165,17 +74,10 @@ class Workspace:
         self._results: dict[tuple[str, tuple], GroupResult] = {}
         self._running: set[str] = set()
         self._errors: dict[str, str] = {}
-        self._redo: dict[str, list[LcacEdit]] = {}  # per group: undone edits, last undone last
         self.current_group: str | None = None
         self.current_channel: str | None = None
 
     # ----------------------------------------------------------------- plumbing
-    @property
-    def engine(self):
-        if self._engine is None:
-            self._engine = importlib.import_module("mocap_studio.core.engine")
-        return self._engine
-
     def subscribe(self, observer: Observer) -> Callable[[], None]:
         self._observers.append(observer)
         return lambda: self._observers.remove(observer) if observer in self._observers else None
@@ -203,7 +105,6 @@ class Workspace:
         self._results.clear()
         self._running.clear()
         self._errors.clear()
-        self._redo.clear()
         self.current_group = None
         self.current_channel = None
         broken = sum(len(g.errors) for g in dataset.groups)
@@ -246,11 +147,14 @@ class Workspace:
         if parameters == session.parameters:
             return
         session.parameters = parameters
-        self._redo.clear()  # undone edits belong to the results of the old parameters
-        # a cached result of the new parameter set gets the edits and flags made since it was computed
-        for (group_path, key), result in self._results.items():
-            if key == parameters.key():
-                self._sync_review(group_path, result)
+        for review in session.groups.values():
+            review.history.undone.clear()  # undone edits belong to the results of the old parameters
+        # a cached result of the new parameter set gets the edits made since it was computed
+        for group_path in self.group_paths():
+            result = self.result(group_path)
+            made = [r.edit for r in result.applied if not r.automatic] if result is not None else None
+            if made is not None and made != self.history(group_path).edits:
+                self._replay(group_path, result)
         self._save()
         self._emit(PARAMETERS_CHANGED, parameters=parameters)
         for group_path in self.group_paths():
@@ -258,11 +162,14 @@ class Workspace:
 
     # ----------------------------------------------------------------- results and states
     def result(self, group_path: str | None = None) -> GroupResult | None:
-        """The group's result for the current parameters, or None."""
+        """The group's result for the current parameters and edits, or None."""
         group_path = group_path or self.current_group
         if group_path is None:
             return None
-        return self._results.get((group_path, self.parameters.key()))
+        return self._results.get((group_path, self._key(group_path)))
+
+    def _key(self, group_path: str) -> tuple:
+        return result_key(self.parameters, self.history(group_path).edits)
 
     def latest_result(self, group_path: str | None = None) -> GroupResult | None:
         """The current result, else one computed with other parameters (shown as stale)."""
@@ -309,49 +216,14 @@ class Workspace:
     # ----------------------------------------------------------------- averaging
     def averaging_job(self, group_path: str) -> AveragingJob:
         session = self._require_session()
-        review = session.review(group_path) if group_path in session.groups else None
-        return AveragingJob(
-            group=self.group(group_path),
-            parameters=session.parameters,
-            recipes=tuple(review.edits) if review else (),
-            manual_flags=frozenset(review.manual_flags) if review else frozenset(),
-            manual_unflags=frozenset(review.manual_unflags) if review else frozenset(),
-        )
-
-    def run_job(self, job: AveragingJob, progress=None, cancel=None) -> JobOutcome:
-        """Average and re-apply the saved review; safe on a worker thread (touches only the job)."""
-        engine = self.engine
         # a group with unreadable files is averaged from its readable recordings (the tree lists the rest)
-        source = job.group if not job.group.errors else list(job.group.recordings)
-        result = engine.average_group(
-            source, job.parameters, group_path=job.group_path, progress=progress, cancel=cancel
-        )
-        if job.group.errors:
-            result.warnings.append(
-                f"averaged {len(job.group.recordings)} readable recordings; left out: "
-                + ", ".join(e.file for e in job.group.errors)
-            )
-        for channel in job.manual_flags & set(result.channels):
-            engine.set_manual_flag(result, channel, True)
-        for channel in job.manual_unflags & set(result.channels):
-            engine.set_manual_flag(result, channel, False)
-        skipped = []
-        for recipe in job.recipes:
-            try:
-                self._apply_recipe(result, recipe)
-            except (KeyError, ValueError, MocapInputError) as exc:
-                skipped.append(f"LCAC on {recipe.channel} was not re-applied: {exc}")
-        return JobOutcome(result=result, skipped=skipped)
+        group_input = GroupInput.from_group(self.group(group_path))
+        return AveragingJob(group_input, session.parameters, tuple(self.history(group_path).edits))
 
-    def _apply_recipe(self, result: GroupResult, recipe: EditRecipe) -> LcacEdit:
-        if recipe.channel not in result.channels:
-            raise KeyError(f"{recipe.channel} is not averaged with the channel set {result.parameters.channel_set!r}")
-        targets = tuple(t for t in recipe.targets if t in result.methods)
-        if not targets:
-            raise ValueError(f"none of the methods {', '.join(recipe.targets)} was computed")
-        return self.engine.apply_lcac(
-            result, recipe.channel, companion=recipe.companion, targets=targets, median_window=recipe.median_window
-        )
+    @staticmethod
+    def run_job(job: AveragingJob, progress=None, cancel=None) -> GroupResult:
+        """Average with the job's edits; safe on a worker thread (touches only the job)."""
+        return run_job(job, progress=progress, cancel=cancel)
 
     def begin_averaging(self, group_path: str) -> None:
         self._running.add(group_path)
@@ -361,23 +233,19 @@ class Workspace:
     def report_progress(self, group_path: str, done: int, total: int, message: str = "") -> None:
         self._emit(PROGRESS, group=group_path, done=done, total=total, message=message)
 
-    def finish_averaging(self, job: AveragingJob, outcome: JobOutcome) -> GroupResult:
+    def finish_averaging(self, job: AveragingJob, result: GroupResult) -> GroupResult:
         group_path = job.group_path
         self._running.discard(group_path)
-        result = outcome.result
-        self._redo.pop(group_path, None)  # undone edits belonged to the previous result
-        self._results[(group_path, job.parameters.key())] = result
-        if job.parameters == self.parameters:
-            # edits or flags made while the job ran are in the session, not yet in the result
-            self._sync_review(group_path, result)
-        for message in outcome.skipped:
-            self.log(f"{group_path}: {message}", "warning")
+        self.history(group_path).undone.clear()  # undone edits belonged to the previous result
+        self._results[(group_path, job.key)] = result
         for warning in result.warnings:
             self.log(f"{group_path}: {warning}", "warning")
-        flagged = len(result.flagged_channels())
+        if job.key == self._key(group_path) and list(job.edits) != self.history(group_path).edits:
+            self._replay(group_path, result)  # edits made while the job ran are not in its result yet
+        edits = sum(not r.automatic for r in result.applied)
         self.log(
             f"averaged {group_path}: {len(result.recording_names)} recordings, {result.frames} frames, "
-            f"{len(result.channels)} channels, {flagged} flagged, {len(result.edits)} LCAC edit(s)"
+            f"{len(result.channels)} channels, {len(result.flagged_channels())} flagged, {edits} edit(s)"
         )
         self._emit(GROUP_CHANGED, group=group_path)
         return result
@@ -399,11 +267,11 @@ class Workspace:
         job = self.averaging_job(group_path)
         self.begin_averaging(group_path)
         try:
-            outcome = self.run_job(job, progress=progress, cancel=cancel)
+            result = self.run_job(job, progress=progress, cancel=cancel)
         except Exception as exc:
             self.fail_averaging(group_path, describe_exception(exc))
             raise
-        return self.finish_averaging(job, outcome)
+        return self.finish_averaging(job, result)
 
     # ----------------------------------------------------------------- selection
     def select_group(self, group_path: str | None, remember: bool = True) -> None:
@@ -429,37 +297,80 @@ class Workspace:
         self.session.ui[key] = value
         self._save()
 
-    # ----------------------------------------------------------------- flags
-    def flagged_channels(self, group_path: str | None = None) -> list[str]:
-        result = self.result(group_path)
-        return result.flagged_channels() if result is not None else []
+    # ----------------------------------------------------------------- edits and flags
+    def history(self, group_path: str | None = None) -> EditHistory:
+        """The group's edits with undo and redo (kept in the session)."""
+        review = self.session.groups.get(group_path or self.current_group) if self.session else None
+        return review.history if review is not None else EditHistory()
 
-    def set_manual_flag(self, channel: str, flagged: bool | None, group_path: str | None = None) -> None:
-        """True flags by hand, False unflags (hides an automatic flag), None clears the choice."""
-        group_path = group_path or self.current_group
-        review = self._require_session().review(group_path)
-        review.manual_flags.discard(channel)
-        review.manual_unflags.discard(channel)
-        if flagged is True:
-            review.manual_flags.add(channel)
-        elif flagged is False:
-            review.manual_unflags.add(channel)
+    def edits(self, group_path: str | None = None) -> list[Edit]:
+        """The edits in place on the group's current result (the automatic ones first)."""
         result = self.result(group_path)
-        if result is not None and channel in result.channels:
-            self.engine.set_manual_flag(result, channel, flagged)
+        return result.edits if result is not None else []
+
+    def add_edits(self, edits: list[Edit], group_path: str | None = None) -> list[Edit]:
+        """Make edits on the group, one undoable step each: applied to its current result (an
+        error when one cannot be) and kept in the session."""
+        group_path = group_path or self.current_group
+        history = self._require_session().review(group_path).history
+        try:
+            for edit in edits:
+                result = self.result(group_path)
+                if result is not None and not edit.acts_before_averaging:
+                    line = apply_edit(result, edit).describe()
+                else:  # it takes effect when the group is averaged (again)
+                    line = edit.describe()
+                history.push(edit)
+                self.log(f"{group_path}: {line}")
+        finally:  # the edits made before one failed are kept
+            self._edits_changed(group_path)
+        return list(edits)
+
+    def undo_edit(self, edit: Edit | None = None, group_path: str | None = None) -> Edit | None:
+        """Undo one edit (the last one when None); the group's result is rebuilt without it."""
+        group_path = group_path or self.current_group
+        result = self._require_result(group_path)
+        if edit is None:
+            made = [r.edit for r in result.applied if not r.automatic]
+            if not made:
+                return None
+            edit = made[-1]
+        if edit not in self.history(group_path).edits:
+            raise MocapInputError(f"{edit.describe()} comes from the averaging parameters (LCAC: flagged)")
+        self.history(group_path).undo(edit)
+        self.log(f"{group_path}: undid {edit.describe()}")
+        self._edits_changed(group_path, replay=True)
+        return edit
+
+    def redo(self, group_path: str | None = None) -> Edit | None:
+        """Make the last undone edit again."""
+        group_path = group_path or self.current_group
+        self._require_result(group_path)
+        edit = self.history(group_path).redo()
+        if edit is None:
+            return None
+        self._edits_changed(group_path, replay=True)
+        records = [r for r in self.result(group_path).applied if r.edit == edit] if self.result(group_path) else []
+        self.log(f"{group_path}: redid {records[-1].describe() if records else edit.describe()}")
+        return edit
+
+    def _edits_changed(self, group_path: str, replay: bool = False) -> None:
+        result = self.result(group_path)
+        if replay and result is not None:
+            self._replay(group_path, result)
         self._save()
-        word = {True: "flagged", False: "unflagged", None: "cleared the manual flag of"}[flagged]
-        self.log(f"{group_path}: {word} {channel}")
         self._emit(GROUP_CHANGED, group=group_path)
 
-    # ----------------------------------------------------------------- LCAC
-    def companion_choices(self, channel: str, group_path: str | None = None) -> list[str]:
-        skeleton = self.group(group_path).recordings[0].skeleton
-        return sibling_rotation_channels(skeleton, channel)
+    def can_undo(self, group_path: str | None = None) -> bool:
+        result = self.result(group_path)
+        return result is not None and any(not r.automatic for r in result.applied)
 
-    def default_companion(self, channel: str, group_path: str | None = None) -> str:
-        result = self._require_result(group_path)
-        return self.engine.default_companion(result, channel)
+    def can_redo(self, group_path: str | None = None) -> bool:
+        return bool(self.history(group_path).undone) and self.result(group_path) is not None
+
+    def _replay(self, group_path: str, result: GroupResult) -> None:
+        for problem in apply_edits(result, self.history(group_path).edits):
+            self.log(f"{group_path}: {problem}", "warning")
 
     def _require_result(self, group_path: str | None) -> GroupResult:
         result = self.result(group_path)
@@ -467,104 +378,32 @@ class Workspace:
             raise MocapInputError(f"{group_path or self.current_group} is not averaged with the current parameters")
         return result
 
-    def edits(self, group_path: str | None = None) -> list[LcacEdit]:
+    def flagged_channels(self, group_path: str | None = None) -> list[str]:
         result = self.result(group_path)
-        return list(result.edits) if result is not None else []
+        return result.flagged_channels() if result is not None else []
 
-    def apply_lcac(
-        self,
-        channels: list[str] | str,
-        *,
-        companion: str | None = None,
-        targets: tuple[str, ...] = METHODS,
-        median_window: int | None = None,
-        group_path: str | None = None,
-    ) -> list[LcacEdit]:
-        """LCAC on each channel (companion None: the default per channel); one undoable edit each."""
-        group_path = group_path or self.current_group
+    def set_manual_flag(self, channel: str, flagged: bool | None, group_path: str | None = None) -> None:
+        """True flags by hand, False unflags (hides an automatic flag), None leaves it to the rules."""
+        choice = FlagChoice.from_bool(flagged)
+        if flag_choice_in(self.history(group_path).edits, channel) is not choice:
+            self.add_edits([FlagEdit(channel, choice)], group_path)
+
+    def default_companion(self, channel: str, group_path: str | None = None) -> str:
+        return default_companion(self._require_result(group_path), channel)
+
+    def apply_lcac(self, channels: list[str] | str, *, companion: str | None = None, targets: tuple[str, ...] = METHODS,
+                   median_window: int | None = None, group_path: str | None = None) -> list[LcacEdit]:
+        """LCAC on each channel (a companion that is not the channel's sibling: the default of
+        SPEC §6); one undoable edit each."""  # fmt: skip
         result = self._require_result(group_path)
         channels = [channels] if isinstance(channels, str) else list(channels)
-        targets = tuple(t for t in targets if t in result.methods)
-        if not targets:
+        if not any(t in result.methods for t in targets):
             raise MocapInputError("choose LA, NA or both as the target of LCAC")
-        window = median_window or self.parameters.median_window
-        made = []
+        edits = []
         for channel in channels:
-            chosen = companion if companion in self.companion_choices(channel, group_path) else None
-            chosen = chosen or self.engine.default_companion(result, channel)
-            recipe = EditRecipe(channel=channel, companion=chosen, targets=targets, median_window=window)
-            made.append(self._apply_recipe(result, recipe))
-            self._require_session().review(group_path).edits.append(recipe)
-            self.log(
-                f"{group_path}: LCAC on {channel} (companion {chosen}, {'+'.join(t.upper() for t in targets)})"
-                + _metrics_change(made[-1])
-            )
-        self._redo[group_path] = []
-        self._save()
-        self._emit(GROUP_CHANGED, group=group_path)
-        return made
-
-    def undo_edit(self, edit: LcacEdit | None = None, group_path: str | None = None) -> LcacEdit | None:
-        """Undo one edit (the last one when None); the channel falls back to its remaining edits."""
-        group_path = group_path or self.current_group
-        result = self._require_result(group_path)
-        if not result.edits:
-            return None
-        edit = edit if edit is not None else result.edits[-1]
-        self.engine.undo_lcac(result, edit)
-        _remove_last(self._require_session().review(group_path).edits, recipe_of(edit))
-        self._redo.setdefault(group_path, []).append(edit)
-        self.log(f"{group_path}: undid LCAC on {edit.channel}")
-        self._save()
-        self._emit(GROUP_CHANGED, group=group_path)
-        return edit
-
-    def can_undo(self, group_path: str | None = None) -> bool:
-        result = self.result(group_path)
-        return bool(result is not None and result.edits)
-
-    def can_redo(self, group_path: str | None = None) -> bool:
-        return bool(self._redo.get(group_path or self.current_group)) and self.result(group_path) is not None
-
-    def redo(self, group_path: str | None = None) -> LcacEdit | None:
-        """Apply the last undone edit again, exactly as it was computed."""
-        group_path = group_path or self.current_group
-        stack = self._redo.get(group_path) or []
-        if not stack:
-            return None
-        result = self._require_result(group_path)
-        edit = stack.pop()
-        self.engine.redo_lcac(result, edit)
-        self._require_session().review(group_path).edits.append(recipe_of(edit))
-        self.log(f"{group_path}: redid LCAC on {edit.channel}" + _metrics_change(edit))
-        self._save()
-        self._emit(GROUP_CHANGED, group=group_path)
-        return edit
-
-    def _sync_review(self, group_path: str, result: GroupResult) -> None:
-        """Make a cached result carry the session's flags and edits of its group."""
-        review = self.session.groups.get(group_path) if self.session else None
-        if review is None:
-            wanted_edits, flags, unflags = [], set(), set()
-        else:
-            wanted_edits, flags, unflags = review.edits, review.manual_flags, review.manual_unflags
-        for channel in result.channels:
-            choice = True if channel in flags else False if channel in unflags else None
-            current = True if channel in result.manual_flags else False if channel in result.manual_unflags else None
-            if choice != current:
-                self.engine.set_manual_flag(result, channel, choice)
-        applied = [recipe_of(e) for e in result.edits]
-        applicable = [r for r in wanted_edits if r.channel in result.channels]
-        common = 0
-        while common < min(len(applied), len(applicable)) and applied[common] == applicable[common]:
-            common += 1
-        for edit in reversed(result.edits[common:]):
-            self.engine.undo_lcac(result, edit)
-        for recipe in applicable[common:]:
-            try:
-                self._apply_recipe(result, recipe)
-            except (KeyError, ValueError, MocapInputError) as exc:
-                self.log(f"{group_path}: LCAC on {recipe.channel} was not re-applied: {exc}", "warning")
+            chosen = companion if companion in companion_candidates(result, channel) else None
+            edits.append(LcacEdit.on(result, channel, companion=chosen, targets=targets, median_window=median_window))
+        return self.add_edits(edits, group_path)
 
     # ----------------------------------------------------------------- review status and notes
     def status(self, group_path: str | None = None) -> str:
@@ -598,75 +437,32 @@ class Workspace:
         self._save()
         self._emit(REVIEW_CHANGED, group=group_path)
 
-    # ----------------------------------------------------------------- dataset-wide metrics
+    # ----------------------------------------------------------------- dataset-wide metrics and export
+    def _current_results(self) -> dict[str, GroupResult]:
+        return {g: r for g in self.group_paths() if (r := self.result(g)) is not None}
+
     def metric_matrix(self, metric: str, method: str) -> tuple[list[str], list[str], np.ndarray]:
-        """Techniques × channels of one metric ("rmsd" | "dtwn") and method over the averaged
-        groups (Figs. 11–14); NaN where a group lacks the channel. Rows follow the tree order."""
-        rows, channels = [], []
-        for group_path in self.group_paths():
-            result = self.result(group_path)
-            if result is None or method not in result.metrics:
-                continue
-            rows.append(group_path)
-            channels.extend(c for c in result.channels if c not in channels)
-        matrix = np.full((len(rows), len(channels)), np.nan)
-        column = {c: j for j, c in enumerate(channels)}
-        for i, group_path in enumerate(rows):
-            for channel, metrics in self.result(group_path).metrics[method].items():
-                matrix[i, column[channel]] = getattr(metrics, metric)
-        return rows, channels, matrix
+        """Techniques × channels of one metric and method over the averaged groups (tree order)."""
+        return dataset_metrics.metric_matrix(self._current_results(), metric, method)
 
     def table1(self) -> dict[str, dict | None]:
-        """Table 1 over every averaged group × channel cell."""
-        from ..core.metrics import table1
+        return dataset_metrics.dataset_table1(self._current_results())
 
-        cells = {}
-        for metric in ("rmsd", "dtwn"):
-            for method in METHODS:
-                _, _, matrix = self.metric_matrix(metric, method)
-                cells[f"{metric}_{method}"] = [v for v in matrix.ravel() if math.isfinite(v)]
-        return table1(cells)
-
-    # ----------------------------------------------------------------- export
     def export_templates(self, folder: str | Path, fmt: str = "bvh", group_path: str | None = None) -> list[Path]:
-        """Write the group's templates (with its LCAC edits) as template_<method>.<fmt>; atomic."""
-        from ..core.bvh import write_bvh
-        from ..core.csvio import write_csv
-
-        writers = {"bvh": write_bvh, "csv": write_csv}
-        if fmt not in writers:
-            raise MocapInputError(f"export format must be bvh or csv, not {fmt!r}")
+        """Write the group's templates (with its edits) as template_<method>.<fmt>; atomic."""
         group_path = group_path or self.current_group
-        result = self._require_result(group_path)
-        folder = Path(folder)
-        written = []
-        for method in result.methods:
-            path = folder / f"template_{method}.{fmt}"
-            try:
-                writers[fmt](result.template(method), path)
-            except OSError as exc:
-                raise MocapInputError(f"cannot write: {exc.strerror or exc}", path) from None
-            written.append(path)
+        written = export.export_templates(self._require_result(group_path), folder, fmt)
         self.log(f"{group_path}: wrote {', '.join(str(p) for p in written)}")
         return written
 
     def export_report(self, path: str | Path, group_path: str | None = None) -> Path:
         """The group's report JSON (the same shape as ``mocap-studio average`` writes)."""
-        from ..core.report import build_report, group_report, write_report
-
         group_path = group_path or self.current_group
-        result = self._require_result(group_path)
-        errors = [e.to_json() for e in self.group(group_path).errors]
-        method = "both" if len(result.methods) == 2 else result.methods[0]
-        report = build_report(
-            str(self.dataset.root), method, result.parameters.channel_set, [group_report(result, errors)], dict(result.timings)
-        )
-        report["review"] = {"status": self.status(group_path), "note": self.note(group_path)}
-        path = Path(path)
-        try:
-            write_report(report, path)
-        except OSError as exc:
-            raise MocapInputError(f"cannot write: {exc.strerror or exc}", path) from None
+        path = export.export_report(
+            self._require_result(group_path), path, root=str(self.dataset.root),
+            errors=[e.to_json() for e in self.group(group_path).errors],
+            review={"status": self.status(group_path), "note": self.note(group_path)},
+        )  # fmt: skip
         self.log(f"{group_path}: wrote the report {path}")
         return path
 
@@ -684,32 +480,3 @@ class Workspace:
             raise MocapInputError(f"could not save the session: {exc.strerror or exc}", path or session.path) from None
         self._emit(SESSION_SAVED, path=saved)
         return saved
-
-
-def recipe_of(edit: LcacEdit) -> EditRecipe:
-    return EditRecipe(
-        channel=edit.channel, companion=edit.companion, targets=tuple(edit.targets), median_window=edit.median_window
-    )
-
-
-def _remove_last(recipes: list[EditRecipe], recipe: EditRecipe) -> None:
-    for i in range(len(recipes) - 1, -1, -1):
-        if recipes[i] == recipe:
-            del recipes[i]
-            return
-
-
-def _metrics_change(edit: LcacEdit) -> str:
-    parts = []
-    for method in edit.targets:
-        before, after = edit.metrics_before.get(method), edit.metrics_after.get(method)
-        if before is not None and after is not None:
-            parts.append(f"{method.upper()} RMSD {before.rmsd:.2f}° → {after.rmsd:.2f}°")
-    return (": " + ", ".join(parts)) if parts else ""
-
-
-def describe_exception(exc: BaseException) -> str:
-    """One line for the user: the input error as the readers word it, anything else with its type."""
-    if isinstance(exc, MocapInputError):
-        return exc.describe()
-    return f"{type(exc).__name__}: {exc}"
