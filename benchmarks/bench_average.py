@@ -1,6 +1,6 @@
-"""Wall time of `mocap-studio average SESSION --method both`: one-off JIT compile, then warm.
+"""Wall time of `mocap-studio average SESSION --methods both`: one-off JIT compile, then warm.
 
-    python benchmarks/bench_average.py [SESSION_DIR] [--channels paper16|all]
+    python benchmarks/bench_average.py [SESSION_DIR] [--channel-set paper16|all]
 
 The cold run uses an empty numba cache folder (NUMBA_CACHE_DIR), so it includes compiling every
 kernel; the warm runs reuse that cache, as a user's second run does. Each run is a fresh process,
@@ -25,8 +25,8 @@ def timed_run(session: Path, channels: str, cache: str, out: str) -> float:
     env = dict(os.environ, NUMBA_CACHE_DIR=cache)
     t0 = time.perf_counter()
     subprocess.run(
-        [sys.executable, "-m", "mocap_studio", "average", str(session), "--method", "both",
-         "--channels", channels, "--out", out, "--quiet"],
+        [sys.executable, "-m", "mocap_studio", "average", str(session), "--methods", "both",
+         "--channel-set", channels, "--out", out, "--quiet"],
         check=True, env=env,
     )  # fmt: skip
     return time.perf_counter() - t0
@@ -35,7 +35,7 @@ def timed_run(session: Path, channels: str, cache: str, out: str) -> float:
 def main() -> int:
     parser = argparse.ArgumentParser()
     parser.add_argument("session", nargs="?", default=str(DEFAULT))
-    parser.add_argument("--channels", default="paper16", choices=("paper16", "all"))
+    parser.add_argument("--channel-set", default="paper16", choices=("paper16", "all"))
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
     session = Path(args.session)
@@ -43,13 +43,13 @@ def main() -> int:
         print(f"skipped: {session} not found (the shared/ data folder is absent)")
         return 0
     with tempfile.TemporaryDirectory() as cache, tempfile.TemporaryDirectory() as out:
-        cold = timed_run(session, args.channels, cache, out)
-        warm = [timed_run(session, args.channels, cache, out) for _ in range(args.repeats)]
+        cold = timed_run(session, args.channel_set, cache, out)
+        warm = [timed_run(session, args.channel_set, cache, out) for _ in range(args.repeats)]
         t0 = time.perf_counter()
         subprocess.run([sys.executable, "-c", "import mocap_studio.core.engine"], check=True,
                        env=dict(os.environ, NUMBA_CACHE_DIR=cache))
         imports = time.perf_counter() - t0
-    print(f"mocap-studio average {session.name} --method both --channels {args.channels} "
+    print(f"mocap-studio average {session.name} --methods both --channel-set {args.channel_set} "
           f"({os.cpu_count()} cores)")
     print("| run | wall time (s) |")
     print("|---|---|")

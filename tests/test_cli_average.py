@@ -6,7 +6,6 @@ import json
 import subprocess
 import sys
 
-import numpy as np
 import pytest
 
 from mocap_studio.core.bvh import read_bvh, write_bvh
@@ -31,7 +30,7 @@ def dataset(tmp_path):
 
 def test_average_writes_templates_and_report(dataset, tmp_path):
     out, report = tmp_path / "out", tmp_path / "report.json"
-    proc = cli("average", dataset, "--method", "both", "--out", out, "--report", report, "--csv")
+    proc = cli("average", dataset, "--methods", "both", "--out", out, "--report", report, "--csv")
     assert proc.returncode == 0, proc.stderr
     data = json.loads(report.read_text())
     assert data["root"] == str(dataset) and data["method"] == "both" and data["channels"] == "all"
@@ -52,7 +51,7 @@ def test_average_writes_templates_and_report(dataset, tmp_path):
 
 def test_one_method_reports_null_for_the_other(dataset, tmp_path):
     report = tmp_path / "r.json"
-    assert cli("average", dataset / "kicks" / "clean", "--method", "la", "--out", tmp_path / "o", "--report", report).returncode == 0
+    assert cli("average", dataset / "kicks" / "clean", "--methods", "la", "--out", tmp_path / "o", "--report", report).returncode == 0
     data = json.loads(report.read_text())
     assert data["groups"][0]["path"] == "."
     channel = data["groups"][0]["channels"][0]
@@ -68,6 +67,8 @@ def test_lcac_flagged_records_edits_with_metrics_before(dataset, tmp_path):
     edit = channels["Arm.Rz"]["lcac"][0]
     assert edit["metrics_before"]["la"]["rmsd"] > channels["Arm.Rz"]["rmsd_la"]
     assert edit["metrics_after"]["la"]["rmsd"] == pytest.approx(channels["Arm.Rz"]["rmsd_la"])
+    assert edit["automatic"] is True and edit["reference"] == 0 and edit["companion"] == "Arm.Ry"
+    assert channels["Arm.Rz"]["edits"][0]["kind"] == "lcac"
 
 
 def test_a_failing_group_is_reported_and_the_rest_go_on(dataset, tmp_path):
@@ -84,14 +85,21 @@ def test_a_failing_group_is_reported_and_the_rest_go_on(dataset, tmp_path):
     assert groups["kicks/flipped"]["errors"] == [] and groups["kicks/flipped"]["channels"]
     assert "Traceback" not in proc.stderr and "sample2.bvh" in proc.stderr
     assert not (tmp_path / "o" / "kicks" / "clean").exists()
-    skip = cli("average", dataset / "kicks", "--out", tmp_path / "o2", "--skip-bad-files")
+    skipped = tmp_path / "skipped.json"
+    skip = cli("average", dataset / "kicks", "--out", tmp_path / "o2", "--skip-bad-files", "--report", skipped)
     assert skip.returncode == 0 and (tmp_path / "o2" / "clean" / "template_la.bvh").exists()
+    clean = json.loads(skipped.read_text())["groups"][0]
+    assert clean["recordings"] == ["clean/sample0.bvh", "clean/sample1.bvh", "clean/sample3.bvh", "clean/sample4.bvh"]
+    assert any(w.startswith("left out clean/sample2.bvh: ") for w in clean["warnings"])
 
 
-@pytest.mark.parametrize("args", [("--method", "xx"), ("--channels", "legs"), ("--reference", "0")])
+@pytest.mark.parametrize("args", [
+    ("--methods", "xx"), ("--channel-set", "legs"), ("--reference", "0"), ("--median-window", "4"),
+    ("--dba-iterations", "2.5"), ("--method", "xx"), ("--channels", "legs"),
+])  # fmt: skip
 def test_bad_arguments_exit_2(dataset, tmp_path, args):
     proc = cli("average", dataset, "--out", tmp_path / "o", *args)
-    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
 
 
 def test_missing_folder_exit_2(tmp_path):

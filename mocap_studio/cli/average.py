@@ -11,17 +11,16 @@ from ..core.csvio import write_csv
 from ..core.dataset import scan_dataset
 from ..core.engine import average_group
 from ..core.errors import MocapInputError
+from ..core.group_input import GroupInput
 from ..core.metrics import format_table1
+from ..core.parameters import AveragingParameters
 from ..core.report import build_report, failed_group_report, group_report, write_report
-from ..core.results import AveragingParameters
+from .parameter_options import add_parameter_options, parameters_from_args
 from .progress import ProgressBar
-
-METHOD_CHOICES = {"la": ("la",), "na": ("na",), "both": ("la", "na")}
 
 
 def add_arguments(parser):
     parser.add_argument("path", help="a technique group folder, or any folder above groups")
-    add_averaging_arguments(parser)
     parser.add_argument("--out", default="templates", metavar="DIR",
                         help="where OUT/<group path>/template_la.bvh and template_na.bvh go (default: ./templates)")
     parser.add_argument("--report", metavar="FILE", help="write the JSON report here")
@@ -30,41 +29,7 @@ def add_arguments(parser):
                         help="average the readable recordings of a group that has unreadable or mismatched files "
                         "(by default such a group fails, so no template silently leaves a recording out)")
     parser.add_argument("--quiet", action="store_true", help="print nothing but errors")
-
-
-def add_averaging_arguments(parser):
-    parser.add_argument("--method", choices=tuple(METHOD_CHOICES), default="both")
-    parser.add_argument("--channels", choices=("all", "paper16"), default="all",
-                        help="channel set: every rotation channel, or the paper's 16 joints × 3")
-    parser.add_argument("--lcac", choices=("off", "flagged"), default="off",
-                        help="apply the last-chance correction to every flagged channel")
-    parser.add_argument("--correction-tolerance", type=float, default=120.0, metavar="DEG", help="τc of Alg. 2")
-    parser.add_argument("--rescaling-tolerance", type=float, default=300.0, metavar="DEG", help="τr of Alg. 3")
-    parser.add_argument("--reference", type=int, default=1, metavar="N", help="reference recording, 1-based")
-    parser.add_argument("--robust", action="store_true", help="LA with one observation variance per recording")
-    parser.add_argument("--dba-iterations", type=int, default=50, metavar="N")
-    parser.add_argument("--dba-tolerance", type=float, default=1e-5, metavar="REL")
-    parser.add_argument("--window", type=int, default=None, metavar="N", help="Sakoe–Chiba band for NA's DTW")
-
-
-def parameters_from(args) -> AveragingParameters:
-    if args.reference < 1:
-        raise MocapInputError(f"--reference counts from 1, got {args.reference}")
-    try:
-        return AveragingParameters(
-            methods=METHOD_CHOICES[args.method],
-            channel_set=args.channels,
-            correction_tolerance=args.correction_tolerance,
-            rescaling_tolerance=args.rescaling_tolerance,
-            reference=args.reference - 1,
-            shared_variance=not args.robust,
-            dba_max_iter=args.dba_iterations,
-            dba_tol=args.dba_tolerance,
-            dtw_window=args.window,
-            lcac=args.lcac,
-        )
-    except ValueError as exc:
-        raise MocapInputError(str(exc)) from None
+    add_parameter_options(parser)
 
 
 def average_dataset(path: Path, parameters: AveragingParameters, *, skip_bad_files=False,
@@ -78,27 +43,18 @@ def average_dataset(path: Path, parameters: AveragingParameters, *, skip_bad_fil
     reports, results = [], []
     started = time.perf_counter()
     for index, group in enumerate(dataset.groups):
-        file_errors = [e.to_json() for e in group.errors]
+
+        def step(done, total, message, _index=index, _path=group.path):
+            if progress is not None:
+                progress(_index + done / max(total, 1), len(dataset.groups), f"{_path}: {message}")
+
         try:
-            if file_errors and not skip_bad_files:
-                raise MocapInputError(
-                    f"{len(file_errors)} unreadable or mismatched file(s); fix them or use --skip-bad-files"
-                )
-            if skip_bad_files and file_errors:
-                group.errors = []
-                group.warnings += [f"left out: {e['file']}: {e['message']}" for e in file_errors]
-
-            def step(done, total, message, _index=index):
-                if progress is not None:
-                    progress(_index + done / max(total, 1), len(dataset.groups), f"{group.path}: {message}")
-
-            result = average_group(group, parameters, progress=step)
+            result = average_group(_group_input(group, skip_bad_files), parameters, progress=step)
         except MocapInputError as exc:
             # the report is per group already: the message need not repeat the group's path
             message = exc.message if exc.file in (None, group.path) else exc.describe()
-            errors = file_errors if not skip_bad_files else []
-            errors.append({"file": None, "line": None, "message": message})
-            reports.append(failed_group_report(group, errors))
+            errors = [] if skip_bad_files else [e.to_json() for e in group.errors]
+            reports.append(failed_group_report(group, [*errors, {"file": None, "line": None, "message": message}]))
         else:
             reports.append(group_report(result))
             results.append(result)
@@ -110,11 +66,17 @@ def average_dataset(path: Path, parameters: AveragingParameters, *, skip_bad_fil
     return reports, results, timing
 
 
+def _group_input(group, skip_bad_files: bool) -> GroupInput:
+    if group.errors and not skip_bad_files:
+        raise MocapInputError(f"{len(group.errors)} unreadable or mismatched file(s); fix them or use --skip-bad-files")
+    return GroupInput.from_group(group)
+
+
 def run(args) -> int:
     path = Path(args.path)
     if not path.exists():
         raise MocapInputError("no such folder", path)
-    parameters = parameters_from(args)
+    parameters = parameters_from_args(args)
     out = Path(args.out)
     finished: list[str] = []
 
@@ -139,7 +101,7 @@ def run(args) -> int:
         print(f"mocap-studio average: interrupted; groups finished and written: {done}", file=sys.stderr)
         return 130
     bar.close()
-    report = build_report(str(path), args.method, args.channels, reports, timing)
+    report = build_report(str(path), parameters, reports, timing)
     if args.report:
         write_report(report, args.report)
     failed = [g for g in reports if g["errors"] and not g["channels"]]

@@ -6,6 +6,7 @@ import json
 import sys
 
 from ..core.errors import MocapInputError
+from ..core.methods import METHODS
 from ..recognition.classifier import (
     FEATURE_MODES,
     ClassifierOptions,
@@ -23,7 +24,7 @@ def add_arguments(parser):
     protocol = parser.add_mutually_exclusive_group(required=True)
     protocol.add_argument("--loo", action="store_true", help="leave-one-out within --train")
     protocol.add_argument("--test", metavar="PATH", help="classify every recording there whose group name is a class")
-    parser.add_argument("--method", choices=("la", "na"), default="la", help="averaging that makes the templates (default la)")
+    parser.add_argument("--method", choices=METHODS, default="la", help="averaging that makes the templates (default la)")
     parser.add_argument("--classes", metavar="REGEX", default="", help="only groups whose folder name matches (re.search)")
     parser.add_argument(
         "--features", choices=tuple(FEATURE_MODES), default="paper",

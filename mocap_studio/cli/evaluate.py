@@ -8,16 +8,16 @@ from ..core.errors import MocapInputError
 from ..core.figures import write_heatmaps
 from ..core.metrics import format_table1
 from ..core.report import read_report, summary
-from ..core.results import AveragingParameters
 from .average import average_dataset
+from .parameter_options import add_parameter_options, parameters_from_args
 
 
 def add_arguments(parser):
     parser.add_argument("source", help="a report JSON written by `average --report`, or a dataset folder "
                         "(averaged here with the paper's channels, both methods)")
     parser.add_argument("--figures", metavar="DIR", help="write the four techniques × channels heatmaps here")
-    parser.add_argument("--channels", choices=("all", "paper16"), default="paper16",
-                        help="channel set when SOURCE is a folder (default: paper16, as in the paper)")
+    # when SOURCE is a folder; its channels are the paper's by default, as Table 1 is
+    add_parameter_options(parser, names=("channel_set",), defaults={"channel_set": "paper16"})
 
 
 def run(args) -> int:
@@ -25,7 +25,7 @@ def run(args) -> int:
     if source.is_file():
         groups = read_report(source)["groups"]
     elif source.is_dir():
-        groups, _, _ = average_dataset(source, AveragingParameters(channel_set=args.channels))
+        groups, _, _ = average_dataset(source, parameters_from_args(args, names=("channel_set",)))
     else:
         raise MocapInputError("no such report or folder", source)
     averaged = [g for g in groups if g["channels"]]

@@ -7,10 +7,12 @@ import time
 
 
 class ProgressBar:
-    def __init__(self, label: str = "", stream=None, width: int = 28):
-        self.stream = stream or sys.stderr
-        self.enabled = hasattr(self.stream, "isatty") and self.stream.isatty()
-        self.label, self.width = label, width
+    width = 28  # characters of the bar
+
+    def __init__(self, label: str):
+        self.stream = sys.stderr
+        self.enabled = hasattr(self.stream, "isatty") and self.stream.isatty()  # None under pythonw
+        self.label = label
         self.started = time.perf_counter()
 
     def update(self, done: float, total: float, message: str = "") -> None:

@@ -1,4 +1,4 @@
-"""`mocap-studio video GROUP_PATH --out FILE.mp4 [--speed 0.25] [--fps 30] [--method la|na|both] [--size 800x600]`.
+"""`mocap-studio video GROUP_PATH --out FILE.mp4 [--speed 0.25] [--fps 30] [--methods la|na|both] [--size 800x600]`.
 
 Averages one technique group and renders its sources and templates off screen, without a window.
 """
@@ -10,8 +10,7 @@ from pathlib import Path
 
 from ..core.errors import MocapInputError
 from ..review.playback import DEFAULT_SPEED
-
-METHOD_CHOICES = {"la": ("la",), "na": ("na",), "both": ("la", "na")}
+from .parameter_options import add_parameter_options, parameters_from_args
 
 
 def add_arguments(parser):
@@ -19,7 +18,7 @@ def add_arguments(parser):
     parser.add_argument("--out", required=True, metavar="FILE", help="output video, .mp4 or .gif")
     parser.add_argument("--speed", type=float, default=DEFAULT_SPEED, help="playback speed, 0.05–2 (default %(default)s)")
     parser.add_argument("--fps", type=float, default=30, help="video frames per second (default %(default)s)")
-    parser.add_argument("--method", choices=sorted(METHOD_CHOICES), default="both", help="templates to show (default both)")
+    add_parameter_options(parser, names=("methods",))  # the templates averaged and shown
     parser.add_argument("--size", default="800x600", help="WIDTHxHEIGHT in pixels (default %(default)s)")
     parser.add_argument("--camera", choices=("front", "side", "top"), default="front", help="camera preset (default front)")
     parser.add_argument("--arrangement", choices=("row", "arc"), default="row", help="how the sources stand behind")
@@ -37,7 +36,6 @@ def add_arguments(parser):
 def run(args) -> int:
     from ..core.dataset import load_group
     from ..core.engine import average_group
-    from ..core.results import AveragingParameters
     from ..render.video import check_size, parse_size, video_format
     from ..review.scene import ReviewScene
 
@@ -48,17 +46,17 @@ def run(args) -> int:
     suffix = video_format(out)
     size = parse_size(args.size)
     check_size(size, suffix)
-    methods = METHOD_CHOICES[args.method]
+    parameters = parameters_from_args(args, names=("methods",))
 
     group = load_group(group_dir)
     if not group.recordings:
         raise MocapInputError("no readable BVH recording in this folder", group_dir)
     for warning in group.warnings:
         _say(args, f"warning: {warning}")
-    _say(args, f"averaging {len(group.recordings)} recordings ({', '.join(m.upper() for m in methods)}) …")
-    result = average_group(group, AveragingParameters(methods=methods))
+    _say(args, f"averaging {len(group.recordings)} recordings ({', '.join(m.upper() for m in parameters.methods)}) …")
+    result = average_group(group, parameters)  # refused when a file is unreadable, as `average` does
     scene = ReviewScene.from_result(
-        result, methods=methods, arrangement=args.arrangement, overlay_templates=args.compare != "side"
+        result, methods=parameters.methods, arrangement=args.arrangement, overlay_templates=args.compare != "side"
     )
 
     from ..render.video import render_video

@@ -1,11 +1,16 @@
-"""Averaging parameters: editing marks results stale; they are re-run on request."""
+"""Averaging parameters: one row per field of the schema (``core/parameters.py``); editing marks
+results stale, they are re-run on request.
+
+Each row's widget comes from its field's type and option: a check box per method for the methods,
+a combo box for choices, a check box for yes/no, spin boxes for numbers (with the option's range,
+step, unit, and "none" below the range for an optional value).
+"""
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 from PySide6.QtCore import Signal
 from PySide6.QtWidgets import (
+    QCheckBox,
     QComboBox,
     QDoubleSpinBox,
     QFormLayout,
@@ -17,8 +22,87 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
-from ..core.channels import CHANNEL_SETS
-from ..core.results import AveragingParameters
+from ..core.methods import METHOD_LABELS
+from ..core.parameters import AveragingParameters, ParameterField, parameter_fields
+
+
+class _MethodChecks(QWidget):
+    """One check box per registered method."""
+
+    def __init__(self, spec: ParameterField):
+        super().__init__()
+        layout = QHBoxLayout(self)
+        layout.setContentsMargins(0, 0, 0, 0)
+        self.boxes = {name: QCheckBox(METHOD_LABELS.get(name, name)) for name in spec.choices}
+        for box in self.boxes.values():
+            layout.addWidget(box)
+
+    def value(self) -> tuple[str, ...]:
+        return tuple(name for name, box in self.boxes.items() if box.isChecked())
+
+    def set_value(self, methods) -> None:
+        for name, box in self.boxes.items():
+            box.setChecked(name in methods)
+
+
+def _editor(spec: ParameterField) -> QWidget:
+    option = spec.option
+    if spec.kind is tuple:
+        widget = _MethodChecks(spec)
+    elif spec.kind is bool:
+        widget = QCheckBox()
+    elif spec.choices:
+        widget = QComboBox()
+        widget.addItems([str(c) for c in spec.choices])
+    else:
+        widget = QDoubleSpinBox(decimals=option.decimals) if spec.kind is float else QSpinBox()
+        low, high = spec.to_user(option.minimum), spec.to_user(option.maximum)
+        widget.setRange(low - 1 if spec.optional else low, high)
+        widget.setSingleStep(option.step if spec.kind is float else int(option.step))
+        widget.setSuffix(option.unit)
+        widget.setPrefix(option.prefix)
+        if spec.optional:
+            widget.setSpecialValueText(option.none_means)  # shown at the minimum, one below the range
+    widget.setToolTip(option.description)
+    return widget
+
+
+def _read(spec: ParameterField, widget: QWidget):
+    if spec.kind is tuple:
+        return widget.value()
+    if spec.kind is bool:
+        return widget.isChecked()
+    if spec.choices:
+        return widget.currentText()
+    value = widget.value()
+    if spec.optional and value == widget.minimum():
+        return None
+    if spec.option.odd and value % 2 == 0:
+        value += 1
+    return spec.from_user(value)
+
+
+def _write(spec: ParameterField, widget: QWidget, value) -> None:
+    if spec.kind is tuple:
+        widget.set_value(value)
+    elif spec.kind is bool:
+        widget.setChecked(bool(value))
+    elif spec.choices:
+        widget.setCurrentText(str(value))
+    else:
+        widget.setValue(widget.minimum() if value is None else spec.to_user(value))
+
+
+def _connect(spec: ParameterField, widget: QWidget, slot) -> None:
+    if spec.kind is tuple:
+        for box in widget.boxes.values():
+            box.toggled.connect(slot)
+    elif spec.kind is bool:
+        widget.toggled.connect(slot)
+    elif spec.choices:
+        widget.currentIndexChanged.connect(slot)
+    else:
+        widget.valueChanged.connect(slot)
 
 
 class ParametersPane(QWidget):
@@ -28,36 +112,14 @@ class ParametersPane(QWidget):
     def __init__(self, parent: QWidget | None = None):
         super().__init__(parent)
         self._applied = AveragingParameters()
-        self.correction = QDoubleSpinBox(decimals=1, minimum=1.0, maximum=359.0, singleStep=5.0, suffix="°")
-        self.correction.setToolTip("τc of Alg. 2: a jump from beyond +τc to beyond −τc counts as a wrap-around")
-        self.rescaling = QDoubleSpinBox(decimals=1, minimum=1.0, maximum=720.0, singleStep=10.0, suffix="°")
-        self.rescaling.setToolTip("τr of Alg. 3: a recording further than τr from the reference is moved by 360°")
-        self.reference = QSpinBox(minimum=1, maximum=999, prefix="X")
-        self.reference.setToolTip("the recording the others are rescaled toward (and LCAC's reference)")
-        self.channel_set = QComboBox()
-        self.channel_set.addItems(list(CHANNEL_SETS))
-        self.channel_set.setToolTip("all: every rotation channel; paper16: the 16 joints of the paper (48 channels)")
-        self.dba_iterations = QSpinBox(minimum=1, maximum=1000)
-        self.dba_tolerance = QDoubleSpinBox(decimals=7, minimum=0.0, maximum=1.0, singleStep=1e-5)
-        self.variance = QComboBox()
-        self.variance.addItem("shared (one h)", True)
-        self.variance.addItem("robust (h per recording)", False)
-        self.median_window = QSpinBox(minimum=1, maximum=99, singleStep=2)
-        self.median_window.setToolTip("LCAC median filter width (odd)")
-        self.outlier_factor = QDoubleSpinBox(decimals=1, minimum=1.0, maximum=20.0, singleStep=0.5, suffix="×")
-        self.outlier_factor.setToolTip("flag a recording whose RMSD exceeds this many times the group median")
-
+        self._fields = parameter_fields()
+        self.editors: dict[str, QWidget] = {spec.name: _editor(spec) for spec in self._fields}
         form = QFormLayout()
-        form.addRow("τc (correction)", self.correction)
-        form.addRow("τr (rescaling)", self.rescaling)
-        form.addRow("Reference", self.reference)
-        form.addRow("Channels", self.channel_set)
-        form.addRow("DBA iterations", self.dba_iterations)
-        form.addRow("DBA tolerance", self.dba_tolerance)
-        form.addRow("LA variance", self.variance)
-        form.addRow("Median window", self.median_window)
-        form.addRow("Outlier factor", self.outlier_factor)
-
+        for spec in self._fields:
+            form.addRow(spec.option.label, self.editors[spec.name])
+        self.problem_label = QLabel("")  # why the edited values cannot be applied
+        self.problem_label.setWordWrap(True)
+        self.problem_label.setStyleSheet("color: #b00020;")
         self.stale_label = QLabel("")
         self.stale_label.setWordWrap(True)
         self.stale_label.setStyleSheet("color: #9a6b00;")
@@ -66,25 +128,17 @@ class ParametersPane(QWidget):
         self.revert_button = QPushButton("Revert")
         self.rerun_button = QPushButton("Re-run group")
         self.rerun_all_button = QPushButton("Re-run all")
-        buttons = QHBoxLayout()
-        buttons.addWidget(self.apply_button)
-        buttons.addWidget(self.revert_button)
-        rerun = QHBoxLayout()
-        rerun.addWidget(self.rerun_button)
-        rerun.addWidget(self.rerun_all_button)
         layout = QVBoxLayout(self)
         layout.addLayout(form)
+        layout.addWidget(self.problem_label)
         layout.addWidget(self.stale_label)
-        layout.addLayout(buttons)
-        layout.addLayout(rerun)
+        layout.addLayout(_row(self.apply_button, self.revert_button))
+        layout.addLayout(_row(self.rerun_button, self.rerun_all_button))
         layout.addStretch(1)
 
         self.set_parameters(self._applied)
-        for spin in (self.correction, self.rescaling, self.reference, self.dba_iterations, self.dba_tolerance,
-                     self.median_window, self.outlier_factor):  # fmt: skip
-            spin.valueChanged.connect(self._edited)
-        for box in (self.channel_set, self.variance):
-            box.currentIndexChanged.connect(self._edited)
+        for spec in self._fields:
+            _connect(spec, self.editors[spec.name], self._edited)
         self.apply_button.clicked.connect(self.apply)
         self.revert_button.clicked.connect(lambda: self.set_parameters(self._applied))
         self.rerun_button.clicked.connect(lambda: self.rerunRequested.emit(False))
@@ -92,39 +146,20 @@ class ParametersPane(QWidget):
 
     def set_parameters(self, parameters: AveragingParameters) -> None:
         self._applied = parameters
-        widgets = (self.correction, self.rescaling, self.reference, self.channel_set, self.dba_iterations,
-                   self.dba_tolerance, self.variance, self.median_window, self.outlier_factor)  # fmt: skip
-        for widget in widgets:
+        for spec in self._fields:
+            widget = self.editors[spec.name]
             widget.blockSignals(True)
-        self.correction.setValue(parameters.correction_tolerance)
-        self.rescaling.setValue(parameters.rescaling_tolerance)
-        self.reference.setValue(parameters.reference + 1)
-        self.channel_set.setCurrentText(parameters.channel_set)
-        self.dba_iterations.setValue(parameters.dba_max_iter)
-        self.dba_tolerance.setValue(parameters.dba_tol)
-        self.variance.setCurrentIndex(0 if parameters.shared_variance else 1)
-        self.median_window.setValue(parameters.median_window)
-        self.outlier_factor.setValue(parameters.outlier_factor)
-        for widget in widgets:
+            for child in widget.findChildren(QCheckBox):
+                child.blockSignals(True)
+            _write(spec, widget, getattr(parameters, spec.name))
+            for child in widget.findChildren(QCheckBox):
+                child.blockSignals(False)
             widget.blockSignals(False)
         self._edited()
 
     def edited_parameters(self) -> AveragingParameters:
-        window = self.median_window.value()
-        if window % 2 == 0:
-            window += 1
-        return replace(
-            self._applied,
-            correction_tolerance=self.correction.value(),
-            rescaling_tolerance=self.rescaling.value(),
-            reference=self.reference.value() - 1,
-            channel_set=self.channel_set.currentText(),
-            dba_max_iter=self.dba_iterations.value(),
-            dba_tol=self.dba_tolerance.value(),
-            shared_variance=bool(self.variance.currentData()),
-            median_window=window,
-            outlier_factor=self.outlier_factor.value(),
-        )
+        """The values in the form; ValueError when they are not a valid parameter set."""
+        return AveragingParameters(**{spec.name: _read(spec, self.editors[spec.name]) for spec in self._fields})
 
     def apply(self) -> None:
         parameters = self.edited_parameters()
@@ -133,9 +168,14 @@ class ParametersPane(QWidget):
         self.parametersApplied.emit(parameters)
 
     def _edited(self, *_args) -> None:
-        pending = self.edited_parameters() != self._applied
+        try:
+            pending = self.edited_parameters() != self._applied
+            problem = ""
+        except ValueError as exc:
+            pending, problem = False, str(exc)
+        self.problem_label.setText(problem)
         self.apply_button.setEnabled(pending)
-        self.revert_button.setEnabled(pending)
+        self.revert_button.setEnabled(pending or bool(problem))
         self.apply_button.setText("Apply*" if pending else "Apply")
 
     def show_stale(self, stale_groups: int, current_stale: bool) -> None:
@@ -146,3 +186,10 @@ class ParametersPane(QWidget):
             self.stale_label.setText(text + ". Re-run to update.")
         else:
             self.stale_label.setText("")
+
+
+def _row(*buttons: QPushButton) -> QHBoxLayout:
+    row = QHBoxLayout()
+    for button in buttons:
+        row.addWidget(button)
+    return row
