@@ -15,7 +15,6 @@ from mocap_studio.core.group_input import GroupInput
 from mocap_studio.core.parameters import AveragingParameters
 from mocap_studio.review.session import SESSION_FILENAME, load_session
 from mocap_studio.review.workspace import (
-    CURRENT_GROUP,
     GROUP_CHANGED,
     GroupState,
     Workspace,
@@ -38,7 +37,7 @@ def dataset(tmp_path):
 def workspace(dataset):
     ws = Workspace()
     ws.open_dataset(dataset)
-    ws.select_group(GROUP)
+    ws.view.select_group(GROUP)
     return ws
 
 
@@ -180,23 +179,23 @@ def test_several_channels_with_a_chosen_companion(workspace):
 def test_session_restores_edits_flags_status_note_after_reopening(dataset):
     first = Workspace()
     first.open_dataset(dataset)
-    first.select_group(GROUP)
+    first.view.select_group(GROUP)
     result = first.average_now(GROUP)
     first.apply_lcac(["Chest.Rz"], targets=("la", "na"))
     first.set_manual_flag("Head.Rx", True)
     first.set_status("needs work")
     first.set_note("left arm jerky around frame 30")
-    first.select_channel("Chest.Rz")
+    first.view.select_channel("Chest.Rz")
     edited = result.curves["na"]["Chest.Rz"].copy()
     assert (dataset / SESSION_FILENAME).is_file()
     del first  # as if the process were killed: only what is on disk counts
 
     second = Workspace()
-    events = []
-    second.subscribe(lambda event, **data: events.append(event))
+    groups = []
+    second.view.events.group.connect(groups.append)
     second.open_dataset(dataset)
     assert second.current_group == GROUP and second.current_channel == "Chest.Rz"
-    assert CURRENT_GROUP in events
+    assert groups == [GROUP]
     assert second.status(GROUP) == "needs work"
     assert second.note(GROUP) == "left arm jerky around frame 30"
     restored = second.average_now(GROUP)

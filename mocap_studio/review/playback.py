@@ -1,7 +1,11 @@
-"""The playback clock of the 3D review: which frame is shown, driven by elapsed time.
+"""Playback of the review: which frame is shown, driven by elapsed time.
 
-Qt-free on purpose: the widget feeds it wall-clock intervals, the video export feeds it
-1/fps per output frame, and tests feed it whatever they like, so 1× is real time everywhere.
+``PlaybackClock`` is the arithmetic (fractional frames, speed, loop); ``Playback`` is the evented
+model the views observe (napari's ``Dims`` plays this part there): the transport controls and
+the channel plots' cursor write to it through its commands, the 3D view and the plots draw
+the frame it announces. Qt-free on purpose: the widget's timer feeds it wall-clock intervals,
+the video export feeds it 1/fps per output frame, and tests feed it whatever they like, so 1× is
+real time everywhere.
 """
 
 from __future__ import annotations
@@ -9,6 +13,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
+
+from .evented import EventedModel
 
 MIN_SPEED = 0.05
 MAX_SPEED = 2.0
@@ -63,15 +69,6 @@ class PlaybackClock:
         return self._position
 
     @property
-    def time(self) -> float:
-        """Seconds from the first frame on the recordings' own time axis."""
-        return self.frame * self.frame_time
-
-    @property
-    def duration(self) -> float:
-        return self.frames * self.frame_time
-
-    @property
     def last_frame(self) -> int:
         return self.frames - 1
 
@@ -86,10 +83,6 @@ class PlaybackClock:
 
     def pause(self) -> None:
         self.playing = False
-
-    def toggle(self) -> bool:
-        self.pause() if self.playing else self.play()
-        return self.playing
 
     def step(self, n: int = 1) -> int:
         """Move by whole frames; wraps when looping, stops at the ends otherwise."""
@@ -111,6 +104,96 @@ class PlaybackClock:
                 self.playing = False
         self._position = position
         return self.frame
+
+
+
+class Playback(EventedModel):
+    """The evented playback of one view: frame, fractional position, playing, speed, loop and
+    the time axis (``frames`` 0: no group yet).
+
+    Events: ``frame`` when the shown frame changes, ``position`` on every move of the clock
+    (fractional frames, for views that draw between frames at slow speeds), ``playing``,
+    ``speed``, ``loop``, ``frames``. A frame set before there is a time axis (a restored session)
+    is kept and clamped once the axis comes.
+    """
+
+    FIELDS = {"frame": 0, "position": 0.0, "playing": False, "speed": DEFAULT_SPEED, "loop": True, "frames": 0, "frame_time": 0.01}
+
+    def __init__(self):
+        super().__init__()
+        self._clock: PlaybackClock | None = None
+
+    def set_time_axis(self, frames: int, frame_time: float) -> None:
+        """A new group's time axis: the frame is clamped into it and playing goes on; ``frames`` 0
+        (no group shown) stops playing and keeps the frame for the next axis."""
+        if frames <= 0:
+            self.pause()
+            self._clock = None
+            self._set("frames", 0)
+            return
+        if self._clock is None:
+            self._clock = PlaybackClock(frames, frame_time, speed=self.speed, loop=self.loop)
+        else:
+            self._clock.reset(frames, frame_time)
+        self._clock.set_frame(self.frame)
+        self._set("frame_time", float(frame_time))
+        self._set("frames", int(frames))
+        self._sync()
+
+    def set_frame(self, frame: int) -> int:
+        if self._clock is None:
+            frame = max(int(frame), 0)
+            self._set("position", float(frame))
+            self._set("frame", frame)
+            return frame
+        self._clock.set_frame(frame)
+        self._sync()
+        return self.frame
+
+    def step(self, n: int = 1) -> int:
+        """Move by whole frames and stop there (stepping is for looking closely)."""
+        self.pause()
+        if self._clock is not None:
+            self._clock.step(n)
+            self._sync()
+        return self.frame
+
+    def play(self) -> None:
+        if self._clock is not None:
+            self._clock.play()
+            self._sync()
+
+    def pause(self) -> None:
+        if self._clock is not None:
+            self._clock.pause()
+        self._set("playing", False)
+
+    def toggle(self) -> None:
+        self.pause() if self.playing else self.play()
+
+    def advance(self, dt_seconds: float) -> int:
+        """Let ``dt_seconds`` of wall time pass (the view's timer calls this while playing)."""
+        if self._clock is not None:
+            self._clock.advance(dt_seconds)
+            self._sync()
+        return self.frame
+
+    def set_speed(self, speed: float) -> None:
+        speed = clamp_speed(speed)
+        if self._clock is not None:
+            self._clock.speed = speed
+        self._set("speed", speed)
+
+    def set_loop(self, loop: bool) -> None:
+        if self._clock is not None:
+            self._clock.loop = bool(loop)
+        self._set("loop", bool(loop))
+
+    def _sync(self) -> None:
+        clock = self._clock
+        self._set("position", clock.position)
+        self._set("frame", clock.frame)
+        self._set("playing", clock.playing)
 
 
 def output_frame_count(frames: int, frame_time: float, fps: float, speed: float) -> int:

@@ -6,7 +6,9 @@ group with undo and redo (``core/edits``), the review status and note of every g
 session file that keeps all of that (``session.py``). The GUI calls its commands and listens to
 its events (plain callbacks ``callback(event, **data)``); it holds no algorithm: the engine
 averages (``averaging_jobs.py`` runs it off the GUI thread), the edits apply themselves.
-Dataset-wide metrics and exports are in ``dataset_metrics.py`` and ``export.py``.
+Dataset-wide metrics and exports are in ``dataset_metrics.py`` and ``export.py``. What the
+window shows (current group and channel, frame, camera, ...) is its ``view``
+(``view_state.py``), kept in the session's ``ui`` part.
 """
 
 from __future__ import annotations
@@ -38,14 +40,13 @@ from . import dataset_metrics, export
 from .averaging_jobs import AveragingJob, describe_exception, result_key, run_job
 from .session import REVIEW_STATUSES, Session, open_session
 from .tree import TreeNode, build_tree
+from .view_state import ReviewView
 
 Observer = Callable[..., None]
 
 # events a workspace emits (the keyword data each carries in brackets)
 DATASET_OPENED = "dataset_opened"  # (dataset)
 GROUP_CHANGED = "group_changed"  # (group) state, result, flags or edits of a group changed
-CURRENT_GROUP = "current_group"  # (group)
-CURRENT_CHANNEL = "current_channel"  # (channel)
 PARAMETERS_CHANGED = "parameters_changed"  # (parameters)
 REVIEW_CHANGED = "review_changed"  # (group) status or note
 PROGRESS = "progress"  # (group, done, total, message)
@@ -74,8 +75,15 @@ class Workspace:
         self._results: dict[tuple[str, tuple], GroupResult] = {}
         self._running: set[str] = set()
         self._errors: dict[str, str] = {}
-        self.current_group: str | None = None
-        self.current_channel: str | None = None
+        self.view = ReviewView()
+
+    @property
+    def current_group(self) -> str | None:
+        return self.view.group
+
+    @property
+    def current_channel(self) -> str | None:
+        return self.view.channel
 
     # ----------------------------------------------------------------- plumbing
     def subscribe(self, observer: Observer) -> Callable[[], None]:
@@ -105,8 +113,7 @@ class Workspace:
         self._results.clear()
         self._running.clear()
         self._errors.clear()
-        self.current_group = None
-        self.current_channel = None
+        self.view.close()
         broken = sum(len(g.errors) for g in dataset.groups)
         recordings = sum(len(g.recordings) for g in dataset.groups)
         self.log(f"opened {dataset.root}: {len(dataset.groups)} technique groups, {recordings} recordings")
@@ -122,11 +129,7 @@ class Workspace:
         elif session.path is not None:
             self.log(f"restored the review session from {session.path}")
         self._emit(DATASET_OPENED, dataset=dataset)
-        ui = session.ui
-        if ui.get("group") in self.group_paths():
-            self.select_group(ui["group"], remember=False)
-            if ui.get("channel"):
-                self.current_channel = ui["channel"]
+        self.view.open(self.group_paths(), session.ui, self._save)
         return dataset
 
     def group_paths(self) -> list[str]:
@@ -272,30 +275,6 @@ class Workspace:
             self.fail_averaging(group_path, describe_exception(exc))
             raise
         return self.finish_averaging(job, result)
-
-    # ----------------------------------------------------------------- selection
-    def select_group(self, group_path: str | None, remember: bool = True) -> None:
-        if group_path is not None and group_path not in self.group_paths():
-            raise KeyError(f"no technique group {group_path!r}")
-        if group_path == self.current_group:
-            return
-        self.current_group = group_path
-        if remember:
-            self.set_ui("group", group_path)
-        self._emit(CURRENT_GROUP, group=group_path)
-
-    def select_channel(self, channel: str | None) -> None:
-        if channel == self.current_channel:
-            return
-        self.current_channel = channel
-        self.set_ui("channel", channel)
-        self._emit(CURRENT_CHANNEL, channel=channel)
-
-    def set_ui(self, key: str, value) -> None:
-        if self.session is None or self.session.ui.get(key) == value:
-            return
-        self.session.ui[key] = value
-        self._save()
 
     # ----------------------------------------------------------------- edits and flags
     def history(self, group_path: str | None = None) -> EditHistory:
