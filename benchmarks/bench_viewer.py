@@ -38,21 +38,11 @@ def load_recordings():
 
 
 def build_scene():
-    """10 sources and the LA and NA templates; the rendering cost does not depend on how the
-    templates were made, so when the engine cannot be imported the per-frame circular mean
-    stands in for both and the run says so."""
-    from mocap_studio.core.angles import circular_mean
-    from mocap_studio.core.preprocessing import resample_motion
+    """10 sources and the LA and NA templates from the engine."""
+    from mocap_studio.core.engine import average_group
     from mocap_studio.review.scene import ReviewScene
 
     recordings, what = load_recordings()
-    try:
-        from mocap_studio.core.engine import average_group
-    except ImportError as exc:
-        frames = max(r.frames for r in recordings)
-        sources = [r.with_motion(resample_motion(r.motion, frames)) for r in recordings]
-        mean = sources[0].with_motion(circular_mean(np.stack([s.motion for s in sources]), axis=0))
-        return ReviewScene(sources, {"la": mean, "na": mean}), f"{what}, templates = circular means ({exc})"
     return ReviewScene.from_result(average_group(recordings)), f"{what}, LA and NA from the engine"
 
 
@@ -85,7 +75,7 @@ def timed_frames(scene, frames, show_frame, plotter) -> tuple[list[float], list[
 
 
 def bench_ours(scene, size, frames, multi_samples: int):
-    from mocap_studio.render.skeleton_actors import SceneRenderer
+    from mocap_studio.render.scene_renderer import SceneRenderer
 
     plotter = new_plotter(size, multi_samples)
     renderer = SceneRenderer(plotter, scene)
@@ -97,7 +87,8 @@ def bench_ours(scene, size, frames, multi_samples: int):
 
 
 def bench_naive(scene, size, frames, multi_samples: int):
-    from mocap_studio.render.skeleton_actors import SceneRenderer
+    from mocap_studio.render.scene_renderer import SceneRenderer
+    from mocap_studio.render.skeleton_actors import skeleton_color
 
     plotter = new_plotter(size, multi_samples)
     furniture = SceneRenderer(plotter, scene)  # the same floor, labels, legend and camera
@@ -124,7 +115,7 @@ def bench_naive(scene, size, frames, multi_samples: int):
             joints = pv.PolyData(points).glyph(geom=ball, scale=False, orient=False)
             opacity = 1.0 if template else 0.5
             for mesh in (tubes, joints):
-                previous.append(plotter.add_mesh(mesh, color=skeleton.color, opacity=opacity, smooth_shading=True, reset_camera=False))
+                previous.append(plotter.add_mesh(mesh, color=skeleton_color(skeleton), opacity=opacity, smooth_shading=True, reset_camera=False))
 
     first_render(plotter)
     out = timed_frames(scene, frames, show_frame, plotter)

@@ -78,3 +78,25 @@ def write_group(directory: Path, recordings: list[Recording]) -> Path:
     for i, recording in enumerate(recordings):
         write_bvh(recording, directory / f"sample{i}.bvh")
     return directory
+
+
+def overlapping_pairs(scene) -> list[tuple[str, str]]:
+    """Shown skeletons of a ReviewScene whose floor footprints overlap (overlaid templates do so
+    on purpose and count once)."""
+    shown = [s for s in scene.skeletons if s.visible or s.role == "source"]
+    if scene.overlay_templates:
+        shown = [s for s in shown if s.role == "source"] + [t for t in shown if t.role == "template"][:1]
+    prints = [(s.key, scene.footprint(s)) for s in shown]
+    return [(a, b) for i, (a, fa) in enumerate(prints) for b, fb in prints[i + 1 :] if footprints_overlap(fa, fb)]
+
+
+def footprints_overlap(a, b) -> bool:
+    return a.across[0] < b.across[1] and b.across[0] < a.across[1] and a.forward[0] < b.forward[1] and b.forward[0] < a.forward[1]
+
+
+def drawn_centres(mesh) -> np.ndarray:
+    """(P, 3) where a skeleton mesh draws its points now: the centre of each sphere of a
+    SkeletonMesh, the vertices of a LineSkeletonMesh."""
+    if hasattr(mesh, "joints_mesh"):
+        return np.asarray(mesh.joints_mesh.points).reshape(mesh.point_count, -1, 3).mean(axis=1)
+    return np.asarray(mesh.mesh.points).copy()

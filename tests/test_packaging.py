@@ -73,7 +73,8 @@ def test_spec_names_every_vtk_module_a_render_loads():
         """
         import json, sys
         import pyvista as pv
-        import mocap_studio.render.skeleton_actors, mocap_studio.render.video  # noqa: F401
+        import mocap_studio.render.scene_renderer, mocap_studio.render.stage, mocap_studio.render.compare_figures  # noqa: F401
+        import mocap_studio.render.video, mocap_studio.render.warm_up  # noqa: F401
         plotter = pv.Plotter(off_screen=True, window_size=(160, 120))
         plotter.add_mesh(pv.Sphere(), color="orange")
         plotter.add_mesh(pv.Line((0, 0, 0), (1, 1, 1)), line_width=3)

@@ -9,13 +9,9 @@ import numpy as np
 import pytest
 
 from mocap_studio.core.kinematics import forward_kinematics
-from mocap_studio.review.scene import (
-    NO_DEVIATION_COLOR,
-    ReviewScene,
-    deviation_colors,
-    estimate_facing,
-)
-from review_synthetic import synthetic_recordings, synthetic_result
+from mocap_studio.render.palette import NO_VALUE_COLOR, deviation_colors, rgb
+from mocap_studio.review.scene import ReviewScene, estimate_facing
+from review_synthetic import footprints_overlap, overlapping_pairs, synthetic_recordings, synthetic_result
 
 
 @pytest.fixture(scope="module")
@@ -28,7 +24,7 @@ def test_no_two_skeletons_overlap_and_templates_stand_in_front(result, arrangeme
     scene = ReviewScene.from_result(result, arrangement=arrangement)
     assert [s.label for s in scene.sources] == ["X1", "X2", "X3", "X4", "X5"]
     assert [s.key for s in scene.templates] == ["la", "na"]
-    assert scene.overlapping_pairs() == []
+    assert overlapping_pairs(scene) == []
     behind = max(scene.footprint(s).forward[1] for s in scene.sources)
     front = min(scene.footprint(s).forward[0] for s in scene.templates)
     assert behind < front  # every source is farther from the front camera than every template
@@ -71,7 +67,7 @@ def test_facing_follows_the_hips():
 
 def test_hiding_a_source_only_hides_that_one(result):
     scene = ReviewScene.from_result(result)
-    scene.set_source_visible(1, False)
+    scene.set_visible("X2", False)
     assert [s.visible for s in scene.sources] == [True, False, True, True, True]
     assert all(t.visible for t in scene.templates)
 
@@ -109,8 +105,8 @@ def test_worst_joint_is_the_one_the_data_makes_worst(noisy):
     result = synthetic_result(count=5, frames=30, noisy_joint=noisy, seed=3)
     scene = ReviewScene.from_result(result)
     for method in ("la", "na"):
-        assert scene.worst_joint(method) == noisy
         values = scene.joint_deviation(method)
+        assert scene.skeleton(method).pose.names[int(np.nanargmax(values))] == noisy
         colours = deviation_colors(values, scene.deviation_range("overall"))
         brightest = np.argmax(colours.sum(axis=1) * np.isfinite(values))  # plasma: high = bright yellow
         assert scene.skeleton(method).pose.names[brightest] == noisy
@@ -126,7 +122,7 @@ def test_colour_scale_is_shared_by_both_templates_and_all_frames(result):
     overall = np.concatenate([scene.joint_deviation(m) for m in ("la", "na")])
     assert scene.deviation_range("overall")[1] == pytest.approx(np.nanmax(overall))
     colours = deviation_colors(np.array([0.0, high, np.nan]), (low, high))
-    assert tuple(colours[2]) == NO_DEVIATION_COLOR
+    assert tuple(colours[2]) == rgb(NO_VALUE_COLOR)
     assert not np.allclose(colours[0], colours[1])
 
 
@@ -154,7 +150,8 @@ def test_scene_needs_one_time_axis():
 
 def test_review_models_do_not_load_qt_or_vtk():
     code = (
-        "import sys, mocap_studio.review.scene, mocap_studio.review.playback;"
+        "import sys, mocap_studio.review.scene, mocap_studio.review.playback, mocap_studio.review.view_state,"
+        " mocap_studio.review.camera, mocap_studio.render.palette;"
         "bad = [m for m in ('PySide6', 'pyqtgraph', 'pyvistaqt', 'vtk', 'pyvista') if m in sys.modules];"
         "print(bad); sys.exit(1 if bad else 0)"
     )
@@ -166,21 +163,21 @@ def test_overlaid_templates_share_one_spot_and_keep_their_labels_apart(result):
     scene = ReviewScene.from_result(result, overlay_templates=True)
     la, na = scene.skeleton("la"), scene.skeleton("na")
     np.testing.assert_allclose(la.offset, na.offset, atol=1e-9)  # the same frame: differences are real
-    assert scene.footprint(la).overlaps(scene.footprint(na))
-    assert scene.overlapping_pairs() == []  # the overlap of the two templates is the point
+    assert footprints_overlap(scene.footprint(la), scene.footprint(na))
+    assert overlapping_pairs(scene) == []  # the overlap of the two templates is the point
     assert (la.label_align, na.label_align) == ("right", "left")  # the two labels sit side by side
     scene.set_layout(overlay_templates=False)
-    assert ("la", "na") not in scene.overlapping_pairs() and scene.overlapping_pairs() == []
+    assert ("la", "na") not in overlapping_pairs(scene) and overlapping_pairs(scene) == []
 
 
 def test_one_shown_template_stands_in_the_middle_and_sources_do_not_move(result):
     scene = ReviewScene.from_result(result)
-    scene.set_template_visible("la", False)
+    scene.set_visible("la", False)
     scene.place()
     assert scene.footprint(scene.skeleton("na")).centre[0] == pytest.approx(0.0, abs=1e-9)
-    assert scene.overlapping_pairs() == []
+    assert overlapping_pairs(scene) == []
     before = [s.offset.copy() for s in scene.skeletons]
-    scene.set_source_visible(0, False)
+    scene.set_visible("X1", False)
     scene.place()
     for offset, skeleton in zip(before, scene.skeletons):
         np.testing.assert_array_equal(skeleton.offset, offset)
@@ -191,6 +188,6 @@ def test_switching_to_an_arc_keeps_everyone_apart(result):
     row = [scene.footprint(s).centre for s in scene.sources]
     scene.set_layout(arrangement="arc")
     arc = [scene.footprint(s).centre for s in scene.sources]
-    assert scene.overlapping_pairs() == [] and not np.allclose(row, arc)
+    assert overlapping_pairs(scene) == [] and not np.allclose(row, arc)
     with pytest.raises(ValueError):
         scene.set_layout(arrangement="circle")

@@ -7,9 +7,11 @@ import pytest
 
 pv = pytest.importorskip("pyvista")
 
-from mocap_studio.render.skeleton_actors import LineSkeletonMesh, SceneRenderer, SkeletonMesh  # noqa: E402
+from mocap_studio.render.meshes import LineSkeletonMesh, SkeletonMesh  # noqa: E402
+from mocap_studio.render.scene_renderer import SceneRenderer  # noqa: E402
+from mocap_studio.render.stage import RendererStage  # noqa: E402
 from mocap_studio.review.scene import ReviewScene  # noqa: E402
-from review_synthetic import synthetic_result  # noqa: E402
+from review_synthetic import drawn_centres, synthetic_result  # noqa: E402
 
 
 def random_pose(rng, points=6):
@@ -49,7 +51,7 @@ def test_spheres_sit_on_the_joints_and_end_sites_are_smaller(chain):
     _, mesh = chain
     pose = random_pose(np.random.default_rng(2))
     mesh.update(pose)
-    np.testing.assert_allclose(mesh.joint_centres(), pose, atol=1e-9)
+    np.testing.assert_allclose(drawn_centres(mesh), pose, atol=1e-9)
     vertices = np.asarray(mesh.joints_mesh.points).reshape(6, -1, 3)
     radii = np.linalg.norm(vertices - pose[:, None, :], axis=2)
     np.testing.assert_allclose(radii[:5], 2.5)
@@ -58,6 +60,15 @@ def test_spheres_sit_on_the_joints_and_end_sites_are_smaller(chain):
     mesh.update(pose)
     vertices = np.asarray(mesh.joints_mesh.points).reshape(6, -1, 3)
     np.testing.assert_allclose(np.linalg.norm(vertices[0] - pose[0], axis=1), 5.0)
+    mesh.set_point_scales(np.array([1.0, 3.0, 1.0, 1.0, 1.0, 2.0]))  # one joint highlighted, an End Site too
+    mesh.update(pose)
+    radii = np.linalg.norm(np.asarray(mesh.joints_mesh.points).reshape(6, -1, 3) - pose[:, None, :], axis=2)
+    np.testing.assert_allclose(radii[[0, 2, 3, 4]], 5.0)
+    np.testing.assert_allclose(radii[1], 15.0)
+    np.testing.assert_allclose(radii[5], 2.5 * 0.7 * 2.0 * 2.0)
+    mesh.set_point_scales(None)
+    mesh.update(pose)
+    np.testing.assert_allclose(np.linalg.norm(np.asarray(mesh.joints_mesh.points).reshape(6, -1, 3)[1] - pose[1], axis=1), 5.0)
 
 
 def test_a_zero_length_bone_stays_finite(chain):
@@ -77,7 +88,7 @@ def test_update_rewrites_the_same_arrays():
     for pose in np.random.default_rng(4).normal(size=(4, 3, 3)):
         mesh.update(pose)
         line.update(pose)
-        np.testing.assert_allclose(line.joint_centres(), pose)
+        np.testing.assert_allclose(drawn_centres(line), pose)
     assert (mesh.bones_mesh.GetPoints(), mesh.joints_mesh.GetPoints(), line.mesh.GetPoints()) == vtk_points
 
 
@@ -90,7 +101,7 @@ def test_playing_creates_no_actor_and_follows_the_scene():
         for frame in (3, 19, 0, 11):
             renderer.set_frame(frame)
             for key, actors in renderer.skeletons.items():
-                np.testing.assert_allclose(actors.mesh.joint_centres(), scene.skeleton(key).positions(frame), atol=1e-9)
+                np.testing.assert_allclose(drawn_centres(actors.mesh), scene.skeleton(key).positions(frame), atol=1e-9)
         renderer.set_deviation_mode("frame")
         renderer.set_frame(5)
         renderer.set_deviation_mode("off")
@@ -99,5 +110,34 @@ def test_playing_creates_no_actor_and_follows_the_scene():
         assert after[1] == before[1] + 1  # every prop is the same but the colour bar, made once on first use
         renderer.remove()
         assert plotter.renderer.GetActors().GetNumberOfItems() == 0
+    finally:
+        plotter.close()
+
+
+def test_the_stage_hands_the_actors_to_the_next_group_that_fits():
+    scene = ReviewScene.from_result(synthetic_result(count=3, frames=20, seed=1))
+    same_skeletons = ReviewScene.from_result(synthetic_result(count=3, frames=25, seed=2))
+    more_sources = ReviewScene.from_result(synthetic_result(count=4, frames=20, seed=3))
+    plotter = pv.Plotter(off_screen=True, window_size=[200, 150])
+    try:
+        stage = RendererStage(plotter)
+        first = stage.renderer_for(scene)
+        stage.show(first)
+        actors = plotter.renderer.GetActors().GetNumberOfItems()
+        stage.clear()  # an empty pane: hidden, kept
+        assert stage.current is None and stage.kept() is first
+        assert not any(a.GetVisibility() for s in first.skeletons.values() for a in s.actors)
+        taken = stage.renderer_for(same_skeletons)
+        assert taken is first and taken.scene is same_skeletons
+        stage.show(taken)
+        assert plotter.renderer.GetActors().GetNumberOfItems() == actors  # nothing was made
+        for key, skeleton_actors in taken.skeletons.items():
+            np.testing.assert_allclose(drawn_centres(skeleton_actors.mesh), same_skeletons.skeleton(key).positions(0), atol=1e-9)
+        assert not stage.can_take_over(more_sources)
+        new = stage.renderer_for(more_sources)
+        stage.show(new)
+        assert stage.kept() is new and first.skeletons == {}  # the old actors went
+        # a polyline per source, tubes and spheres per template, the floor and its grid
+        assert plotter.renderer.GetActors().GetNumberOfItems() == len(more_sources.sources) + 2 * len(more_sources.templates) + 2
     finally:
         plotter.close()

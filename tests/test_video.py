@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import stat
 
 import imageio.v2 as imageio
@@ -95,7 +94,6 @@ def test_parse_size():
         parse_size("8x6")
 
 
-@pytest.mark.skipif(importlib.util.find_spec("mocap_studio.core.demo_data") is None, reason="demo data generator not written yet")
 def test_video_of_a_demo_group(demo_dataset, tmp_path):
     from mocap_studio.core.dataset import find_group_directories
     from mocap_studio.core.bvh import read_bvh

@@ -22,6 +22,10 @@ VIDEO_FORMATS = {".mp4": "FFMPEG", ".gif": "GIF"}
 DEFAULT_SIZE = (800, 600)
 
 
+class VideoCancelled(Exception):
+    """The export was stopped; no file was written."""
+
+
 def parse_size(text: str) -> tuple[int, int]:
     """"800x600" -> (800, 600), with a message a user can act on."""
     parts = text.lower().replace("×", "x").split("x")
@@ -65,11 +69,12 @@ def render_video(
 
     ``camera`` is a preset ("front", "side", "top") or a camera position as the viewer holds it
     (position, focal point, view up), so a video can show exactly the view the user orbited to.
+    Safe on a worker thread: it draws on a plotter of its own. ``cancel()`` true stops it with
+    VideoCancelled and no file.
     """
-    import imageio.v2 as imageio
     import pyvista as pv
 
-    from .skeleton_actors import SceneRenderer
+    from .scene_renderer import SceneRenderer
 
     out = Path(out)
     suffix = video_format(out)
@@ -81,7 +86,6 @@ def render_video(
     schedule = output_frame_schedule(scene.frames, scene.frame_time, fps, speed)
 
     plotter = pv.Plotter(off_screen=True, window_size=list(size))
-    writer = None
     out.parent.mkdir(parents=True, exist_ok=True)
     fd, temp_name = tempfile.mkstemp(prefix=f".{out.stem}.", suffix=f".part{suffix}", dir=out.parent)
     os.close(fd)
@@ -94,20 +98,35 @@ def render_video(
         else:
             renderer.restore_camera(camera)
         renderer.set_deviation_mode(deviation)
-        if suffix == ".mp4":
-            # macro_block_size=1: keep the exact size asked for (even sizes are checked above)
-            writer = imageio.get_writer(
-                temp_name, format="FFMPEG", mode="I", fps=fps, codec="libx264", quality=8,
-                pixelformat="yuv420p", macro_block_size=1, ffmpeg_log_level="error",
-            )  # fmt: skip
-        else:
-            writer = imageio.get_writer(temp_name, format="GIF", mode="I", duration=1000.0 / fps, loop=0)
-        shown = -1
-        image = None
+        _encode(renderer, schedule, temp_name, suffix, fps, progress, cancel)
+        os.chmod(temp_name, 0o666 & ~_current_umask())  # mkstemp makes it private; a video is a normal file
+        os.replace(temp_name, out)
+    finally:
+        if os.path.exists(temp_name):
+            os.unlink(temp_name)
+        plotter.close()
+    return len(schedule)
+
+
+def _encode(renderer, schedule, path: str, suffix: str, fps: float, progress, cancel) -> None:
+    """Each scheduled frame rendered once (slow speeds repeat frames) and appended to the file."""
+    import imageio.v2 as imageio
+
+    if suffix == ".mp4":
+        # macro_block_size=1: keep the exact size asked for (even sizes are checked above)
+        writer = imageio.get_writer(
+            path, format="FFMPEG", mode="I", fps=fps, codec="libx264", quality=8,
+            pixelformat="yuv420p", macro_block_size=1, ffmpeg_log_level="error",
+        )  # fmt: skip
+    else:
+        writer = imageio.get_writer(path, format="GIF", mode="I", duration=1000.0 / fps, loop=0)
+    plotter = renderer.plotter
+    try:
+        shown, image = -1, None
         for i, frame in enumerate(schedule):
             if cancel is not None and cancel():
-                raise KeyboardInterrupt("video export cancelled")
-            if frame != shown or image is None:  # slow speeds repeat frames: render each once
+                raise VideoCancelled("the video export was cancelled")
+            if frame != shown or image is None:
                 renderer.set_frame(int(frame))
                 plotter.render()
                 image = np.asarray(plotter.screenshot(return_img=True))[:, :, :3].copy()
@@ -115,17 +134,8 @@ def render_video(
             writer.append_data(image)
             if progress is not None:
                 progress(i + 1, len(schedule))
-        writer.close()
-        writer = None
-        os.chmod(temp_name, 0o666 & ~_current_umask())  # mkstemp makes it private; a video is a normal file
-        os.replace(temp_name, out)
     finally:
-        if writer is not None:
-            writer.close()
-        if os.path.exists(temp_name):
-            os.unlink(temp_name)
-        plotter.close()
-    return len(schedule)
+        writer.close()
 
 
 def _current_umask() -> int:

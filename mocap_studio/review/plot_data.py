@@ -1,4 +1,4 @@
-"""What the channel plots draw, computed without Qt: colours, time axis, stages, templates, band.
+"""What the channel plots draw, computed without Qt: time axis, stages, templates, band, flags.
 
 The widgets only copy these arrays into existing curve items, so everything a plot shows can be
 checked in a unit test against the GroupResult it came from.
@@ -6,13 +6,11 @@ checked in a unit test against the GroupResult it came from.
 
 from __future__ import annotations
 
-import colorsys
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..core.results import GroupResult
-from .scene import TEMPLATE_COLORS as SCENE_TEMPLATE_COLORS
 
 STAGES = ("raw", "corrected", "rescaled")
 STAGE_TITLES = {
@@ -20,24 +18,7 @@ STAGE_TITLES = {
     "corrected": "After angle correction (Alg. 2)",
     "rescaled": "After rescaling (Alg. 3) + templates",
 }
-# the same colours as the 3D view, so LA and NA read the same everywhere (scene's are 0–1 floats)
-TEMPLATE_COLORS = {m: tuple(int(round(255 * c)) for c in rgb) for m, rgb in SCENE_TEMPLATE_COLORS.items()}
 BAND_SD = 2.0  # the LA band is ±2 smoothed standard deviations (≈ 95 %)
-
-
-def recording_label(index: int) -> str:
-    return f"X{index + 1}"
-
-
-def recording_colors(count: int) -> list[tuple[int, int, int]]:
-    """Distinct, equally bright hues for X1..XK (none close to the templates' red and black)."""
-    colors = []
-    for k in range(count):
-        hue = (0.08 + 0.84 * k / max(count, 1)) % 1.0  # leave out the reds around hue 0
-        lightness = 0.45 if k % 2 == 0 else 0.58
-        r, g, b = colorsys.hls_to_rgb(hue, lightness, 0.75)
-        colors.append((int(r * 255), int(g * 255), int(b * 255)))
-    return colors
 
 
 @dataclass
@@ -48,7 +29,6 @@ class ChannelPlotData:
     templates: dict[str, np.ndarray]  # method -> (L,) as displayed (with LCAC edits)
     before_edit: dict[str, np.ndarray] = field(default_factory=dict)  # method -> (L,) template before LCAC
     band: tuple[np.ndarray, np.ndarray] | None = None  # LA ± BAND_SD sd
-    labels: list[str] = field(default_factory=list)
     flagged: bool = False
     reasons: list[str] = field(default_factory=list)
 
@@ -58,7 +38,7 @@ def channel_plot_data(result: GroupResult, channel: str) -> ChannelPlotData:
     time = np.arange(result.frames) * result.frame_time
     templates = {m: np.asarray(result.curves[m][channel]) for m in result.methods}
     edited = {t for e in result.edits if channel in e.channels for t in e.targets}
-    unedited = getattr(result, "unedited_curves", None) or {}
+    unedited = result.unedited_curves
     before = {m: np.asarray(unedited[m][channel]) for m in edited if m in unedited}
     band = None
     if "la" in templates and channel in result.la_variance:
@@ -73,7 +53,6 @@ def channel_plot_data(result: GroupResult, channel: str) -> ChannelPlotData:
         templates=templates,
         before_edit=before,
         band=band,
-        labels=[recording_label(k) for k in range(stages.raw.shape[0])],
         flagged=channel in result.flagged_channels(),
         reasons=[f.reason for f in result.flags_of(channel)],
     )
@@ -84,3 +63,12 @@ def frame_at_time(seconds: float, frame_time: float, frames: int) -> int:
     if frames <= 0:
         return 0
     return int(min(frames - 1, max(0, round(seconds / frame_time))))
+
+
+def channel_to_show(result: GroupResult, wanted: str | None) -> str:
+    """The channel a group's plots open on: the one chosen before if the group has it, else its
+    first flagged channel, else its first channel."""
+    if wanted in result.channels:
+        return wanted
+    flagged = result.flagged_channels()
+    return flagged[0] if flagged else result.channels[0]

@@ -1,11 +1,12 @@
-"""What the 3D review shows, without drawing it: skeletons, their places, colours and deviations.
+"""What the 3D review shows, without drawing it: skeletons, their places and deviations.
 
 The K source recordings stand in a row (or an arc) behind, the LA and NA templates in front,
 every skeleton moved by a constant offset so that no two footprints overlap over the whole
 time axis. Per-joint deviation of a template from the sources (SPEC §8 circular difference,
 mean over the joint's rotation channels and the K recordings) tells the expert where to look.
 
-Qt- and VTK-free: the renderer (``mocap_studio.render``) and the widget read this model.
+Qt- and VTK-free: the renderer (``mocap_studio.render``, which also picks the colours from its
+palette) and the widget read this model.
 """
 
 from __future__ import annotations
@@ -16,16 +17,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..core.angles import angular_difference
+from ..core.flagging import recording_label
 from ..core.kinematics import Pose, forward_kinematics
 from ..core.recording import Recording
 from ..core.results import METHOD_LABELS, METHODS, GroupResult
 from ..core.skeleton import ROTATION_SUFFIXES
 
 UP = np.array([0.0, 1.0, 0.0])  # BVH convention: Y up
-SOURCE_COLOR = (0.72, 0.76, 0.80)
-TEMPLATE_COLORS = {"la": (0.93, 0.45, 0.16), "na": (0.12, 0.62, 0.93)}  # orange / blue: colour-blind safe
-NO_DEVIATION_COLOR = (0.55, 0.55, 0.55)  # End Sites have no channels of their own
-DEVIATION_COLORMAP = "plasma"
 ARRANGEMENTS = ("row", "arc")
 DEVIATION_MODES = ("off", "frame", "overall")
 FRAME_SCALE_PERCENTILE = 99.0
@@ -41,7 +39,6 @@ class SceneSkeleton:
     recording: Recording
     pose: Pose  # unplaced FK over the shared time axis
     offset: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    color: tuple[float, float, float] = SOURCE_COLOR
     visible: bool = True
     label_align: str = "center"  # "left" | "center" | "right" of the label point: overlaid templates' labels sit side by side
     legend_label: str = ""  # longer name for the legend ("LA (Kalman)"); the label stays short above the head
@@ -87,14 +84,6 @@ class Footprint:
     def radius(self) -> float:
         return 0.5 * math.hypot(self.width, self.depth)
 
-    def overlaps(self, other: "Footprint") -> bool:
-        return (
-            self.across[0] < other.across[1]
-            and other.across[0] < self.across[1]
-            and self.forward[0] < other.forward[1]
-            and other.forward[0] < self.forward[1]
-        )
-
 
 def estimate_facing(poses: list[Pose]) -> np.ndarray:
     """Horizontal unit vector the performers face, from the left-minus-right hip vector.
@@ -124,7 +113,6 @@ class ReviewScene:
         sources: list[Recording],
         templates: dict[str, Recording],
         *,
-        source_labels: list[str] | None = None,
         arrangement: str = "row",
         gap_ratio: float = 0.15,
         row_gap_ratio: float = 0.6,
@@ -144,9 +132,8 @@ class ReviewScene:
         self.overlay_templates = overlay_templates  # LA and NA on one spot, to see where they part
         self.gap_ratio = gap_ratio
         self.row_gap_ratio = row_gap_ratio  # templates stand well in front so they do not hide sources
-        labels = source_labels or [f"X{i + 1}" for i in range(len(sources))]
         self.skeletons: list[SceneSkeleton] = [
-            SceneSkeleton(key=f"X{i + 1}", label=labels[i], role="source", recording=r, pose=_pose(r))
+            SceneSkeleton(key=recording_label(i), label=recording_label(i), role="source", recording=r, pose=_pose(r))
             for i, r in enumerate(sources)
         ]
         for method, recording in templates.items():
@@ -158,7 +145,6 @@ class ReviewScene:
                     role="template",
                     recording=recording,
                     pose=_pose(recording),
-                    color=TEMPLATE_COLORS.get(method, (0.9, 0.9, 0.3)),
                 )
             )
         self.facing = estimate_facing([s.pose for s in self.skeletons])
@@ -186,11 +172,9 @@ class ReviewScene:
                 return s
         raise KeyError(f"no skeleton {key!r} in the scene")
 
-    def set_source_visible(self, index: int, visible: bool) -> None:
-        self.sources[index].visible = bool(visible)
-
-    def set_template_visible(self, method: str, visible: bool) -> None:
-        self.skeleton(method).visible = bool(visible)
+    def set_visible(self, key: str, visible: bool) -> None:
+        """Show or hide one skeleton (call ``place`` after a template's: hidden ones take no room)."""
+        self.skeleton(key).visible = bool(visible)
 
     def replace_template(self, method: str, recording: Recording) -> None:
         """New template motion (LCAC edit or undo); the skeleton keeps its place so nothing jumps."""
@@ -213,14 +197,18 @@ class ReviewScene:
         sizes = [max(self.footprint(s, False).width, self.footprint(s, False).depth) for s in self.skeletons]
         return max(max(sizes), 1e-6)
 
-    def set_layout(self, *, arrangement: str | None = None, overlay_templates: bool | None = None) -> None:
-        """Change the arrangement and re-place everything (call ``place`` after template visibility changes)."""
+    def set_layout(self, *, arrangement: str | None = None, overlay_templates: bool | None = None, shown=None) -> None:
+        """Change the arrangement, the overlay of the templates or which templates are ``shown``
+        (hidden ones take no room), and re-place everything."""
         if arrangement is not None:
             if arrangement not in ARRANGEMENTS:
                 raise ValueError(f"arrangement must be one of {ARRANGEMENTS}, got {arrangement!r}")
             self.arrangement = arrangement
         if overlay_templates is not None:
             self.overlay_templates = bool(overlay_templates)
+        if shown is not None:
+            for template in self.templates:
+                template.visible = template.key in shown
         self.place()
 
     def place(self) -> None:
@@ -308,16 +296,6 @@ class ReviewScene:
         points = np.concatenate([(s.pose.positions + s.offset).reshape(-1, 3) for s in self.skeletons])
         return points.min(axis=0), points.max(axis=0)
 
-    def overlapping_pairs(self) -> list[tuple[str, str]]:
-        """Shown skeletons whose footprints overlap (overlaid templates do so on purpose)."""
-        shown = [s for s in self.skeletons if s.visible or s.role == "source"]
-        if self.overlay_templates:
-            shown = [s for s in shown if s.role == "source"] + [t for t in shown if t.role == "template"][:1]
-        prints = [(s.key, self.footprint(s)) for s in shown]
-        return [
-            (a, b) for i, (a, fa) in enumerate(prints) for b, fb in prints[i + 1 :] if fa.overlaps(fb)
-        ]
-
     # ----- deviation ------------------------------------------------------------------------
     def joint_deviation_curves(self, method: str) -> np.ndarray:
         """(L, P) mean angular deviation of the template's joints from the K sources per frame.
@@ -366,22 +344,13 @@ class ReviewScene:
         top = float(np.percentile(finite, FRAME_SCALE_PERCENTILE)) if mode == "frame" else float(finite.max())
         return 0.0, max(top, 1e-6)
 
-    def worst_joint(self, method: str, frame: int | None = None) -> str:
-        values = self.joint_deviation(method, frame)
-        return self.skeleton(method).pose.names[int(np.nanargmax(values))]
 
-
-def deviation_colors(values: np.ndarray, limits: tuple[float, float], colormap: str = DEVIATION_COLORMAP) -> np.ndarray:
-    """(P, 3) RGB in [0, 1] for the deviation values; NaN (End Sites) get a neutral grey."""
-    from matplotlib import colormaps  # the colormap only; matplotlib's pyplot and backends stay unloaded
-
-    values = np.asarray(values, dtype=np.float64)
-    low, high = limits
-    scaled = np.clip((values - low) / max(high - low, 1e-12), 0.0, 1.0)
-    rgb = colormaps[colormap](np.nan_to_num(scaled))[:, :3]
-    rgb[~np.isfinite(values)] = NO_DEVIATION_COLOR
-    return rgb
-
+def compose_scene(sources, templates, *, arrangement: str, overlay_templates: bool, shown) -> ReviewScene:
+    """A group's scene placed for the templates ``shown`` (safe on a worker thread: it reads only
+    the recordings it is given)."""
+    scene = ReviewScene(list(sources), dict(templates), arrangement=arrangement, overlay_templates=overlay_templates)
+    scene.set_layout(shown=shown)
+    return scene
 
 def _pose(recording: Recording) -> Pose:
     return forward_kinematics(recording.skeleton, recording.motion)

@@ -1,0 +1,286 @@
+"""PyVista drawing of a review scene: skeletons, floor grid, labels, legend, deviation colours.
+
+Every skeleton's meshes are built once; showing another frame rewrites their point (and normal)
+arrays in place, so playback never creates an actor and costs one numpy pass per skeleton.
+Another group with the same skeletons takes over the existing meshes too (``rebind``), and a
+new set of actors can be built a skeleton at a time (``build_steps``) so that a GUI never waits
+for all of them at once. Nothing here renders: the caller renders once when it is done (every
+pyvista ``add_*`` would otherwise render the whole scene, 30 renders for one group). The same
+renderer serves the Qt viewer (a pyvistaqt QtInteractor is a Plotter) and the off-screen video.
+"""
+
+from __future__ import annotations
+
+import pyvista as pv
+
+from ..review.camera import frame_scene
+from ..review.scene import DEVIATION_MODES, ReviewScene
+from ..review.view_state import CAMERA_PRESETS
+from .floor import add_floor
+from .palette import BACKGROUND_BOTTOM, BACKGROUND_TOP, SOURCE_3D_COLOR, TEXT_COLOR, rgb
+from .skeleton_actors import SkeletonActors, skeleton_color
+from .split_view import close_split, open_split
+from .text import align_label, corner_lines, move_label
+
+DEVIATION_TITLE = "Joint deviation from the sources (°)"
+
+
+def _performer_size(scene: ReviewScene) -> float:
+    """The performers' height over the take (scene units)."""
+    low, high = scene.bounds()
+    return float(max(high[1] - low[1], 1e-6))
+
+
+class SceneRenderer:
+    """Draws a ReviewScene on a plotter and moves it frame by frame in place.
+
+    ``SceneRenderer(plotter, scene)`` adds every actor at once. With ``build=False`` nothing is
+    added yet: iterate ``build_steps()`` (one skeleton per step, drawn hidden) and the scene
+    appears at the last step, so the actors of the next group can be built while this one plays.
+    """
+
+    def __init__(self, plotter: pv.Plotter, scene: ReviewScene, *, overlay: bool = True, build: bool = True):
+        self.plotter = plotter
+        self.scene = scene
+        self.frame = 0
+        self.deviation_mode = "off"
+        self.size = _performer_size(scene)  # sets tube and sphere sizes
+        self.floor_actors = []
+        self.legend_actors = []
+        self.skeletons: dict[str, SkeletonActors] = {}
+        self.overlay_actor = None
+        self.scalar_bar = None
+        self.speed = None
+        self.split_renderer = None  # the right-hand viewport when two templates are shown in two views
+        self.built = False
+        self.shown = True
+        self._overlay = overlay  # the frame and time written in the corner (the video's; the viewer has a label)
+        if build:
+            for _ in self.build_steps():
+                pass
+
+    @property
+    def extra_actors(self) -> list:
+        return self.legend_actors + ([self.overlay_actor] if self.overlay_actor is not None else [])
+
+    def build_steps(self):
+        """Add the actors a skeleton per step (hidden while they are made); the last step adds
+        the floor, legend and overlay and shows the whole scene at frame 0. Nothing renders."""
+        plotter = self.plotter
+        plotter.set_background(BACKGROUND_BOTTOM, top=BACKGROUND_TOP)
+        # Only the thin sources are translucent and they rarely cross each other, so plain alpha
+        # blending is enough; order-independent transparency costs a third of a software frame.
+        plotter.renderer.SetUseOIT(False)
+        for skeleton in self.scene.skeletons:
+            actors = SkeletonActors(plotter, skeleton, self.size)
+            actors.set_visible(False)
+            self.skeletons[skeleton.key] = actors
+            yield skeleton.key
+        self.floor_actors, _ = add_floor(plotter, self.scene, self.size)
+        self.legend_actors = corner_lines(plotter, self._legend_entries())
+        if self._overlay:
+            self.overlay_actor = plotter.add_text(" ", position=(0.012, 0.955), viewport=True, font_size=10, color=TEXT_COLOR, render=False)
+        self.built = True
+        self.set_shown(True)
+        self.set_frame(0)
+
+    def _legend_entries(self) -> list:
+        entries = [(t.legend_label or t.label, skeleton_color(t)) for t in self.scene.templates]
+        if self.scene.sources:
+            count = len(self.scene.sources)
+            entries.append((f"Sources X1–X{count}" if count > 1 else "Source X1", rgb(SOURCE_3D_COLOR)))
+        return entries
+
+    # ----- another group on the same actors ------------------------------------------------------
+    def fits(self, scene: ReviewScene) -> bool:
+        """Can this renderer's actors draw ``scene``: the same skeletons (keys, roles, bones)?"""
+        if not self.built or [s.key for s in scene.skeletons] != list(self.skeletons):
+            return False
+        return all(self.skeletons[s.key].fits(s) for s in scene.skeletons)
+
+    def rebind(self, scene: ReviewScene) -> None:
+        """Show ``scene`` (which ``fits``) with the existing meshes and actors: new poses, labels
+        and floor, nothing created but the floor; the camera stays where it is."""
+        self.scene = scene
+        self.size = _performer_size(scene)
+        for skeleton in scene.skeletons:
+            self.skeletons[skeleton.key].rebind(skeleton, self.size)
+        self.frame = min(self.frame, scene.frames - 1)
+        self.move_to_places()  # the scene comes placed
+        for key, actors in self.skeletons.items():
+            actors.set_visible(self.shown and scene.skeleton(key).visible)
+        self._apply_deviation()
+        self._update_overlay()
+
+    def set_shown(self, shown: bool) -> None:
+        """Show or hide the whole scene (an empty pane between two groups keeps its actors for
+        the next group); a shown scene shows only the skeletons the scene has visible."""
+        self.shown = bool(shown)
+        for key, actors in self.skeletons.items():
+            actors.set_visible(self.shown and self.scene.skeleton(key).visible)
+        for actor in self.floor_actors + self.extra_actors:
+            actor.SetVisibility(self.shown)
+        if self.scalar_bar is not None:
+            self.scalar_bar.SetVisibility(self.shown and self.deviation_mode != "off")
+        if self.shown:
+            self._update_visible_poses()
+
+    def _update_visible_poses(self) -> None:
+        for actors in self.skeletons.values():
+            if actors.skeleton.visible:  # hidden skeletons are not kept up to date
+                actors.show_pose(self.frame)
+
+    # ----- frame, layout, visibility ----------------------------------------------------------
+    def set_frame(self, frame: int) -> None:
+        self.frame = min(max(int(frame), 0), self.scene.frames - 1)
+        self._update_visible_poses()
+        if self.deviation_mode == "frame":
+            self._apply_deviation()
+        self._update_overlay()
+
+    def set_speed_label(self, speed: float | None) -> None:
+        self.speed = speed
+        self._update_overlay()
+
+    def _update_overlay(self) -> None:
+        if self.overlay_actor is None:
+            return
+        seconds = self.frame * self.scene.frame_time
+        text = f"frame {self.frame + 1} / {self.scene.frames}   t = {seconds:.2f} s"
+        if self.speed is not None:
+            text += f"   {self.speed:g}×"
+        self.overlay_actor.SetInput(text)
+
+    def relayout(self) -> None:
+        """Re-place the scene (arrangement, overlay, which templates are shown) and move
+        meshes, labels and floor to the new places; the camera is left where it is."""
+        self.scene.place()
+        self.move_to_places()
+
+    def move_to_places(self) -> None:
+        """Meshes, labels and floor to where the scene has placed the skeletons."""
+        if self.split_renderer is not None:
+            for template in self.scene.templates:
+                template.label_align = "center"  # one template per view: nothing to keep apart
+        for actor in self.floor_actors:
+            self.plotter.remove_actor(actor, render=False)
+            if self.split_renderer is not None:
+                self.split_renderer.RemoveViewProp(actor)
+        self.floor_actors, _ = add_floor(self.plotter, self.scene, self.size)
+        for actor in self.floor_actors:
+            actor.SetVisibility(self.shown)
+            if self.split_renderer is not None:
+                self.split_renderer.AddViewProp(actor)
+        for actors in self.skeletons.values():
+            move_label(actors.label_actor, actors.skeleton.label_position())
+            align_label(actors.label_actor, actors.skeleton.label, actors.skeleton.label_align)
+        self._update_visible_poses()
+
+    def set_visible(self, key: str, visible: bool) -> None:
+        self.scene.set_visible(key, visible)
+        actors = self.skeletons[key]
+        if visible:
+            actors.show_pose(self.frame)
+        actors.set_visible(visible and self.shown)
+
+    def refresh_template(self, method: str) -> None:
+        """Re-read a template skeleton's pose from the scene (after ReviewScene.replace_template)."""
+        self.skeletons[method].show_pose(self.frame)
+        if self.deviation_mode != "off":
+            self._apply_deviation()
+
+    # ----- deviation colouring --------------------------------------------------------------
+    def set_deviation_mode(self, mode: str) -> None:
+        if mode not in DEVIATION_MODES:
+            raise ValueError(f"deviation mode must be one of {DEVIATION_MODES}, got {mode!r}")
+        self.deviation_mode = mode
+        self._apply_deviation()
+
+    def _apply_deviation(self) -> None:
+        templates = [self.skeletons[t.key] for t in self.scene.templates]
+        if self.deviation_mode == "off":
+            for actors in templates:
+                actors.set_deviation(None)
+                actors.show_pose(self.frame)
+            if self.scalar_bar is not None:
+                self.scalar_bar.SetVisibility(False)
+            return
+        limits = self.scene.deviation_range(self.deviation_mode)
+        frame = self.frame if self.deviation_mode == "frame" else None
+        for actors in templates:
+            actors.set_deviation(self.scene.joint_deviation(actors.skeleton.key, frame), limits)
+            actors.show_pose(self.frame)
+        if templates:
+            self._show_scalar_bar(templates[0].joints_actor.mapper)
+
+    def _show_scalar_bar(self, mapper) -> None:
+        title = DEVIATION_TITLE + (", this frame" if self.deviation_mode == "frame" else ", all frames")
+        if self.scalar_bar is None:
+            self.scalar_bar = self.plotter.add_scalar_bar(
+                title=title, mapper=mapper, n_labels=5, fmt="%.0f", color=TEXT_COLOR, vertical=False,
+                position_x=0.3, position_y=0.035, width=0.4, height=0.09, title_font_size=13, label_font_size=11,
+            )  # fmt: skip
+            self.scalar_bar.SetTextPositionToPrecedeScalarBar()  # numbers under the bar, clear of the title
+        else:
+            self.scalar_bar.SetTitle(title)
+        self.scalar_bar.SetVisibility(self.shown)
+
+    # ----- cameras ---------------------------------------------------------------------------
+    def apply_camera(self, preset: str) -> None:
+        """Frame the whole take from a preset (``review.camera``); "free" leaves the camera alone."""
+        if preset not in CAMERA_PRESETS:
+            raise ValueError(f"camera preset must be one of {CAMERA_PRESETS}, got {preset!r}")
+        if preset == "free":
+            return
+        # the renderer's camera, not plotter.camera: on first use that one frames the scene its
+        # own way first, with two renders of the whole scene
+        camera = self.plotter.renderer.camera
+        camera.is_set = True
+        width, height = self.plotter.window_size
+        aspect = width * (0.5 if self.split_renderer is not None else 1.0) / max(height, 1)
+        pose = frame_scene(self.scene, preset, view_angle=camera.view_angle, aspect=aspect)
+        camera.focal_point = pose.focal_point
+        camera.position = pose.position
+        camera.up = pose.up
+        self.plotter.reset_camera_clipping_range()
+
+    def camera_state(self):
+        return self.plotter.camera_position
+
+    def restore_camera(self, state) -> None:
+        if state is not None:
+            self.plotter.camera_position = state
+            self.plotter.reset_camera_clipping_range()
+
+    # ----- two viewports ----------------------------------------------------------------------
+    def set_split(self, split: bool) -> None:
+        """The first template on the left, the others on the right, each with the same sources
+        and floor and one shared camera."""
+        if bool(split) == (self.split_renderer is not None):
+            return
+        templates = [t.key for t in self.scene.templates]
+        right_only = [a for key in templates[1:] for a in self.skeletons[key].actors]
+        if split:
+            sources = [a for key, s in self.skeletons.items() if key not in templates for a in s.actors]
+            self.split_renderer = open_split(
+                self.plotter, shared=self.floor_actors + sources, moved=self.legend_actors, right_only=right_only
+            )
+        else:
+            close_split(self.plotter, self.split_renderer, back=right_only + self.legend_actors)
+            self.split_renderer = None
+        self.relayout()
+        self.plotter.renderer.ResetCameraClippingRange()
+
+    def remove(self) -> None:
+        self.set_split(False)
+        for actors in self.skeletons.values():
+            for actor in actors.actors:
+                self.plotter.remove_actor(actor, render=False)
+        for actor in self.extra_actors + self.floor_actors:
+            self.plotter.remove_actor(actor, render=False)
+        if self.scalar_bar is not None:
+            self.plotter.remove_scalar_bar(render=False)
+            self.scalar_bar = None
+        self.skeletons = {}
+        self.legend_actors, self.overlay_actor, self.floor_actors = [], None, []
+
