@@ -23,9 +23,12 @@ def application():
     from PySide6.QtGui import QIcon
     from PySide6.QtWidgets import QApplication
 
+    from . import runtime
+
     app = QApplication.instance()
     if app is None:
         app = QApplication(sys.argv[:1])
+    runtime.start()
     app.setApplicationName(APP_NAME)
     app.setOrganizationName(ORGANIZATION)
     icon = icon_path()
@@ -60,7 +63,7 @@ def run_gui(path: str | None = None, demo: bool = False, smoke_test: str | None 
     _install_excepthook(window)
     window.show()
     if demo:
-        window._guarded(window.open_demo)
+        window.guarded(window.open_demo)
     elif path:
-        window._guarded(lambda: window.open_dataset(path))
+        window.guarded(lambda: window.open_dataset(path))
     return int(app.exec())
