@@ -6,6 +6,21 @@ import pytest
 from conftest import has_display
 
 
+@pytest.fixture
+def private_window_config(tmp_path, monkeypatch):
+    """A display, and a config folder of the test's own (recent datasets, read-only sessions)."""
+    require_display()
+    monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path / "config"))
+
+
+@pytest.fixture
+def dataset(tmp_path):
+    """Three small synthetic groups (``review_datasets.write_small_dataset``)."""
+    from review_datasets import write_small_dataset
+
+    return write_small_dataset(tmp_path / "ds")
+
+
 def require_display() -> None:
     if not has_display():
         pytest.skip("no display: run under xvfb-run (or QT_QPA_PLATFORM=offscreen)")
@@ -35,7 +50,7 @@ def wait_idle(qtbot, window, timeout_ms: int = 60000) -> None:
 
 
 def average(qtbot, window, group: str, timeout_ms: int = 60000):
-    window.select_group(group)
+    window.view.select_group(group)
     window.average_current()
     wait_idle(qtbot, window, timeout_ms)
     result = window.workspace.result(group)

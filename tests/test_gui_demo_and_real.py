@@ -34,25 +34,25 @@ def test_demo_side_kick_review_with_lcac(qtbot, tmp_path, demo_dataset):
     failures = [f["channel"] for f in manifest["correction_failures"] if f["group"] == SIDE_KICK]
     window = make_window(qtbot, tmp_path)
     open_privately(window, demo_dataset, tmp_path)
-    assert window.tree.group_item(SIDE_KICK).text(1) == "10 rec."
+    assert window.tree.group_items[SIDE_KICK].text(1) == "10 rec."
     result = average(qtbot, window, SIDE_KICK)
     for stage in ("raw", "corrected", "rescaled"):
-        assert len(window.plots.recording_items(stage)) == 10
+        assert len(window.plots.recording_items[stage]) == 10
     flagged = result.flagged_channels()
     shown = [window.flags_pane.flag_list.topLevelItem(i).data(0, 0x0100)
              for i in range(window.flags_pane.flag_list.topLevelItemCount())]  # fmt: skip
     assert shown == flagged and flagged
     channel = next((c for c in failures if c in flagged), flagged[0])
-    window.workspace.select_channel(channel)
+    window.view.select_channel(channel)
     window.flags_pane.select_channels([channel])
     window.flags_pane.apply_button.click()
     [edit] = result.edits
     assert edit.companion == window.workspace.default_companion(channel)
-    if channel in failures and "canonical" in truth:
-        canonical = np.asarray(truth["canonical"][channel])
-        before = angular_difference(wrap(edit.previous["la"]), canonical).mean()
-        after = angular_difference(wrap(result.curves["la"][channel]), canonical).mean()
-        assert after < before  # the repair brings the template closer to the motion that was performed
+    assert channel in failures  # the flags lead to an injected failure
+    performed = np.asarray(truth["truth"][channel])
+    before = angular_difference(wrap(result.unedited_curves["la"][channel]), performed).mean()
+    after = angular_difference(wrap(result.curves["la"][channel]), performed).mean()
+    assert after < before / 3  # the repair brings the template close to the motion that was performed
     window.undo_last()
     assert result.edits == []
     window.close()
@@ -64,8 +64,8 @@ def test_real_group_plots_and_flags(qtbot, tmp_path, real_session1):
     group = window.workspace.group_paths()[0]
     result = average(qtbot, window, group)
     assert len(result.recording_names) == 10
-    assert len(window.plots.recording_items("raw")) == 10
-    x, y = window.plots.recording_items("rescaled")[9].getData()
+    assert len(window.plots.recording_items["raw"]) == 10
+    x, y = window.plots.recording_items["rescaled"][9].getData()
     np.testing.assert_array_equal(y, result.stages[window.plots.channel()].rescaled[9])
     # the shared data folder is marked read-only: the session went to the config folder
     session_path = window.workspace.session.path
@@ -86,7 +86,7 @@ def _measure_gui_gaps(qtbot, window, group):
 
     gc.collect()  # earlier tests' garbage would otherwise be collected on this thread mid-measurement
     ticks, finished_at = [], []
-    worker = window.controller._worker
+    worker = window.controller.jobs.worker
     # runs on the worker thread the moment the engine returns, before the GUI installs the result
     record_finish = lambda _n: finished_at.append(time.perf_counter())  # noqa: E731
     worker.finished.connect(record_finish, Qt.DirectConnection)
@@ -112,11 +112,13 @@ def _measure_gui_gaps(qtbot, window, group):
 
 def _time_viewer_slots(monkeypatch, calls):
     """Record (name, start, seconds) of every entry of the 3D viewer's GUI-thread work from the
-    event loop: the call that starts a group's loading, each loading step, each render."""
+    event loop: the call that starts a group's loading, the scene's arrival from the worker, each
+    step that adds actors (which ends with the switch), each render."""
+    from mocap_studio.gui.scene_loader import SceneLoader
     from mocap_studio.gui.viewer3d import SkeletonViewer
 
-    for name in ("show_result", "_continue_loading", "_render"):
-        original = getattr(SkeletonViewer, name)
+    for owner, name in ((SkeletonViewer, "show_result"), (SceneLoader, "_composed"), (SceneLoader, "_step"), (SkeletonViewer, "_render")):
+        original = getattr(owner, name)
 
         def timed(self, *args, _original=original, _name=name, **kwargs):
             start = time.perf_counter()
@@ -125,7 +127,7 @@ def _time_viewer_slots(monkeypatch, calls):
             finally:
                 calls.append((_name, start, time.perf_counter() - start))
 
-        monkeypatch.setattr(SkeletonViewer, name, timed)
+        monkeypatch.setattr(owner, name, timed)
 
 
 def test_gui_thread_stays_responsive_while_a_real_group_averages(qtbot, tmp_path, real_session1, monkeypatch):
@@ -145,7 +147,7 @@ def test_gui_thread_stays_responsive_while_a_real_group_averages(qtbot, tmp_path
     viewer_drawn = window.viewer is not None and window.viewer.available()
     window.open_dataset(real_session1)
     for group, how in ((by_length[0].path, "new 3D actors"), (by_length[1].path, "3D actors taken over")):
-        window.select_group(group)
+        window.view.select_group(group)
         qtbot.wait(200)
         if viewer_drawn:
             assert window.viewer.result is None  # nothing averaged yet: the scene comes with the result
@@ -164,12 +166,12 @@ def test_gui_thread_stays_responsive_while_a_real_group_averages(qtbot, tmp_path
         # The whole showing phase is printed, not asserted: what still exceeds 100 ms there at
         # times is the channel plots repainting after a new result (pyqtgraph, 40-140 ms a paint).
         if viewer_drawn:
-            assert {name for name, _ in showing} >= {"show_result", "_continue_loading", "_render"}
+            assert {name for name, _ in showing} >= {"show_result", "_composed", "_render"}
             # typically 5-20 ms each; the bound leaves room for a loaded two-core machine
             assert longest[1] < SLOWEST_VIEWER_SLOT_S, [(n, round(d * 1000, 1)) for n, d in showing]
             assert window.viewer.result is window.workspace.result(group)
             assert window.viewer.renderer.scene is window.viewer.scene
-        assert window.viewer is None or (window._viewer_in_step() and window.plots.frame() == window.viewer.frame())
+        assert window.viewer is None or (window.viewer.result is window.workspace.result(group) and window.plots.frame() == window.viewer.frame())
     window.close()
 
 
@@ -184,7 +186,7 @@ def test_viewer_and_time_cursor_show_the_same_frame(qtbot, tmp_path, demo_datase
     assert window.plots.frame() == 40
     window.plots.cursors[0].setValue(30 * result.frame_time)  # and once it is
     assert window.viewer.frame() == 30
-    window.viewer.set_frame(12)
+    window.viewer.transport.slider.setValue(12)  # the 3D view's slider moves the plots' cursor
     assert window.plots.frame() == 12
     window.step(1)
     assert window.viewer.frame() == 13 and window.plots.frame() == 13

@@ -4,23 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from gui_support import average, make_window, require_display, wait_idle
-from review_datasets import write_broken_dataset, write_group, write_small_dataset
+from gui_support import average, dataset, make_window, private_window_config, wait_idle  # noqa: F401 - fixtures
+from review_datasets import write_broken_dataset, write_group
 
-pytestmark = pytest.mark.gui
+pytestmark = [pytest.mark.gui, pytest.mark.usefixtures("private_window_config")]
 
 GROUP = "session1/kick_left"
-
-
-@pytest.fixture(autouse=True)
-def _display_and_config(tmp_path, monkeypatch):
-    require_display()
-    monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path / "config"))
-
-
-@pytest.fixture
-def dataset(tmp_path):
-    return write_small_dataset(tmp_path / "ds")
 
 
 @pytest.fixture
@@ -39,7 +28,7 @@ def test_empty_window_shows_the_welcome_pane_and_remembers_datasets(qtbot, tmp_p
     expected = first.size()
     first.close()
     second = make_window(qtbot, tmp_path, name="shared.ini")
-    assert second.recent_datasets() == [str(dataset.resolve())]
+    assert second.recent.paths() == [str(dataset.resolve())]
     assert second.welcome.recent.item(0).data(0x0100) == str(dataset.resolve())
     assert second.size() == expected  # geometry restored from QSettings
     second.welcome.openPathRequested.emit(str(dataset))  # what a double-click on the recent entry does
@@ -60,7 +49,7 @@ def test_a_dropped_folder_opens(window, dataset):
 def test_tree_shows_counts_frames_states_and_broken_files(window, tmp_path, qtbot):
     broken = write_broken_dataset(tmp_path / "broken")
     window.open_dataset(tmp_path / "broken")
-    group_item = window.tree.group_item("mixed")
+    group_item = window.tree.group_items["mixed"]
     texts = {group_item.child(i).text(0): group_item.child(i) for i in range(group_item.childCount())}
     assert group_item.text(1) == "4 rec. · 3 broken"
     for rel in broken:
@@ -82,22 +71,22 @@ def test_plots_show_every_stage_and_the_templates_and_update_in_place(window, da
     window.open_dataset(dataset)
     result = average(qtbot, window, GROUP)
     plots = window.plots
-    items = {stage: plots.recording_items(stage) for stage in STAGES}
-    la_item = plots.template_item("la")
+    items = {stage: list(plots.recording_items[stage]) for stage in STAGES}
+    la_item = plots.template_items["la"]
     for channel in ("Chest.Rz", "LeftArm.Ry"):
-        window.workspace.select_channel(channel)
+        window.view.select_channel(channel)
         assert plots.channel() == channel
         for stage in STAGES:
-            assert plots.recording_items(stage) == items[stage]  # the same items, fed new data
+            assert plots.recording_items[stage] == items[stage]  # the same items, fed new data
             assert len(items[stage]) == 5
             expected = getattr(result.stages[channel], stage)
             for k, item in enumerate(items[stage]):
                 x, y = item.getData()
                 np.testing.assert_array_equal(y, expected[k])
                 np.testing.assert_allclose(x, np.arange(result.frames) * result.frame_time)
-        assert plots.template_item("la") is la_item
+        assert plots.template_items["la"] is la_item
         np.testing.assert_array_equal(la_item.getData()[1], result.curves["la"][channel])
-        np.testing.assert_array_equal(plots.template_item("na").getData()[1], result.curves["na"][channel])
+        np.testing.assert_array_equal(plots.template_items["na"].getData()[1], result.curves["na"][channel])
         sd = np.sqrt(result.la_variance[channel])
         np.testing.assert_allclose(plots._band_high.getData()[1], result.curves["la"][channel] + BAND_SD * sd)
         assert plots.legend.items and [label.text for _, label in plots.legend.items] == ["X1", "X2", "X3", "X4", "X5"]
@@ -140,11 +129,11 @@ def test_worker_errors_are_messages_not_crashes(window, tmp_path, qtbot):
     write_group(root / "lonely", count=1)
     write_group(root / "fine", count=3)
     window.open_dataset(root)
-    window.select_group("lonely")
+    window.view.select_group("lonely")
     window.average_current()
     wait_idle(qtbot, window)
     assert "at least 2" in window.last_message
-    assert window.tree.group_item("lonely").text(2) == "error"
+    assert window.tree.group_items["lonely"].text(2) == "error"
     assert any("at least 2" in m for m in window.log_pane.errors())
     average(qtbot, window, "fine")  # the window carries on
 
@@ -154,17 +143,17 @@ def test_average_all_with_progress_and_cancel(window, dataset, qtbot):
     progress = []
     window.controller.progress.connect(lambda group, done, total, message: progress.append((group, done, total)))
     window.average_all()
-    assert window.progress.isVisible()
+    assert window.averaging_status.progress.isVisible()
     wait_idle(qtbot, window)
     assert {g for g, _, _ in progress} == set(window.workspace.group_paths())
     assert all(window.workspace.result(g) is not None for g in window.workspace.group_paths())
-    assert not window.progress.isVisible()
+    assert not window.averaging_status.progress.isVisible()
     # cancel: a new parameter set, average all, cancel at once: nothing is half-installed
     from dataclasses import replace
 
     window.workspace.set_parameters(replace(window.workspace.parameters, correction_tolerance=150.0))
     window.average_all()
-    window.cancel_button.click()
+    window.averaging_status.cancel_button.click()
     wait_idle(qtbot, window)
     states = [window.workspace.group_state(g).value for g in window.workspace.group_paths()]
     assert "running" not in states
@@ -180,7 +169,7 @@ def test_parameters_mark_results_stale_and_rerun(window, dataset, qtbot):
     assert pane.apply_button.isEnabled()
     pane.apply_button.click()
     assert window.workspace.parameters.correction_tolerance == 100.0
-    assert window.tree.group_item(GROUP).text(2) == "stale"
+    assert window.tree.group_items[GROUP].text(2) == "stale"
     assert "Re-run" in pane.stale_label.text()
     pane.rerun_button.click()
     wait_idle(qtbot, window)
@@ -192,7 +181,7 @@ def test_flag_unflag_lcac_and_undo_from_the_flags_pane(window, dataset, qtbot):
     window.open_dataset(dataset)
     result = average(qtbot, window, GROUP)
     pane = window.flags_pane
-    window.workspace.select_channel("Head.Ry")
+    window.view.select_channel("Head.Ry")
     pane.flag_button.click()
     channels = [pane.flag_list.topLevelItem(i).data(0, 0x0100) for i in range(pane.flag_list.topLevelItemCount())]
     assert "Head.Ry" in channels
@@ -207,15 +196,15 @@ def test_flag_unflag_lcac_and_undo_from_the_flags_pane(window, dataset, qtbot):
     assert [(e.kind, e.channel) for e in result.edits] == [("flag", "Head.Ry"), ("lcac", "Head.Ry")]
     assert result.edits[1].targets == ("na",)
     assert pane.edit_list.count() == 2
-    assert window.plots.template_item("na", before=True).isVisible()  # before and after at once
-    np.testing.assert_array_equal(window.plots.template_item("na", before=True).getData()[1], before)
-    assert "✎" in window.tree.group_item(GROUP).text(2)
+    assert window.plots.before_items["na"].isVisible()  # before and after at once
+    np.testing.assert_array_equal(window.plots.before_items["na"].getData()[1], before)
+    assert "✎" in window.tree.group_items[GROUP].text(2)
 
     undo_button = pane.edit_list.itemWidget(pane.edit_list.item(1)).findChildren(type(pane.apply_button))[0]
     undo_button.click()
     assert [e.kind for e in result.edits] == ["flag"] and pane.edit_list.count() == 1
     np.testing.assert_array_equal(result.curves["na"]["Head.Ry"], before)
-    assert not window.plots.template_item("na", before=True).isVisible()
+    assert not window.plots.before_items["na"].isVisible()
     assert pane.redo_button.isEnabled()
     pane.redo_button.click()
     assert len(result.edits) == 2
@@ -242,7 +231,7 @@ def test_metrics_table_sorts_by_value_and_cells_open_group_and_channel(window, d
     window.open_dataset(dataset)
     first = average(qtbot, window, GROUP)
     average(qtbot, window, "session2/punch")
-    window.select_group(GROUP)
+    window.view.select_group(GROUP)
     table = window.metrics_pane.group_table
     assert table.rowCount() == len(first.channels)
     table.sortItems(1)  # RMSD LA ascending
@@ -263,7 +252,7 @@ def test_review_status_and_note_survive_closing_the_window(qtbot, tmp_path, data
     first = make_window(qtbot, tmp_path)
     first.open_dataset(dataset)
     result = average(qtbot, first, GROUP)
-    first.workspace.select_channel("Chest.Rz")
+    first.view.select_channel("Chest.Rz")
     first.flags_pane.select_channels([])
     first.flags_pane.apply_button.click()  # LCAC on the channel shown
     assert len(result.edits) == 1
@@ -276,7 +265,7 @@ def test_review_status_and_note_survive_closing_the_window(qtbot, tmp_path, data
     assert second.workspace.current_group == GROUP
     assert second.notes_pane.note.toPlainText() == "hips jerky at 0.4 s"
     assert second.notes_pane.status_buttons["needs work"].isChecked()
-    assert second.tree.group_item(GROUP).text(3) == "needs work"
+    assert second.tree.group_items[GROUP].text(3) == "needs work"
     restored = average(qtbot, second, GROUP)
     assert [e.channel for e in restored.edits] == ["Chest.Rz"]
     assert second.flags_pane.edit_list.count() == 1
@@ -290,20 +279,20 @@ def test_exports(window, dataset, qtbot, tmp_path):
 
     window.open_dataset(dataset)
     result = average(qtbot, window, GROUP)
-    written = window.export_templates(tmp_path / "out", "bvh")
+    written = window.exports.templates(tmp_path / "out", "bvh")
     assert [p.parent for p in written] == [tmp_path / "out" / GROUP] * 2
     np.testing.assert_allclose(read_bvh(written[0]).motion, result.template("la").motion, atol=1e-5)
     window.workspace.export_report(tmp_path / "report.json")
     for what in ("plots", "metrics", "window"):
-        path = window.export_png(what, tmp_path / f"{what}.png")
+        path = window.exports.png(what, tmp_path / f"{what}.png")
         image = QImage(str(path))
         assert not image.isNull() and image.width() > 200 and image.height() > 100
 
 
 def test_bad_commands_give_messages(window, tmp_path):
-    window._guarded(lambda: window.open_dataset(tmp_path / "missing"))
+    window.guarded(lambda: window.open_dataset(tmp_path / "missing"))
     assert "not a folder" in window.last_message
-    window._guarded(window.average_current)
+    window.guarded(window.average_current)
     assert window.last_message
 
 
@@ -319,10 +308,10 @@ window = MainWindow(settings=QSettings(sys.argv[2], QSettings.IniFormat), auto_a
 window.quiet = True
 window.show()
 window.open_dataset(sys.argv[1])
-window.select_group("session1/kick_left")
+window.view.select_group("session1/kick_left")
 window.average_current()
 wait_until(lambda: not window.controller.busy, 60, "averaging")
-window.workspace.select_channel("Head.Rz")
+window.view.select_channel("Head.Rz")
 window.flags_pane.apply_button.click()
 window.notes_pane.status_buttons["approved"].click()
 window.notes_pane.note.setPlainText("checked in 3D")

@@ -4,7 +4,9 @@
 
 welcome.png: the empty window; workspace.png: the demo side kick with a flagged channel
 repaired by LCAC (the dashed curve is the template before the edit); metrics.png: the dataset's
-Table 1 and RMSD heatmap after averaging every group. Uses a throwaway settings file and session.
+Table 1 and RMSD heatmap after averaging every group; viewer.png: the 3D review pane on the real
+mae_geri_left group (10 recordings, LA and NA) when ../shared/data is there. Uses a throwaway
+settings file and session.
 """
 
 from __future__ import annotations
@@ -17,52 +19,77 @@ from PySide6.QtCore import QSettings
 
 from mocap_studio.core.demo_data import ensure_demo_dataset
 from mocap_studio.gui.app import application
-from mocap_studio.gui.main_window import MainWindow, save_window_png
+from mocap_studio.gui.main_window import MainWindow
 from mocap_studio.gui.smoke_test import pump, wait_until
+from mocap_studio.gui.window_files import save_window_png
 
 HERE = Path(__file__).resolve().parent
 GROUP = "kicks/yoko_geri_left"
+REAL_GROUP = HERE.parents[2] / "shared" / "data" / "shorin_ryu" / "session1" / "mae_geri_left"
 
 
-def main() -> int:
-    app = application()
-    scratch = Path(tempfile.mkdtemp(prefix="mocap-studio-shots-"))
+def window_shots(scratch: Path) -> None:
     window = MainWindow(settings=QSettings(str(scratch / "settings.ini"), QSettings.IniFormat), auto_average=False)
     window.quiet = True
     window.show()
     pump(0.5)
     save_window_png(window, HERE / "welcome.png")
 
-    workspace = window.workspace
+    workspace, view = window.workspace, window.view
     workspace.autosave = False
     window.open_dataset(ensure_demo_dataset())
     workspace.session.path = scratch / "session.json"
     workspace.autosave = True
-    window.select_group(GROUP)
+    view.select_group(GROUP)
     window.average_current()
     wait_until(lambda: not window.controller.busy, 240, "averaging")
     result = workspace.result(GROUP)
     flagged = result.flagged_channels()
     channel = "LeftThigh.Rz" if "LeftThigh.Rz" in flagged else flagged[0]
-    workspace.select_channel(channel)
+    view.select_channel(channel)
     window.flags_pane.select_channels([channel])
     window.apply_lcac([channel], targets=("la", "na"))
     workspace.set_note("LeftThigh: gimbal flips in X4, X5, X8 during the extension; LCAC repairs Rz.")
-    pump(0.5)  # the 3D scene is built right after the plots
     if window.viewer is not None and window.viewer.available():
-        window.viewer.set_frame(int(result.frames * 0.45))
+        wait_until(lambda: window.viewer.result is result, 30, "the 3D scene")
+    view.playback.set_frame(int(result.frames * 0.45))
     pump(0.8)
     save_window_png(window, HERE / "workspace.png")
 
     window.average_all()
     wait_until(lambda: not window.controller.busy, 600, "averaging every group")
     window.metrics_pane.refresh_dataset()
-    window.tabs.setCurrentWidget(window.metrics_pane)
+    view.set_page("metrics")
     window.metrics_pane.tabs.setCurrentIndex(1)
     pump(0.8)
     save_window_png(window, HERE / "metrics.png")
     window.close()
     pump(0.2)
+
+
+def viewer_shot() -> None:
+    from mocap_studio.core.dataset import load_group
+    from mocap_studio.core.engine import average_group
+    from mocap_studio.gui.viewer3d import SkeletonViewer
+
+    if not REAL_GROUP.is_dir():
+        print(f"viewer.png left as it is: {REAL_GROUP} is not here")
+        return
+    viewer = SkeletonViewer()
+    viewer.resize(1100, 700)
+    viewer.show()
+    pump(0.5)
+    viewer.set_result(average_group(load_group(REAL_GROUP)))
+    viewer.playback.set_frame(80)
+    pump(0.5)
+    viewer.screenshot(HERE / "viewer.png", controls=True)
+    viewer.close()
+
+
+def main() -> int:
+    application()
+    window_shots(Path(tempfile.mkdtemp(prefix="mocap-studio-shots-")))
+    viewer_shot()
     return 0
 
 

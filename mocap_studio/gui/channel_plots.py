@@ -22,16 +22,10 @@ from PySide6.QtWidgets import (
 )
 
 from ..core.channels import axis_of, joint_of
+from ..core.flagging import recording_label
 from ..core.results import METHOD_LABELS, GroupResult
-from ..review.plot_data import (
-    BAND_SD,
-    STAGE_TITLES,
-    STAGES,
-    TEMPLATE_COLORS,
-    channel_plot_data,
-    frame_at_time,
-    recording_colors,
-)
+from ..render.palette import CURSOR_COLOR, CURSOR_HOVER_COLOR, FLAGGED_COLOR, method_color, recording_colors, rgb255
+from ..review.plot_data import BAND_SD, STAGE_TITLES, STAGES, channel_plot_data, channel_to_show, frame_at_time
 
 FLAG_MARK = "⚑"
 EDIT_MARK = "✎"
@@ -48,9 +42,9 @@ class ChannelPlots(QWidget):
         self._channel: str | None = None
         self._frame = 0
         self._moving_cursor = False
-        self._recording_items: dict[str, list[pg.PlotDataItem]] = {s: [] for s in STAGES}
-        self._template_items: dict[str, pg.PlotDataItem] = {}
-        self._before_items: dict[str, pg.PlotDataItem] = {}
+        self.recording_items: dict[str, list[pg.PlotDataItem]] = {s: [] for s in STAGES}
+        self.template_items: dict[str, pg.PlotDataItem] = {}
+        self.before_items: dict[str, pg.PlotDataItem] = {}
 
         self.joint_box = QComboBox()
         self.joint_box.setMinimumContentsLength(12)
@@ -67,40 +61,9 @@ class ChannelPlots(QWidget):
         self.channel_list.setMaximumWidth(170)
         self.channel_list.setToolTip(f"{FLAG_MARK} flagged, {EDIT_MARK} LCAC applied")
 
-        self.graphics = pg.GraphicsLayoutWidget()
-        # legends sit in rows of their own above and below the plots, so they never hide a curve
-        self.legend = pg.LegendItem(colCount=10, labelTextSize="8pt", verSpacing=-4, horSpacing=12)
-        self.graphics.addItem(self.legend, row=0, col=0)
-        self.plots: dict[str, pg.PlotItem] = {}
-        for row, stage in enumerate(STAGES, start=1):
-            plot = self.graphics.addPlot(row=row, col=0)
-            plot.setTitle(STAGE_TITLES[stage], size="8pt")
-            # no grid: a pyqtgraph grid is drawn by the axis across the whole plot with alpha
-            # blending, which on a software display doubles the cost of every repaint (~35 → 70 ms)
-            plot.setLabel("left", "degrees")
-            plot.getAxis("left").setWidth(52)
-            plot.getAxis("bottom").enableAutoSIPrefix(False)  # seconds stay seconds, never "(x0.001)"
-            if stage != STAGES[-1]:
-                plot.getAxis("bottom").setStyle(showValues=False)  # the shared time axis is labelled once, below
-            plot.setMenuEnabled(True)
-            if stage != STAGES[0]:
-                plot.setXLink(self.plots[STAGES[0]])
-            self.plots[stage] = plot
-        self.plots["rescaled"].setLabel("bottom", "time (s)")
-        self.template_legend = pg.LegendItem(colCount=5, labelTextSize="8pt", verSpacing=-4, horSpacing=12)
-        self.graphics.addItem(self.template_legend, row=len(STAGES) + 1, col=0)
-        self.graphics.ci.layout.setRowStretchFactor(0, 0)
-        self.graphics.ci.layout.setRowStretchFactor(len(STAGES) + 1, 0)
+        self._build_plots()
         self._make_template_items()
-        self.cursors = []
-        for stage in STAGES:
-            cursor = pg.InfiniteLine(pos=0.0, angle=90, movable=True, pen=pg.mkPen((40, 40, 40), width=1.5))
-            cursor.setHoverPen(pg.mkPen((255, 140, 0), width=3))
-            cursor.setToolTip("drag to move the 3D view to another frame")
-            cursor.setZValue(50)
-            cursor.sigPositionChanged.connect(self._cursor_dragged)
-            self.plots[stage].addItem(cursor, ignoreBounds=True)
-            self.cursors.append(cursor)
+        self._make_cursors()
 
         picker = QHBoxLayout()
         picker.addWidget(QLabel("Joint"))
@@ -124,9 +87,47 @@ class ChannelPlots(QWidget):
         self.channel_list.currentItemChanged.connect(self._list_changed)
 
     # ------------------------------------------------------------------ items
+    def _build_plots(self) -> None:
+        """Three stacked plots on one time axis; legends in rows of their own above and below
+        the plots, so they never hide a curve."""
+        self.graphics = pg.GraphicsLayoutWidget()
+        self.legend = pg.LegendItem(colCount=10, labelTextSize="8pt", verSpacing=-4, horSpacing=12)
+        self.graphics.addItem(self.legend, row=0, col=0)
+        self.plots: dict[str, pg.PlotItem] = {}
+        for row, stage in enumerate(STAGES, start=1):
+            plot = self.graphics.addPlot(row=row, col=0)
+            plot.setTitle(STAGE_TITLES[stage], size="8pt")
+            # no grid: a pyqtgraph grid is drawn by the axis across the whole plot with alpha
+            # blending, which on a software display doubles the cost of every repaint (~35 → 70 ms)
+            plot.setLabel("left", "degrees")
+            plot.getAxis("left").setWidth(52)
+            plot.getAxis("bottom").enableAutoSIPrefix(False)  # seconds stay seconds, never "(x0.001)"
+            if stage != STAGES[-1]:
+                plot.getAxis("bottom").setStyle(showValues=False)  # the shared time axis is labelled once, below
+            plot.setMenuEnabled(True)
+            if stage != STAGES[0]:
+                plot.setXLink(self.plots[STAGES[0]])
+            self.plots[stage] = plot
+        self.plots["rescaled"].setLabel("bottom", "time (s)")
+        self.template_legend = pg.LegendItem(colCount=5, labelTextSize="8pt", verSpacing=-4, horSpacing=12)
+        self.graphics.addItem(self.template_legend, row=len(STAGES) + 1, col=0)
+        self.graphics.ci.layout.setRowStretchFactor(0, 0)
+        self.graphics.ci.layout.setRowStretchFactor(len(STAGES) + 1, 0)
+
+    def _make_cursors(self) -> None:
+        self.cursors = []
+        for stage in STAGES:
+            cursor = pg.InfiniteLine(pos=0.0, angle=90, movable=True, pen=pg.mkPen(CURSOR_COLOR, width=1.5))
+            cursor.setHoverPen(pg.mkPen(CURSOR_HOVER_COLOR, width=3))
+            cursor.setToolTip("drag to move the 3D view to another frame")
+            cursor.setZValue(50)
+            cursor.sigPositionChanged.connect(self._cursor_dragged)
+            self.plots[stage].addItem(cursor, ignoreBounds=True)
+            self.cursors.append(cursor)
+
     def _make_template_items(self) -> None:
         plot = self.plots["rescaled"]
-        la_color = TEMPLATE_COLORS["la"]
+        la_color = rgb255(method_color("la"))
         self._band_low = pg.PlotCurveItem(pen=pg.mkPen(None))
         self._band_high = pg.PlotCurveItem(pen=pg.mkPen(None))
         self.band = pg.FillBetweenItem(self._band_low, self._band_high, brush=pg.mkBrush(*la_color, 55))
@@ -134,46 +135,41 @@ class ChannelPlots(QWidget):
         plot.addItem(self._band_high)
         plot.addItem(self.band)
         self.band.setZValue(5)
-        for method in ("la", "na"):
-            color = TEMPLATE_COLORS[method]
+        for method in METHOD_LABELS:
+            color = method_color(method)
             item = pg.PlotDataItem(pen=pg.mkPen(color, width=3.2))
             item.setZValue(20)
             plot.addItem(item)
             self.template_legend.addItem(item, METHOD_LABELS[method])
-            self._template_items[method] = item
+            self.template_items[method] = item
             before = pg.PlotDataItem(pen=pg.mkPen(color, width=1.8, style=Qt.DashLine))
             before.setZValue(19)
             plot.addItem(before)
-            self._before_items[method] = before
+            self.before_items[method] = before
         self.template_legend.addItem(pg.BarGraphItem(x=[0], height=[0], width=0, brush=pg.mkBrush(*la_color, 90)), f"LA ±{BAND_SD:g} sd")
-        for item in (*self._template_items.values(), *self._before_items.values()):
+        for item in (*self.template_items.values(), *self.before_items.values()):
             item.setVisible(False)
 
     def _ensure_recording_items(self, count: int) -> None:
         """Create curve items only when the number of recordings changes."""
-        if len(self._recording_items["raw"]) == count:
+        if len(self.recording_items["raw"]) == count:
             return
         for stage in STAGES:
-            for item in self._recording_items[stage]:
+            for item in self.recording_items[stage]:
                 self.plots[stage].removeItem(item)
-            self._recording_items[stage] = []
+            self.recording_items[stage] = []
         self.legend.clear()
-        colors = recording_colors(count)
+        colors = [rgb255(c) for c in recording_colors(count)]
         for stage in STAGES:
             for k, color in enumerate(colors):
-                # thin source curves drawn without antialiasing: 30 of them repaint in half the time
-                item = pg.PlotDataItem(pen=pg.mkPen((*color, 150), width=1.2), antialias=False)  # sources recede, templates stand out
+                # thin, translucent source curves recede behind the templates; without antialiasing
+                # 30 of them repaint in half the time
+                item = pg.PlotDataItem(pen=pg.mkPen((*color, 200), width=1.2), antialias=False)
                 item.setZValue(10)
                 self.plots[stage].addItem(item)
                 if stage == "raw":
-                    self.legend.addItem(item, f"X{k + 1}")
-                self._recording_items[stage].append(item)
-
-    def recording_items(self, stage: str) -> list[pg.PlotDataItem]:
-        return list(self._recording_items[stage])
-
-    def template_item(self, method: str, before: bool = False) -> pg.PlotDataItem:
-        return (self._before_items if before else self._template_items)[method]
+                    self.legend.addItem(item, recording_label(k))
+                self.recording_items[stage].append(item)
 
     # ------------------------------------------------------------------ data
     def set_result(self, result: GroupResult | None, channel: str | None = None) -> None:
@@ -185,12 +181,8 @@ class ChannelPlots(QWidget):
             self._clear_curves()
             return
         self._ensure_recording_items(len(result.recording_names))
-        wanted = channel or self._channel
-        if wanted not in result.channels:
-            flagged = result.flagged_channels()
-            wanted = flagged[0] if flagged else result.channels[0]
         self._channel = None
-        self.show_channel(wanted)
+        self.show_channel(channel_to_show(result, channel or self._channel))
         self.plots["raw"].enableAutoRange()
         for plot in self.plots.values():
             plot.enableAutoRange(axis="y")
@@ -218,14 +210,14 @@ class ChannelPlots(QWidget):
     def _draw(self, channel: str) -> None:
         data = channel_plot_data(self._result, channel)
         for stage in STAGES:
-            for item, values in zip(self._recording_items[stage], data.stages[stage]):
+            for item, values in zip(self.recording_items[stage], data.stages[stage]):
                 item.setData(data.time, values)
-        for method, item in self._template_items.items():
+        for method, item in self.template_items.items():
             curve = data.templates.get(method)
             item.setVisible(curve is not None)
             if curve is not None:
                 item.setData(data.time, curve)
-        for method, item in self._before_items.items():
+        for method, item in self.before_items.items():
             curve = data.before_edit.get(method)
             item.setVisible(curve is not None)
             self.template_legend.removeItem(item)
@@ -246,9 +238,9 @@ class ChannelPlots(QWidget):
 
     def _clear_curves(self) -> None:
         for stage in STAGES:
-            for item in self._recording_items[stage]:
+            for item in self.recording_items[stage]:
                 item.setData([], [])
-        for item in (*self._template_items.values(), *self._before_items.values()):
+        for item in (*self.template_items.values(), *self.before_items.values()):
             item.setVisible(False)
         self.band.setVisible(False)
 
@@ -280,7 +272,7 @@ class ChannelPlots(QWidget):
             marks = (f" {FLAG_MARK}" if channel in flagged else "") + (f" {EDIT_MARK}" if channel in edited else "")
             item.setText(channel + marks)
             item.setData(Qt.UserRole, channel)
-            item.setForeground(QColor(190, 20, 40) if channel in flagged else QColor(20, 20, 20))
+            item.setForeground(QColor(FLAGGED_COLOR) if channel in flagged else QColor(20, 20, 20))
             item.setFont(bold if channel in flagged else self.channel_list.font())
             reasons = [f.reason for f in self._result.flags_of(channel)]
             item.setToolTip("\n".join(reasons))

@@ -49,53 +49,9 @@ class FlagsPane(QWidget):
 
         self.summary = QLabel("No group averaged")
         self.summary.setWordWrap(True)
-        self.flag_list = QTreeWidget()
-        self.flag_list.setHeaderLabels(["Channel", "Why"])
-        self.flag_list.setSelectionMode(QAbstractItemView.ExtendedSelection)
-        self.flag_list.setRootIsDecorated(False)
-        self.flag_list.setUniformRowHeights(True)
-        self.flag_list.setWordWrap(False)
-        self.flag_list.header().setSectionResizeMode(0, QHeaderView.ResizeToContents)
-        self.flag_list.header().setStretchLastSection(True)
-        self.flag_list.setMinimumHeight(120)
-
-        self.flag_button = QPushButton("Flag current")
-        self.flag_button.setToolTip("flag the channel shown in the plots by hand")
-        self.unflag_button = QPushButton("Unflag")
-        self.unflag_button.setToolTip("remove the selected channels from the flagged list (kept in the session)")
-        self.clear_button = QPushButton("Automatic")
-        self.clear_button.setToolTip("forget the manual choice for the selected channels")
-        flag_row = QHBoxLayout()
-        for button in (self.flag_button, self.unflag_button, self.clear_button):
-            flag_row.addWidget(button)
-
-        self.companion = QComboBox()
-        self.companion.setToolTip("the other rotation channel of the joint that LCAC aligns with (SPEC §6)")
-        self.targets = QComboBox()
-        for label, targets in TARGET_CHOICES:
-            self.targets.addItem(label, targets)
-        self.median_window = QSpinBox(minimum=1, maximum=99, singleStep=2, value=5)
-        self.apply_button = QPushButton("Apply LCAC")
-        self.apply_button.setStyleSheet("font-weight: bold;")
-        lcac_form = QFormLayout()
-        lcac_form.addRow("Companion", self.companion)
-        lcac_form.addRow("Target", self.targets)
-        lcac_form.addRow("Median window", self.median_window)
-        lcac_box = QGroupBox("Last-chance angle correction")
-        lcac_layout = QVBoxLayout(lcac_box)
-        lcac_layout.addLayout(lcac_form)
-        lcac_layout.addWidget(self.apply_button)
-
-        self.edit_list = QListWidget()
-        self.edit_list.setMinimumHeight(70)
-        self.edit_list.setHorizontalScrollBarPolicy(Qt.ScrollBarAlwaysOff)
-        self.edit_list.setToolTip("LCAC edits of this group, oldest first; each can be undone on its own")
-        self.undo_last_button = QPushButton("Undo last")
-        self.redo_button = QPushButton("Redo")
-        edit_row = QHBoxLayout()
-        edit_row.addWidget(self.undo_last_button)
-        edit_row.addWidget(self.redo_button)
-
+        flag_row = self._build_flag_list()
+        lcac_box = self._build_lcac_box()
+        edit_row = self._build_edit_list()
         layout = QVBoxLayout(self)
         layout.setContentsMargins(4, 4, 4, 4)
         layout.addWidget(self.summary)
@@ -116,8 +72,65 @@ class FlagsPane(QWidget):
         self.redo_button.clicked.connect(self.redoRequested)
         self.set_result(None)
 
+    def _build_flag_list(self) -> QHBoxLayout:
+        self.flag_list = QTreeWidget()
+        self.flag_list.setHeaderLabels(["Channel", "Why"])
+        self.flag_list.setSelectionMode(QAbstractItemView.ExtendedSelection)
+        self.flag_list.setRootIsDecorated(False)
+        self.flag_list.setUniformRowHeights(True)
+        self.flag_list.setWordWrap(False)
+        self.flag_list.header().setSectionResizeMode(0, QHeaderView.ResizeToContents)
+        self.flag_list.header().setStretchLastSection(True)
+        self.flag_list.setMinimumHeight(120)
+
+        self.flag_button = QPushButton("Flag current")
+        self.flag_button.setToolTip("flag the channel shown in the plots by hand")
+        self.unflag_button = QPushButton("Unflag")
+        self.unflag_button.setToolTip("remove the selected channels from the flagged list (kept in the session)")
+        self.clear_button = QPushButton("Automatic")
+        self.clear_button.setToolTip("forget the manual choice for the selected channels")
+        flag_row = QHBoxLayout()
+        for button in (self.flag_button, self.unflag_button, self.clear_button):
+            flag_row.addWidget(button)
+        return flag_row
+
+    def _build_lcac_box(self) -> QGroupBox:
+        self.companion = QComboBox()
+        self.companion.setToolTip("the other rotation channel of the joint that LCAC aligns with (SPEC §6)")
+        self.targets = QComboBox()
+        for label, targets in TARGET_CHOICES:
+            self.targets.addItem(label, targets)
+        self.median_window = QSpinBox(minimum=1, maximum=99, singleStep=2, value=5)
+        self.apply_button = QPushButton("Apply LCAC")
+        self.apply_button.setStyleSheet("font-weight: bold;")
+        lcac_form = QFormLayout()
+        lcac_form.addRow("Companion", self.companion)
+        lcac_form.addRow("Target", self.targets)
+        lcac_form.addRow("Median window", self.median_window)
+        lcac_box = QGroupBox("Last-chance angle correction")
+        lcac_layout = QVBoxLayout(lcac_box)
+        lcac_layout.addLayout(lcac_form)
+        lcac_layout.addWidget(self.apply_button)
+        return lcac_box
+
+    def _build_edit_list(self) -> QHBoxLayout:
+        self.edit_list = QListWidget()
+        self.edit_list.setMinimumHeight(70)
+        self.edit_list.setHorizontalScrollBarPolicy(Qt.ScrollBarAlwaysOff)
+        self.edit_list.setToolTip("LCAC edits of this group, oldest first; each can be undone on its own")
+        self.undo_last_button = QPushButton("Undo last")
+        self.redo_button = QPushButton("Redo")
+        edit_row = QHBoxLayout()
+        edit_row.addWidget(self.undo_last_button)
+        edit_row.addWidget(self.redo_button)
+        return edit_row
+
     def set_default_companion(self, function) -> None:
         self._default_companion = function
+
+    def set_median_window(self, window: int) -> None:
+        """The LCAC median window offered, from the averaging parameters."""
+        self.median_window.setValue(window)
 
     # ------------------------------------------------------------------ content
     def set_result(self, result: GroupResult | None, can_redo: bool = False) -> None:

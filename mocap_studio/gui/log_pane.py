@@ -7,7 +7,7 @@ import time
 
 from PySide6.QtWidgets import QPlainTextEdit, QWidget
 
-LEVEL_COLORS = {"info": "#202020", "warning": "#9a6b00", "error": "#c0141e", "debug": "#707070"}
+from ..render.palette import LOG_COLORS, TIMESTAMP_TEXT
 
 
 class LogPane(QPlainTextEdit):
@@ -21,10 +21,10 @@ class LogPane(QPlainTextEdit):
     def add(self, level: str, message: str) -> None:
         self.entries.append((level, message))
         stamp = time.strftime("%H:%M:%S")
-        color = LEVEL_COLORS.get(level, LEVEL_COLORS["info"])
+        color = LOG_COLORS.get(level, LOG_COLORS["info"])
         prefix = "" if level == "info" else f"{level.upper()}: "
         text = html.escape(prefix + message).replace("\n", "<br>")
-        self.appendHtml(f'<span style="color:#808080">{stamp}</span> <span style="color:{color}">{text}</span>')
+        self.appendHtml(f'<span style="color:{TIMESTAMP_TEXT}">{stamp}</span> <span style="color:{color}">{text}</span>')
 
     def errors(self) -> list[str]:
         return [m for level, m in self.entries if level == "error"]

@@ -26,6 +26,7 @@ from PySide6.QtWidgets import (
 
 from ..core.metrics import PAPER_TABLE1
 from ..core.results import GroupResult
+from ..render.palette import FLAGGED_COLOR, METRIC_COLORMAP
 
 METRIC_COLUMNS = (("rmsd", "la"), ("rmsd", "na"), ("dtwn", "la"), ("dtwn", "na"))
 HEATMAP_CHOICES = {f"{m.upper()} {a.upper()}": (m, a) for m, a in METRIC_COLUMNS}
@@ -87,7 +88,20 @@ class MetricsPane(QWidget):
         self._columns: list[str] = []
         self._matrix_source = None  # callable(metric, method) -> rows, columns, matrix
         self.tabs = QTabWidget()
+        self.tabs.addTab(self._build_group_page(), "This group")
+        self.tabs.addTab(self._build_dataset_page(), "Dataset: Table 1 and heatmaps")
+        layout = QVBoxLayout(self)
+        layout.setContentsMargins(0, 0, 0, 0)
+        layout.addWidget(self.tabs)
 
+        self.group_table.cellClicked.connect(self._group_cell_clicked)
+        self.heatmap.cellClicked.connect(self._heatmap_clicked)
+        self.heatmap_choice.currentTextChanged.connect(lambda _t: self.refresh_dataset())
+        self.average_all_button.clicked.connect(self.averageAllRequested)
+        self._group_path: str | None = None
+        self._table1_source = None
+
+    def _build_group_page(self) -> QWidget:
         self.group_label = QLabel("No group averaged")
         self.group_table = QTableWidget(0, 6)
         self.group_table.setHorizontalHeaderLabels(["Channel", "RMSD LA", "RMSD NA", "DTWn LA", "DTWn NA", "Flag"])
@@ -103,8 +117,9 @@ class MetricsPane(QWidget):
         group_layout.setContentsMargins(2, 2, 2, 2)
         group_layout.addWidget(self.group_label)
         group_layout.addWidget(self.group_table)
-        self.tabs.addTab(group_page, "This group")
+        return group_page
 
+    def _build_dataset_page(self) -> QWidget:
         self.table1 = QTableWidget(4, 4)
         self.table1.setHorizontalHeaderLabels([f"{m.upper()} {a.upper()}" for m, a in METRIC_COLUMNS])
         self.table1.setVerticalHeaderLabels([label for _, label in STATISTICS])
@@ -137,18 +152,7 @@ class MetricsPane(QWidget):
         splitter.addWidget(self.table1)
         splitter.addWidget(self.heatmap)
         dataset_layout.addWidget(splitter)
-        self.tabs.addTab(dataset_page, "Dataset: Table 1 and heatmaps")
-
-        layout = QVBoxLayout(self)
-        layout.setContentsMargins(0, 0, 0, 0)
-        layout.addWidget(self.tabs)
-
-        self.group_table.cellClicked.connect(self._group_cell_clicked)
-        self.heatmap.cellClicked.connect(self._heatmap_clicked)
-        self.heatmap_choice.currentTextChanged.connect(lambda _t: self.refresh_dataset())
-        self.average_all_button.clicked.connect(self.averageAllRequested)
-        self._group_path: str | None = None
-        self._table1_source = None
+        return dataset_page
 
     def set_sources(self, matrix_source, table1_source) -> None:
         self._matrix_source = matrix_source
@@ -177,7 +181,7 @@ class MetricsPane(QWidget):
                 self.group_table.setItem(row, column, NumberItem(getattr(value, metric) if value else None))
             mark = QTableWidgetItem("⚑" if channel in flagged else "")
             if channel in flagged:
-                mark.setForeground(QBrush(QColor(190, 20, 40)))
+                mark.setForeground(QBrush(QColor(FLAGGED_COLOR)))
             self.group_table.setItem(row, 5, mark)
         self.group_table.setSortingEnabled(True)
 
@@ -226,7 +230,7 @@ class MetricsPane(QWidget):
         finite = matrix[np.isfinite(matrix)] if matrix.size else np.array([])
         # as in the figures: clip the colours at the 98th percentile so a few bad cells do not flatten the rest
         top = float(np.percentile(finite, 98)) if finite.size else 1.0
-        colormap = pg.colormap.get("viridis")
+        colormap = pg.colormap.get(METRIC_COLORMAP)
         for i in range(len(rows)):
             for j in range(len(columns)):
                 value = matrix[i, j]

@@ -1,20 +1,18 @@
 """The recognition tab: train and test sets, protocol and method, a confusion-matrix heatmap,
 the recordings behind each cell, and any of them beside its template in the compare view.
 
-Classification and template building run in a worker QObject living in a QThread and talk to
-the view by signals only; the view never blocks. What is computed lives in
-``mocap_studio.recognition.classifier`` (Qt-free); this module only asks for it and shows it.
+Classification, and building the template a recording is shown beside, run as worker jobs
+(``gui.workers``); the view never blocks. What is computed lives in ``mocap_studio.recognition``
+(Qt-free: the classifier, ``comparison_template``, ``compare_scene``); this module only asks
+for it and shows it.
 """
 
 from __future__ import annotations
 
 import logging
-import threading
-import traceback
 from pathlib import Path
 
-import numpy as np
-from PySide6.QtCore import QCoreApplication, QObject, Qt, QThread, Signal, Slot
+from PySide6.QtCore import QCoreApplication, Qt, Signal
 from PySide6.QtGui import QBrush, QColor
 from PySide6.QtWidgets import (
     QComboBox,
@@ -36,19 +34,13 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
-from ..core.errors import MocapInputError
-from ..recognition.classifier import (
-    FEATURE_MODES,
-    ClassificationCancelled,
-    RecognitionRun,
-    TemplateCache,
-    full_template,
-    run_recognition,
-    with_method,
-)
+from ..recognition.classifier import FEATURE_MODES, RecognitionRun, TemplateCache, run_recognition, with_method
+from ..recognition.compare_scene import CompareScene
+from ..recognition.comparison_template import ComparisonTemplates
 from ..recognition.report import class_caption
+from ..render.palette import CONFUSION_COLORMAP, DARK_TEXT, HINT_TEXT, colormap_rgb
 from .compare_view import CompareView
-from .gui_thread_gc import collect_on_gui_thread
+from .workers import JobRunner
 
 log = logging.getLogger(__name__)
 PROTOCOL_CHOICES = (("Leave-one-out within the training set", "loo"), ("Training set → test set", "cross-set"))
@@ -57,126 +49,29 @@ FEATURE_CHOICES = (
     ("Paper: the twelve angles", "paper"),
     ("Improved: smoothed, centred angles and their rates", "improved"),
 )
-HEATMAP = "Blues"
 
 
 def cell_colour(fraction: float) -> tuple[QColor, QColor]:
     """Background from the share of the row's recordings in the cell, and a readable text colour."""
-    from matplotlib import colormaps
-
-    r, g, b, _ = colormaps[HEATMAP](0.08 + 0.85 * float(np.clip(fraction, 0, 1)))
+    [(r, g, b)] = colormap_rgb(CONFUSION_COLORMAP, [0.08 + 0.85 * min(max(float(fraction), 0.0), 1.0)])
     background = QColor.fromRgbF(r, g, b)
-    text = QColor("white") if 0.299 * r + 0.587 * g + 0.114 * b < 0.55 else QColor("#1b1f24")
+    text = QColor("white") if 0.299 * r + 0.587 * g + 0.114 * b < 0.55 else QColor(DARK_TEXT)
     return background, text
-
-
-class RecognitionWorker(QObject):
-    """Runs classifications and builds display templates off the GUI thread.
-
-    Signals carry only numbers and text: requests and results are handed over in a locked dict
-    (``submit`` / ``take``), so no Python object crosses threads inside a queued Qt signal (the
-    PySide6 in use loses references that way; see ``gui.none_refcount_guard``).
-    """
-
-    progress = Signal(int, int, str)
-    finished = Signal(int)  # request number; take() gives the RecognitionRun
-    failed = Signal(int, str)
-    cancelled = Signal(int)
-    template_ready = Signal(int)  # request number; take() gives (template, recording, names)
-    template_failed = Signal(int, str)
-
-    def __init__(self):
-        super().__init__()
-        self._cancel = threading.Event()
-        self._lock = threading.Lock()
-        self._requests: dict[int, dict] = {}
-        self._results: dict[int, object] = {}
-        self._cache = TemplateCache()  # classifier templates, reused by later runs
-        self._full_templates: dict[tuple, object] = {}
-
-    def submit(self, number: int, request: dict) -> None:
-        with self._lock:
-            self._requests[number] = request
-
-    def take(self, number: int):
-        with self._lock:
-            return self._results.pop(number, None)
-
-    def _request(self, number: int) -> dict:
-        with self._lock:
-            return self._requests.pop(number)
-
-    def _deliver(self, number: int, result) -> None:
-        with self._lock:
-            self._results[number] = result
-
-    def request_cancel(self) -> None:
-        self._cancel.set()
-
-    @Slot(int)
-    def run(self, number: int) -> None:
-        """Exactly one of finished, failed or cancelled per request, whatever happens."""
-        self._cancel.clear()
-        request = self._request(number)
-        try:
-            result = run_recognition(
-                request["train"],
-                test_root=request.get("test"),
-                classes=request.get("classes", ""),
-                options=request["options"],
-                cache=self._cache,
-                progress=lambda d, t, m: self.progress.emit(int(d), int(t), str(m)),
-                cancel=self._cancel.is_set,
-            )
-        except ClassificationCancelled:
-            self.cancelled.emit(number)
-        except MocapInputError as exc:
-            self.failed.emit(number, exc.describe())
-        except Exception as exc:  # noqa: BLE001 - the thread must survive anything and say what happened
-            log.error("recognition failed:\n%s", traceback.format_exc())
-            self.failed.emit(number, f"{type(exc).__name__}: {exc}")
-        else:
-            self._deliver(number, result)
-            self.finished.emit(number)
-
-    @Slot(int)
-    def build_template(self, number: int) -> None:
-        request = self._request(number)
-        run: RecognitionRun = request["run"]
-        file, label = request["file"], request["label"]
-        method = run.evaluation.method
-        try:
-            members = run.template_members(file, label)
-            key = (method, tuple(m.identity for m in members))
-            if key not in self._full_templates:
-                self._full_templates[key] = full_template(members, method, label)
-            item = run.item(file)
-            without = " without it" if run.test is None and label == item.label else ""
-            name = f"{label} {method.upper()} template ({len(members)} recordings{without})"
-        except MocapInputError as exc:
-            self.template_failed.emit(number, exc.describe())
-        except Exception as exc:  # noqa: BLE001
-            log.error("template failed:\n%s", traceback.format_exc())
-            self.template_failed.emit(number, f"{type(exc).__name__}: {exc}")
-        else:
-            self._deliver(number, (self._full_templates[key], item.recording, name, file))
-            self.template_ready.emit(number)
 
 
 class RecognitionView(QWidget):
     runFinished = Signal()  # current_run holds the result
     busyChanged = Signal(bool)
-    _start = Signal(int)
-    _start_template = Signal(int)
 
     def __init__(self, parent: QWidget | None = None):
         super().__init__(parent)
         self._dataset_root: Path | None = None
-        self._run: RecognitionRun | None = None
+        self.current_run: RecognitionRun | None = None
         self._busy = False
-        self._cell: tuple[int, int] | None = None
-        self._number = 0  # requests to the worker
-        collect_on_gui_thread()
+        self._classifying: int | None = None  # the job numbers this view waits for
+        self._pairing: int | None = None
+        self.template_cache = TemplateCache()  # classifier templates, reused by later runs (used on the worker only)
+        self.comparisons = ComparisonTemplates()  # the same for the templates shown beside a recording
 
         layout = QVBoxLayout(self)
         layout.setContentsMargins(4, 4, 4, 4)
@@ -195,19 +90,11 @@ class RecognitionView(QWidget):
         splitter.setSizes([360, 540])
         layout.addWidget(splitter, 1)
 
-        self._thread = QThread()
-        self._thread.setObjectName("recognition")
-        self._worker = RecognitionWorker()
-        self._worker.moveToThread(self._thread)
-        self._start.connect(self._worker.run)
-        self._start_template.connect(self._worker.build_template)
-        self._worker.progress.connect(self._on_progress)
-        self._worker.finished.connect(self._on_finished)
-        self._worker.failed.connect(self._on_failed)
-        self._worker.cancelled.connect(self._on_cancelled)
-        self._worker.template_ready.connect(self._on_template_ready)
-        self._worker.template_failed.connect(self._on_template_failed)
-        self._thread.start()
+        self.jobs = JobRunner("recognition", self)
+        self.jobs.progress.connect(self._on_progress)
+        self.jobs.finished.connect(self._on_finished)
+        self.jobs.failed.connect(self._on_failed)
+        self.jobs.cancelled.connect(self._on_cancelled)
         app = QCoreApplication.instance()
         if app is not None:
             app.aboutToQuit.connect(self.shutdown)
@@ -284,7 +171,7 @@ class RecognitionView(QWidget):
         col.addWidget(self.accuracy_label)
         col.addWidget(self.heatmap, 1)
         hint = QLabel("rows: true class · columns: assigned class")
-        hint.setStyleSheet("QLabel { color: #6c757d; }")
+        hint.setStyleSheet(f"QLabel {{ color: {HINT_TEXT}; }}")
         col.addWidget(hint)
         return box
 
@@ -320,25 +207,6 @@ class RecognitionView(QWidget):
     def busy(self) -> bool:
         return self._busy
 
-    @property
-    def current_run(self) -> RecognitionRun | None:
-        return self._run
-
-    def configure(self, *, train=None, test=None, protocol=None, method=None, features=None, classes=None) -> None:
-        """Set the form from code (tests, the main window's session)."""
-        if train is not None:
-            self.train_edit.setText(str(train))
-        if test is not None:
-            self.test_edit.setText(str(test))
-        for box, value in ((self.protocol_box, protocol), (self.method_box, method), (self.features_box, features)):
-            if value is not None:
-                index = box.findData(value)
-                if index < 0:
-                    raise ValueError(f"unknown choice {value!r}")
-                box.setCurrentIndex(index)
-        if classes is not None:
-            self.classes_edit.setText(classes)
-
     def run(self) -> None:
         if self._busy:
             return
@@ -352,21 +220,26 @@ class RecognitionView(QWidget):
             self.status.setText("Choose a test set for the cross-set protocol.")
             return
         options = with_method(FEATURE_MODES[self.features_box.currentData()], self.method_box.currentData())
+        classes, cache = self.classes_edit.text().strip(), self.template_cache
         self._set_busy(True)
         self.status.setText(f"Classifying ({options.describe()})…")
         self.progress_bar.setRange(0, 0)
-        self._send(self._start, {"train": train, "test": test, "classes": self.classes_edit.text().strip(), "options": options})
+        self._classifying = self.jobs.submit(
+            lambda progress, cancel: run_recognition(
+                train, test_root=test, classes=classes, options=options, cache=cache, progress=progress, cancel=cancel
+            )
+        )
 
     def cancel(self) -> None:
         if self._busy:
-            self._worker.request_cancel()
+            self.jobs.cancel(self._classifying)
             self.status.setText("Cancelling…")
 
     def select_cell(self, row: int, column: int) -> None:
         """List the recordings of true class ``row`` assigned to class ``column``."""
-        if self._run is None:
+        if self.current_run is None:
             return
-        evaluation = self._run.evaluation
+        evaluation = self.current_run.evaluation
         true, predicted = evaluation.classes[row], evaluation.classes[column]
         items = evaluation.items_in_cell(true, predicted)
         self._cell = (row, column)
@@ -386,59 +259,68 @@ class RecognitionView(QWidget):
 
     def show_selected(self) -> None:
         entry = self.cell_list.currentItem()
-        if entry is None or self._run is None:
+        if entry is None or self.current_run is None:
             return
         item = entry.data(Qt.UserRole)
         label = item.true if self.beside_box.currentData() == "true" else item.predicted
         self.status.setText(f"Building the {label} template to show {item.file} beside it…")
-        self._send(self._start_template, {"run": self._run, "file": item.file, "label": label})
+        run, comparisons = self.current_run, self.comparisons
 
-    def _send(self, signal, request: dict) -> None:
-        self._number += 1
-        self._worker.submit(self._number, request)
-        signal.emit(self._number)
+        def pair_and_align(progress, cancel):
+            pair = comparisons.pair(run, item.file, label)
+            return pair, CompareScene.build(pair.template, pair.recording)
+
+        self._pairing = self.jobs.submit(pair_and_align)
 
     def shutdown(self) -> None:
         """Stop the worker thread (the main window calls it on close; tests call it too)."""
-        if self._thread.isRunning():
-            self._worker.request_cancel()
-            self._thread.quit()
-            self._thread.wait(10000)
+        self.jobs.shutdown()
+        self.compare_view.shutdown()
 
     # ----- worker signals -----------------------------------------------------------------------
-    def _on_progress(self, done: int, total: int, message: str) -> None:
+    def _on_progress(self, job: int, done: int, total: int, message: str) -> None:
+        if job != self._classifying:
+            return
         self.progress_bar.setRange(0, total)
         self.progress_bar.setValue(done)
         self.progress_bar.setFormat(f"%v/%m  {message[:50]}")
 
-    def _on_finished(self, number: int) -> None:
-        run = self._worker.take(number)
-        self._set_busy(False)
-        self._run = run
-        self._fill_heatmap()
-        e = run.evaluation
-        self.status.setText("; ".join(run.evaluation.skipped[:3]) if e.skipped else "")
-        self.runFinished.emit()
+    def _on_finished(self, job: int) -> None:
+        outcome = self.jobs.take(job)
+        if job == self._classifying:
+            self._classifying = None
+            self._set_busy(False)
+            self.current_run = outcome
+            self._fill_heatmap()
+            skipped = outcome.evaluation.skipped
+            self.status.setText("; ".join(skipped[:3]) if skipped else "")
+            self.runFinished.emit()
+        elif job == self._pairing:
+            pair, scene = outcome
+            self.status.setText("")
+            self.compare_view.show_scene(
+                scene, template_name=pair.template_name, recording_name=pair.recording_name, method=pair.method
+            )
 
-    def _on_failed(self, number: int, message: str) -> None:
-        self._set_busy(False)
-        self.status.setText(f"Could not classify: {message}")
+    def _on_failed(self, job: int, message: str, details: str) -> None:
+        if details:
+            log.error("recognition job failed:\n%s", details)  # a bug, not the user's input
+        if job == self._classifying:
+            self._classifying = None
+            self._set_busy(False)
+            self.status.setText(f"Could not classify: {message}")
+        elif job == self._pairing:
+            self.status.setText(f"Could not build the template: {message}")
 
-    def _on_cancelled(self, number: int) -> None:
-        self._set_busy(False)
-        self.status.setText("Cancelled; the previous result is kept.")
-
-    def _on_template_ready(self, number: int) -> None:
-        template, recording, template_name, recording_name = self._worker.take(number)
-        self.status.setText("")
-        self.compare_view.compare(template, recording, template_name=template_name, recording_name=recording_name)
-
-    def _on_template_failed(self, number: int, message: str) -> None:
-        self.status.setText(f"Could not build the template: {message}")
+    def _on_cancelled(self, job: int) -> None:
+        if job == self._classifying:
+            self._classifying = None
+            self._set_busy(False)
+            self.status.setText("Cancelled; the previous result is kept.")
 
     # ----- drawing ------------------------------------------------------------------------------
     def _fill_heatmap(self) -> None:
-        e = self._run.evaluation
+        e = self.current_run.evaluation
         confusion = e.confusion
         n = len(e.classes)
         where = f"within {Path(e.train).name}" if e.protocol == "loo" else f"{Path(e.train).name} → {Path(e.test).name}"
@@ -474,8 +356,8 @@ class RecognitionView(QWidget):
         self._busy = busy
         if not busy:
             self.progress_bar.setRange(0, 1)
-            self.progress_bar.setValue(1 if self._run else 0)
-            self.progress_bar.setFormat("%p%" if self._run else "")
+            self.progress_bar.setValue(1 if self.current_run else 0)
+            self.progress_bar.setFormat("%p%" if self.current_run else "")
         self._update_enabled()
         self.busyChanged.emit(busy)
 

@@ -11,8 +11,9 @@ NOTE_SAVE_DELAY_MS = 400  # typing is saved this long after the last key, and on
 
 
 class ReviewNotesPane(QWidget):
-    statusChosen = Signal(str)
-    noteEdited = Signal(str)
+    # with the group they belong to: typing saved late lands on its own group after a switch
+    statusChosen = Signal(str, str)  # group, status
+    noteEdited = Signal(str, str)  # group, note
 
     def __init__(self, parent: QWidget | None = None):
         super().__init__(parent)
@@ -36,7 +37,8 @@ class ReviewNotesPane(QWidget):
         self._timer = QTimer(self, singleShot=True, interval=NOTE_SAVE_DELAY_MS)
         self._timer.timeout.connect(self.flush)
         self._loading = False
-        self.buttons.buttonClicked.connect(lambda button: self.statusChosen.emit(button.text()))
+        self._group: str | None = None
+        self.buttons.buttonClicked.connect(self._status_clicked)
         self.note.textChanged.connect(self._typed)
         self.note.installEventFilter(self)
         self.setEnabled(False)
@@ -44,6 +46,7 @@ class ReviewNotesPane(QWidget):
     def set_review(self, group: str | None, status: str, note: str) -> None:
         self.flush()
         self._loading = True
+        self._group = group
         self.setEnabled(group is not None)
         self.group_label.setText(f"<b>{group}</b>" if group else "No group selected")
         button = self.status_buttons.get(status)
@@ -53,6 +56,10 @@ class ReviewNotesPane(QWidget):
             self.note.setPlainText(note)
         self._loading = False
 
+    def _status_clicked(self, button) -> None:
+        if self._group is not None:
+            self.statusChosen.emit(self._group, button.text())
+
     def _typed(self) -> None:
         if not self._loading:
             self._timer.start()
@@ -61,7 +68,8 @@ class ReviewNotesPane(QWidget):
         """Hand pending typing to the workspace now (it saves the session)."""
         if self._timer.isActive():
             self._timer.stop()
-            self.noteEdited.emit(self.note.toPlainText())
+            if self._group is not None:
+                self.noteEdited.emit(self._group, self.note.toPlainText())
 
     def eventFilter(self, watched, event):
         if watched is self.note and event.type() == event.Type.FocusOut:

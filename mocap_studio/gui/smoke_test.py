@@ -74,85 +74,13 @@ def run_smoke_test(app, out_png: str, *, path: str | None = None, demo: bool = F
         window.quiet = True
         window.show()
         pump(0.3)
-        if demo:
-            from ..core.demo_data import ensure_demo_dataset
-
-            path = str(ensure_demo_dataset())
-        if not path:
-            raise SmokeFailure("give a dataset folder or --demo")
-        step(f"opening {path}")
-        workspace = window.workspace
-        # the run's edits go to a throwaway session: repeated checks must not pile edits into the user's
-        workspace.autosave = False
-        window.open_dataset(path)
-        workspace.session.path = Path(settings_dir) / "session.json"
-        workspace.autosave = True
-        groups = [g for g in workspace.dataset.groups if len(g.recordings) >= 2]
-        if not groups:
-            raise SmokeFailure(f"no technique group with at least two readable recordings in {path}")
-        group = groups[0].path
-        window.select_group(group)
-        step(f"averaging {group}")
-        started = time.monotonic()
-        window.average_current()
-        wait_until(lambda: not window.controller.busy, AVERAGING_TIMEOUT_S, f"averaging {group}")
-        result = workspace.result(group)
-        if result is None:
-            raise SmokeFailure(f"averaging {group} failed: {workspace.group_error(group)}")
-        step(f"averaged in {time.monotonic() - started:.1f} s; flagged: {', '.join(result.flagged_channels()) or 'none'}")
-
-        flagged = result.flagged_channels()
-        # without a flag, the channel that fits worst is the one an expert would look at first
-        channel = flagged[0] if flagged else max(result.channels, key=lambda c: result.metrics[result.methods[0]][c].rmsd)
-        workspace.select_channel(channel)
-        window.flags_pane.select_channels([channel])
-        edits_before = len(result.edits)  # a saved session may have brought edits back already
-        edits = window.apply_lcac([channel])
-        if len(result.edits) != edits_before + 1 or window.flags_pane.edit_list.count() != edits_before + 1:
-            raise SmokeFailure(f"LCAC on {channel} did not show as one edit")
-        step(f"LCAC on {channel} with companion {edits[0].companion}")
-        edited_curve = result.curves[edits[0].targets[0]][channel].copy()
-        window.undo_last()
-        if len(result.edits) != edits_before:
-            raise SmokeFailure("undo left the edit in place")
-        window.redo()
-        if len(result.edits) != edits_before + 1 or not (result.curves[edits[0].targets[0]][channel] == edited_curve).all():
-            raise SmokeFailure("redo did not bring the edit back")
-        step("undo and redo")
-
-        viewer = window.viewer
-        if viewer is not None and viewer.available():
-            wait_until(window._viewer_in_step, 30, "the 3D scene of the group")
-            first = viewer.frame()
-            viewer.play()
-            pump(0.8)
-            viewer.pause()
-            played = viewer.frame()
-            if played == first:
-                raise SmokeFailure("the 3D viewer did not play")
-            for _ in range(3):
-                window.step(1)
-                pump(0.05)
-            if viewer.frame() == played:
-                raise SmokeFailure(f"stepping left the 3D viewer on frame {played}")
-            if window.plots.frame() != viewer.frame():
-                raise SmokeFailure("the plots' time cursor does not follow the 3D viewer")
-            step(f"played the 3D viewer from frame {first} to {viewer.frame()}")
-        else:
-            window.step(5)
-            step("no 3D viewer here; stepped the time cursor")
-
-        workspace.set_note("smoke test: LCAC applied, undone and redone")
-        saved = workspace.save_session()
-        from ..review.session import load_session
-
-        restored = load_session(saved).review(group)
-        if not any(r.channel == channel for r in restored.edits) or not restored.note.startswith("smoke test"):
-            raise SmokeFailure(f"the session at {saved} does not hold the edit and the note")
-        step(f"session saved and read back ({saved}, a throwaway copy removed at exit)")
+        group = _open_and_average(window, path, demo, Path(settings_dir) / "session.json")
+        channel = _lcac_undo_redo(window, group)
+        _play(window, group)
+        _save_session(window, group, channel)
         window.metrics_pane.refresh_dataset()
         pump(0.5)
-        from .main_window import save_window_png
+        from .window_files import save_window_png
 
         save_window_png(window, out_png)
         step(f"screenshot {out_png}")
@@ -172,3 +100,95 @@ def run_smoke_test(app, out_png: str, *, path: str | None = None, demo: bool = F
         watchdog.cancel()
         if settings_dir is not None:
             shutil.rmtree(settings_dir, ignore_errors=True)
+
+
+def _open_and_average(window, path: str | None, demo: bool, session_path: Path) -> str:
+    """The dataset open with a throwaway session (repeated checks must not pile edits into the
+    user's), and its first averageable group averaged on the worker; returns that group."""
+    if demo:
+        from ..core.demo_data import ensure_demo_dataset
+
+        path = str(ensure_demo_dataset())
+    if not path:
+        raise SmokeFailure("give a dataset folder or --demo")
+    step(f"opening {path}")
+    workspace = window.workspace
+    workspace.autosave = False
+    window.open_dataset(path)
+    workspace.session.path = session_path
+    workspace.autosave = True
+    groups = [g for g in workspace.dataset.groups if len(g.recordings) >= 2]
+    if not groups:
+        raise SmokeFailure(f"no technique group with at least two readable recordings in {path}")
+    group = groups[0].path
+    window.view.select_group(group)
+    step(f"averaging {group}")
+    started = time.monotonic()
+    window.average_current()
+    wait_until(lambda: not window.controller.busy, AVERAGING_TIMEOUT_S, f"averaging {group}")
+    result = workspace.result(group)
+    if result is None:
+        raise SmokeFailure(f"averaging {group} failed: {workspace.group_error(group)}")
+    step(f"averaged in {time.monotonic() - started:.1f} s; flagged: {', '.join(result.flagged_channels()) or 'none'}")
+    return group
+
+
+def _lcac_undo_redo(window, group: str) -> str:
+    """LCAC on a flagged channel (else the worst-fitting one), undone and redone; returns the channel."""
+    result = window.workspace.result(group)
+    flagged = result.flagged_channels()
+    # without a flag, the channel that fits worst is the one an expert would look at first
+    channel = flagged[0] if flagged else max(result.channels, key=lambda c: result.metrics[result.methods[0]][c].rmsd)
+    window.view.select_channel(channel)
+    window.flags_pane.select_channels([channel])
+    edits_before = len(result.edits)  # a saved session may have brought edits back already
+    edits = window.apply_lcac([channel])
+    if len(result.edits) != edits_before + 1 or window.flags_pane.edit_list.count() != edits_before + 1:
+        raise SmokeFailure(f"LCAC on {channel} did not show as one edit")
+    step(f"LCAC on {channel} with companion {edits[0].companion}")
+    edited_curve = result.curves[edits[0].targets[0]][channel].copy()
+    window.undo_last()
+    if len(result.edits) != edits_before:
+        raise SmokeFailure("undo left the edit in place")
+    window.redo()
+    if len(result.edits) != edits_before + 1 or not (result.curves[edits[0].targets[0]][channel] == edited_curve).all():
+        raise SmokeFailure("redo did not bring the edit back")
+    step("undo and redo")
+    return channel
+
+
+def _play(window, group: str) -> None:
+    """A few frames of playback and steps in the 3D viewer (the time cursor without one)."""
+    viewer, playback = window.viewer, window.view.playback
+    if viewer is None or not viewer.available():
+        window.step(5)
+        step("no 3D viewer here; stepped the time cursor")
+        return
+    wait_until(lambda: viewer.result is window.workspace.result(group), 30, "the 3D scene of the group")
+    first = viewer.frame()
+    playback.play()
+    pump(0.8)
+    playback.pause()
+    played = viewer.frame()
+    if played == first:
+        raise SmokeFailure("the 3D viewer did not play")
+    for _ in range(3):
+        window.step(1)
+        pump(0.05)
+    if viewer.frame() == played:
+        raise SmokeFailure(f"stepping left the 3D viewer on frame {played}")
+    if window.plots.frame() != viewer.frame():
+        raise SmokeFailure("the plots' time cursor does not follow the 3D viewer")
+    step(f"played the 3D viewer from frame {first} to {viewer.frame()}")
+
+
+def _save_session(window, group: str, channel: str) -> None:
+    from ..review.session import load_session
+
+    workspace = window.workspace
+    workspace.set_note("smoke test: LCAC applied, undone and redone")
+    saved = workspace.save_session()
+    restored = load_session(saved).review(group)
+    if not any(r.channel == channel for r in restored.edits) or not restored.note.startswith("smoke test"):
+        raise SmokeFailure(f"the session at {saved} does not hold the edit and the note")
+    step(f"session saved and read back ({saved}, a throwaway copy removed at exit)")

@@ -6,19 +6,12 @@ from PySide6.QtCore import Qt, Signal
 from PySide6.QtGui import QBrush, QColor
 from PySide6.QtWidgets import QHeaderView, QStyle, QTreeWidget, QTreeWidgetItem, QWidget
 
+from ..render.palette import FLAGGED_COLOR, REVIEW_STATUS_COLORS, STATE_COLORS
 from ..review.workspace import GroupState, TreeNode, Workspace
 
 NAME, SIZE, STATE, REVIEW = range(4)
 PATH_ROLE = Qt.UserRole
 KIND_ROLE = Qt.UserRole + 1
-STATE_COLORS = {
-    GroupState.NOT_AVERAGED: QColor(110, 110, 110),
-    GroupState.RUNNING: QColor(30, 100, 200),
-    GroupState.AVERAGED: QColor(20, 130, 60),
-    GroupState.FLAGGED: QColor(200, 90, 0),
-    GroupState.STALE: QColor(150, 120, 0),
-    GroupState.ERROR: QColor(190, 20, 30),
-}
 
 
 class TechniqueTree(QTreeWidget):
@@ -27,7 +20,7 @@ class TechniqueTree(QTreeWidget):
     def __init__(self, workspace: Workspace, parent: QWidget | None = None):
         super().__init__(parent)
         self._workspace = workspace
-        self._group_items: dict[str, QTreeWidgetItem] = {}
+        self.group_items: dict[str, QTreeWidgetItem] = {}
         self.setHeaderLabels(["Technique", "Size", "State", "Review"])
         self.setUniformRowHeights(True)
         self.setAlternatingRowColors(True)
@@ -50,7 +43,7 @@ class TechniqueTree(QTreeWidget):
     def rebuild(self) -> None:
         self.blockSignals(True)
         self.clear()
-        self._group_items.clear()
+        self.group_items.clear()
         tree = self._workspace.tree
         if tree is not None:
             top = self._add(None, tree)
@@ -60,7 +53,7 @@ class TechniqueTree(QTreeWidget):
                 if item.data(0, KIND_ROLE) == "folder":
                     item.setExpanded(True)
         self.blockSignals(False)
-        for group in self._group_items:
+        for group in self.group_items:
             self.update_group(group)
         if self._workspace.current_group:
             self.select_group(self._workspace.current_group)
@@ -85,13 +78,13 @@ class TechniqueTree(QTreeWidget):
             if node.broken_count:
                 size += f" · {node.broken_count} broken"
             item.setText(SIZE, size)
-            self._group_items[node.path] = item
+            self.group_items[node.path] = item
         elif node.kind == "recording":
             item.setText(SIZE, f"{node.frames} frames")
         else:  # broken
             item.setText(SIZE, "unreadable")
-            item.setForeground(NAME, QBrush(QColor(190, 20, 30)))
-            item.setForeground(SIZE, QBrush(QColor(190, 20, 30)))
+            item.setForeground(NAME, QBrush(QColor(FLAGGED_COLOR)))
+            item.setForeground(SIZE, QBrush(QColor(FLAGGED_COLOR)))
         if node.errors:
             icon = self._icons["error"]
             tooltip += node.errors
@@ -108,7 +101,7 @@ class TechniqueTree(QTreeWidget):
 
     def update_group(self, group_path: str) -> None:
         """Refresh the state, edits and review columns of a group row."""
-        item = self._group_items.get(group_path)
+        item = self.group_items.get(group_path)
         if item is None:
             return
         workspace = self._workspace
@@ -118,7 +111,7 @@ class TechniqueTree(QTreeWidget):
         if edits:
             label += f" ✎{len(edits)}"
         item.setText(STATE, label)
-        item.setForeground(STATE, QBrush(STATE_COLORS[state]))
+        item.setForeground(STATE, QBrush(QColor(STATE_COLORS[state.value])))
         lines = [f"state: {label}"]
         if state is GroupState.ERROR:
             lines.append(workspace.group_error(group_path) or "")
@@ -131,23 +124,17 @@ class TechniqueTree(QTreeWidget):
             item.setIcon(NAME, self._icons["error"])
         status = workspace.status(group_path) if workspace.session else ""
         item.setText(REVIEW, status)
-        item.setForeground(
-            REVIEW,
-            QBrush({"approved": QColor(20, 130, 60), "needs work": QColor(190, 20, 30)}.get(status, QColor(110, 110, 110))),
-        )
+        item.setForeground(REVIEW, QBrush(QColor(REVIEW_STATUS_COLORS.get(status, REVIEW_STATUS_COLORS["to review"]))))
         note = workspace.note(group_path) if workspace.session else ""
         item.setToolTip(REVIEW, note or "no note")
 
     def select_group(self, group_path: str) -> None:
-        item = self._group_items.get(group_path)
+        item = self.group_items.get(group_path)
         if item is not None and self.currentItem() is not item:
             self.blockSignals(True)
             self.setCurrentItem(item)
             self.blockSignals(False)
             self.scrollToItem(item)
-
-    def group_item(self, group_path: str) -> QTreeWidgetItem | None:
-        return self._group_items.get(group_path)
 
     def _current_changed(self, item: QTreeWidgetItem | None, _previous) -> None:
         if item is None:

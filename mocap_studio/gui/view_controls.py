@@ -1,0 +1,142 @@
+"""The 3D view's option controls, one small class per control over the ``ReviewView`` model: they
+show a field and change it through the model's command, nothing else."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from PySide6.QtGui import QAction
+from PySide6.QtWidgets import QButtonGroup, QComboBox, QHBoxLayout, QLabel, QMenu, QPushButton, QToolButton, QWidget
+
+from ..review.view_state import ReviewView
+from .observe import observe, quietly
+
+CAMERA_CHOICES = (("Front", "front"), ("Side", "side"), ("Top", "top"), ("Free", "free"))
+TEMPLATE_CHOICES = (  # text, (templates shown, layout)
+    ("LA and NA side by side", (("la", "na"), "side")),
+    ("LA and NA overlaid", (("la", "na"), "overlaid")),
+    ("LA | NA in two views", (("la", "na"), "split")),
+    ("LA only", (("la",), "side")),
+    ("NA only", (("na",), "side")),
+)
+ARRANGEMENT_CHOICES = (("Sources in a row", "row"), ("Sources in an arc", "arc"))
+COLOUR_CHOICES = (("Skeleton colours", "off"), ("Deviation at this frame", "frame"), ("Deviation over all frames", "overall"))
+
+
+class ModelChoiceBox(QComboBox):
+    """A combo box showing ``current()`` of the model, choosing with ``command(data)``."""
+
+    def __init__(self, choices, current: Callable[[], object], command: Callable, events, tooltip: str):
+        super().__init__(toolTip=tooltip)
+        self._current = current
+        for text, data in choices:
+            self.addItem(text, data)
+        self.currentIndexChanged.connect(lambda i: command(self.itemData(i)))
+        for event in events:
+            observe(self, event, lambda _value: self.show_current())
+        self.show_current()
+
+    def show_current(self) -> None:
+        wanted = self._current()
+        for i in range(self.count()):
+            if self.itemData(i) == wanted:
+                quietly(self, lambda i=i: self.setCurrentIndex(i))
+                return
+
+
+class CameraButtons(QWidget):
+    """Front, side, top and free, one lit: the model's camera preset (orbiting lights Free)."""
+
+    def __init__(self, view: ReviewView):
+        super().__init__()
+        row = QHBoxLayout(self)
+        row.setContentsMargins(0, 0, 0, 0)
+        self.group = QButtonGroup(self)
+        self.group.setExclusive(True)
+        for text, preset in CAMERA_CHOICES:
+            button = QPushButton(text, checkable=True)
+            button.setProperty("preset", preset)
+            button.setMaximumWidth(64)
+            button.setToolTip("Orbit with the mouse" if preset == "free" else f"{text} view of the whole scene")
+            self.group.addButton(button)
+            row.addWidget(button)
+        self.group.buttonClicked.connect(lambda b: view.set_camera(b.property("preset")))
+        observe(self, view.events.camera, self._show)
+        self._show(view.camera)
+
+    def buttons(self) -> list[QPushButton]:
+        return self.group.buttons()
+
+    def _show(self, preset: str) -> None:
+        for button in self.group.buttons():
+            button.setChecked(button.property("preset") == preset)
+
+
+class SourcesButton(QToolButton):
+    """A menu to show or hide each source recording of the scene on screen."""
+
+    def __init__(self, set_visible: Callable[[int, bool], None]):
+        super().__init__(text="Sources", toolTip="Show or hide source recordings")
+        self._set_visible = set_visible
+        self.setPopupMode(QToolButton.InstantPopup)
+        self.menu_ = QMenu(self)
+        self.setMenu(self.menu_)
+
+    def rebuild(self, sources, names: list[str]) -> None:
+        """One checkable entry per scene source (``sources``: SceneSkeletons), with its file name."""
+        self.menu_.clear()
+        if not sources:
+            return
+        everyone = range(len(sources))
+        self.menu_.addAction("Show all").triggered.connect(lambda: [self._set_visible(i, True) for i in everyone])
+        self.menu_.addAction("Hide all").triggered.connect(lambda: [self._set_visible(i, False) for i in everyone])
+        self.menu_.addSeparator()
+        for i, source in enumerate(sources):
+            name = names[i] if i < len(names) else source.label
+            action = QAction(f"{source.label}  {name}", self.menu_, checkable=True, checked=source.visible)
+            action.setData(i)
+            action.toggled.connect(lambda on, i=i: self._set_visible(i, on))
+            self.menu_.addAction(action)
+
+    def show_visible(self, index: int, visible: bool) -> None:
+        actions = [a for a in self.menu_.actions() if a.data() is not None]
+        if index < len(actions) and actions[index].isChecked() != visible:
+            quietly(actions[index], lambda: actions[index].setChecked(visible))
+
+
+class ViewOptionsBar(QWidget):
+    """Camera, templates, arrangement, colouring, sources, and the video export button."""
+
+    def __init__(self, view: ReviewView, set_source_visible: Callable[[int, bool], None], export: Callable[[], None]):
+        super().__init__()
+        row = QHBoxLayout(self)
+        row.setContentsMargins(6, 0, 6, 4)
+        row.addWidget(QLabel("Camera"))
+        self.camera_buttons = CameraButtons(view)
+        row.addWidget(self.camera_buttons)
+        row.addSpacing(12)
+        events = view.events
+        self.template_box = ModelChoiceBox(
+            TEMPLATE_CHOICES, lambda: (view.templates, view.template_layout), lambda data: view.show_templates(*data),
+            (events.templates, events.template_layout), "Which templates stand in front, and how",
+        )  # fmt: skip
+        self.arrangement_box = ModelChoiceBox(
+            ARRANGEMENT_CHOICES, lambda: view.arrangement, view.set_arrangement, (events.arrangement,),
+            "How the source recordings stand behind the templates",
+        )  # fmt: skip
+        self.colour_box = ModelChoiceBox(
+            COLOUR_CHOICES, lambda: view.colour_mode, view.set_colour_mode, (events.colour_mode,),
+            "Colour template joints by mean angular deviation from the sources",
+        )  # fmt: skip
+        self.sources_button = SourcesButton(set_source_visible)
+        for widget in (self.template_box, self.arrangement_box, self.colour_box, self.sources_button):
+            row.addWidget(widget)
+        row.addStretch(1)
+        self.export_button = QPushButton("Export video…", toolTip="Render the scene to MP4 or GIF at the current speed")
+        self.export_button.clicked.connect(export)
+        row.addWidget(self.export_button)
+
+    def set_enabled(self, has_scene: bool, drawing: bool) -> None:
+        self.sources_button.setEnabled(has_scene)
+        for widget in (self.template_box, self.arrangement_box, self.colour_box, self.export_button, self.camera_buttons):
+            widget.setEnabled(drawing)
