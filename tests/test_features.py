@@ -10,9 +10,12 @@ from hypothesis import strategies as st
 from mocap_studio.core.errors import MocapInputError
 from mocap_studio.core.recording import Recording
 from mocap_studio.core.skeleton import Joint, Skeleton
-from mocap_studio.recognition.classifier import reduce_to_features
+from mocap_studio.recognition.feature_sets import BASES
+from mocap_studio.recognition.reduction import reduce_recording
+from mocap_studio.recognition.roles import resolve_roles
 from mocap_studio.recognition.features import (
     FEATURE_COUNT,
+    role_points,
     FEATURE_NAMES,
     feature_channels,
     kick_features,
@@ -131,13 +134,32 @@ def test_feature_channels_are_the_legs_and_spine_only():
     assert len(names) == 18
 
 
+def reduce_to_features(recording: Recording, base: str = "angles") -> Recording:
+    spec = BASES[base]
+    joints = resolve_roles(recording.skeleton).key(spec.roles)
+    return reduce_recording(recording, joints, rigid_invariant=spec.rigid_invariant)
+
+
 def test_reduced_recording_gives_the_same_features():
     skeleton = legs_skeleton()
     rng = np.random.default_rng(0)
     rec = Recording(skeleton, 0.01, rng.uniform(-90, 90, size=(7, skeleton.channel_count)))
     reduced = reduce_to_features(rec)
     assert len(reduced.skeleton.rotation_channel_names) == 18
+    assert reduced.skeleton.joint_names == [n for n in skeleton.joint_names if n != "LeftArm"]
     np.testing.assert_allclose(kick_features(reduced), kick_features(rec), atol=1e-9)
+
+
+def test_reduced_whole_body_keeps_the_root_rotation_and_gives_the_same_features(demo_dataset):
+    from mocap_studio.core.bvh import read_bvh
+
+    rec = read_bvh(next((demo_dataset / "punches").rglob("*.bvh")))
+    reduced = reduce_to_features(rec, "body")
+    roles, reduced_roles = resolve_roles(rec.skeleton), resolve_roles(reduced.skeleton)
+    assert "Hips.Rx" in reduced.skeleton.channel_names  # the heading frame sees the pelvis's tilt
+    assert "LeftHand" in reduced.skeleton.joint_names and not any(c.startswith("LeftHand.R") for c in reduced.skeleton.channel_names)
+    full = BASES["body"].compute(role_points(rec, roles), rec.frame_time)
+    np.testing.assert_allclose(BASES["body"].compute(role_points(reduced, reduced_roles), rec.frame_time), full, atol=1e-9)
 
 
 def test_features_on_a_real_recording_are_angles(real_session1):
@@ -153,7 +175,7 @@ def test_features_on_a_real_recording_are_angles(real_session1):
 
 def test_missing_joint_is_a_clear_error():
     skeleton = Skeleton((Joint("Hips", -1, (0.0, 0.0, 0.0), ROT), Joint("Chest", 0, (0.0, 0.0, 10.0), ROT)))
-    with pytest.raises(MocapInputError, match="missing here: LeftThigh"):
+    with pytest.raises(MocapInputError, match="lacks left_hip, left_knee, left_ankle"):
         kick_features(Recording(skeleton, 0.01, np.zeros((3, 6))))
 
 

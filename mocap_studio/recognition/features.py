@@ -1,10 +1,14 @@
 """The twelve kick features of SPEC §10 (paper eqs. 10–12), per frame, from forward kinematics.
 
-Body axes: x = RightThigh − LeftThigh, y = Hips − Chest, z = x × y. Limb vectors:
-ThighL = LeftThigh − LeftLeg, ShinL = LeftFoot − LeftLeg, ThighR = RightThigh − RightLeg,
-ShinR = RightFoot − RightLeg. A1..A12 are the angles in degrees between ThighL, ThighR, ShinL,
-ShinR (in that order) and x, y, z (in that order): A1 = ∠(ThighL, x), A2 = ∠(ThighL, y), …,
-A12 = ∠(ShinR, z).
+Written with the suit's names in the paper and the SPEC, computed here on body roles
+(:mod:`.roles`), so any producer's skeleton gives the same twelve angles: LeftThigh is the role
+``left_hip`` (the point where the left thigh begins), LeftLeg ``left_knee``, LeftFoot
+``left_ankle``, Hips ``hips`` and Chest ``chest``.
+
+Body axes: x = right_hip − left_hip, y = hips − chest, z = x × y. Limb vectors:
+ThighL = left_hip − left_knee, ShinL = left_ankle − left_knee, ThighR = right_hip − right_knee,
+ShinR = right_ankle − right_knee. A1..A12 are the angles in degrees between ThighL, ThighR,
+ShinL, ShinR (in that order) and x, y, z (in that order): A1 = ∠(ThighL, x), …, A12 = ∠(ShinR, z).
 
 Every vector is a difference of two world positions and the axes are built from the body itself,
 so the features do not change when the whole body is moved or turned: a rotation of the joint
@@ -17,12 +21,19 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..core.errors import MocapInputError
 from ..core.kinematics import forward_kinematics
 from ..core.recording import Recording
 from ..core.skeleton import ROTATION_SUFFIXES, Skeleton
+from .roles import RoleMap, RoleOverrides, resolve_roles
 
-FEATURE_JOINTS = ("LeftThigh", "LeftLeg", "LeftFoot", "RightThigh", "RightLeg", "RightFoot", "Hips", "Chest")
+# the paper's joints (SPEC §10) and the roles they are
+PAPER_JOINT_ROLES = {
+    "LeftThigh": "left_hip", "LeftLeg": "left_knee", "LeftFoot": "left_ankle",
+    "RightThigh": "right_hip", "RightLeg": "right_knee", "RightFoot": "right_ankle",
+    "Hips": "hips", "Chest": "chest",
+}  # fmt: skip
+PAPER_ROLES = tuple(PAPER_JOINT_ROLES.values())
+PAPER_PURPOSE = "the paper's kick features"
 LIMBS = ("ThighL", "ThighR", "ShinL", "ShinR")
 AXES = ("x", "y", "z")
 FEATURE_NAMES = tuple(f"A{i + 1}" for i in range(len(LIMBS) * len(AXES)))
@@ -31,20 +42,6 @@ FEATURE_LABELS = tuple(
     for name, (limb, axis) in zip(FEATURE_NAMES, ((l, a) for l in LIMBS for a in AXES))
 )
 FEATURE_COUNT = len(FEATURE_NAMES)
-
-
-def missing_feature_joints(skeleton: Skeleton) -> list[str]:
-    names = set(skeleton.joint_names)
-    return [j for j in FEATURE_JOINTS if j not in names]
-
-
-def require_feature_joints(skeleton: Skeleton, source=None) -> None:
-    missing = missing_feature_joints(skeleton)
-    if missing:
-        raise MocapInputError(
-            f"the kick features need the joints {', '.join(FEATURE_JOINTS)}; missing here: {', '.join(missing)}",
-            source,
-        )
 
 
 def vector_angles(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -58,52 +55,73 @@ def vector_angles(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.degrees(np.arctan2(cross, dot))
 
 
-def features_from_positions(positions: dict[str, np.ndarray]) -> np.ndarray:
-    """(F, 12) from world positions (F, 3) of the eight feature joints, keyed by joint name."""
-    p = positions
-    x = p["RightThigh"] - p["LeftThigh"]
-    y = p["Hips"] - p["Chest"]
+def angles_from_points(p: dict[str, np.ndarray]) -> np.ndarray:
+    """(F, 12) from world positions (F, 3) of the eight paper roles, keyed by role."""
+    x = p["right_hip"] - p["left_hip"]
+    y = p["hips"] - p["chest"]
     z = np.cross(x, y)
     limbs = (
-        p["LeftThigh"] - p["LeftLeg"],  # ThighL
-        p["RightThigh"] - p["RightLeg"],  # ThighR
-        p["LeftFoot"] - p["LeftLeg"],  # ShinL
-        p["RightFoot"] - p["RightLeg"],  # ShinR
+        p["left_hip"] - p["left_knee"],  # ThighL
+        p["right_hip"] - p["right_knee"],  # ThighR
+        p["left_ankle"] - p["left_knee"],  # ShinL
+        p["right_ankle"] - p["right_knee"],  # ShinR
     )
     return np.stack([vector_angles(limb, axis) for limb in limbs for axis in (x, y, z)], axis=-1)
 
 
-def kick_features(recording: Recording) -> np.ndarray:
-    """The twelve angles A1..A12 per frame of a recording or template, (frames, 12), degrees."""
-    skeleton = recording.skeleton
-    require_feature_joints(skeleton, recording.source)
-    pose = forward_kinematics(skeleton, recording.motion)
-    index = {name: i for i, name in enumerate(pose.names)}
-    positions = {name: pose.positions[:, index[name]] for name in FEATURE_JOINTS}
-    return features_from_positions(positions)
+def features_from_positions(positions: dict[str, np.ndarray]) -> np.ndarray:
+    """(F, 12) from world positions keyed by the paper's joint names (LeftThigh, …, Chest)."""
+    return angles_from_points({PAPER_JOINT_ROLES[name]: value for name, value in positions.items()})
 
 
-def feature_channels(skeleton: Skeleton) -> list[str]:
-    """The rotation channels that can change the features, in skeleton order.
+def role_points(recording: Recording, roles: RoleMap, wanted=None) -> dict[str, np.ndarray]:
+    """World positions (F, 3) of the roles (all resolved ones by default), by forward kinematics."""
+    wanted = [r for r in (wanted or roles.joints) if r in roles.joints]
+    pose = forward_kinematics(recording.skeleton, recording.motion)
+    index = {name: i for i, name in enumerate(pose.names[: pose.joint_count])}
+    return {role: pose.positions[:, index[roles.joints[role]]] for role in wanted}
 
-    A point's position depends on the rotations of its strict ancestors. The rotation of the
-    lowest common ancestor of all eight points turns them all rigidly about it, which leaves
-    every angle unchanged, so it and the joints above it are left out.
+
+def kick_features(recording: Recording, roles: RoleMap | RoleOverrides | None = None) -> np.ndarray:
+    """The twelve angles A1..A12 per frame of a recording or template, (frames, 12), degrees.
+
+    ``roles``: the skeleton's roles, or a user's overrides to resolve them with (default: the
+    built-in namings).
     """
-    require_feature_joints(skeleton)
+    if not isinstance(roles, RoleMap):
+        roles = resolve_roles(recording.skeleton, roles, recording.source)
+    roles.require(PAPER_ROLES, PAPER_PURPOSE, recording.source)
+    return angles_from_points(role_points(recording, roles, PAPER_ROLES))
+
+
+def driving_channels(skeleton: Skeleton, joints, *, rigid_invariant: bool) -> list[str]:
+    """The rotation channels that can move the points of ``joints``, in skeleton order.
+
+    A point's position depends on the rotations of its strict ancestors. When the features do
+    not change under a rigid motion of the body (``rigid_invariant``), the rotation of the lowest
+    common ancestor of all the points turns them all rigidly about it, so it and the joints
+    above it are left out.
+    """
     lineages = []  # each point's joint and all its ancestors
-    for name in FEATURE_JOINTS:
+    for name in joints:
         lineage, i = set(), skeleton.joint_index(name)
         while i >= 0:
             lineage.add(i)
             i = skeleton.joints[i].parent
         lineages.append(lineage)
-    common_ancestors = set.intersection(*lineages)  # the lowest common ancestor and those above it
-    strict_ancestors = set().union(*(lineage - {skeleton.joint_index(n)} for lineage, n in zip(lineages, FEATURE_JOINTS)))
-    needed = strict_ancestors - common_ancestors
+    needed = set().union(*(lineage - {skeleton.joint_index(n)} for lineage, n in zip(lineages, joints)))
+    if rigid_invariant:
+        needed -= set.intersection(*lineages)  # the lowest common ancestor and those above it
     return [
         f"{skeleton.joints[i].name}.{c}"
         for i in sorted(needed)
         for c in skeleton.joints[i].channels
         if c in ROTATION_SUFFIXES
     ]
+
+
+def feature_channels(skeleton: Skeleton, roles: RoleMap | None = None) -> list[str]:
+    """The rotation channels that can change the twelve angles, in skeleton order."""
+    roles = roles if roles is not None else resolve_roles(skeleton)
+    roles.require(PAPER_ROLES, PAPER_PURPOSE)
+    return driving_channels(skeleton, roles.key(PAPER_ROLES), rigid_invariant=True)
