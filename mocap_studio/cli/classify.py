@@ -1,51 +1,67 @@
-"""`mocap-studio classify --train PATH [--test PATH | --loo] [--method la|na] [--classes REGEX] [--json]`."""
+"""`mocap-studio classify --train PATH (--loo | --loso | --test PATH) [--features …] [--templates …] …`."""
 
 from __future__ import annotations
 
 import json
 import sys
+from dataclasses import replace
 
 from ..core.errors import MocapInputError
-from ..core.methods import METHODS
 from ..recognition.classifier import (
-    FEATURE_MODES,
+    FEATURE_SETS,
+    TEMPLATE_METHODS,
+    TEMPLATE_MODES,
     ClassifierOptions,
-    Evaluation,
     TemplateCache,
     cross_set,
     leave_one_out,
+    leave_one_set_out,
     load_labelled_set,
+    read_roles_file,
 )
-from ..recognition.report import confusion_table
+from ..recognition.report import text_report
+from ..recognition.selection import choose_options, default_candidates
+
+FEATURE_HELP = (
+    "paper: the paper's twelve leg angles (default); improved: those smoothed, centred and with their rates; "
+    "legs: trunk, thigh and shin directions in the pelvis's heading frame; body: the whole body's directions "
+    "and the pelvis's travel (for techniques that are not kicks); auto: chosen on --train alone by "
+    "leave-one-(set-)out"
+)
 
 
 def add_arguments(parser):
     parser.add_argument("--train", required=True, metavar="PATH", help="folder whose technique groups are the classes")
     protocol = parser.add_mutually_exclusive_group(required=True)
     protocol.add_argument("--loo", action="store_true", help="leave-one-out within --train")
-    protocol.add_argument("--test", metavar="PATH", help="classify every recording there whose group name is a class")
-    parser.add_argument("--method", choices=METHODS, default="la", help="averaging that makes the templates (default la)")
-    parser.add_argument("--classes", metavar="REGEX", default="", help="only groups whose folder name matches (re.search)")
+    protocol.add_argument("--loso", action="store_true", help="leave-one-set-out within --train (see --sets)")
+    protocol.add_argument("--test", metavar="PATH", help="classify every recording there with the templates of --train")
+    parser.add_argument("--method", choices=TEMPLATE_METHODS, default="la", help="averaging that makes the templates (default la)")
+    parser.add_argument("--features", choices=tuple(FEATURE_SETS) + ("auto",), default="paper", help=FEATURE_HELP)
     parser.add_argument(
-        "--features", choices=tuple(FEATURE_MODES), default="paper",
-        help="paper: the twelve angles as in the paper (default); improved: smoothed, centred angles plus their rates of change",
+        "--templates", choices=TEMPLATE_MODES,
+        help="class: one template per class; set: one per class and set, nearest wins (default); "
+        "knn: no averaging, the --k nearest training recordings vote",
     )  # fmt: skip
+    parser.add_argument("--k", type=int, default=1, metavar="N", help="neighbours that vote with --templates knn (default 1)")
+    parser.add_argument(
+        "--sets", metavar="folder|none|REGEX", default="folder",
+        help="what a recording's set is: the folders above its group (default), none, or the first group of a "
+        r"regular expression searched in its path, e.g. '_([a-z-]+)_\d+\.bvh$' for Bandai Namco's styles",
+    )  # fmt: skip
+    parser.add_argument("--roles", metavar="FILE", help='JSON naming body roles: {"roles": {"left_knee": "JointName", ...}}')
+    parser.add_argument("--classes", metavar="REGEX", default="", help="only groups whose folder name matches (re.search)")
     parser.add_argument("--window", type=int, metavar="FRAMES", help="Sakoe–Chiba band of the classifier's DTW")
     parser.add_argument("--json", action="store_true", help="print JSON instead of the table")
 
 
 def options_from_args(args) -> ClassifierOptions:
-    base = FEATURE_MODES[args.features]
     if args.window is not None and args.window < 0:
         raise MocapInputError(f"--window must be ≥ 0, got {args.window}")
-    return ClassifierOptions(
-        method=args.method,
-        smoothing=base.smoothing,
-        centred=base.centred,
-        velocity_weight=base.velocity_weight,
-        velocity_smoothing=base.velocity_smoothing,
-        window=args.window,
-    )
+    if args.k < 1:
+        raise MocapInputError(f"--k must be ≥ 1, got {args.k}")
+    base = FEATURE_SETS["paper" if args.features == "auto" else args.features]
+    return replace(base, method=args.method, templates=args.templates or "set", k=args.k, window=args.window)
 
 
 def _progress_printer():
@@ -59,36 +75,37 @@ def _progress_printer():
     return show
 
 
+def _chosen_options(args, train, options, cache):
+    """--features auto: the feature set (and template mode, unless given) chosen on --train."""
+    modes = (args.templates,) if args.templates else ("set", "knn")
+    candidates = {
+        name: replace(o, k=options.k, window=options.window) for name, o in default_candidates(args.method, modes).items()
+    }
+    selection = choose_options(train, candidates, cache=cache)
+    return selection.options, selection
+
+
 def run(args) -> int:
     options = options_from_args(args)
-    train = load_labelled_set(args.train, args.classes)
+    roles = read_roles_file(args.roles) if args.roles else None
+    train = load_labelled_set(args.train, args.classes, roles=roles, sets=args.sets)
     cache = TemplateCache()
+    selection = None
+    if args.features == "auto":
+        options, selection = _chosen_options(args, train, options, cache)
+    steps = {"cache": cache, "progress": _progress_printer()}
     if args.loo:
-        evaluation = leave_one_out(train, options, cache=cache, progress=_progress_printer())
+        evaluation = leave_one_out(train, options, **steps)
+    elif args.loso:
+        evaluation = leave_one_set_out(train, options, **steps)
     else:
-        test = load_labelled_set(args.test, args.classes)
-        evaluation = cross_set(train, test, options, cache=cache, progress=_progress_printer())
-    print(json.dumps(evaluation.to_json(), indent=2) if args.json else text_report(evaluation))
+        test = load_labelled_set(args.test, args.classes, roles=roles, sets=args.sets)
+        evaluation = cross_set(train, test, options, **steps)
+    if args.json:
+        data = evaluation.to_json()
+        if selection is not None:
+            data["selection"] = {"protocol": selection.protocol, "chosen": selection.chosen, "candidates": selection.table}
+        print(json.dumps(data, indent=2))
+    else:
+        print(text_report(evaluation) + ("\n\n" + selection.describe() if selection is not None else ""))
     return 0
-
-
-def text_report(evaluation: Evaluation) -> str:
-    if evaluation.protocol == "loo":
-        title = f"Leave-one-out within {evaluation.train}"
-    else:
-        title = f"Templates from {evaluation.train} classify {evaluation.test}"
-    lines = [
-        title,
-        f"  {evaluation.options.describe()}; {len(evaluation.items)} recordings, "
-        f"{sum(i.correct for i in evaluation.items)} correct: accuracy {100 * evaluation.accuracy:.1f}%",
-        "  rows: true class; columns: assigned class",
-        "",
-        confusion_table(evaluation.classes, evaluation.confusion),
-    ]
-    wrong = [i for i in evaluation.items if not i.correct]
-    if wrong:
-        lines += ["", "Misclassified:"]
-        lines += [f"  {i.file}: {i.true} → {i.predicted}" for i in wrong]
-    if evaluation.skipped:
-        lines += ["", "Not used:"] + [f"  {s}" for s in evaluation.skipped]
-    return "\n".join(lines)
