@@ -22,10 +22,9 @@ import warnings
 
 import numpy as np
 
-from ..core.kinematics import forward_kinematics, joint_rotations
+from ..core.kinematics import axis_rotation, forward_kinematics
 from ..core.recording import Recording
 from ..core.skeleton import POSITION_SUFFIXES, ROTATION_SUFFIXES, Skeleton
-from .features import role_points
 from .heading import HEADING_ROLES, heading_frames, up_axis
 from .roles import RoleMap
 
@@ -56,22 +55,26 @@ def _tait_bryan_order(skeleton: Skeleton, i: int) -> str | None:
     return order if len(order) == 3 and len(set(order)) == 3 else None
 
 
-def _parent_transform(recording: Recording, i: int) -> tuple[np.ndarray, np.ndarray]:
-    """World rotation and position of joint i's parent at frame 0 (its ancestors do not move)."""
+def _local_rotation(recording: Recording, i: int, frames=slice(None)) -> np.ndarray:
+    """(F, 3, 3) rotation of joint i's own channels, composed in file order (SPEC §1)."""
+    joint = recording.skeleton.joints[i]
+    start = recording.skeleton.joint_channel_slices()[i].start
+    motion = recording.motion[frames]
+    rotation = np.broadcast_to(np.eye(3), (len(motion), 3, 3))
+    for k, channel in enumerate(joint.channels):
+        if channel in ROTATION_SUFFIXES:
+            rotation = rotation @ axis_rotation(channel[1].upper(), motion[:, start + k])
+    return rotation
+
+
+def _parent_rotation(recording: Recording, i: int) -> np.ndarray:
+    """World rotation of joint i's parent at frame 0 (its ancestors do not move)."""
     skeleton = recording.skeleton
-    parent = skeleton.joints[i].parent
-    if parent < 0:
-        return np.eye(3), np.zeros(3)
-    first = recording.motion[:1]
-    local = joint_rotations(skeleton, first)
-    chain, j = [], parent
+    rotation, j = np.eye(3), skeleton.joints[i].parent
     while j >= 0:
-        chain.append(j)
+        rotation = _local_rotation(recording, j, slice(0, 1))[0] @ rotation
         j = skeleton.joints[j].parent
-    rotation = np.eye(3)
-    for j in reversed(chain):
-        rotation = rotation @ local[j][0]
-    return rotation, forward_kinematics(skeleton, first).positions[0, parent]
+    return rotation
 
 
 def face_forward(recording: Recording, roles: RoleMap) -> Recording:
@@ -80,33 +83,35 @@ def face_forward(recording: Recording, roles: RoleMap) -> Recording:
     mover = mover_index(recording)
     if mover is None or _tait_bryan_order(recording.skeleton, mover) is None:
         return recording
-    points = role_points(recording, roles, HEADING_ROLES)
+    pose = forward_kinematics(recording.skeleton, recording.motion)
+    index = {name: i for i, name in enumerate(pose.names[: pose.joint_count])}
+    points = {role: pose.positions[:, index[roles.joints[role]]] for role in HEADING_ROLES}
     up = up_axis(points)
-    forward = heading_frames(points, up)[0, 1]
+    forward = heading_frames({role: p[:1] for role, p in points.items()}, up)[0, 1]
     target = canonical_forward(up)
     turn = turn_about(up, float(np.arctan2(np.cross(forward, target) @ up, forward @ target)))
-    return recording.with_motion(_turned_motion(recording, mover, turn, up))
+    return recording.with_motion(_turned_motion(recording, mover, turn, up, pose.positions))
 
 
-def _turned_motion(recording: Recording, mover: int, turn: np.ndarray, up: np.ndarray) -> np.ndarray:
+def _turned_motion(recording: Recording, mover: int, turn: np.ndarray, up: np.ndarray, positions: np.ndarray) -> np.ndarray:
     from scipy.spatial.transform import Rotation  # here: only heading-frame templates need it
 
     skeleton = recording.skeleton
     joint = skeleton.joints[mover]
     cols = skeleton.joint_channel_slices()[mover]
-    parent_rotation, parent_position = _parent_transform(recording, mover)
+    parent_rotation = _parent_rotation(recording, mover)
+    parent = joint.parent
+    parent_position = positions[0, parent] if parent >= 0 else np.zeros(3)
     motion = recording.motion.copy()
-    local = joint_rotations(skeleton, recording.motion)[mover]
-    turned = parent_rotation.T @ turn @ parent_rotation @ local
+    turned = parent_rotation.T @ turn @ parent_rotation @ _local_rotation(recording, mover)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # gimbal lock: scipy picks one of the equal solutions
         angles = Rotation.from_matrix(turned).as_euler(joint.rotation_order, degrees=True)
     angles = np.degrees(np.unwrap(np.radians(angles), axis=0))
     rotation_columns = [cols.start + k for k, c in enumerate(joint.channels) if c in ROTATION_SUFFIXES]
     motion[:, rotation_columns] = angles
-    translation = [c for c in joint.channels if c in POSITION_SUFFIXES]
-    if len(translation) == 3:
-        position = forward_kinematics(skeleton, recording.motion).positions[:, mover]
+    if sum(c in POSITION_SUFFIXES for c in joint.channels) == 3:
+        position = positions[:, mover]
         start = position[0] - (position[0] @ up) * up
         moved = (position - start) @ turn.T
         local_position = (moved - parent_position) @ parent_rotation  # A_Rᵀ·(P' − A_P), row-wise
