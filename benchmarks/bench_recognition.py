@@ -64,6 +64,7 @@ def shorin(method: str) -> None:
     print("\n### Shorin-Ryu kicks across sessions\n")
     print("| train → test | settings | how chosen | accuracy % | median margin |\n|---|---|---|---|---|")
     fixed = feature_set(DEVELOPMENT_CHOICE[0], method=method, templates=DEVELOPMENT_CHOICE[1])
+    selections = []
     for a, b in ((0, 1), (1, 0)):
         train, test = sessions[a], sessions[b]
         selection = choose_options(train, candidates, cache=cache)
@@ -73,7 +74,8 @@ def shorin(method: str) -> None:
         ):
             e = cross_set(train, test, options, cache=cache)
             print(f"| {a + 1} → {b + 1} | {label} | {how} | {pct(e.accuracy)} | {e.margin_summary()['median_correct']:.2f} |")
-        print(f"\n<details><summary>selection on session {a + 1}</summary>\n\n```\n{selection.describe()}\n```\n</details>\n")
+        selections.append(f"session {a + 1}: {selection.describe()}")
+    print("\n```\n" + "\n".join(selections) + "\n```")
     print("\nFor reference only (every setting on the test sessions; not a way to choose one):\n")
     print("| settings | 1 → 2 | 2 → 1 |\n|---|---|---|")
     for name, options in candidates.items():
