@@ -371,3 +371,39 @@ def test_real_sessions_across_improved_beats_the_paper_protocol(real_session1, r
     paper = cross_set(train, test, PAPER_OPTIONS, cache=cache)
     improved = cross_set(train, test, IMPROVED_OPTIONS, cache=cache)
     assert improved.accuracy > paper.accuracy
+
+
+def test_the_template_methods_are_registered_averaging_methods():
+    from mocap_studio.core.methods import METHODS
+    from mocap_studio.recognition.classifier import TEMPLATE_METHODS
+
+    assert set(TEMPLATE_METHODS) <= set(METHODS) and TEMPLATE_METHODS[:2] == ("la", "na")
+
+
+def test_run_recognition_offers_every_protocol_roles_and_sets(two_sessions, tmp_path):
+    from mocap_studio.recognition.classifier import run_recognition
+
+    roles = tmp_path / "roles.json"
+    roles.write_text(json.dumps({"roles": {"chest": "Chest"}}))
+    run = run_recognition(two_sessions, protocol="loso", options=feature_set("body", templates="knn"), roles=roles)
+    assert run.evaluation.protocol == "loso" and run.evaluation.accuracy == 1.0
+    assert str(roles) in run.train.items[0].roles.naming
+    item = run.evaluation.items[0]
+    members = run.template_members(item.file, item.predicted)
+    assert len(members) == 1 and members[0].set != item.set  # the nearest recording, from the other session
+    with pytest.raises(MocapInputError, match="only it, needs a test folder"):
+        run_recognition(two_sessions, protocol="cross-set")
+    with pytest.raises(MocapInputError, match="unknown protocol"):
+        run_recognition(two_sessions, protocol="leave-two-out")
+
+
+def test_a_one_frame_recording_is_not_used_and_said_why(two_sets, tmp_path):
+    import shutil
+
+    root = tmp_path / "train"
+    shutil.copytree(two_sets[0], root)
+    still = read_bvh(root / "knee_bend" / "sample0.bvh")
+    write_bvh(still.with_motion(still.motion[:1]), root / "knee_bend" / "sample0.bvh")
+    evaluation = leave_one_out(load_labelled_set(root), PAPER_OPTIONS)
+    assert len(evaluation.items) == 11
+    assert evaluation.skipped == ["knee_bend/sample0.bvh: 1 frame(s); a movement needs at least 2"]

@@ -66,6 +66,8 @@ class Measured:
     def usable_for(self, base: str) -> str | None:
         """Why this recording cannot give the base's features, or None."""
         spec = BASES[base]
+        if self.recording.frames < 2:
+            return f"{self.recording.frames} frame(s); a movement needs at least 2"
         try:
             self.roles.require(spec.roles, spec.purpose, self.recording.source)
         except MocapInputError as exc:
