@@ -25,9 +25,9 @@ from .heading import BODY_SEGMENTS, LEG_SEGMENTS, heading_frames, pelvis_motion,
 
 # Pelvis travel (leg lengths per second) beside unit vectors: a walk is 1–2 leg lengths a second,
 # and ×4 lets the direction of travel (forward, back, sideways) outweigh how the arms swing in
-# this or that style (chosen on Bandai Namco's ten actions: ×0 gives 62%, ×1 77%, ×4 80% with
-# 1-nearest recording). Turning is a rate of change like the posture rates: ×0.2 per second is
-# the ×6 per frame those get at 30 frames a second.
+# this or that style (chosen on Bandai Namco's ten actions, leave-one-style-out with the nearest
+# recording and directions alone: ×0 62%, ×1 77%, ×4 80%). Turning is a rate of change like the
+# posture rates: ×0.2 per second is the ×6 per frame those get at 30 frames a second.
 TRAVEL_WEIGHT = 4.0
 TURNING_WEIGHT = 0.2
 MOTION_WEIGHTS = np.array([TRAVEL_WEIGHT] * 3 + [TURNING_WEIGHT])
