@@ -170,8 +170,9 @@ def load_labelled_set(
     except re.error as exc:
         raise MocapInputError(f"--classes is not a valid regular expression: {exc}") from None
     name_set = set_namer(sets)
-    items, skipped, role_maps = [], [], {}
-    for group in scan_dataset(root).groups:
+    dataset = scan_dataset(root)
+    items, skipped, role_maps = [], [e.describe() for e in dataset.skipped], {}
+    for group in dataset.groups:
         if not pattern.search(group.name):
             continue
         skipped += [e.describe() for e in group.errors]
