@@ -269,3 +269,24 @@ def test_frame_time_round_trips_exactly(frame_time):
     rec = parse_bvh(VALID.replace("Frame Time: 0.02", f"Frame Time: {frame_time!r}"))
     assert rec.frame_time == frame_time
     assert parse_bvh(format_bvh(rec)).frame_time == frame_time
+
+
+def test_a_skeleton_listed_breadth_first_round_trips(tmp_path):
+    # Root, A, B, A1: A1 (child of A) comes after A's sibling B, so the file, written depth first
+    # (Root, A, A1, B), must write the motion columns in that order too
+    from mocap_studio.core.recording import Recording
+    from mocap_studio.core.skeleton import Joint, Skeleton
+
+    joints = (
+        Joint("Root", -1, (0.0, 0.0, 0.0), ("Dx", "Dy", "Dz", "Rz", "Ry", "Rx")),
+        Joint("A", 0, (1.0, 0.0, 0.0), ("Rz", "Ry", "Rx")),
+        Joint("B", 0, (-1.0, 0.0, 0.0), ("Rz", "Ry", "Rx")),
+        Joint("A1", 1, (1.0, 0.0, 0.0), ("Rz", "Ry", "Rx"), ((0.5, 0.0, 0.0),)),
+    )
+    motion = np.arange(2 * 15, dtype=float).reshape(2, 15)
+    recording = Recording(Skeleton(joints), 0.01, motion)
+    write_bvh(recording, tmp_path / "bf.bvh")
+    back = read_bvh(tmp_path / "bf.bvh")
+    assert back.skeleton.joint_names == ["Root", "A", "A1", "B"]
+    for name in recording.channel_names:
+        np.testing.assert_array_equal(back.channel(name), recording.channel(name), err_msg=name)

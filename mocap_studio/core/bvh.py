@@ -153,7 +153,8 @@ def _non_numeric(rows, numbers, where) -> BvhError:
 
 def format_bvh(recording: Recording, precision: int = 6) -> str:
     """The BVH text of a recording: tabs for indentation, one frame a line."""
-    out = ["HIERARCHY", *_hierarchy_lines(recording.skeleton)]
+    lines, order = _hierarchy_lines(recording.skeleton)
+    out = ["HIERARCHY", *lines]
     out.append("MOTION")
     out.append(f"Frames: {recording.frames}")
     out.append(f"Frame Time: {_fmt_exact(recording.frame_time)}")
@@ -161,8 +162,15 @@ def format_bvh(recording: Recording, precision: int = 6) -> str:
     buffer.write("\n".join(out))
     buffer.write("\n")
     if recording.frames and recording.motion.shape[1]:
-        np.savetxt(buffer, recording.motion, fmt=f"%.{precision}f", delimiter=" ")
+        np.savetxt(buffer, recording.motion[:, _file_columns(recording.skeleton, order)], fmt=f"%.{precision}f", delimiter=" ")
     return buffer.getvalue()
+
+
+def _file_columns(skeleton: Skeleton, order: list[int]) -> np.ndarray:
+    """Motion columns in the order the hierarchy is written (depth first): a skeleton built in
+    code may list a joint's sibling before its children, and a reader expects the file's order."""
+    slices = skeleton.joint_channel_slices()
+    return np.concatenate([np.arange(slices[i].start, slices[i].stop) for i in order] or [np.arange(0)]).astype(np.int64)
 
 
 # Deeper blocks are written at this indentation: readers ignore it, and a pathological chain of
@@ -170,13 +178,15 @@ def format_bvh(recording: Recording, precision: int = 6) -> str:
 _MAX_INDENT = 64
 
 
-def _hierarchy_lines(skeleton: Skeleton) -> list[str]:
-    """Pre-order walk with an explicit stack (a recursive one fails on a 1000-joint-deep chain)."""
+def _hierarchy_lines(skeleton: Skeleton) -> tuple[list[str], list[int]]:
+    """The lines and the joints in the order they are written: a pre-order walk with an explicit
+    stack (a recursive one fails on a 1000-joint-deep chain)."""
     children: dict[int, list[int]] = {i: [] for i in range(len(skeleton.joints))}
     for i, joint in enumerate(skeleton.joints):
         if joint.parent >= 0:
             children[joint.parent].append(i)
     out: list[str] = []
+    order: list[int] = []
     stack: list[tuple[int, int, bool]] = [(0, 0, False)]  # (joint, depth, its children are written)
     while stack:
         index, depth, closing = stack.pop()
@@ -188,6 +198,7 @@ def _hierarchy_lines(skeleton: Skeleton) -> list[str]:
                 out += [f"{inner}End Site", f"{inner}{{", f"{inner}\tOFFSET {_fmt_offset(site)}", f"{inner}}}"]
             out.append(f"{pad}}}")
             continue
+        order.append(index)
         out.append(f"{pad}{'ROOT' if joint.parent < 0 else 'JOINT'} {joint.name}")
         out.append(f"{pad}{{")
         # offsets keep every digit they were read with (1.87007e-05 must not become 1.9e-05)
@@ -196,7 +207,7 @@ def _hierarchy_lines(skeleton: Skeleton) -> list[str]:
             out.append(f"{inner}CHANNELS {len(joint.channels)} {' '.join(SHORT_TO_BVH[c] for c in joint.channels)}")
         stack.append((index, depth, True))
         stack.extend((child, depth + 1, False) for child in reversed(children[index]))
-    return out
+    return out, order
 
 
 def _fmt_offset(values) -> str:
