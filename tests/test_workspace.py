@@ -13,7 +13,8 @@ from mocap_studio.core import engine
 from mocap_studio.core.edits import FlagEdit, LcacEdit, apply_edit, default_companion
 from mocap_studio.core.group_input import GroupInput
 from mocap_studio.core.parameters import AveragingParameters
-from mocap_studio.review.session import SESSION_FILENAME, load_session
+from mocap_studio.review.session import SESSION_FILENAME
+from mocap_studio.review.session_reader import load_session
 from mocap_studio.review.workspace import (
     GROUP_CHANGED,
     GroupState,

@@ -465,8 +465,9 @@ class MainWindow(QMainWindow):
     def closeEvent(self, event):
         self.notes_pane.flush()
         self.save_layout()
-        if self.workspace.session is not None:
+        if self.workspace.session is not None and not self.workspace.read_only:
             self.guarded(self.workspace.save_session)
+        self.workspace.close_session()  # the lock: another window may edit the dataset now
         # the worker threads must stop before the widgets go, or Qt aborts the process
         for view in (self.viewer, self.recognition_view, self.compare_view):
             if view is not None:

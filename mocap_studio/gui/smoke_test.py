@@ -183,7 +183,7 @@ def _play(window, group: str) -> None:
 
 
 def _save_session(window, group: str, channel: str) -> None:
-    from ..review.session import load_session
+    from ..review.session_reader import load_session
 
     workspace = window.workspace
     workspace.set_note("smoke test: LCAC applied, undone and redone")

@@ -38,9 +38,10 @@ from ..core.parameters import AveragingParameters
 from ..core.results import FlagChoice, GroupResult
 from . import dataset_metrics, export
 from .averaging_jobs import AveragingJob, describe_exception, result_key, run_job
-from .session import REVIEW_STATUSES, Session, open_session
+from .session import REVIEW_STATUSES, Session
 from .tree import TreeNode, build_tree
 from .view_state import ReviewView
+from .workspace_session import READ_ONLY_CHANGED, SESSION_NOTICE, WorkspaceSession
 
 Observer = Callable[..., None]
 
@@ -52,8 +53,9 @@ REVIEW_CHANGED = "review_changed"  # (group) status or note
 PROGRESS = "progress"  # (group, done, total, message)
 LOG = "log"  # (level, message)
 SESSION_SAVED = "session_saved"  # (path)
+# and from workspace_session.py: SESSION_NOTICE (level, message), READ_ONLY_CHANGED (reason)
 
-__all__ = ["AveragingJob", "GroupState", "TreeNode", "Workspace", "describe_exception"]
+__all__ = ["READ_ONLY_CHANGED", "SESSION_NOTICE", "AveragingJob", "GroupState", "TreeNode", "Workspace", "describe_exception"]
 
 
 class GroupState(str, Enum):
@@ -65,12 +67,13 @@ class GroupState(str, Enum):
     ERROR = "error"
 
 
-class Workspace:
+class Workspace(WorkspaceSession):
     def __init__(self):
         self._observers: list[Observer] = []
         self.dataset: Dataset | None = None
         self.tree: TreeNode | None = None
         self.session: Session | None = None
+        self.session_notices = []  # what the window should show about the session (workspace_session)
         self.autosave = True
         self._results: dict[tuple[str, tuple], GroupResult] = {}
         self._running: set[str] = set()
@@ -106,7 +109,7 @@ class Workspace:
     def open_dataset(self, path: str | Path) -> Dataset:
         path = Path(path).expanduser()
         dataset = scan_dataset(path)
-        session, problem = open_session(path)
+        session = self._open_session(dataset)
         self.dataset = dataset
         self.tree = build_tree(dataset)
         self.session = session
@@ -124,10 +127,7 @@ class Workspace:
                 self.log(warning, "warning")
         if broken:
             self.log(f"{broken} file(s) could not be used; they are listed in the tree", "warning")
-        if problem:
-            self.log(f"the saved session could not be read and was left untouched: {problem}", "error")
-        elif session.path is not None:
-            self.log(f"restored the review session from {session.path}")
+        self._report_session()
         self._emit(DATASET_OPENED, dataset=dataset)
         self.view.open(self.group_paths(), session.ui, self._save)
         return dataset
@@ -149,6 +149,7 @@ class Workspace:
         session = self._require_session()
         if parameters == session.parameters:
             return
+        self._require_writable()
         session.parameters = parameters
         for review in session.groups.values():
             review.history.undone.clear()  # undone edits belong to the results of the old parameters
@@ -291,7 +292,7 @@ class Workspace:
         """Make edits on the group, one undoable step each: applied to its current result (an
         error when one cannot be) and kept in the session."""
         group_path = group_path or self.current_group
-        history = self._require_session().review(group_path).history
+        history = self._require_writable().review(group_path).history
         try:
             for edit in edits:
                 result = self.result(group_path)
@@ -308,6 +309,7 @@ class Workspace:
     def undo_edit(self, edit: Edit | None = None, group_path: str | None = None) -> Edit | None:
         """Undo one edit (the last one when None); the group's result is rebuilt without it."""
         group_path = group_path or self.current_group
+        self._require_writable()
         result = self._require_result(group_path)
         if edit is None:
             made = [r.edit for r in result.applied if not r.automatic]
@@ -324,6 +326,7 @@ class Workspace:
     def redo(self, group_path: str | None = None) -> Edit | None:
         """Make the last undone edit again."""
         group_path = group_path or self.current_group
+        self._require_writable()
         self._require_result(group_path)
         edit = self.history(group_path).redo()
         if edit is None:
@@ -398,6 +401,7 @@ class Workspace:
         review = self._require_session().review(group_path)
         if review.status == status:
             return
+        self._require_writable()
         review.status = status
         self._save()
         self.log(f"{group_path}: marked {status}")
@@ -412,6 +416,7 @@ class Workspace:
         review = self._require_session().review(group_path)
         if review.note == text:
             return
+        self._require_writable()
         review.note = text
         self._save()
         self._emit(REVIEW_CHANGED, group=group_path)
@@ -445,17 +450,3 @@ class Workspace:
         self.log(f"{group_path}: wrote the report {path}")
         return path
 
-    # ----------------------------------------------------------------- session
-    def _save(self) -> None:
-        if self.autosave and self.session is not None:
-            self.save_session()
-
-    def save_session(self, path: str | Path | None = None) -> Path:
-        session = self._require_session()
-        try:
-            saved = session.save(path)
-        except OSError as exc:
-            self.log(f"could not save the session: {exc}", "error")
-            raise MocapInputError(f"could not save the session: {exc.strerror or exc}", path or session.path) from None
-        self._emit(SESSION_SAVED, path=saved)
-        return saved

@@ -1,0 +1,128 @@
+"""The workspace's side of the session: open it safely, autosave it, say what happened.
+
+The rules (where the file lives, the lock, broken and stale copies, merging) are
+``session_store``'s; this part of the :class:`~mocap_studio.review.workspace.Workspace` turns
+what the store did into log lines and events, keeps a read-only window from taking edits it
+could not save, and brings the other window's changes into the results a merge touched.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..core.dataset import Dataset
+from ..core.errors import MocapInputError, printable
+from .session import Session
+from .session_places import dataset_fingerprint
+from .session_store import Notice, SessionStore
+
+# events (the keyword data in brackets), besides those of workspace.py
+SESSION_NOTICE = "session_notice"  # (level, message): what the window should show, not only log
+READ_ONLY_CHANGED = "read_only_changed"  # (reason): None once the window may edit
+
+
+class WorkspaceSession:
+    """Mixin of Workspace: needs ``_emit``, ``log``, ``session``, ``dataset``, ``autosave``."""
+
+    _store: SessionStore | None = None
+    session: Session | None
+    session_notices: list[Notice]
+
+    @property
+    def read_only(self) -> str | None:
+        """Why this window may not change the session (another window has it), or None."""
+        return self._store.read_only if self._store is not None else None
+
+    def _open_session(self, dataset: Dataset) -> Session:
+        self.close_session()
+        self._store = SessionStore(Path(dataset.root).resolve(), dataset_fingerprint(dataset))
+        self.session_notices = []
+        return self._store.open()
+
+    def _report_session(self) -> None:
+        """The store's notices go to the log; warnings and errors also to the window."""
+        for notice in self._store.take_notices():
+            self.log(notice.message, notice.level)
+            if notice.level != "info":
+                self.session_notices.append(notice)
+                self._emit("session_notice", level=notice.level, message=notice.message)
+
+    def _require_writable(self) -> Session:
+        session = self._require_session()
+        if self.read_only:
+            raise MocapInputError(self.read_only)
+        return session
+
+    def _save(self) -> None:
+        if self.autosave and self.session is not None and not self.read_only:
+            self.save_session()
+
+    def save_session(self, path: str | Path | None = None) -> Path:
+        """Save now: to the dataset's own place, or (``path``) a copy elsewhere, after which the
+        autosave goes on in the dataset's place (so reopening the dataset finds every edit)."""
+        session = self._require_session()
+        if path is not None:
+            return self._save_copy(session, Path(path))
+        try:
+            saved = self._store.save(session)
+        except OSError as exc:
+            message = f"could not save the session: {printable(exc.strerror or str(exc))}"
+            self.log(f"{message}; the edits stay in this window and are saved with the next save that works", "error")
+            raise MocapInputError(message, getattr(exc, "filename", None) or session.path) from None
+        finally:
+            self._report_session()
+            self._take_merged_changes()
+        self._emit("session_saved", path=saved)
+        return saved
+
+    def _save_copy(self, session: Session, path: Path) -> Path:
+        try:
+            saved = session.save(path)
+        except OSError as exc:
+            raise MocapInputError(f"could not save the session: {exc.strerror or exc}", path) from None
+        self.log(f"saved a copy of the session as {printable(saved)}")
+        return saved
+
+    def _take_merged_changes(self) -> None:
+        changes = self._store.take_changes()
+        for group_path in changes.groups:
+            result = self.result(group_path)
+            if result is not None:
+                self._replay(group_path, result)
+            self._emit("review_changed", group=group_path)
+            self._emit("group_changed", group=group_path)
+        if changes.parameters:
+            self._emit("parameters_changed", parameters=self.session.parameters)
+            for group_path in self.group_paths():
+                self._emit("group_changed", group=group_path)
+
+    def take_over(self) -> bool:
+        """In a read-only window, once the other window closed: open the session for editing
+        (read again from disk, so the other window's last edits are there). True on success."""
+        if self.dataset is None or not self.read_only:
+            return not self.read_only
+        store = SessionStore(self._store.root, self._store.fingerprint)
+        session = store.open()
+        if store.read_only:
+            store.close()
+            self.log(store.read_only, "warning")
+            return False
+        self._store.close()
+        self._store, self.session = store, session
+        self.session_notices = []
+        self._report_session()
+        for group_path in self.group_paths():
+            result = self.result(group_path)
+            if result is not None:
+                self._replay(group_path, result)
+            self._emit("review_changed", group=group_path)
+            self._emit("group_changed", group=group_path)
+        self._emit("parameters_changed", parameters=session.parameters)
+        self._emit(READ_ONLY_CHANGED, reason=None)
+        return True
+
+    def close_session(self) -> None:
+        """Let go of the dataset's session (the lock): on closing the window or opening another."""
+        if self._store is not None:
+            self._store.close()
+            self._store = None
