@@ -236,7 +236,6 @@ def test_average_report_root_of_a_non_utf8_dataset_is_valid_unicode(tmp_path):
     report["root"].encode("utf-8")
 
 
-@pytest.mark.xfail(strict=True, reason="cli/compare.py sets template_name = str(args.template): needs printable()")
 def test_compare_non_utf8_file_names(tmp_path):
     root = _non_utf8_dataset(tmp_path)
     group = root / "caf\udce9 kick"
@@ -246,8 +245,6 @@ def test_compare_non_utf8_file_names(tmp_path):
     assert proc.returncode == 0 and "Traceback" not in proc.stderr
 
 
-@pytest.mark.xfail(strict=True, reason="review/workspace.build_tree names nodes dataset.root.name and file.name "
-                   "raw: needs printable() (Qt cannot show lone surrogates)")
 def test_review_tree_names_of_a_non_utf8_dataset_are_valid_unicode(tmp_path):
     from mocap_studio.review.workspace import build_tree
 
@@ -257,9 +254,21 @@ def test_review_tree_names_of_a_non_utf8_dataset_are_valid_unicode(tmp_path):
         node.path.encode("utf-8")
 
 
-@pytest.mark.xfail(strict=True, reason="cli/info.py's text output does not print Dataset.skipped (--json does)")
 def test_info_text_lists_the_folders_not_scanned(tmp_path):
     write(tmp_path / "punch" / "p0.bvh", VALID)
     (tmp_path / "punch" / "again").symlink_to(tmp_path / "punch", target_is_directory=True)
     proc = subprocess.run([sys.executable, "-m", "mocap_studio", "info", str(tmp_path)], capture_output=True, text=True)
     assert proc.returncode == 0 and "punch/again" in proc.stdout
+
+
+def test_review_tree_lists_the_folders_not_scanned(tmp_path):
+    from mocap_studio.review.tree import build_tree
+
+    write(tmp_path / "punch" / "p0.bvh", VALID)
+    (tmp_path / "punch" / "again").symlink_to(tmp_path / "punch", target_is_directory=True)
+    (tmp_path / "alias").symlink_to(tmp_path / "punch", target_is_directory=True)
+    tree = build_tree(scan_dataset(tmp_path))
+    skipped = {n.path: n for n in tree.walk() if n.kind == "skipped"}
+    assert set(skipped) == {"alias", "punch/again"}
+    assert skipped["punch/again"] in next(n for n in tree.walk() if n.kind == "group").children
+    assert skipped["alias"] in tree.children and "already scanned" in skipped["alias"].errors[0]

@@ -6,7 +6,7 @@ import json
 from pathlib import Path
 
 from ..core.bvh import read_bvh
-from ..core.errors import MocapInputError
+from ..core.errors import MocapInputError, printable
 from ..recognition.compare import DEFAULT_MOMENTS, JOINT_SETS, Comparison, compare_recordings
 
 
@@ -28,8 +28,8 @@ def run(args) -> int:
     template = read_bvh(args.template)
     recording = read_bvh(args.recording)
     comparison = compare_recordings(template, recording, moments=args.moments, joints=args.joints)
-    comparison.template_name = str(args.template)
-    comparison.recording_name = str(args.recording)
+    comparison.template_name = printable(args.template)
+    comparison.recording_name = printable(args.recording)
     print(json.dumps(comparison.to_json(), indent=2) if args.json else text_report(comparison))
     return 0
 

@@ -51,4 +51,5 @@ def _folder_text(s: dict) -> str:
             f"    error: {e['file']}{'' if e['line'] is None else ':' + str(e['line'])}: {e['message']}"
             for e in g["errors"]
         ]
+    lines += [f"  not scanned: {k['file']}: {k['message']}" for k in s["skipped"]]
     return "\n".join(lines)

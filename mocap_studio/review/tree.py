@@ -1,17 +1,23 @@
-"""The technique tree of a dataset: folders, groups, their recordings and the files that broke."""
+"""The technique tree of a dataset: folders, groups, their recordings, the files that broke and
+the folders not scanned (a link back to a folder already scanned, a folder that cannot be listed).
+
+Every name and path is valid Unicode (``errors.printable``): a file name that is not UTF-8 is
+shown with its bytes as ``\\xNN``, which any label can take.
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
 from ..core.dataset import Dataset
+from ..core.errors import printable
 
 
 @dataclass
 class TreeNode:
     """One row of the technique tree."""
 
-    kind: str  # "dataset" | "folder" | "group" | "recording" | "broken"
+    kind: str  # "dataset" | "folder" | "group" | "recording" | "broken" | "skipped" (a folder not scanned)
     name: str
     path: str  # dataset-relative: folder or group path, or file path for recordings
     children: list["TreeNode"] = field(default_factory=list)
@@ -40,8 +46,9 @@ class TreeNode:
 
 def build_tree(dataset: Dataset) -> TreeNode:
     """Dataset → folders → technique groups → recordings; unreadable files stay in as "broken"."""
-    root = TreeNode(kind="dataset", name=dataset.root.name or str(dataset.root), path=".")
+    root = TreeNode(kind="dataset", name=printable(dataset.root.name or str(dataset.root)), path=".")
     folders: dict[str, TreeNode] = {".": root}
+    group_nodes: dict[str, TreeNode] = {}
     for group in dataset.groups:
         parts = [] if group.path == "." else group.path.split("/")
         parent = root
@@ -61,6 +68,7 @@ def build_tree(dataset: Dataset) -> TreeNode:
             errors=[e.describe() for e in group.errors],
         )
         parent.children.append(group_node)
+        group_nodes[group.path] = group_node
         errors_by_file = {}
         for error in group.errors:
             errors_by_file.setdefault(error.file, []).append(error.describe())
@@ -71,7 +79,7 @@ def build_tree(dataset: Dataset) -> TreeNode:
                 recording = readable[rel]
                 node = TreeNode(
                     kind="recording",
-                    name=file.name,
+                    name=printable(file.name),
                     path=rel,
                     frames=recording.frames,
                     warnings=list(recording.warnings) + [w for w in group.warnings if w.startswith(rel + " ")],
@@ -80,10 +88,14 @@ def build_tree(dataset: Dataset) -> TreeNode:
             else:
                 node = TreeNode(
                     kind="broken",
-                    name=file.name,
+                    name=printable(file.name),
                     path=rel,
                     errors=errors_by_file.get(rel, ["could not be read"]),
                     group=group.path,
                 )
             group_node.children.append(node)
+    for skipped in dataset.skipped:
+        above, _, name = skipped.file.rpartition("/")
+        parent = group_nodes.get(above) or folders.get(above or ".", root)
+        parent.children.append(TreeNode(kind="skipped", name=name, path=skipped.file, errors=[skipped.describe()]))
     return root
