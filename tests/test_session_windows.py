@@ -56,7 +56,7 @@ def test_a_second_window_opens_read_only_says_so_and_refuses_edits(dataset):
                  lambda: second.set_manual_flag("Chest.Rz", True, GROUP)):
         with pytest.raises(MocapInputError, match="read-only"):
             edit()
-    second.select_group(OTHER)  # looking around is fine, and writes nothing
+    second.view.select_group(OTHER)  # looking around is fine, and writes nothing
     first.set_status("approved", GROUP)
     assert load_session(dataset / SESSION_FILENAME).review(GROUP).note == "the first window's note"
     assert not second.take_over()  # the first window still has it

@@ -15,7 +15,8 @@ import traceback
 from pathlib import Path
 
 from PySide6.QtCore import QSettings, Qt, QTimer
-from PySide6.QtWidgets import QApplication, QDockWidget, QLabel, QMainWindow, QMessageBox, QSplitter, QStackedWidget, QTabWidget, QWidget
+from PySide6.QtWidgets import (QApplication, QDockWidget, QLabel, QMainWindow, QMessageBox, QSplitter, QStackedWidget,
+                               QTabWidget, QVBoxLayout, QWidget)
 
 from ..core.errors import MocapInputError
 from ..review import workspace as events
@@ -31,6 +32,7 @@ from .metrics_pane import MetricsPane
 from .observe import observe
 from .parameters_pane import ParametersPane
 from .review_notes_pane import ReviewNotesPane
+from .session_banner import SessionBanner
 from .technique_tree import TechniqueTree
 from .welcome_pane import WelcomePane
 from .window_files import RecentDatasets, WindowExports, dropped_folder
@@ -108,7 +110,13 @@ class MainWindow(QMainWindow):
             if view is not None:
                 keep_opengl_to_itself(view)
                 self.tabs.addTab(view, title)
-        self.setCentralWidget(self.tabs)
+        self.session_banner = SessionBanner(self.workspace)
+        central = QWidget()
+        layout = QVBoxLayout(central)
+        layout.setContentsMargins(0, 0, 0, 0)
+        layout.addWidget(self.session_banner)
+        layout.addWidget(self.tabs, 1)
+        self.setCentralWidget(central)
 
     def _optional(self, wanted, name: str, where: str):
         """(a view that may be left out (``optional_views``) or fail to build, why it failed);
@@ -189,6 +197,8 @@ class MainWindow(QMainWindow):
         self.parameters_pane.rerunRequested.connect(lambda every: g(self.average_all if every else self.average_current))
         self.notes_pane.statusChosen.connect(lambda group, status: g(lambda: workspace.set_status(status, group)))
         self.notes_pane.noteEdited.connect(lambda group, text: g(lambda: workspace.set_note(text, group)))
+        self.session_banner.takeOverRequested.connect(lambda: g(self.take_over_session))
+        self.session_banner.readOnlyChanged.connect(self.notes_pane.set_read_only)
         self.metrics_pane.cellActivated.connect(lambda group, channel: g(lambda: self.open_cell(group, channel)))
         self.metrics_pane.averageAllRequested.connect(lambda: g(self.average_all))
         self.controller.busy_changed.connect(lambda _busy: self._update_actions())
@@ -248,6 +258,10 @@ class MainWindow(QMainWindow):
         self.notes_pane.flush()
         self.controller.cancel()
         self.workspace.open_dataset(path)
+
+    def take_over_session(self) -> None:
+        if not self.workspace.take_over():
+            self.show_message("the session is still open in the other window: close it there first", "info")
 
     def open_demo(self) -> None:
         from ..core.demo_data import ensure_demo_dataset

@@ -1,4 +1,11 @@
-"""A group's review status (to review, approved, needs work) and the expert's free-text note."""
+"""A group's review status (to review, approved, needs work) and the expert's free-text note.
+
+Typing is handed to the workspace (which saves the session) a moment after the last key, on
+leaving the field, and before the pane shows anything else. Until then the typing is *pending*:
+showing the same group again (its result arrived) keeps what is typed instead of the text the
+window read before the hand-over. A read-only window (another window has the session) shows
+the note but takes no typing.
+"""
 
 from __future__ import annotations
 
@@ -37,6 +44,8 @@ class ReviewNotesPane(QWidget):
         self._timer = QTimer(self, singleShot=True, interval=NOTE_SAVE_DELAY_MS)
         self._timer.timeout.connect(self.flush)
         self._loading = False
+        self._pending = False  # typed and not handed over yet
+        self._read_only: str | None = None
         self._group: str | None = None
         self.buttons.buttonClicked.connect(self._status_clicked)
         self.note.textChanged.connect(self._typed)
@@ -44,6 +53,7 @@ class ReviewNotesPane(QWidget):
         self.setEnabled(False)
 
     def set_review(self, group: str | None, status: str, note: str) -> None:
+        typed = self._pending and group == self._group  # ``note`` was read before this typing was handed over
         self.flush()
         self._loading = True
         self._group = group
@@ -52,9 +62,17 @@ class ReviewNotesPane(QWidget):
         button = self.status_buttons.get(status)
         if button is not None:
             button.setChecked(True)
-        if self.note.toPlainText() != note:
+        if not typed and self.note.toPlainText() != note:
             self.note.setPlainText(note)
         self._loading = False
+
+    def set_read_only(self, reason: str | None) -> None:
+        """Show the note without taking typing (``reason``: why), or take it again (None)."""
+        self._read_only = reason
+        self.note.setReadOnly(reason is not None)
+        self.note.setToolTip(reason or "")
+        for button in self.status_buttons.values():
+            button.setEnabled(reason is None)
 
     def _status_clicked(self, button) -> None:
         if self._group is not None:
@@ -62,12 +80,15 @@ class ReviewNotesPane(QWidget):
 
     def _typed(self) -> None:
         if not self._loading:
+            self._pending = True
             self._timer.start()
 
     def flush(self) -> None:
-        """Hand pending typing to the workspace now (it saves the session)."""
-        if self._timer.isActive():
-            self._timer.stop()
+        """Hand pending typing to the workspace now (it saves the session). Also the timer's
+        timeout: the timer is no longer active then, so the pending flag, not the timer, says."""
+        self._timer.stop()
+        if self._pending:
+            self._pending = False
             if self._group is not None:
                 self.noteEdited.emit(self._group, self.note.toPlainText())
 

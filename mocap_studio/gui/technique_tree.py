@@ -81,8 +81,8 @@ class TechniqueTree(QTreeWidget):
             self.group_items[node.path] = item
         elif node.kind == "recording":
             item.setText(SIZE, f"{node.frames} frames")
-        else:  # broken
-            item.setText(SIZE, "unreadable")
+        else:  # broken, or a folder not scanned
+            item.setText(SIZE, "not scanned" if node.kind == "skipped" else "unreadable")
             item.setForeground(NAME, QBrush(QColor(FLAGGED_COLOR)))
             item.setForeground(SIZE, QBrush(QColor(FLAGGED_COLOR)))
         if node.errors:

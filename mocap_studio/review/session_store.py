@@ -150,7 +150,7 @@ class SessionStore:
         if isinstance(self.lock, LockRefused):
             if self.lock.holder is not None:
                 self.read_only = (f"read-only: {self.lock.describe()}; this window shows the session but saves "
-                                  "nothing. Close the other window and open the dataset again to edit here")  # fmt: skip
+                                  "nothing: close the other window to edit here")  # fmt: skip
                 self._say("warning", self.read_only)
             else:
                 self._say("warning", f"{self.lock.describe()}: a second window on this dataset would not be noticed "
@@ -182,7 +182,7 @@ class SessionStore:
             self._say("error", f"{exc.describe()} ({where}); the session starts from the last good copy, "
                                f"{printable(backup)} (save {read.session.saves}{saved})")  # fmt: skip
             return _Copy(belongs_to, backup, read)
-        self._say("error", f"{exc.describe()} ({where}); no earlier good copy was found")
+        self._say("error", f"{exc.describe()} ({where}); no earlier good copy was found: a new session starts")
         return None
 
     def _report_set_aside(self, place: Path, read: ReadSession) -> None:

@@ -31,7 +31,7 @@ from ..core.edits import (
     default_companion,
     flag_choice_in,
 )
-from ..core.errors import MocapInputError
+from ..core.errors import MocapInputError, printable
 from ..core.group_input import GroupInput
 from ..core.methods import METHODS
 from ..core.parameters import AveragingParameters
@@ -119,7 +119,7 @@ class Workspace(WorkspaceSession):
         self.view.close()
         broken = sum(len(g.errors) for g in dataset.groups)
         recordings = sum(len(g.recordings) for g in dataset.groups)
-        self.log(f"opened {dataset.root}: {len(dataset.groups)} technique groups, {recordings} recordings")
+        self.log(f"opened {printable(dataset.root)}: {len(dataset.groups)} technique groups, {recordings} recordings")
         for group in dataset.groups:
             for error in group.errors:
                 self.log(error.describe(), "error")

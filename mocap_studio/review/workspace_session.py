@@ -108,6 +108,7 @@ class WorkspaceSession:
             self.log(store.read_only, "warning")
             return False
         self._store.close()
+        session.ui = self.session.ui  # the window's view keeps its selection (and writes into this dict)
         self._store, self.session = store, session
         self.session_notices = []
         self._report_session()

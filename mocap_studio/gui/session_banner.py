@@ -1,0 +1,74 @@
+"""A strip above the review saying what happened to the session: opened read-only because another
+window has it (with "Edit here" for when that window is closed), a file that could not be read
+and the copy used instead, a save that went to the fallback place, edits merged from another
+window. It observes the workspace's session events; the log keeps every line too."""
+
+from __future__ import annotations
+
+from PySide6.QtCore import Qt, Signal
+from PySide6.QtWidgets import QFrame, QHBoxLayout, QLabel, QPushButton
+
+from ..review import workspace as events
+
+STYLE = {
+    "read-only": "background: #fde9b0; color: #3a2c00;",
+    "error": "background: #f8d0d0; color: #4a0000;",
+    "warning": "background: #fdf0c8; color: #3a2c00;",
+}
+
+
+class SessionBanner(QFrame):
+    takeOverRequested = Signal()
+    readOnlyChanged = Signal(object)  # the reason, or None
+
+    def __init__(self, workspace, parent=None):
+        super().__init__(parent)
+        self._workspace = workspace
+        self.text = QLabel()
+        self.text.setWordWrap(True)
+        self.text.setTextFormat(Qt.PlainText)  # a file name is never markup
+        self.edit_here = QPushButton("Edit here")
+        self.edit_here.setToolTip("Open the session for editing in this window (once the other window is closed)")
+        self.dismiss = QPushButton("Dismiss")
+        layout = QHBoxLayout(self)
+        layout.setContentsMargins(8, 4, 8, 4)
+        layout.addWidget(self.text, 1)
+        layout.addWidget(self.edit_here)
+        layout.addWidget(self.dismiss)
+        self.edit_here.clicked.connect(self.takeOverRequested)
+        self.dismiss.clicked.connect(self._dismiss)
+        self._lines: list[tuple[str, str]] = []
+        self._unsubscribe = workspace.subscribe(self._on_event)
+        self.destroyed.connect(lambda *_: self._unsubscribe())
+        self._show()
+
+    def _on_event(self, event: str, **data) -> None:
+        if event in (events.DATASET_OPENED, events.READ_ONLY_CHANGED):  # a new session: its notices
+            read_only = self._workspace.read_only
+            self._lines = [(n.level, n.message) for n in self._workspace.session_notices if n.message != read_only]
+            self._show()
+            self.readOnlyChanged.emit(read_only)
+        elif event == events.SESSION_NOTICE and data["message"] != self._workspace.read_only:
+            self._lines.append((data["level"], data["message"]))
+            self._show()
+
+    def lines(self) -> list[str]:
+        """What the banner says, one line per notice (the read-only state first)."""
+        read_only = self._workspace.read_only
+        return ([read_only[0].upper() + read_only[1:]] if read_only else []) + [m for _, m in self._lines]
+
+    def _show(self) -> None:
+        read_only = self._workspace.read_only
+        lines = self.lines()
+        self.setVisible(bool(lines))
+        if not lines:
+            return
+        level = "read-only" if read_only else ("error" if any(lv == "error" for lv, _ in self._lines) else "warning")
+        self.setStyleSheet(f"SessionBanner {{ {STYLE[level]} }} QLabel {{ {STYLE[level]} }}")
+        self.text.setText("\n".join(lines))
+        self.edit_here.setVisible(bool(read_only))
+        self.dismiss.setVisible(not read_only)
+
+    def _dismiss(self) -> None:
+        self._lines = []
+        self._show()
