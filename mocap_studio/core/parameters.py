@@ -17,6 +17,7 @@ from dataclasses import asdict, dataclass, field, fields
 
 from .angles import CORRECTION_TOLERANCE, RESCALING_TOLERANCE
 from .channels import CHANNEL_SETS
+from .dtw_memory import DEFAULT_BUDGET_GB
 from .methods.base import registered as registered_methods
 
 
@@ -106,6 +107,10 @@ class AveragingParameters:
     dtw_window: int | None = _option(
         None, label="DTW window", minimum=0, maximum=100000, none_means="no band", unit=" frames", old_flags=("--window",),
         description="NA: the Sakoe–Chiba half-width of DBA's DTW in frames",
+    )  # fmt: skip
+    dtw_memory_budget: float = _option(
+        DEFAULT_BUDGET_GB, label="DTW memory budget", minimum=0.001, maximum=4096.0, step=0.5, decimals=3, unit=" GB",
+        description="NA: a group whose DTW would need more memory than this is refused at once, with a clear message",
     )  # fmt: skip
     median_window: int = _option(
         5, label="Median window", minimum=1, maximum=99, step=2, odd=True,

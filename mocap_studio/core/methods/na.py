@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from ...kernels.parallel import core_count
+from ..dtw_memory import dba_lanes_bytes, require_dtw_memory
 from ..na import na_average
 from .base import AveragingMethod, per_channel, register
 
@@ -14,4 +16,19 @@ def _average_channel(rescaled, parameters):
     return result.average, None
 
 
-register(AveragingMethod("na", "NA (DBA)", per_channel(_average_channel)))
+_plan_channels = per_channel(_average_channel)
+
+
+def _plan(prepared, parameters):
+    """One task per channel, once the DTW of a channel is known to fit in memory (its tasks run
+    on every core at once, each with its own matrices)."""
+    series, frames = len(prepared.input.recordings), prepared.frames
+    require_dtw_memory(
+        "NA", dba_lanes_bytes(frames, frames, series), parameters.dtw_memory_budget,
+        frames=f"{series} recordings of {frames} frames", at_once=min(core_count(), len(prepared.channels)),
+        group=prepared.input.path,
+    )  # fmt: skip
+    return _plan_channels(prepared, parameters)
+
+
+register(AveragingMethod("na", "NA (DBA)", _plan))
