@@ -209,12 +209,11 @@ def test_average_a_skeleton_nested_a_thousand_joints_deep(tmp_path, capsys):
     assert len(read_bvh(out / "template_la.bvh").skeleton.joints) == 1000
 
 
-# ---- what other areas still need (issue 14); each xfail names the fix ---------------------------
+# ---- names that are not UTF-8 through the CLI and the review tree (issue 14) ---------------------
 
 STRICT_STDOUT = {**os.environ, "PYTHONIOENCODING": "utf-8"}
 
 
-@pytest.mark.xfail(strict=True, reason="cli/average.py prints `templates in {out}` raw: needs printable(out)")
 def test_average_with_a_non_utf8_out_folder_prints_it(tmp_path):
     root = _non_utf8_dataset(tmp_path)
     (root / "caf\udce9 kick" / "bad.bvh").unlink()
@@ -224,7 +223,6 @@ def test_average_with_a_non_utf8_out_folder_prints_it(tmp_path):
     assert proc.returncode == 0 and "Traceback" not in proc.stderr and "out\\xe9" in proc.stdout
 
 
-@pytest.mark.xfail(strict=True, reason="cli/average.py passes str(path) to build_report: needs printable(path)")
 def test_average_report_root_of_a_non_utf8_dataset_is_valid_unicode(tmp_path):
     from mocap_studio.cli.main import main
 

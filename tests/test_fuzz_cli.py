@@ -18,6 +18,7 @@ from hypothesis import strategies as st
 from mocap_studio.cli.main import main
 from mocap_studio.core.bvh import read_bvh
 from mocap_studio.core.csvio import read_csv
+from mocap_studio.core.dataset import OUTPUT_MARKER
 
 from fuzz_support import (  # noqa: F401
     SHARED_DATA, apply_mutations, count, fuzz_counts, fuzz_examples, mutation_lists, trimmed,
@@ -69,7 +70,7 @@ def check_outcome(command: str, code: int, stdout: str, stderr: str, out: Path) 
 def check_average_outputs(out: Path) -> None:
     """Every file `average` left is complete: templates read back, the report is JSON."""
     for path in out.rglob("*"):
-        if path.name == "report.json":
+        if path.name in ("report.json", OUTPUT_MARKER):  # the marker: these are templates (not a dataset)
             json.loads(path.read_text(encoding="utf-8"))
         elif path.suffix == ".bvh":
             template = read_bvh(path)

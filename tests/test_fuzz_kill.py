@@ -19,6 +19,7 @@ import pytest
 from mocap_studio.core.atomic import STALE_AFTER_SECONDS
 from mocap_studio.core.bvh import read_bvh
 from mocap_studio.core.csvio import read_csv
+from mocap_studio.core.dataset import OUTPUT_MARKER
 
 from conftest import REAL_SESSION1
 from fuzz_support import count, fuzz_counts, fuzz_examples  # noqa: F401
@@ -59,6 +60,9 @@ def check_complete(out: Path, reference: Path) -> int:
     for path in done:
         twin = reference / path.relative_to(out)
         assert twin.exists(), f"unexpected output {path}"
+        if path.name == OUTPUT_MARKER:  # the mark of a folder of templates, the same in every run
+            assert filecmp.cmp(path, twin, shallow=False)
+            continue
         if path.name == "report.json":
             assert [g["path"] for g in json.loads(path.read_text())["groups"]] == \
                 [g["path"] for g in json.loads(twin.read_text())["groups"]]

@@ -4,7 +4,9 @@ Folders whose name starts with "." are not scanned. A symlinked folder is follow
 folder is scanned at most once (by device and inode), real folders before links, so a link that
 leads back to a folder already scanned (a cycle, or a second way to the same folder) is listed in
 ``Dataset.skipped`` with the folder it leads to, and so is a folder that cannot be listed. A
-``.bvh`` link whose target is missing is an error of its group, like an unreadable file.
+``.bvh`` link whose target is missing is an error of its group, like an unreadable file. A
+folder below the root holding ``OUTPUT_MARKER`` is templates written by ``mocap-studio average``
+(``average .`` inside a dataset puts them there): it is listed in ``skipped``, never averaged again.
 
 Names: ``TechniqueGroup.path``, ``TechniqueGroup.relative()`` and every ``FileError.file`` are
 relative to the dataset root, "/"-separated and always valid Unicode: bytes of a name that are not
@@ -26,6 +28,7 @@ from .errors import MocapInputError, printable
 from .recording import Recording
 
 RECORDING_SUFFIXES = (".bvh",)
+OUTPUT_MARKER = ".mocap-studio-output"  # in a folder of templates written by `mocap-studio average`
 
 
 def natural_key(text: str):
@@ -109,6 +112,9 @@ def _scan_folders(root: Path) -> tuple[list[Path], list[FileError]]:
             entries = list(os.scandir(folder))
         except OSError as exc:
             skipped.append(FileError(_relative(folder, root), f"cannot list the folder: {exc.strerror or exc}"))
+            continue
+        if folder != root and any(entry.name == OUTPUT_MARKER for entry in entries):
+            skipped.append(FileError(_relative(folder, root), "templates written by mocap-studio average: not scanned"))
             continue
         holds_recordings = False
         for entry in entries:
