@@ -244,3 +244,54 @@ def test_the_fingerprint_follows_names_and_sizes_not_the_folder(tmp_path):
     grown = tmp_path / "b" / "session1" / "kick_left"
     (grown / "extra.bvh").write_bytes(next(grown.glob("*.bvh")).read_bytes())
     assert dataset_fingerprint(scan_dataset(tmp_path / "b")) != first
+
+
+# ---- the same on real file systems: a read-only mount, a disk that fills up -------------------
+
+
+def test_a_dataset_on_a_read_only_mount_keeps_its_session_in_the_config_folder(tmp_path):
+    from mocap_studio.review.workspace import Workspace
+
+    from mount_support import tmpfs
+    from review_datasets import write_small_dataset
+
+    with tmpfs(tmp_path / "mount", size_kb=1024) as read_only:
+        dataset = write_small_dataset(tmp_path / "mount" / "ds")
+        read_only()
+        workspace = Workspace()
+        workspace.open_dataset(dataset)
+        assert workspace.read_only is None  # the lock lives in the config folder too
+        workspace.set_note("on a read-only share", "session1/kick_left")
+        assert load_session(config_session_path(dataset)).review("session1/kick_left").note == "on a read-only share"
+        assert not (dataset / SESSION_FILENAME).exists()
+
+
+def test_a_disk_that_fills_up_mid_session_loses_nothing(tmp_path):
+    from mocap_studio.review.workspace import Workspace
+
+    from mount_support import fill, tmpfs
+    from review_datasets import write_small_dataset
+
+    group = "session1/kick_left"
+    with tmpfs(tmp_path / "mount", size_kb=1024):
+        dataset = write_small_dataset(tmp_path / "mount" / "ds")
+        workspace = Workspace()
+        log = []
+        workspace.subscribe(lambda event, **data: log.append(data.get("message", "")))
+        workspace.open_dataset(dataset)
+        workspace.set_note("before the disk filled", group)
+        fill(dataset)
+        workspace.set_note("while the disk is full", group)
+        assert any("cannot save beside the dataset (No space left on device)" in m for m in log)
+        assert load_session(dataset / SESSION_FILENAME).review(group).note == "before the disk filled"
+        assert load_session(config_session_path(dataset)).review(group).note == "while the disk is full"
+        workspace.close_session()
+        (dataset / "filler").unlink()
+        again = Workspace()
+        again.open_dataset(dataset)
+        assert again.note(group) == "while the disk is full"  # the newer copy, in the config folder
+        again.set_status("approved", group)
+        back = load_session(dataset / SESSION_FILENAME).review(group)
+        assert (back.note, back.status) == ("while the disk is full", "approved")
+        assert stale_note_path(config_session_path(dataset)).is_file()
+        again.close_session()
