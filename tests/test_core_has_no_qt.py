@@ -10,6 +10,9 @@ CORE_MODULES = [
 ]  # fmt: skip
 OPTIONAL = ["mocap_studio.core.demo_data", "mocap_studio.recognition.classifier", "mocap_studio.recognition.compare",
             "mocap_studio.review.workspace", "mocap_studio.review.session", "mocap_studio.review.playback",
+            "mocap_studio.review.session_store", "mocap_studio.review.session_reader", "mocap_studio.review.session_lock",
+            "mocap_studio.review.session_merge", "mocap_studio.review.session_places", "mocap_studio.review.workspace_session",
+            "mocap_studio.core.dtw_memory",
             "mocap_studio.review.scene", "mocap_studio.cli.classify", "mocap_studio.cli.compare"]  # fmt: skip
 
 

@@ -68,21 +68,11 @@ def check_opened(read, suite: str) -> None:
     count(suite, "opened with parts set aside" if read.set_aside else "opened")
 
 
-def check_data(data, suite: str) -> None:
+def check(parse, given, suite: str) -> None:
+    """``parse(given, path)`` opens a session or raises the one clear error naming the file."""
     count(suite, "cases")
     try:
-        read = parse_session(data, "fuzzed.json")
-    except MocapInputError as exc:
-        assert exc.file == "fuzzed.json" and "\n" not in exc.describe()
-        count(suite, "clear errors")
-        return
-    check_opened(read, suite)
-
-
-def check_bytes(raw: bytes, suite: str) -> None:
-    count(suite, "cases")
-    try:
-        read = parse_session_bytes(raw, "fuzzed.json")
+        read = parse(given, "fuzzed.json")
     except MocapInputError as exc:
         assert exc.file == "fuzzed.json" and "\n" not in exc.describe()
         count(suite, "clear errors")
@@ -93,25 +83,25 @@ def check_bytes(raw: bytes, suite: str) -> None:
 @FUZZ
 @given(JSON)
 def test_session_reader_on_arbitrary_json(data):
-    check_data(data, "session: arbitrary JSON")
+    check(parse_session, data, "session: arbitrary JSON")
 
 
 @FUZZ
 @given(SESSION_LIKE)
 def test_session_reader_on_session_like_json(data):
-    check_data(data, "session: session-like JSON")
+    check(parse_session, data, "session: session-like JSON")
 
 
 @FUZZ
 @given(st.binary(max_size=300))
 def test_session_reader_on_arbitrary_bytes(raw):
-    check_bytes(raw, "session: arbitrary bytes")
+    check(parse_session_bytes, raw, "session: arbitrary bytes")
 
 
 @FUZZ
 @given(mutation_lists())
 def test_session_reader_on_mutated_session_files(mutations):
-    check_bytes(apply_mutations(good_session_bytes(), mutations), "session: mutated files")
+    check(parse_session_bytes, apply_mutations(good_session_bytes(), mutations), "session: mutated files")
 
 
 @FUZZ

@@ -162,6 +162,9 @@ class SessionStore:
         try:
             read = read_session_file(place)
         except MocapInputError as exc:
+            if place != belongs_to:  # an older version's file beside it: only ever a candidate
+                self._say("info", f"{exc.describe()} (a file of an older version, left as it is)")
+                return None
             self._on_disk[belongs_to] = None
             return self._recover(place, belongs_to, exc)
         self._on_disk.setdefault(belongs_to, read.session.stamp)
