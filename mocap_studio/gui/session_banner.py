@@ -8,13 +8,8 @@ from __future__ import annotations
 from PySide6.QtCore import Qt, Signal
 from PySide6.QtWidgets import QFrame, QHBoxLayout, QLabel, QPushButton
 
+from ..render.palette import BANNER_COLORS
 from ..review import workspace as events
-
-STYLE = {
-    "read-only": "background: #fde9b0; color: #3a2c00;",
-    "error": "background: #f8d0d0; color: #4a0000;",
-    "warning": "background: #fdf0c8; color: #3a2c00;",
-}
 
 
 class SessionBanner(QFrame):
@@ -64,7 +59,9 @@ class SessionBanner(QFrame):
         if not lines:
             return
         level = "read-only" if read_only else ("error" if any(lv == "error" for lv, _ in self._lines) else "warning")
-        self.setStyleSheet(f"SessionBanner {{ {STYLE[level]} }} QLabel {{ {STYLE[level]} }}")
+        background, text = BANNER_COLORS[level]
+        style = f"background: {background}; color: {text};"
+        self.setStyleSheet(f"SessionBanner {{ {style} }} QLabel {{ {style} }}")
         self.text.setText("\n".join(lines))
         self.edit_here.setVisible(bool(read_only))
         self.dismiss.setVisible(not read_only)

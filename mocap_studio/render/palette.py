@@ -38,6 +38,8 @@ STATE_COLORS = {
 }
 REVIEW_STATUS_COLORS = {"approved": "#14823C", "needs work": FLAGGED_COLOR, "to review": "#6E6E6E"}
 LOG_COLORS = {"info": "#202020", "warning": "#9A6B00", "error": "#C0141E", "debug": "#707070"}
+# the session strip above the review (read-only beside another window, a broken file): background, text
+BANNER_COLORS = {"read-only": ("#FDE9B0", "#3A2C00"), "warning": ("#FDF0C8", "#3A2C00"), "error": ("#F8D0D0", "#4A0000")}
 
 # the windows' furniture
 CURSOR_COLOR = "#282828"  # the channel plots' time cursor
