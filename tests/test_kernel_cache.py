@@ -93,8 +93,8 @@ def test_cold_and_warm_cache_give_this_process_results_and_an_edited_helper_is_c
     # inlines: weigh the diagonal step 3 instead of 2 there
     step_pattern = copy / "kernels" / "step_pattern.py"
     source = step_pattern.read_text()
-    assert source.count("best = diagonal + 2.0 * cost") == 1
-    step_pattern.write_text(source.replace("best = diagonal + 2.0 * cost", "best = diagonal + 3.0 * cost"))
+    assert source.count("diagonal + 2.0 * cost") == 1
+    step_pattern.write_text(source.replace("diagonal + 2.0 * cost", "diagonal + 3.0 * cost"))
     edited, edited_hits = _run_in_fresh_interpreter(tmp_path, full=False)
     rng = np.random.default_rng(5)
     x, y = rng.normal(size=(2, 30)).cumsum(axis=1)

@@ -6,12 +6,13 @@ The Python functions:
 - ``dtw``      dtw_distance, dtw_normalized_distance, dtw_distances_to, dtw_path (SPEC §5, §8)
 - ``dba``      dba, dba_many, medoid_index (SPEC §5)
 - ``kalman``   local_level_filter, _smooth, _loglik, _score, and the kernels ``core.la`` runs
+- ``pose_dtw`` pose_dtw, pose_dtw_distance, pairwise_pose_dtw, pose_cost_matrix
 - ``parallel`` the process-wide thread pool the nogil kernels run on
 
 The kernels, one concept a module:
 - ``band``          the Sakoe-Chiba band (half-width ``window``) of every DTW and DBA kernel
 - ``local_cost``    |x - y|, eq. 6's angle difference, the Euclidean norm; metric codes
-- ``step_pattern``  one cell of the symmetric2 (ours) and symmetric1 (tslearn's) recursions
+- ``step_pattern``  one cell of symmetric2 (ours), symmetric1 (pose DTW) and tslearn's recursion
 - ``lanes``         K DTW matrices filled side by side, innermost loop over the K series
 - ``dtw_distance``  1-D distances: one pair (anti-diagonal sweep), one series against K
 - ``dtw_path``      the warping path (step bytes, backtrack); distances of (N, d) series
@@ -21,6 +22,11 @@ The kernels, one concept a module:
 - ``dba_kernel``    the DBA iterations: the SPEC's run, tslearn's replay, the multivariate run
 - ``kalman_filter`` the exact-diffuse local-level filter (and its derivatives), the smoother
 - ``kalman_fit``    the analytic score and the BFGS maximum-likelihood fit
+- ``pose_dtw``      DTW of pose sequences (NA-rot, SPEC §12; the 3D measures, §13)
+- ``pose_dba``      NA-rot's alignment sums and chordal mean update
+- ``pose_kinematics``, ``pose_errors``, ``euler``  root-relative positions, per-frame 3D
+                    errors, quaternions to Tait-Bryan angles (SPEC §9, §12, §13)
+- ``blas_threads``  one BLAS thread while the pose kernels' products run on the pool
 - ``cache``         drops numba's cache when any of these sources changes (see below)
 
 Helpers: ``inline="always"`` is for helpers that take a function (a local cost is handed to

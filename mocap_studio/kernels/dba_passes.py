@@ -33,8 +33,8 @@ from mocap_studio.kernels.local_cost import abs_difference
 from mocap_studio.kernels.step_pattern import (
     STEP_HORIZONTAL,
     STEP_VERTICAL,
-    symmetric1_step,
     symmetric2_step,
+    tslearn_step,
 )
 
 __all__ = ["fused_pass", "our_pass"]
@@ -190,7 +190,7 @@ def _fused_cells(ai, xt, K, j0, j1, ab_prev, ab_cur, sq_prev, sq_cur, steps, row
         a = b - K
         for k in range(K):
             d = ai - xt[b + k]
-            best, step = symmetric1_step(sq_prev[a + k], sq_prev[b + k], sq_cur[a + k], d * d)
+            best, step = tslearn_step(sq_prev[a + k], sq_prev[b + k], sq_cur[a + k], d * d)
             sq_cur[b + k] = best
             steps[row + b + k] = step
             ab_cur[b + k] = symmetric2_step(ab_prev[a + k], ab_cur[a + k], ab_prev[b + k], abs(d))[0]

@@ -16,7 +16,13 @@ from mocap_studio.kernels.band import band_columns
 from mocap_studio.kernels.local_cost import euclidean_distance, faster_metric, with_scalar_cost
 from mocap_studio.kernels.step_pattern import STEP_HORIZONTAL, STEP_VERTICAL, symmetric2_step
 
-__all__ = ["backtrack_steps", "dtw_distance_nd_kernel", "fill_steps_1d", "fill_steps_nd"]
+__all__ = [
+    "backtrack_steps",
+    "dtw_distance_nd_kernel",
+    "fill_steps_1d",
+    "fill_steps_nd",
+    "walk_back",
+]
 
 
 @njit(nogil=True, cache=True)
@@ -88,7 +94,19 @@ def _fill_row(prev, cur, costs, i, jlo, jhi, steps, keep_steps):
 
 @njit(nogil=True, cache=True)
 def backtrack_steps(steps, n, m):
-    """Warping path (P, 2) int64 from (0, 0) to (n-1, m-1), read from the step bytes."""
+    """Warping path (P, 2) int64 from (0, 0) to (n-1, m-1), read from the step bytes (N, M)."""
+    return walk_back(_step_of_cell, steps, n, m)
+
+
+@njit(inline="always")
+def _step_of_cell(steps, n, i, j):
+    return steps[i, j]
+
+
+@njit(inline="always")
+def walk_back(step_at, steps, n, m):
+    """The path (P, 2) int64 from (0, 0) to (n-1, m-1) that the step codes step_at(steps, n, i, j)
+    lead back along from the end cell (any layout of the codes)."""
     buf = np.empty((n + m, 2), dtype=np.int64)
     i = n - 1
     j = m - 1
@@ -96,7 +114,7 @@ def backtrack_steps(steps, n, m):
     buf[0, 0] = i
     buf[0, 1] = j
     while i > 0 or j > 0:
-        step = steps[i, j]
+        step = step_at(steps, n, i, j)
         if step != STEP_HORIZONTAL:
             i -= 1
         if step != STEP_VERTICAL:
@@ -104,8 +122,4 @@ def backtrack_steps(steps, n, m):
         p += 1
         buf[p, 0] = i
         buf[p, 1] = j
-    out = np.empty((p + 1, 2), dtype=np.int64)
-    for k in range(p + 1):
-        out[k, 0] = buf[p - k, 0]
-        out[k, 1] = buf[p - k, 1]
-    return out
+    return buf[p::-1].copy()

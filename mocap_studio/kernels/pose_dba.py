@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from mocap_studio.kernels.dtw import STEP_HORIZONTAL, STEP_VERTICAL
+from mocap_studio.kernels.step_pattern import STEP_HORIZONTAL, STEP_VERTICAL
 from mocap_studio.kernels.pose_dtw import symmetric1_sweep
 
 __all__ = ["accumulate_alignments", "chordal_mean_update"]

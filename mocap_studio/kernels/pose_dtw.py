@@ -17,8 +17,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, uint64
 
-from mocap_studio.kernels.dtw import STEP_DIAGONAL, STEP_HORIZONTAL, STEP_VERTICAL
-from mocap_studio.kernels.dtw import _window_code as window_code  # -1: no band; checked to reach the end cell
+from mocap_studio.kernels.band import band_rows_on_diagonal, window_code
+from mocap_studio.kernels.dtw_path import walk_back
+from mocap_studio.kernels.step_pattern import symmetric1_step
 
 __all__ = [
     "pairwise_pose_dtw",
@@ -59,21 +60,6 @@ def squared_cost_matrix(a, a_sq, b_t, b_sq, out):
 
 
 @njit(nogil=True, cache=True)
-def _diagonal_range(d, n, m, window):
-    """Cells (i, d − i) of anti-diagonal d inside the matrix and the band (may be empty)."""
-    ilo = d - (m - 1)
-    if ilo < 0:
-        ilo = 0
-    ihi = d if d < n - 1 else n - 1
-    if window >= 0:
-        blo = (d - window + 1) // 2  # ceil((d − window) / 2)
-        bhi = (d + window) // 2
-        ilo = blo if blo > ilo else ilo
-        ihi = bhi if bhi < ihi else ihi
-    return ilo, ihi
-
-
-@njit(nogil=True, cache=True)
 def symmetric1_sweep(products, a_sq, b_sq, window, steps, keep_steps):
     """symmetric1 distance from the raw products P = a·bᵀ (N, M) and the squared row norms:
     c(i, j) = max(a_sq[i] + b_sq[j] − 2·P[i, j], 0). With keep_steps, steps (N + M − 1, N)
@@ -93,7 +79,7 @@ def symmetric1_sweep(products, a_sq, b_sq, window, steps, keep_steps):
     one = uint64(1)
     stride = uint64(m - 1)  # flat[d + i·(M − 1)] = P[i, d − i]
     for d in range(n + m - 1):
-        ilo, ihi = _diagonal_range(d, n, m, window)
+        ilo, ihi = band_rows_on_diagonal(d, n, m, window)
         g0[ilo] = np.inf
         if ihi + 2 <= n:
             g0[ihi + 2] = np.inf
@@ -109,14 +95,7 @@ def symmetric1_sweep(products, a_sq, b_sq, window, steps, keep_steps):
                 i = base + t
                 c = a_sq[i] + b_rev[b_off + t] - 2.0 * flat[du + i * stride]
                 c = c if c > 0.0 else 0.0
-                best = g2[i] + c  # from (i − 1, j − 1)
-                s = STEP_DIAGONAL
-                v = g1[i + one] + c  # from (i, j − 1)
-                s = STEP_HORIZONTAL if v < best else s
-                best = v if v < best else best
-                v = g1[i] + c  # from (i − 1, j)
-                s = STEP_VERTICAL if v < best else s
-                best = v if v < best else best
+                best, s = symmetric1_step(g2[i], g1[i + one], g1[i], c)
                 g0[i + one] = best
                 if keep_steps:
                     steps[row + i] = s
@@ -127,22 +106,12 @@ def symmetric1_sweep(products, a_sq, b_sq, window, steps, keep_steps):
 @njit(nogil=True, cache=True)
 def backtrack_diagonal(steps, n, m):
     """Warping path (P, 2) int64 from (0, 0) to (n − 1, m − 1), read from symmetric1_sweep's steps."""
-    buf = np.empty((n + m, 2), dtype=np.int64)
-    i = n - 1
-    j = m - 1
-    p = 0
-    buf[0, 0] = i
-    buf[0, 1] = j
-    while i > 0 or j > 0:
-        step = steps[(i + j) * n + i]
-        if step != STEP_HORIZONTAL:
-            i -= 1
-        if step != STEP_VERTICAL:
-            j -= 1
-        p += 1
-        buf[p, 0] = i
-        buf[p, 1] = j
-    return buf[p::-1].copy()
+    return walk_back(_step_on_diagonal, steps, n, m)
+
+
+@njit(inline="always")
+def _step_on_diagonal(steps, n, i, j):
+    return steps[(i + j) * n + i]
 
 
 @njit(nogil=True, cache=True)
