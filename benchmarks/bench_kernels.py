@@ -9,8 +9,13 @@
     same model (BFGS on the log-variances from the same start values) + its smoother.
 (c) DTW distance of two real channels: ours vs dtaidistance's C kernel (``distance_fast``;
     symmetric1 steps and squared cost, the usual fast peer) and dtw-python (same step pattern).
+(d) DTWn of each channel's NA template to its 10 recordings (``dtw_distances_to``, angle cost:
+    what the metrics compute): ours vs dtw-python on the same cost matrices.
+(e) DTW path of two real channels (``dtw_path``, as LCAC aligns): ours vs dtw-python.
 
-"ours, 1 thread" is the like-for-like speed-up; "ours, all cores" is what the engine gets.
+"ours, 1 thread" is the like-for-like speed-up; "ours, all cores" is what the engine gets. The
+machine may be shared: "CPU" is the process time of the 1-thread run, which other jobs disturb
+far less than the wall-clock times, so compare builds by it.
 Run:  python benchmarks/bench_kernels.py [--quick]
 """
 
@@ -48,12 +53,12 @@ def group_stack(folder) -> np.ndarray:
     ])  # fmt: skip
 
 
-def median_time(fn, repeat):
+def median_time(fn, repeat, clock=time.perf_counter):
     times = []
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = clock()
         fn()
-        times.append(time.perf_counter() - t0)
+        times.append(clock() - t0)
     return statistics.median(times)
 
 
@@ -76,12 +81,13 @@ def bench_dba(stacks, quick, repeat):
 
     ours(None)  # warm
     t_one = median_time(lambda: ours(1), repeat)
+    cpu_one = median_time(lambda: ours(1), repeat, time.process_time)
     t_all = median_time(lambda: ours(None), repeat)
     results = ours(None)
     try:
         from tslearn.barycenters import dtw_barycenter_averaging
     except ImportError:
-        return ("(a) DBA, %d paper16 channels" % n_ch, t_one, t_all, float("nan"), "tslearn missing")
+        return ("(a) DBA, %d paper16 channels" % n_ch, t_one, cpu_one, t_all, float("nan"), "tslearn missing")
     subset = list(range(len(stacks))) if quick else [0, len(stacks) // 2]
     sub_ch = sum(stacks[g].shape[0] for g in subset)
 
@@ -106,7 +112,7 @@ def bench_dba(stacks, quick, repeat):
             i += 1
     note = (f"{len(stacks)} groups; same medoid start; tslearn timed on {sub_ch} channels and scaled; "
             f"ours worse than tslearn under our cost on {worse}/{sub_ch}")
-    return (f"(a) DBA, {n_ch} paper16 channels", t_one, t_all, t_peer, note)
+    return (f"(a) DBA, {n_ch} paper16 channels", t_one, cpu_one, t_all, t_peer, note)
 
 
 def bench_la(stacks, repeat):
@@ -116,12 +122,13 @@ def bench_la(stacks, repeat):
     n_ch = sum(s.shape[0] for s in la_stacks)
     la_average_many(la_stacks[0][:2])
     t_one = median_time(lambda: [la_average_many(s, n_jobs=1) for s in la_stacks], repeat)
+    cpu_one = median_time(lambda: [la_average_many(s, n_jobs=1) for s in la_stacks], repeat, time.process_time)
     t_all = median_time(lambda: [la_average_many(s) for s in la_stacks], repeat)
     ours = la_average_many(la_stacks[0])
     try:
         from statsmodels.tsa.statespace.mlemodel import MLEModel
     except ImportError:
-        return ("(b) LA fit + smooth", t_one, t_all, float("nan"), "statsmodels missing")
+        return ("(b) LA fit + smooth", t_one, cpu_one, t_all, float("nan"), "statsmodels missing")
 
     class LocalLevel(MLEModel):
         def __init__(self, endog):
@@ -168,43 +175,75 @@ def bench_la(stacks, repeat):
     diffs = [ours[c].loglik - theirs[c][0] for c in range(sub.shape[0]) if theirs[c] is not None]
     note = (f"{n_ch} channels, shared h; statsmodels timed on {sub.shape[0]} and scaled; "
             f"loglik ours - statsmodels: min {min(diffs):+.1e}, max {max(diffs):+.1e}")
-    return ("(b) LA fit + smooth", t_one, t_all, t_peer, note)
+    return ("(b) LA fit + smooth", t_one, cpu_one, t_all, t_peer, note)
 
 
 def bench_dtw(stacks, quick):
-    from mocap_studio.kernels.dtw import dtw_distance
+    from mocap_studio.kernels.dtw import dtw_distance, dtw_path
 
     a = np.ascontiguousarray(stacks[0][8, 0])
     b = np.ascontiguousarray(stacks[0][8, 1])
     reps = 300 if quick else 2000
 
-    def loop(fn, calls=reps):
+    def per_call(fn, calls=reps, clock=time.perf_counter):
         def run():
             for _ in range(calls):
                 fn(a, b)
 
         run()
-        return median_time(run, 5) / calls
+        return median_time(run, 5, clock) / calls
 
-    t_ours = loop(dtw_distance)
+    t_ours, cpu_ours = per_call(dtw_distance), per_call(dtw_distance, clock=time.process_time)
+    t_path, cpu_path = per_call(dtw_path, reps // 4), per_call(dtw_path, reps // 4, time.process_time)
+    size = f"{len(a)}x{len(b)}"
     rows = []
     try:
         from dtaidistance import dtw as dtai
 
-        rows.append((f"(c) DTW distance {len(a)}x{len(b)} vs dtaidistance", t_ours, t_ours,
-                     loop(dtai.distance_fast), "dtaidistance.distance_fast (C; symmetric1, squared cost)"))
+        rows.append((f"(c) DTW distance {size} vs dtaidistance", t_ours, cpu_ours, t_ours,
+                     per_call(dtai.distance_fast), "dtaidistance.distance_fast (C; symmetric1, squared cost)"))
     except ImportError:
-        rows.append(("(c) DTW distance", t_ours, t_ours, float("nan"), "dtaidistance missing"))
+        rows.append(("(c) DTW distance", t_ours, cpu_ours, t_ours, float("nan"), "dtaidistance missing"))
     try:
         import dtw as dtw_python
-
-        t_python = loop(lambda x, y: dtw_python.dtw(x, y, step_pattern="symmetric2", distance_only=True),
-                        calls=max(20, reps // 20))  # dtw-python is slow: fewer calls
-        rows.append((f"(c') DTW distance {len(a)}x{len(b)} vs dtw-python", t_ours, t_ours, t_python,
-                     "dtw-python, symmetric2 (the oracle; identical distance)"))
     except ImportError:
-        pass
+        return rows
+    calls = max(20, reps // 20)  # dtw-python is slow: fewer calls
+    t_python = per_call(lambda x, y: dtw_python.dtw(x, y, step_pattern="symmetric2", distance_only=True), calls)
+    rows.append((f"(c') DTW distance {size} vs dtw-python", t_ours, cpu_ours, t_ours, t_python,
+                 "dtw-python, symmetric2 (the oracle; identical distance)"))
+    rows.append(bench_template_distances(stacks, dtw_python))
+    t_python = per_call(lambda x, y: dtw_python.dtw(x, y, step_pattern="symmetric2"), calls)
+    rows.append((f"(e) DTW path {size} vs dtw-python", t_path, cpu_path, t_path, t_python,
+                 "dtw-python with its path (the oracle; identical path)"))
     return rows
+
+
+def bench_template_distances(stacks, dtw_python):
+    """(d): each channel's template (here the per-frame mean) against its K recordings."""
+    from mocap_studio.kernels.dtw import dtw_distances_to
+
+    channels = [(s[c].mean(axis=0), s[c]) for s in stacks for c in range(s.shape[0])]
+
+    def ours():
+        return [dtw_distances_to(template, recordings, metric="angle") for template, recordings in channels]
+
+    ours()
+    t_ours = median_time(ours, 3)
+    cpu_ours = median_time(ours, 3, time.process_time)
+    subset = channels[:: max(1, len(channels) // 24)]
+
+    def peer():
+        for template, recordings in subset:
+            for recording in recordings:
+                d = np.abs(template[:, None] - recording[None, :]) % 360.0
+                cost = np.where(d > 180.0, 360.0 - d, d)
+                dtw_python.dtw(cost, step_pattern="symmetric2", distance_only=True)
+
+    t_peer = median_time(peer, 1) * len(channels) / len(subset)
+    note = (f"{len(channels)} channels x {stacks[0].shape[1]} recordings, eq. 6 cost; dtw-python on "
+            f"{len(subset)} channels (cost matrix by numpy) and scaled")
+    return ("(d) DTWn template to recordings", t_ours, cpu_ours, t_ours, t_peer, note)
 
 
 def main(argv=None):
@@ -223,11 +262,11 @@ def main(argv=None):
     rows = [bench_dba(stacks, args.quick, repeat), bench_la(stacks, repeat), *bench_dtw(stacks, args.quick)]
     print()
     print(f"({os.cpu_count()} cores, {load_average()} at the end; medians of {repeat})")
-    print("| benchmark | ours, 1 thread [s] | ours, all cores [s] | peer [s] | speed-up 1 thread | "
-          "speed-up all cores | notes |")
-    print("|---|---|---|---|---|---|---|")
-    for name, t_one, t_all, t_peer, note in rows:
-        print(f"| {name} | {t_one:.4g} | {t_all:.4g} | {t_peer:.4g} | {t_peer / t_one:.1f}x | "
+    print("| benchmark | ours, 1 thread [s] | CPU, 1 thread [s] | ours, all cores [s] | peer [s] | "
+          "speed-up 1 thread | speed-up all cores | notes |")
+    print("|---|---|---|---|---|---|---|---|")
+    for name, t_one, cpu_one, t_all, t_peer, note in rows:
+        print(f"| {name} | {t_one:.4g} | {cpu_one:.4g} | {t_all:.4g} | {t_peer:.4g} | {t_peer / t_one:.1f}x | "
               f"{t_peer / t_all:.1f}x | {note} |")
     return 0
 
