@@ -125,10 +125,29 @@ def bench_la(stacks, repeat):
     cpu_one = median_time(lambda: [la_average_many(s, n_jobs=1) for s in la_stacks], repeat, time.process_time)
     t_all = median_time(lambda: [la_average_many(s) for s in la_stacks], repeat)
     ours = la_average_many(la_stacks[0])
+    sub = la_stacks[0]
+    starts = []
+    for c in range(sub.shape[0]):
+        start = _start_values(sub[c], True)
+        starts.append(np.exp(start[0]) if start is not None else None)
+    t0 = time.perf_counter()
+    theirs = statsmodels_fits(sub, starts)
+    if theirs is None:
+        return ("(b) LA fit + smooth", t_one, cpu_one, t_all, float("nan"), "statsmodels missing")
+    t_peer = (time.perf_counter() - t0) * n_ch / sub.shape[0]
+    diffs = [ours[c].loglik - theirs[c][0] for c in range(sub.shape[0]) if theirs[c] is not None]
+    note = (f"{n_ch} channels, shared h; statsmodels timed on {sub.shape[0]} and scaled; "
+            f"loglik ours - statsmodels: min {min(diffs):+.1e}, max {max(diffs):+.1e}")
+    return ("(b) LA fit + smooth", t_one, cpu_one, t_all, t_peer, note)
+
+
+def statsmodels_fits(channels, starts):
+    """statsmodels' fit (BFGS from the same start) and smoother of each channel (L, K): a list of
+    (loglik, smoothed state) or None where the start is None; None without statsmodels."""
     try:
         from statsmodels.tsa.statespace.mlemodel import MLEModel
     except ImportError:
-        return ("(b) LA fit + smooth", t_one, cpu_one, t_all, float("nan"), "statsmodels missing")
+        return None
 
     class LocalLevel(MLEModel):
         def __init__(self, endog):
@@ -151,31 +170,15 @@ def bench_la(stacks, repeat):
             self["state_cov", 0, 0] = params[0]
             self["obs_cov"] = np.eye(self.k) * params[1]
 
-    sub = la_stacks[0]
-    starts = []
-    for c in range(sub.shape[0]):
-        start = _start_values(sub[c], True)
-        starts.append(np.exp(start[0]) if start is not None else None)
-
-    def peer():
-        out = []
-        for c in range(sub.shape[0]):
-            if starts[c] is None:
-                out.append(None)
-                continue
-            model = LocalLevel(sub[c])
-            fit = model.fit(start_params=starts[c], method="bfgs", disp=False, maxiter=500)
-            smoothed = model.smooth(fit.params)
-            out.append((fit.llf, smoothed.smoothed_state[0]))
-        return out
-
-    t0 = time.perf_counter()
-    theirs = peer()
-    t_peer = (time.perf_counter() - t0) * n_ch / sub.shape[0]
-    diffs = [ours[c].loglik - theirs[c][0] for c in range(sub.shape[0]) if theirs[c] is not None]
-    note = (f"{n_ch} channels, shared h; statsmodels timed on {sub.shape[0]} and scaled; "
-            f"loglik ours - statsmodels: min {min(diffs):+.1e}, max {max(diffs):+.1e}")
-    return ("(b) LA fit + smooth", t_one, cpu_one, t_all, t_peer, note)
+    out = []
+    for z, start in zip(channels, starts):
+        if start is None:
+            out.append(None)
+            continue
+        model = LocalLevel(z)
+        fit = model.fit(start_params=start, method="bfgs", disp=False, maxiter=500)
+        out.append((fit.llf, model.smooth(fit.params).smoothed_state[0]))
+    return out
 
 
 def bench_dtw(stacks, quick):

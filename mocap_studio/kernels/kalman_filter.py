@@ -61,7 +61,7 @@ def filter_pass(z, q, h, shared, dll, a_f, p_f):
     d ll / d h_j (dll[1 + j]). The derivatives of the predicted state mean and variance (da,
     dp) are carried along, so a pass with derivatives costs about two without, whatever their
     number (the per-recording terms of a step are O(1) given the step's sums).
-    One loop body on purpose (a kernel of 70 lines): with the step in a helper the pass ran
+    One loop body on purpose (a kernel of 90 lines): with the step in a helper the pass ran
     1.7-2.6x slower, a call and the arrays' reference counts for a step of ~10 observations."""
     k = z.shape[1]
     npar = dll.shape[0]

@@ -154,7 +154,8 @@ def local_level_bfgs_kernel(z, theta0, shared, floor, n_obs, lo, hi, maxiter, gt
     update from H0 = I, strong-Wolfe steps, first trial step min(1, 1.01 * 2 * (f - f_prev) /
     g'p) with f_prev = f + |g| / 2 at the start, stop when max |gradient| <= gtol).
     Writes the optimum into theta and its gradient into grad; returns (f, iterations, status)
-    with status 0 = converged, 1 = iteration limit, 2 = line search failed (precision loss)."""
+    with status 0 = converged, 1 = iteration limit, 2 = line search failed (precision loss).
+    One kernel of 70 lines: the inverse Hessian and the trial point live in its loop."""
     npar = theta0.shape[0]
     hbuf = np.empty(z.shape[1])
     dll = np.empty(npar)
