@@ -129,7 +129,11 @@ def test_manual_flag_tri_state(result):
 def test_records_describe_the_change_of_their_metrics(result):
     record = apply_edit(result, LcacEdit("Arm.Rz", "Arm.Ry", ("la", "na"), 5))
     before, after = record.before["la"]["Arm.Rz"].rmsd, record.after["la"]["Arm.Rz"].rmsd
-    assert record.describe().startswith(f"LCAC on Arm.Rz (companion Arm.Ry, LA+NA): LA RMSD {before:.2f}° → {after:.2f}°, NA")
+    la_3d = (record.before_3d["la"]["Arm"].geodesic, record.after_3d["la"]["Arm"].geodesic)
+    assert record.describe().startswith(
+        f"LCAC on Arm.Rz (companion Arm.Ry, LA+NA): LA RMSD {before:.2f}° → {after:.2f}°, "
+        f"LA 3D Arm {la_3d[0]:.1f}° → {la_3d[1]:.1f}°, NA RMSD"
+    )
     assert apply_edit(result, FlagEdit("Arm.Rx", "flagged")).describe() == "flagged Arm.Rx by hand"
     entry = record.to_json("Arm.Rz")
     assert entry["kind"] == "lcac" and entry["companion"] == "Arm.Ry" and entry["automatic"] is False

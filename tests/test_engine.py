@@ -21,6 +21,7 @@ from mocap_studio.core.metrics import channel_metrics, rmsd_per_recording
 from mocap_studio.core.na import na_average
 from mocap_studio.core.recording import Recording
 from mocap_studio.core.parameters import AveragingParameters
+from mocap_studio.core.pose_measures import measure_templates
 from mocap_studio.core.preprocessing import preprocess_group
 from mocap_studio.core.skeleton import Joint, Skeleton
 from mocap_studio.kernels.dtw import dtw_distance
@@ -144,7 +145,8 @@ def test_manual_flags():
 def test_progress_reports_and_cancel_stops():
     calls = []
     average_group(synthetic_group(), progress=lambda d, t, m: calls.append((d, t)))
-    assert calls[-1][0] == calls[-1][1] == 12 and all(a <= b for (a, _), (b, _) in zip(calls, calls[1:]))
+    # 6 channels of LA and of NA, and of the rotation-space twins the 3D flag measures them with
+    assert calls[-1][0] == calls[-1][1] == 24 and all(a <= b for (a, _), (b, _) in zip(calls, calls[1:]))
     with pytest.raises(AveragingCancelled):
         average_group(synthetic_group(), cancel=lambda: True)
 
@@ -203,8 +205,10 @@ def test_preprocess_resamples_to_the_longest_and_runs_alg2_and_3_per_channel():
 def test_average_step_equals_each_method_run_on_its_own():
     prepared = prepared_group()
     parameters = AveragingParameters(dba_iterations=7, dtw_window=12)
-    curves, variances, seconds = average(prepared, parameters)
+    averages = average(prepared, parameters)
+    curves, variances, seconds = averages.curves, averages.variances, averages.seconds
     assert list(curves) == ["la", "na"] and list(curves["la"]) == prepared.channels
+    assert list(averages.motions) == ["la-rot", "na-rot"]  # the twins of the 3D flag: run, not templates
     for c in prepared.channels:
         rescaled = prepared.stages[c].rescaled
         fit = fit_local_level(rescaled.T, shared_variance=True)
@@ -217,7 +221,7 @@ def test_average_step_equals_each_method_run_on_its_own():
 def test_measure_and_flag_steps_equal_the_per_channel_functions():
     prepared = prepared_group(flip=(1, 3))
     parameters = AveragingParameters()
-    curves, _, _ = average(prepared, parameters)
+    curves = average(prepared, parameters).curves
     metrics = measure(prepared, curves)
     expected_flags = []
     for c in prepared.channels:
@@ -237,13 +241,23 @@ def test_average_group_is_the_four_steps():
     recordings = synthetic_group(5, flip=(2,))
     result = average_group(recordings, group_path="g")
     prepared = preprocess_group(GroupInput.from_recordings(recordings, path="g"), AveragingParameters())
-    curves, _, _ = average(prepared, AveragingParameters())
+    averages = average(prepared, AveragingParameters())
+    curves = averages.curves
     metrics = measure(prepared, curves)
     for m in curves:
         for c in prepared.channels:
             np.testing.assert_array_equal(result.curves[m][c], curves[m][c])
             assert result.metrics[m][c].rmsd == metrics[m][c].rmsd
-    assert result.flags == flag(prepared, curves, metrics, AveragingParameters())
+    for m, motion in averages.motions.items():
+        np.testing.assert_array_equal(result.rotation_motion[m], motion)
+    templates = {m: result.template(m).motion for m in ("la", "na", "la-rot", "na-rot")}
+    measured = measure_templates(prepared.poses, prepared.skeleton, templates)
+    assert list(result.pose_errors) == list(measured)
+    for m, errors in measured.items():
+        for measure_name in ("aligned", "plain"):
+            np.testing.assert_array_equal(result.pose_errors[m].by(measure_name).mpjpe_per_joint,
+                                          errors.by(measure_name).mpjpe_per_joint)  # fmt: skip
+    assert result.flags == flag(prepared, curves, metrics, AveragingParameters(), pose_errors=measured)
 
 
 def _whole_body_mean(prepared):
@@ -258,7 +272,7 @@ def test_a_whole_body_method_is_one_registered_planner(monkeypatch):
     monkeypatch.setitem(method_base._REGISTRY, method.name, method)
     calls = []
     recordings = synthetic_group(4)
-    result = average_group(recordings, AveragingParameters(methods=("la", "mean")),
+    result = average_group(recordings, AveragingParameters(methods=("la", "mean"), geodesic_threshold=None),
                            progress=lambda d, t, m: calls.append((d, t, m)))  # fmt: skip
     assert result.methods == ("la", "mean")
     for c in result.channels:

@@ -42,7 +42,8 @@ def test_every_field_has_an_option_and_a_valid_default():
         (dict(dba_iterations=2.5), "whole number"),
         (dict(shared_variance="yes"), "shared_variance must be one of True, False"),
         (dict(dtw_window=-1), "between 0 and 100000"),
-        (dict(lcac="always"), "lcac must be one of off, flagged"),
+        (dict(lcac="always"), "lcac must be one of off, flagged, auto"),
+        (dict(geodesic_threshold=-1.0), "between 0 and 180"),
         (dict(outlier_floor="ten"), "a number"),
     ],
 )
@@ -66,19 +67,22 @@ def test_options_are_the_fields_with_their_defaults():
     every = parse(
         "--methods", "na", "--channel-set", "paper16", "--correction-tolerance", "100", "--rescaling-tolerance", "200",
         "--reference", "3", "--no-shared-variance", "--dba-iterations", "9", "--dba-tolerance", "0.01",
-        "--dtw-window", "15", "--median-window", "7", "--outlier-factor", "2.5", "--outlier-floor", "5", "--lcac", "flagged",
+        "--dtw-window", "15", "--median-window", "7", "--outlier-factor", "2.5", "--outlier-floor", "5",
+        "--geodesic-threshold", "20", "--lcac", "auto",
     )  # fmt: skip
     assert every == AveragingParameters(
         methods=("na",), channel_set="paper16", correction_tolerance=100.0, rescaling_tolerance=200.0, reference=2,
         shared_variance=False, dba_iterations=9, dba_tolerance=0.01, dtw_window=15, median_window=7,
-        outlier_factor=2.5, outlier_floor=5.0, lcac="flagged",
+        outlier_factor=2.5, outlier_floor=5.0, geodesic_threshold=20.0, lcac="auto",
     )  # fmt: skip
     assert [flag_of(s) for s in parameter_fields()][:3] == ["--methods", "--channel-set", "--correction-tolerance"]
 
 
 def test_method_lists_and_groups():
     assert parse("--methods", "both").methods == ("la", "na")
-    assert parse("--methods", "all").methods == ("la", "na")
+    assert parse("--methods", "all").methods == ("la", "na", "la-rot", "na-rot")
+    assert parse("--methods", "la,na-rot").methods == ("la", "na-rot")
+    assert parse("--geodesic-threshold", "none").geodesic_threshold is None
     assert parse("--methods", "na,la").methods == ("na", "la")
     assert parse("--dtw-window", "none").dtw_window is None
     with pytest.raises(MocapInputError, match="unknown averaging method 'xx'"):

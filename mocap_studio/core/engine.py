@@ -1,31 +1,40 @@
 """Average a technique group: one entry point for the CLI and the review workspace.
 
 ``average_group`` runs four steps, each a function of its own: **preprocess** (resample, Alg. 2
-and 3: ``preprocessing.preprocess_group``), **average** (every chosen method, ``methods/``),
-**measure** (RMSD and DTWn, SPEC §8) and **flag** (SPEC §7). Then it assembles the
+and 3, and the recordings as rotations: ``preprocessing.preprocess_group``), **average** (every
+chosen method, ``methods/``), **measure** (RMSD and DTWn, SPEC §8, and every template in 3D,
+SPEC §13) and **flag** (SPEC §7 and the 3D rule of §13). Then it assembles the
 :class:`GroupResult` and applies the edits (``edits/``): those made by the parameters
-(``lcac = flagged``) and the expert's, so what is shown, saved and exported is always
+(``lcac = flagged | auto``) and the expert's, so what is shown, saved and exported is always
 ``result.template(method)``.
+
+What runs when: the chosen methods; and, while the 3D flag is on (``geodesic_threshold``, the
+default), the rotation-space twin of each chosen paper method (LA-rot for LA, NA-rot for NA),
+which the fourth flag rule compares it with and the "rotation-space template for this joint"
+repair takes its channels from. Such a twin is measured and kept (``rotation_motion``) but is not
+one of the result's methods: it is not written or listed as a template unless chosen.
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..kernels.parallel import submit
 from .angles import circular_mean
 from .dataset import TechniqueGroup
-from .edits import Edit, LcacEdit, apply_edits
+from .edits import Edit, apply_edits
+from .edits.automatic import automatic_edits
 from .errors import GroupError
-from .flagging import flag_channel
+from .flagging import flag_channel, geodesic_3d_flags
 from .group_input import GroupInput
-from .methods import MethodOutput, Task, get_method
+from .methods import PAPER_METHODS, ROTATION_METHOD_OF, MethodOutput, Task, get_method
 from .metrics import channel_metrics_many
 from .parameters import AveragingParameters
+from .pose_measures import TemplateErrors, measure_templates
 from .preprocessing import PreparedGroup, preprocess_group
 from .recording import Recording
 from .results import ChannelMetrics, Flag, GroupResult
@@ -60,20 +69,23 @@ def average_group(
             group_input = edit.apply_to_input(group_input)
     prepared = preprocess_group(group_input, parameters)
     timings = {"preprocessing": time.perf_counter() - started}
-    curves, variances, seconds = average(prepared, parameters, progress=progress, cancel=cancel)
-    timings.update(seconds)  # compute time per method (the methods overlap in wall time)
+    averages = average(prepared, parameters, progress=progress, cancel=cancel)
+    timings.update(averages.seconds)  # compute time per method (the methods overlap in wall time)
     t0 = time.perf_counter()
-    metrics = measure(prepared, curves)
+    metrics = measure(prepared, averages.curves)
     timings["metrics"] = time.perf_counter() - t0
+    result = _assemble(prepared, parameters, averages, metrics, timings)
     t0 = time.perf_counter()
-    flags = flag(prepared, curves, metrics, parameters)
+    result.unedited_pose_errors, result.medoid_errors = measure_3d(result)
+    timings["metrics_3d"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    result.flags = flag(prepared, averages.curves, metrics, parameters, pose_errors=result.unedited_pose_errors)
     timings["flagging"] = time.perf_counter() - t0
-    result = _assemble(prepared, parameters, curves, variances, metrics, flags, timings)
+    result.reset_to_unedited()
     t0 = time.perf_counter()
-    if parameters.lcac == "flagged":
-        result.automatic_edits = tuple(LcacEdit.on(result, c, targets=parameters.methods) for c in result.flagged_channels())
+    automatic_edits(result, parameters.lcac)
     result.warnings += apply_edits(result, edits)
-    if parameters.lcac == "flagged":
+    if parameters.lcac != "off":
         timings["lcac"] = time.perf_counter() - t0
     timings["total"] = time.perf_counter() - started
     return result
@@ -100,25 +112,45 @@ class _Planned:
     task: Task
 
 
+@dataclass
+class Averages:
+    """What the average step yields: per chosen method its curves (channel -> (L,)) and
+    variances, per method run (the chosen ones and the rotation-space twins the 3D flag needs)
+    the whole motion of a method that gives one, what its run reports, and its compute seconds."""
+
+    curves: dict[str, dict[str, np.ndarray]]
+    variances: dict[str, dict[str, np.ndarray]]
+    seconds: dict[str, float]
+    motions: dict[str, np.ndarray] = field(default_factory=dict)
+    details: dict[str, dict] = field(default_factory=dict)
+
+
+def methods_to_run(parameters: AveragingParameters) -> tuple[str, ...]:
+    """The chosen methods, then the rotation-space twins of the chosen paper methods while the
+    3D flag is on (see the module's docstring)."""
+    twins = ()
+    if parameters.geodesic_threshold is not None:
+        twins = tuple(ROTATION_METHOD_OF[m] for m in parameters.methods if m in PAPER_METHODS)
+    return tuple(dict.fromkeys(parameters.methods + twins))
+
+
 def average(
     prepared: PreparedGroup,
     parameters: AveragingParameters,
     *,
     progress: ProgressCallback | None = None,
     cancel: CancelCheck | None = None,
-) -> tuple[dict[str, dict[str, np.ndarray]], dict[str, dict[str, np.ndarray]], dict[str, float]]:
-    """Every chosen method's curves: (method -> channel -> curve, method -> channel -> variance,
-    method -> compute seconds)."""
-    planned = [_Planned(m, task) for m in parameters.methods for task in get_method(m).plan(prepared, parameters)]
+) -> Averages:
+    """Every method's curves (see :class:`Averages`)."""
+    methods = methods_to_run(parameters)
+    planned = [_Planned(m, task) for m in methods for task in get_method(m).plan(prepared, parameters)]
     total = sum(len(p.task.channels) for p in planned)
     _stop_if_cancelled(cancel, prepared)
     # Every task of every method is queued on the shared pool at once, so both cores stay busy to
     # the end (blocks run one after the other left a core idle at each block's tail); results are
     # collected block by block, in order, for progress and cancellation.
     futures = [submit(_timed, p.task) for p in planned]
-    curves = {m: {} for m in parameters.methods}
-    variances = {m: {} for m in parameters.methods}
-    seconds = dict.fromkeys(parameters.methods, 0.0)
+    averages = Averages({m: {} for m in methods}, {m: {} for m in methods}, dict.fromkeys(methods, 0.0))
     done = 0
     try:
         for start in range(0, len(planned), TASKS_PER_STEP):
@@ -126,10 +158,7 @@ def average(
             block = range(start, min(start + TASKS_PER_STEP, len(planned)))
             for i in block:
                 output, elapsed = futures[i].result()
-                method = planned[i].method
-                curves[method].update(output.curves)
-                variances[method].update(output.variances)
-                seconds[method] += elapsed
+                _collect(averages, planned[i].method, output, elapsed)
                 done += len(planned[i].task.channels)
             if progress is not None:
                 last = planned[block[-1]]
@@ -137,7 +166,19 @@ def average(
     finally:
         for future in futures:
             future.cancel()
-    return _in_channel_order(curves, prepared), variances, seconds
+    averages.curves = _in_channel_order(averages.curves, prepared)
+    for name in (m for m in methods if m not in parameters.methods):  # twins: measured, not templates
+        del averages.curves[name], averages.variances[name]
+    return averages
+
+
+def _collect(averages: Averages, method: str, output: MethodOutput, elapsed: float) -> None:
+    averages.curves[method].update(output.curves)
+    averages.variances[method].update(output.variances)
+    averages.seconds[method] += elapsed
+    if output.motion is not None:
+        averages.motions[method] = output.motion
+    averages.details.setdefault(method, {}).update(output.details)
 
 
 def _timed(task: Task) -> tuple[MethodOutput, float]:
@@ -172,26 +213,44 @@ def measure(prepared: PreparedGroup, curves: dict[str, dict[str, np.ndarray]]) -
     return metrics
 
 
-def flag(prepared: PreparedGroup, curves, metrics, parameters: AveragingParameters) -> list[Flag]:
-    """The channels where preprocessing probably went wrong (SPEC §7), in channel order."""
+def measure_3d(result: GroupResult) -> tuple[dict[str, TemplateErrors], TemplateErrors | None]:
+    """SPEC §13 for every template of the result (the chosen methods and the rotation-space
+    twins), and for NA-rot's medoid recording taken as a template (the floor an average must beat)."""
+    errors = result.measure_3d([*result.methods, *(m for m in result.rotation_motion if m not in result.methods)])
+    medoid = result.method_details.get("na-rot", {}).get("medoid")
+    if medoid is None:
+        return errors, None
+    quaternions = {"medoid": result.poses.quaternions[medoid]}
+    return errors, measure_templates(result.poses, result.skeleton_template.skeleton, {}, quaternions)["medoid"]
+
+
+def flag(prepared: PreparedGroup, curves, metrics, parameters: AveragingParameters, *,
+         pose_errors: dict[str, TemplateErrors] | None = None) -> list[Flag]:  # fmt: skip
+    """The channels where preprocessing probably went wrong (SPEC §7), in channel order: the
+    channel rules judge the paper templates (a per-channel rule cannot judge a rotation-space
+    template's Euler branch); with ``pose_errors`` and the 3D flag on, the fourth rule too."""
+    paper = [m for m in curves if m in PAPER_METHODS]
     flags = []
     for c in prepared.channels:
         flags += flag_channel(
             c,
             prepared.stages[c],
-            {m: curves[m][c] for m in curves},
-            {m: metrics[m][c] for m in curves},
+            {m: curves[m][c] for m in paper},
+            {m: metrics[m][c] for m in paper},
             correction_tolerance=parameters.correction_tolerance,
             outlier_factor=parameters.outlier_factor,
             outlier_floor=parameters.outlier_floor,
         )
-    return flags
+    if pose_errors and parameters.geodesic_threshold is not None:
+        flags += geodesic_3d_flags(pose_errors, prepared.skeleton, prepared.channels, parameters.geodesic_threshold)
+    order = {c: i for i, c in enumerate(prepared.channels)}
+    return sorted(flags, key=lambda f: order[f.channel])
 
 
 # ---- the result --------------------------------------------------------------------------------
 
 
-def _assemble(prepared: PreparedGroup, parameters, curves, variances, metrics, flags, timings) -> GroupResult:
+def _assemble(prepared: PreparedGroup, parameters, averages: Averages, metrics, timings) -> GroupResult:
     first = prepared.input.recordings[0]
     return GroupResult(
         group_path=prepared.input.path,
@@ -202,15 +261,27 @@ def _assemble(prepared: PreparedGroup, parameters, curves, variances, metrics, f
         channels=list(prepared.channels),
         stages=prepared.stages,
         sources=prepared.sources,
-        unedited_curves=curves,
+        unedited_curves=averages.curves,
         unedited_metrics=metrics,
-        variances={m: v for m, v in variances.items() if v},
-        flags=flags,
-        warnings=prepared.input.warnings(),
+        variances={m: v for m, v in averages.variances.items() if v},
+        warnings=prepared.input.warnings() + _per_channel_warnings(prepared, averages),
         timings=timings,
         skeleton_template=first,
         base_motion=_base_motion(prepared.stack, prepared.skeleton),
+        poses=prepared.poses,
+        rotation_motion=dict(averages.motions),
+        method_details={m: d for m, d in averages.details.items() if d},
     )
+
+
+def _per_channel_warnings(prepared: PreparedGroup, averages: Averages) -> list[str]:
+    """Bad input: joints the rotation-space templates could not average as rotations, and why."""
+    if not averages.motions:
+        return []
+    return [
+        f"{j.name}: {j.reason}; the rotation-space templates average it per channel, as the paper does"
+        for j in prepared.poses.per_channel_joints
+    ]
 
 
 def _base_motion(stack: np.ndarray, skeleton) -> np.ndarray:

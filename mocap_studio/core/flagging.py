@@ -1,11 +1,20 @@
-"""Find the channel groups where angle preprocessing probably went wrong (SPEC §7)."""
+"""Find the channel groups where angle preprocessing probably went wrong (SPEC §7).
+
+Three rules read one channel at a time (a jump left after correction, a period disagreement, an
+outlier recording); the fourth (SPEC §13, ``metrics3d.geodesic_flags``) reads a joint in 3D: its
+paper template's rotation lies too far from the recordings beside the same method's
+rotation-space template's, and flags the joint's Euler channels.
+"""
 
 from __future__ import annotations
 
 import numpy as np
 
-from .results import ChannelMetrics, Flag
+from .metrics3d import NATURAL_MEASURE, ROTATION_METHOD_OF, geodesic_flags, rotation_channels_by_joint
+from .pose_measures import TemplateErrors
 from .preprocessing import ChannelStages
+from .results import ChannelMetrics, Flag
+from .skeleton import Skeleton
 
 
 def recording_label(index: int) -> str:
@@ -94,3 +103,24 @@ def flag_channel(
         *period_disagreement_flags(channel, stages),
         *outlier_flags(channel, metrics, outlier_factor, outlier_floor),
     ]
+
+
+def geodesic_3d_flags(
+    pose_errors: dict[str, TemplateErrors], skeleton: Skeleton, channels: list[str], threshold: float
+) -> list[Flag]:
+    """The fourth rule for each paper template (LA, NA) whose rotation-space twin was measured,
+    each by its natural measure; a flagged joint names its channels among ``channels`` (the
+    averaged set: a joint outside it is not the paper template's work)."""
+    averaged = set(channels)
+    joint_channels = [(name, tuple(c for c in own if c in averaged)) for name, own in rotation_channels_by_joint(skeleton)]
+    flags = []
+    for method, twin in ROTATION_METHOD_OF.items():
+        if method not in pose_errors or twin not in pose_errors:
+            continue
+        measure = NATURAL_MEASURE[method]
+        paper, rotation = pose_errors[method].by(measure), pose_errors[twin].by(measure)
+        for found in geodesic_flags(
+            method, paper.geodesic_per_joint, rotation.geodesic_per_joint, joint_channels, threshold=threshold
+        ):
+            flags += [Flag(**fields) for fields in found.flag_fields()]
+    return flags

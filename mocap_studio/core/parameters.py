@@ -18,6 +18,7 @@ from dataclasses import asdict, dataclass, field, fields
 from .angles import CORRECTION_TOLERANCE, RESCALING_TOLERANCE
 from .channels import CHANNEL_SETS
 from .dtw_memory import DEFAULT_BUDGET_GB
+from .metrics3d import GEODESIC_FLAG_DEGREES
 from .methods.base import registered as registered_methods
 
 
@@ -74,7 +75,8 @@ def _option(default, **option) -> typing.Any:
 class AveragingParameters:
     methods: tuple[str, ...] = _option(
         ("la", "na"), label="Methods", choices=lambda: tuple(registered_methods()), old_flags=("--method",),
-        description="the templates to compute: a comma-separated list of methods, both (la,na) or all",
+        description="the templates to compute: a comma-separated list of methods (la, na: the paper's; la-rot, "
+        "na-rot: in rotation space), both (la,na) or all",
     )  # fmt: skip
     channel_set: str = _option(
         "all", label="Channels", choices=CHANNEL_SETS, old_flags=("--channels",),
@@ -124,9 +126,16 @@ class AveragingParameters:
         10.0, label="Outlier floor", minimum=0.0, maximum=180.0, step=1.0, decimals=1, unit="°",
         description="…and whose RMSD is also more than this many degrees (tiny deviations are no outliers)",
     )  # fmt: skip
+    geodesic_threshold: float | None = _option(
+        GEODESIC_FLAG_DEGREES, label="3D flag", minimum=0.0, maximum=180.0, step=1.0, decimals=1, unit="°",
+        none_means="no 3D flag",
+        description="flag a joint whose LA or NA template lies more than this many degrees (geodesic) further from "
+        "the recordings than the same method's rotation-space template, which is computed for it (none: no such flag)",
+    )  # fmt: skip
     lcac: str = _option(
-        "off", label="LCAC", choices=("off", "flagged"),
-        description="apply the last-chance correction to every flagged channel when averaging (off: on request)",
+        "off", label="LCAC", choices=("off", "flagged", "auto"),
+        description="apply the last-chance correction to every flagged channel when averaging (off: on request; "
+        "auto: keep it only where it lowers its joint's 3D error)",
     )  # fmt: skip
 
     def __post_init__(self):

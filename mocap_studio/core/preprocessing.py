@@ -1,4 +1,7 @@
-"""Preprocessing (SPEC §3): resample, correct, rescale — every stage kept, per channel and per group."""
+"""Preprocessing (SPEC §3): resample, correct, rescale — every stage kept, per channel and per group.
+
+The same step time-normalises the recordings as rotations (SPEC §12: ``pose_inputs``), once, for
+the rotation-space methods and the 3D measures of every template."""
 
 from __future__ import annotations
 
@@ -10,6 +13,7 @@ from .angles import CORRECTION_TOLERANCE, RESCALING_TOLERANCE, correct, rescale
 from .channels import select_channels
 from .errors import GroupError
 from .group_input import GroupInput
+from .pose_inputs import PoseInputs, pose_inputs
 from .recording import Recording
 from .skeleton import Skeleton
 
@@ -59,6 +63,7 @@ class PreparedGroup:
     sources: list[Recording]  # each recording resampled to L frames (raw values)
     stack: np.ndarray  # (K, L, every channel of the file) the sources' motion
     stages: dict[str, ChannelStages]  # channel -> its stages
+    poses: PoseInputs  # the recordings as joint rotations on the same L frames (slerp) and as recorded
 
     @property
     def skeleton(self) -> Skeleton:
@@ -91,4 +96,5 @@ def preprocess_group(group_input: GroupInput, parameters) -> PreparedGroup:
         )
         for c in channels
     }
-    return PreparedGroup(group_input, frames, channels, sources, stack, stages)
+    poses = pose_inputs(recordings, frames, parameters.reference)
+    return PreparedGroup(group_input, frames, channels, sources, stack, stages, poses)

@@ -3,8 +3,14 @@
 These types are the contract between the engine and everything that shows or saves its work
 (the CLI report, the review workspace, the 3D viewer, recognition). A result keeps its templates
 as averaged (``unedited_*``) and its current, edited state (``curves``, ``metrics``,
-``flag_choices``), which :func:`mocap_studio.core.edits.apply_edits` rebuilds from a list of
-edits; ``applied`` records every edit in place with what it changed.
+``pose_errors``, ``flag_choices``), which :func:`mocap_studio.core.edits.apply_edits` rebuilds
+from a list of edits; ``applied`` records every edit in place with what it changed.
+
+3D (SPEC §13): ``pose_errors[name]`` holds a template's aligned and plain errors against the
+recordings (``pose_measures.TemplateErrors``: per recording and joint, and per template frame and
+joint for the deviation colouring; joints as ``joint_names``) for every template computed —
+the chosen methods and the rotation-space templates the fourth flag rule compares them with
+(``rotation_motion``: their whole motion, whether chosen or not).
 """
 
 from __future__ import annotations
@@ -18,8 +24,12 @@ import numpy as np
 from .angles import wrap
 from .methods import METHOD_LABELS, METHODS
 from .parameters import AveragingParameters
+from .pose_inputs import PoseInputs
+from .pose_measures import TemplateErrors, measure_templates
 from .preprocessing import ChannelStages
 from .recording import Recording
+from .rotations import JointRotation
+from .skeleton import ROTATION_SUFFIXES
 
 if TYPE_CHECKING:
     from .edits import Edit, EditRecord
@@ -45,7 +55,7 @@ class ChannelMetrics:
 @dataclass(frozen=True)
 class Flag:
     channel: str
-    kind: str  # "residual_jump" | "period_disagreement" | "outlier" | "manual"
+    kind: str  # "residual_jump" | "period_disagreement" | "outlier" | "geodesic_3d" (SPEC §13) | "manual"
     reason: str  # one sentence a user can read
     recordings: tuple[int, ...] = ()  # indices into GroupResult.recording_names
     method: str | None = None  # the template involved, if any
@@ -94,9 +104,17 @@ class GroupResult:
     timings: dict[str, float] = field(default_factory=dict)
     skeleton_template: Recording | None = None  # first recording: skeleton and offsets for templates
     base_motion: np.ndarray | None = None  # (L, channels) non-averaged columns of the templates
+    poses: PoseInputs | None = None  # the recordings as rotations (SPEC §12), for the 3D measures
+    rotation_motion: dict[str, np.ndarray] = field(default_factory=dict)  # "la-rot"/"na-rot" -> (L,
+    # channels) its whole template, unwrapped: every rotation-space template computed
+    method_details: dict[str, dict] = field(default_factory=dict)  # method -> what its run reports
+    unedited_pose_errors: dict[str, TemplateErrors] = field(default_factory=dict)  # template -> 3D errors
+    medoid_errors: TemplateErrors | None = None  # NA-rot's medoid recording as a template: the floor
+    rejected_edits: list["EditRecord"] = field(default_factory=list)  # tried by lcac = auto, not kept
     # the edited state, rebuilt by edits.apply_edits (equal to the unedited one before any edit)
     curves: dict[str, dict[str, np.ndarray]] = field(default_factory=dict)  # as displayed (unwrapped)
     metrics: dict[str, dict[str, ChannelMetrics]] = field(default_factory=dict)
+    pose_errors: dict[str, TemplateErrors] = field(default_factory=dict)
     flag_choices: dict[str, FlagChoice] = field(default_factory=dict)  # channels chosen by hand
     applied: list["EditRecord"] = field(default_factory=list)
     _memo: dict = field(default_factory=dict, repr=False, compare=False)
@@ -108,6 +126,7 @@ class GroupResult:
     def reset_to_unedited(self) -> None:
         self.curves = {m: dict(v) for m, v in self.unedited_curves.items()}
         self.metrics = {m: dict(v) for m, v in self.unedited_metrics.items()}
+        self.pose_errors = dict(self.unedited_pose_errors)
         self.flag_choices = {}
         self.applied = []
 
@@ -141,12 +160,44 @@ class GroupResult:
     def flags_of(self, channel: str) -> list[Flag]:
         return [f for f in self.flags if f.channel == channel]
 
+    @property
+    def joint_names(self) -> list[str]:
+        """The joints of the 3D figures (``pose_errors``' J axis), in skeleton order."""
+        return self.skeleton_template.skeleton.joint_names
+
+    @property
+    def per_channel_joints(self) -> list[JointRotation]:
+        """Joints the rotation-space templates averaged per channel (not a full Tait–Bryan triple,
+        with the reason); empty when no rotation-space template was computed."""
+        return self.poses.per_channel_joints if self.rotation_motion and self.poses is not None else []
+
+    def template_curve(self, method: str, channel: str) -> np.ndarray:
+        """(L,) degrees, unwrapped, of any rotation channel of a template: an averaged channel as
+        edited; another channel of a rotation-space template (computed or chosen) as averaged."""
+        if channel in self.curves.get(method, {}):
+            return self.curves[method][channel]
+        if method in self.rotation_motion:
+            return self.rotation_motion[method][:, self.skeleton_template.skeleton.channel_index(channel)]
+        return self.base_motion[:, self.skeleton_template.skeleton.channel_index(channel)]
+
+    def measure_3d(self, names) -> dict[str, TemplateErrors]:
+        """Both 3D measures (SPEC §13) of the named templates as they stand, with the edits."""
+        motions = {name: self.template(name).motion for name in names}
+        return measure_templates(self.poses, self.skeleton_template.skeleton, motions)
+
     def template(self, method: str) -> Recording:
         """The complete template of a method as a recording: the group's skeleton and frame time,
-        averaged channels from ``curves`` (with the edits) wrapped into [−180, 180), every other
-        rotation channel the per-frame circular mean and the root translation the per-frame mean."""
+        averaged channels from ``curves`` (with the edits), every rotation channel wrapped into
+        [−180, 180). A rotation-space template (chosen, or computed for the 3D flag rule) has
+        every joint from its own average; a paper template has every other rotation channel
+        the per-frame circular mean and the translations the per-frame mean (SPEC §2)."""
         base = self.skeleton_template
-        motion = np.array(self.base_motion, dtype=np.float64, copy=True)
-        for channel, curve in self.curves[method].items():
-            motion[:, base.skeleton.channel_index(channel)] = wrap(curve)
-        return Recording(skeleton=base.skeleton, frame_time=self.frame_time, motion=motion, source=None, warnings=[])
+        skeleton = base.skeleton
+        motion = np.array(self.base_motion, dtype=np.float64, copy=True)  # wrapped already
+        if method in self.rotation_motion:
+            motion = np.array(self.rotation_motion[method], dtype=np.float64, copy=True)
+            rotations = [i for i, name in enumerate(skeleton.channel_names) if name.rsplit(".", 1)[1] in ROTATION_SUFFIXES]
+            motion[:, rotations] = wrap(motion[:, rotations])
+        for channel, curve in self.curves.get(method, {}).items():
+            motion[:, skeleton.channel_index(channel)] = wrap(curve)
+        return Recording(skeleton=skeleton, frame_time=self.frame_time, motion=motion, source=None, warnings=[])

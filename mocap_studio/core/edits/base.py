@@ -12,6 +12,11 @@ A new kind of edit is one class with the :func:`edit_kind` decorator (in its own
 ``problem`` if it can fail on some results; ``acts_before_averaging`` and ``apply_to_input`` if
 it changes what is averaged (leaving a recording out), in which case the engine applies it to
 the :class:`~mocap_studio.core.group_input.GroupInput` and results are cached per such edits.
+
+An edit that changes templates is measured in 3D too (SPEC §13): after it, the 3D errors of its
+targets are measured again (kept per result and list of edits, so a replay does not measure
+again), and its record holds its joints' 3D errors before and after
+(``pose_measures.Joint3D``), shown next to RMSD.
 """
 
 from __future__ import annotations
@@ -20,8 +25,10 @@ import enum
 from dataclasses import dataclass, field, fields
 from typing import ClassVar
 
+from ..channels import joint_of
 from ..errors import GroupError
 from ..group_input import GroupInput
+from ..pose_measures import Joint3D, joint_error
 from ..results import ChannelMetrics, GroupResult
 
 
@@ -34,6 +41,11 @@ class Edit:
     def channels(self) -> tuple[str, ...]:
         """The averaged channels it is about."""
         raise NotImplementedError
+
+    @property
+    def joints(self) -> tuple[str, ...]:
+        """The joints of its channels, in order."""
+        return tuple(dict.fromkeys(joint_of(c) for c in self.channels))
 
     def concerns(self, result: GroupResult) -> bool:
         """Whether it belongs on this result (a result of another channel set may lack its channels)."""
@@ -86,16 +98,20 @@ def edit_from_json(data: dict) -> Edit:
 
 
 MetricsOf = dict[str, dict[str, ChannelMetrics]]  # method -> channel -> metrics
+Errors3DOf = dict[str, dict[str, Joint3D]]  # method -> joint -> its 3D error
 
 
 @dataclass(frozen=True)
 class EditRecord:
-    """An edit in place on a result, with the metrics of what it changed before and after it."""
+    """An edit in place on a result, with the metrics of what it changed before and after it:
+    per channel (RMSD, DTWn) and per joint in 3D."""
 
     edit: Edit
-    automatic: bool  # made by the parameters (lcac = flagged), not by the expert
+    automatic: bool  # made by the parameters (lcac = flagged or auto), not by the expert
     before: MetricsOf
     after: MetricsOf
+    before_3d: Errors3DOf = field(default_factory=dict)
+    after_3d: Errors3DOf = field(default_factory=dict)
 
     def describe(self) -> str:
         changes = []
@@ -104,20 +120,48 @@ class EditRecord:
                 before = self.before[method][channel]
                 where = f" {channel}" if len(self.edit.channels) > 1 else ""
                 changes.append(f"{method.upper()}{where} RMSD {before.rmsd:.2f}° → {after.rmsd:.2f}°")
+            for joint, after in self.after_3d.get(method, {}).items():
+                changes.append(f"{method.upper()} 3D {after.describe(self.before_3d[method][joint])}")
         return self.edit.describe() + (": " + ", ".join(changes) if changes else "")
 
+    def lowers_3d_error(self, method: str, joint: str) -> bool:
+        return self.after_3d[method][joint].geodesic < self.before_3d[method][joint].geodesic
+
     def to_json(self, channel: str) -> dict:
-        """For a report entry of one channel: the edit and that channel's metrics before and after."""
+        """For a report entry of one channel: the edit, that channel's metrics and its joint's 3D
+        error before and after."""
+        joint = joint_of(channel)
         return {
             **self.edit.to_json(),
             "automatic": self.automatic,
             "metrics_before": {m: c[channel].to_json() for m, c in self.before.items() if channel in c},
             "metrics_after": {m: c[channel].to_json() for m, c in self.after.items() if channel in c},
+            "errors_3d_before": {m: j[joint].to_json() for m, j in self.before_3d.items() if joint in j},
+            "errors_3d_after": {m: j[joint].to_json() for m, j in self.after_3d.items() if joint in j},
         }
 
 
 def _changed_metrics(result: GroupResult, edit: Edit) -> MetricsOf:
     return {m: {c: result.metrics[m][c] for c in edit.channels} for m in edit.targets if m in result.metrics}
+
+
+def _joint_errors(result: GroupResult, edit: Edit) -> Errors3DOf:
+    names = result.joint_names
+    out = {}
+    for method in edit.targets:
+        if method in result.pose_errors:
+            errors, parents = result.pose_errors[method], result.poses.parents
+            out[method] = {j: joint_error(errors, method, names.index(j), names, parents) for j in edit.joints}
+    return out
+
+
+def _measure_again(result: GroupResult, edit: Edit) -> None:
+    """The 3D errors of the edit's targets with it, once per result and list of edits so far."""
+    for method in edit.targets:
+        if method in result.pose_errors:
+            so_far = tuple(r.edit for r in result.applied if method in r.edit.targets) + (edit,)
+            key = ("3d", method, so_far)
+            result.pose_errors[method] = result.memo(key, lambda m=method: result.measure_3d([m])[m])
 
 
 def apply_edit(result: GroupResult, edit: Edit, *, automatic: bool = False) -> EditRecord:
@@ -127,10 +171,11 @@ def apply_edit(result: GroupResult, edit: Edit, *, automatic: bool = False) -> E
     problem = edit.problem(result)
     if problem is not None:
         raise GroupError(f"{edit.describe()}: {problem}", result.group_path)
-    before = _changed_metrics(result, edit)
+    before, before_3d = _changed_metrics(result, edit), _joint_errors(result, edit)
     if not edit.acts_before_averaging:  # those are in the result already, through its input
         edit.apply(result)
-    record = EditRecord(edit, automatic, before, _changed_metrics(result, edit))
+        _measure_again(result, edit)
+    record = EditRecord(edit, automatic, before, _changed_metrics(result, edit), before_3d, _joint_errors(result, edit))
     result.applied.append(record)
     return record
 

@@ -15,7 +15,7 @@ from ..angles import correct
 from ..channels import joint_of, sibling_rotation_channels
 from ..errors import GroupError
 from ..lcac import companion_by_sine_variance, last_chance_correction
-from ..methods import METHODS
+from ..methods import PAPER_METHODS
 from ..metrics import channel_metrics
 from ..results import GroupResult
 from .base import Edit, edit_kind
@@ -34,8 +34,8 @@ class LcacEdit(Edit):
     def __post_init__(self):
         object.__setattr__(self, "targets", tuple(self.targets))
         object.__setattr__(self, "median_window", int(self.median_window))
-        if not self.targets or any(t not in METHODS for t in self.targets):
-            raise ValueError(f"LCAC targets must be among {', '.join(METHODS)}, got {list(self.targets)}")
+        if not self.targets or any(t not in PAPER_METHODS for t in self.targets):
+            raise ValueError(f"LCAC targets must be among {', '.join(PAPER_METHODS)}, got {list(self.targets)}")
         if self.median_window < 1 or self.median_window % 2 == 0:
             raise ValueError(f"median window must be a positive odd number, got {self.median_window}")
 
@@ -43,8 +43,8 @@ class LcacEdit(Edit):
     def on(cls, result: GroupResult, channel: str, *, companion: str | None = None,
            targets: tuple[str, ...] | None = None, median_window: int | None = None) -> "LcacEdit":
         """The edit of a channel with SPEC §6's defaults filled in: the companion whose sine varies
-        most, every template computed, the parameters' median window."""  # fmt: skip
-        targets = tuple(t for t in (targets or result.methods) if t in result.methods)
+        most, every paper template computed (LA, NA), the parameters' median window."""  # fmt: skip
+        targets = tuple(t for t in (targets or result.methods) if t in result.methods and t in PAPER_METHODS)
         if not targets:
             raise GroupError("LCAC needs a target template (LA or NA) that was computed", result.group_path)
         return cls(

@@ -1,22 +1,30 @@
 """Averaging methods, registered by name (see ``base.py`` for what a method is).
 
-A new method is one new module here that calls :func:`register`, plus its name in
-``_BUILT_IN`` below, which fixes the order templates are listed in (LA before NA).
+A new method is one new module here that calls :func:`register`, plus its module name in
+``_BUILT_IN`` below, which fixes the order templates are listed in: the paper's LA and NA, then
+the rotation-space LA-rot and NA-rot (SPEC §12, ``rotation.py``).
 """
 
 from __future__ import annotations
 
 import importlib
 
+from ..metrics3d import ROTATION_METHOD_OF  # a paper method -> its rotation-space twin
 from .base import AveragingMethod, MethodOutput, Task, per_channel, register, registered
 
-_BUILT_IN = ("la", "na")
-for _name in _BUILT_IN:
-    importlib.import_module(f"{__name__}.{_name}")
+_BUILT_IN = ("la", "na", "la_rot", "na_rot")  # module names
+for _module in _BUILT_IN:
+    importlib.import_module(f"{__name__}.{_module}")
 
 METHODS: tuple[str, ...] = tuple(registered())
 METHOD_LABELS: dict[str, str] = {name: method.label for name, method in registered().items()}
 METHOD_GROUPS: dict[str, tuple[str, ...]] = {"both": ("la", "na"), "all": METHODS}
+PAPER_METHODS = tuple(ROTATION_METHOD_OF)  # la, na: what LCAC repairs and SPEC §7's channel rules judge
+
+
+def template_file_name(method: str, extension: str) -> str:
+    """"template_la.bvh", "template_na_rot.csv": a method's template file."""
+    return f"template_{method.replace('-', '_')}.{extension}"
 
 
 def get_method(name: str) -> AveragingMethod:
@@ -47,6 +55,7 @@ def method_group_name(methods: tuple[str, ...]) -> str:
 
 
 __all__ = [
-    "METHODS", "METHOD_GROUPS", "METHOD_LABELS", "AveragingMethod", "MethodOutput", "Task",
-    "get_method", "method_group_name", "parse_methods", "per_channel", "register",
+    "METHODS", "METHOD_GROUPS", "METHOD_LABELS", "PAPER_METHODS", "ROTATION_METHOD_OF", "AveragingMethod",
+    "MethodOutput", "Task", "get_method", "method_group_name", "parse_methods", "per_channel", "register",
+    "template_file_name",
 ]  # fmt: skip

@@ -5,7 +5,8 @@ into template curves. It does not run anything itself: it *plans* independent ta
 engine queues the tasks of every chosen method on the shared pool at once, so both cores stay
 busy to the end. The paper's methods plan one task per channel (:func:`per_channel`); a method
 that averages whole joints or the whole body (one time warp for every joint) plans one task that
-yields the curves of many channels at once.
+yields the curves of many channels at once, and may give the whole template's motion with them
+(the rotation-space methods average every joint, whatever the channel set).
 """
 
 from __future__ import annotations
@@ -29,6 +30,10 @@ class MethodOutput:
 
     curves: dict[str, np.ndarray]
     variances: dict[str, np.ndarray] = field(default_factory=dict)
+    motion: np.ndarray | None = None  # (L, every channel of the file), unwrapped: the whole template
+    # of a method that averages every joint (without it: the averaged channels over the per-frame
+    # circular mean of the others, SPEC §2)
+    details: dict = field(default_factory=dict)  # what a report may say about the run (JSON values)
 
 
 @dataclass(frozen=True)

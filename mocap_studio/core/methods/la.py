@@ -6,9 +6,9 @@ from ..la import fit_local_level
 from .base import AveragingMethod, per_channel, register
 
 
-def _average_channel(rescaled, parameters):
+def average_channel(rescaled, parameters):
     fit = fit_local_level(rescaled.T, shared_variance=parameters.shared_variance)
     return fit.mean, fit.var
 
 
-register(AveragingMethod("la", "LA (Kalman)", per_channel(_average_channel)))
+register(AveragingMethod("la", "LA (Kalman)", per_channel(average_channel)))

@@ -8,7 +8,7 @@ from ..na import na_average
 from .base import AveragingMethod, per_channel, register
 
 
-def _average_channel(rescaled, parameters):
+def average_channel(rescaled, parameters):
     # na_average names the options as the DBA kernels do (max_iter, tol, window)
     result = na_average(
         rescaled, max_iter=parameters.dba_iterations, tol=parameters.dba_tolerance, window=parameters.dtw_window
@@ -16,7 +16,7 @@ def _average_channel(rescaled, parameters):
     return result.average, None
 
 
-_plan_channels = per_channel(_average_channel)
+_plan_channels = per_channel(average_channel)
 
 
 def _plan(prepared, parameters):

@@ -1,0 +1,19 @@
+"""LA-rot: the local-level model of SPEC §4 fitted to each joint's sign-aligned quaternion
+components, smoothed and renormalised (SPEC §12; ``core/la_rot.py``)."""
+
+from __future__ import annotations
+
+from ..la_rot import la_rot_average
+from .base import AveragingMethod, register
+from .la import average_channel
+from .rotation import whole_body
+
+
+def _average_body(poses, parameters):
+    fit = la_rot_average(
+        poses.quaternions, poses.translations, shared_variance=parameters.shared_variance, reference=parameters.reference
+    )
+    return fit.quaternions, fit.translations, {"converged": bool(fit.converged.all())}
+
+
+register(AveragingMethod("la-rot", "LA-rot (Kalman, rotations)", whole_body(_average_body, average_channel)))
