@@ -114,7 +114,9 @@ def test_evaluate_prints_table1_and_writes_heatmaps(dataset, tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert "61.76" in proc.stdout and "mean ± SD" in proc.stdout
     pngs = sorted(p.name for p in (tmp_path / "figs").glob("*.png"))
-    assert pngs == ["heatmap_dtwn_la.png", "heatmap_dtwn_na.png", "heatmap_rmsd_la.png", "heatmap_rmsd_na.png"]
+    # with both methods, the 3D flag measured their rotation-space twins and NA-rot's medoid too
+    measured = [f"heatmap3d_{f}_{t}.png" for f in ("mpjpe_aligned", "mpjpe_plain") for t in ("la", "la_rot", "medoid", "na", "na_rot")]
+    assert pngs == sorted(measured + ["heatmap_dtwn_la.png", "heatmap_dtwn_na.png", "heatmap_rmsd_la.png", "heatmap_rmsd_na.png"])
     bad = tmp_path / "bad.json"
     bad.write_text("{not json")
     proc = cli("evaluate", bad)

@@ -15,6 +15,7 @@ from ..core.dataset import OUTPUT_MARKER, scan_dataset
 from ..core.engine import average_group
 from ..core.errors import MocapInputError, printable
 from ..core.group_input import GroupInput
+from ..core.methods import TEMPLATE_DECIMALS, template_file_name
 from ..core.metrics import format_table1
 from ..core.parameters import AveragingParameters
 from ..core.report import build_report, failed_group_report, group_report, write_report
@@ -25,7 +26,8 @@ from .progress import ProgressBar
 def add_arguments(parser):
     parser.add_argument("path", help="a technique group folder, or any folder above groups")
     parser.add_argument("--out", default="templates", metavar="DIR",
-                        help="where OUT/<group path>/template_la.bvh and template_na.bvh go (default: ./templates)")
+                        help="where OUT/<group path>/template_la.bvh, template_na.bvh (template_la_rot.bvh, "
+                        "template_na_rot.bvh) go (default: ./templates)")
     parser.add_argument("--report", metavar="FILE", help="write the JSON report here")
     parser.add_argument("--csv", action="store_true", help="also write the templates as CSV")
     parser.add_argument("--skip-bad-files", action="store_true",
@@ -164,9 +166,9 @@ def prepare_outputs(out: Path, report: str | None, source: Path) -> None:
 def write_templates(result, folder: Path, csv: bool) -> None:
     for method in result.methods:
         template = result.template(method)
-        write_bvh(template, folder / f"template_{method}.bvh")
+        write_bvh(template, folder / template_file_name(method, "bvh"), precision=TEMPLATE_DECIMALS)
         if csv:
-            write_csv(template, folder / f"template_{method}.csv")
+            write_csv(template, folder / template_file_name(method, "csv"), precision=TEMPLATE_DECIMALS)
 
 
 def output_error(exc: OSError, path: Path, finished: list[str]) -> MocapInputError:

@@ -1,4 +1,5 @@
-"""`mocap-studio evaluate PATH|REPORT --figures DIR`: Table 1 beside the paper's, and Figs. 11–14."""
+"""`mocap-studio evaluate PATH|REPORT --figures DIR`: Table 1 beside the paper's, and Figs. 11–14;
+the 3D measures per template (SPEC §13) and their techniques × joints heatmaps."""
 
 from __future__ import annotations
 
@@ -7,7 +8,7 @@ from pathlib import Path
 from ..core.errors import MocapInputError
 from ..core.figures import write_heatmaps
 from ..core.metrics import format_table1
-from ..core.report import read_report, summary
+from ..core.report import format_summary_3d, read_report, summary, summary_3d
 from .average import average_dataset
 from .parameter_options import add_parameter_options, parameters_from_args
 
@@ -15,7 +16,8 @@ from .parameter_options import add_parameter_options, parameters_from_args
 def add_arguments(parser):
     parser.add_argument("source", help="a report JSON written by `average --report`, or a dataset folder "
                         "(averaged here with the paper's channels, both methods)")
-    parser.add_argument("--figures", metavar="DIR", help="write the four techniques × channels heatmaps here")
+    parser.add_argument("--figures", metavar="DIR", help="write the four techniques × channels heatmaps here, and "
+                        "techniques × joints heatmaps of the 3D position errors of every template")
     # when SOURCE is a folder; its channels are the paper's by default, as Table 1 is
     add_parameter_options(parser, names=("channel_set",), defaults={"channel_set": "paper16"})
 
@@ -34,6 +36,12 @@ def run(args) -> int:
     cells = sum(len(g["channels"]) for g in averaged)
     print(f"Table 1 over {len(averaged)} techniques × channels = {cells} cells (paper's value in brackets)")
     print(format_table1(summary(averaged)))
+    measured = summary_3d(averaged)
+    if measured:
+        joints = sum(len(g.get("joints", [])) for g in averaged)
+        print(f"\n3D (SPEC §13) over {len(averaged)} techniques × joints = {joints} cells; MPJPE in the files' units "
+              "(cm on the suit), geodesic in degrees; medoid: NA-rot's medoid recording as the template")
+        print(format_summary_3d(measured))
     if args.figures:
         for path in write_heatmaps(averaged, args.figures):
             print(f"wrote {path}")

@@ -1,4 +1,5 @@
-"""Metrics over a whole dataset: the techniques × channels matrices (Figs. 11–14) and Table 1."""
+"""Metrics over a whole dataset: the techniques × channels matrices (Figs. 11–14) and Table 1, and
+the techniques × joints matrices of the 3D measures (SPEC §13) with their summary."""
 
 from __future__ import annotations
 
@@ -6,7 +7,8 @@ import math
 
 import numpy as np
 
-from ..core.methods import METHODS
+from ..core import report
+from ..core.methods import PAPER_METHODS
 from ..core.metrics import table1
 from ..core.results import GroupResult
 
@@ -29,10 +31,25 @@ def metric_matrix(results: dict[str, GroupResult], metric: str, method: str) -> 
 
 
 def dataset_table1(results: dict[str, GroupResult]) -> dict[str, dict | None]:
-    """Table 1 over every averaged group × channel cell."""
+    """Table 1 over every averaged group × channel cell (the paper's methods)."""
     cells = {}
     for metric in ("rmsd", "dtwn"):
-        for method in METHODS:
+        for method in PAPER_METHODS:
             _, _, matrix = metric_matrix(results, metric, method)
             cells[f"{metric}_{method}"] = [v for v in matrix.ravel() if math.isfinite(v)]
     return table1(cells)
+
+
+def _joint_reports(results: dict[str, GroupResult]) -> list[dict]:
+    return [{"path": path, "channels": r.channels, "joints": report.joints_report(r)} for path, r in results.items()]
+
+
+def joint_matrix(results: dict[str, GroupResult], template: str, figure: str) -> tuple[list[str], list[str], np.ndarray]:
+    """Techniques × joints of one 3D figure (``report.FIGURES_3D``: "mpjpe_aligned", ...) of one
+    template ("la", ..., "na-rot", "medoid") as edited; NaN where a group did not measure it."""
+    return report.joint_matrix(_joint_reports(results), template, figure)
+
+
+def dataset_summary_3d(results: dict[str, GroupResult]) -> dict[str, dict[str, dict | None]]:
+    """Per template and 3D figure, Table 1's statistics over every technique × joint cell."""
+    return report.summary_3d(_joint_reports(results))

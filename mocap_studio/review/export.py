@@ -7,6 +7,7 @@ from pathlib import Path
 from ..core.bvh import write_bvh
 from ..core.csvio import write_csv
 from ..core.errors import MocapInputError
+from ..core.methods import TEMPLATE_DECIMALS, template_file_name
 from ..core.report import build_report, group_report, write_report
 from ..core.results import GroupResult
 
@@ -14,13 +15,14 @@ WRITERS = {"bvh": write_bvh, "csv": write_csv}
 
 
 def export_templates(result: GroupResult, folder: str | Path, fmt: str = "bvh") -> list[Path]:
-    """Every template of the result (with its edits) as template_<method>.<fmt>, written atomically."""
+    """Every template of the result (with its edits) as template_<method>.<fmt> (template_la_rot.bvh
+    for LA-rot), written atomically."""
     if fmt not in WRITERS:
         raise MocapInputError(f"export format must be bvh or csv, not {fmt!r}")
     written = []
     for method in result.methods:
-        path = Path(folder) / f"template_{method}.{fmt}"
-        _write(lambda p, m=method: WRITERS[fmt](result.template(m), p), path)
+        path = Path(folder) / template_file_name(method, fmt)
+        _write(lambda p, m=method: WRITERS[fmt](result.template(m), p, precision=TEMPLATE_DECIMALS), path)
         written.append(path)
     return written
 

@@ -22,6 +22,11 @@ METHOD_GROUPS: dict[str, tuple[str, ...]] = {"both": ("la", "na"), "all": METHOD
 PAPER_METHODS = tuple(ROTATION_METHOD_OF)  # la, na: what LCAC repairs and SPEC §7's channel rules judge
 
 
+# Decimals of template files: with 6, a rotation-space template read back differed from its
+# rotations by up to 1.1e-6° (Bandai Namco's walk); SPEC §12 asks for 1e-6°.
+TEMPLATE_DECIMALS = 7
+
+
 def template_file_name(method: str, extension: str) -> str:
     """"template_la.bvh", "template_na_rot.csv": a method's template file."""
     return f"template_{method.replace('-', '_')}.{extension}"
@@ -56,6 +61,6 @@ def method_group_name(methods: tuple[str, ...]) -> str:
 
 __all__ = [
     "METHODS", "METHOD_GROUPS", "METHOD_LABELS", "PAPER_METHODS", "ROTATION_METHOD_OF", "AveragingMethod",
-    "MethodOutput", "Task", "get_method", "method_group_name", "parse_methods", "per_channel", "register",
-    "template_file_name",
+    "MethodOutput", "TEMPLATE_DECIMALS", "Task", "get_method", "method_group_name", "parse_methods", "per_channel",
+    "register", "template_file_name",
 ]  # fmt: skip
