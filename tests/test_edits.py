@@ -15,6 +15,7 @@ from mocap_studio.core.edits import (
     EditHistory,
     FlagEdit,
     LcacEdit,
+    RotationJointEdit,
     apply_edit,
     apply_edits,
     default_companion,
@@ -201,3 +202,159 @@ def test_an_edit_can_change_what_is_averaged(flipped, monkeypatch):
     assert [r.describe() for r in edited.applied] == ["left recording2 out", "left recording4 out"]
     assert edit_from_json(LeaveOut("recording2").to_json()) == LeaveOut("recording2")
     assert EditHistory([LeaveOut("x"), FlagEdit("A.Rz", "flagged")]).input_edits() == (LeaveOut("x"),)
+
+
+# ---- 3D: every edit measured before → after, the rotation-space repair, lcac = auto ----------
+
+
+def plain_joint_geodesic(result, recordings, method: str, joint: str) -> float:
+    """SPEC §13's plain geodesic error of one joint, written out with scipy: the template's
+    channels composed by Rotation.from_euler, each recording slerped (scipy's Slerp) onto the
+    template's frames, 2·acos|⟨q, q'⟩| averaged over frames and recordings."""
+    from scipy.spatial.transform import Rotation, Slerp
+
+    skeleton = result.skeleton_template.skeleton
+    spec = skeleton.joints[skeleton.joint_index(joint)]
+    channels = [f"{joint}.{c}" for c in spec.channels if c[0] == "R"]
+    template = result.template(method).motion[:, [skeleton.channel_index(c) for c in channels]]
+    ours = Rotation.from_euler(spec.rotation_order, template, degrees=True)
+    errors = []
+    for source in recordings:
+        values = source.motion[:, [skeleton.channel_index(c) for c in channels]]
+        times = np.arange(len(values), dtype=float)
+        at = np.arange(result.frames) * (len(values) - 1) / (result.frames - 1)
+        theirs = Slerp(times, Rotation.from_euler(spec.rotation_order, values, degrees=True))(at)
+        errors.append(np.degrees((ours.inv() * theirs).magnitude()).mean())
+    return float(np.mean(errors))
+
+
+@pytest.fixture
+def measured(flipped):
+    return average_group(flipped, group_path="g")
+
+
+def test_an_lcac_edit_records_its_joints_3d_error_before_and_after(measured, flipped):
+    before = plain_joint_geodesic(measured, flipped, "la", "Arm")
+    record = apply_edit(measured, LcacEdit("Arm.Rz", "Arm.Ry", ("la", "na"), 5))
+    assert record.before_3d["la"]["Arm"].geodesic == pytest.approx(before, abs=1e-9)
+    assert record.after_3d["la"]["Arm"].geodesic == pytest.approx(plain_joint_geodesic(measured, flipped, "la", "Arm"), abs=1e-9)
+    assert record.before_3d["la"]["Arm"].measure == "plain" and record.after_3d["na"]["Arm"].measure == "aligned"
+    assert record.after_3d["la"]["Arm"].limb is None  # Arm carries an End Site only: nothing below it moves
+    assert measured.pose_errors["la"] is not measured.unedited_pose_errors["la"]
+    entry = record.to_json("Arm.Rz")
+    assert entry["errors_3d_before"]["la"]["geodesic"] == record.before_3d["la"]["Arm"].geodesic
+    apply_edits(measured, [])  # undo: back to the 3D errors as averaged
+    assert measured.pose_errors["la"] is measured.unedited_pose_errors["la"]
+
+
+def test_the_limb_error_is_the_position_error_of_the_joints_below():
+    from mocap_studio.core.pose_measures import descendants
+
+    parents = np.array([-1, 0, 1, 2, 0, 4, 0])
+    assert descendants(parents, 0) == [1, 2, 3, 4, 5, 6]
+    assert descendants(parents, 1) == [2, 3] and descendants(parents, 4) == [5] and descendants(parents, 3) == []
+
+
+def test_the_rotation_space_repair_puts_the_twins_joint_into_the_paper_template(measured):
+    edit = RotationJointEdit.on(measured, "Arm")
+    assert edit == RotationJointEdit("Arm", ("Arm.Rz", "Arm.Ry", "Arm.Rx"), ("la", "na"))
+    assert edit.describe() == "rotation-space template for Arm (LA ← LA-rot, NA ← NA-rot)"
+    record = apply_edit(measured, edit)
+    skeleton = measured.skeleton_template.skeleton
+    for paper, twin in (("la", "la-rot"), ("na", "na-rot")):
+        for channel in edit.channels:
+            np.testing.assert_array_equal(
+                measured.curves[paper][channel], measured.rotation_motion[twin][:, skeleton.channel_index(channel)]
+            )
+            assert measured.metrics[paper][channel].rmsd == channel_metrics(
+                measured.curves[paper][channel], measured.stages[channel].rescaled
+            ).rmsd
+        np.testing.assert_array_equal(measured.curves[paper]["Hips.Rz"], measured.unedited_curves[paper]["Hips.Rz"])
+    # the joint's own rotation is now the twin's: by the plain measure its error is the twin's
+    twin_error = measured.pose_errors["la-rot"].plain.geodesic_joint[skeleton.joint_index("Arm")]
+    assert record.after_3d["la"]["Arm"].geodesic == pytest.approx(twin_error, abs=1e-9)
+    assert record.after_3d["la"]["Arm"].geodesic < record.before_3d["la"]["Arm"].geodesic
+    assert "LA 3D Arm" in record.describe()
+    apply_edits(measured, [])
+    np.testing.assert_array_equal(measured.curves["la"]["Arm.Rz"], measured.unedited_curves["la"]["Arm.Rz"])
+
+
+def test_the_rotation_space_repair_needs_its_twin(flipped):
+    result = average_group(flipped, AveragingParameters(methods=("la",), geodesic_threshold=None), group_path="g")
+    edit = RotationJointEdit("Arm", ("Arm.Rz", "Arm.Ry", "Arm.Rx"), ("la",))
+    assert apply_edits(result, [edit]) == ["rotation-space template for Arm (LA ← LA-rot): the LA-rot template was not "
+                                           "computed (the 3D flag is off) (not applied)"]  # fmt: skip
+    with pytest.raises(ValueError, match="targets must be among la, na"):
+        RotationJointEdit("Arm", ("Arm.Rz",), ("la-rot",))
+    with pytest.raises(ValueError, match="channels of Arm"):
+        RotationJointEdit("Arm", ("Hips.Rz",), ("la",))
+    with pytest.raises(GroupError, match="Leg: no rotation channel"):
+        RotationJointEdit.on(result, "Leg")
+
+
+def test_the_rotation_space_repair_round_trips_through_json_and_the_session(tmp_path):
+    from mocap_studio.review.session import Session, load_session
+
+    edit = RotationJointEdit("Arm", ("Arm.Rz", "Arm.Ry", "Arm.Rx"), ("la", "na"))
+    assert edit.to_json() == {"kind": "rotation_joint", "joint": "Arm", "joint_channels": ["Arm.Rz", "Arm.Ry", "Arm.Rx"],
+                              "targets": ["la", "na"]}  # fmt: skip
+    assert edit_from_json(edit.to_json()) == edit
+    session = Session(dataset=str(tmp_path))
+    session.review("kicks/front").history.push(edit)
+    session.review("kicks/front").history.push(LcacEdit("Arm.Rz", "Arm.Ry", ("la",), 5))
+    back = load_session(session.save(tmp_path / "session.json"))
+    assert back.groups["kicks/front"].edits == [edit, LcacEdit("Arm.Rz", "Arm.Ry", ("la",), 5)]
+
+
+def test_the_workspace_makes_undoes_and_restores_the_rotation_space_repair(tmp_path, monkeypatch):
+    from review_datasets import write_small_dataset
+
+    from mocap_studio.review.workspace import Workspace
+
+    monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path / "config"))
+    dataset = write_small_dataset(tmp_path / "ds")
+    first = Workspace()
+    first.open_dataset(dataset)
+    first.select_group("session1/kick_left")
+    result = first.average_now()
+    first.add_edits([RotationJointEdit.on(result, "Chest")])
+    repaired = result.curves["la"]["Chest.Rz"].copy()
+    skeleton = result.skeleton_template.skeleton
+    np.testing.assert_array_equal(repaired, result.rotation_motion["la-rot"][:, skeleton.channel_index("Chest.Rz")])
+    del first
+    second = Workspace()
+    second.open_dataset(dataset)
+    restored = second.average_now("session1/kick_left")
+    assert [e.kind for e in restored.edits] == ["rotation_joint"]
+    np.testing.assert_array_equal(restored.curves["la"]["Chest.Rz"], repaired)
+    second.undo_edit()
+    assert restored.edits == [] and not np.array_equal(restored.curves["la"]["Chest.Rz"], repaired)
+
+
+def test_lcac_auto_keeps_an_edit_only_where_it_lowers_its_joints_3d_error():
+    # every channel flagged (no outlier floor): LCAC on Hips makes that joint worse for LA in 3D
+    recordings = synthetic_group(6, seed=3, flip=(1, 3))
+    everything = dict(outlier_factor=1.0, outlier_floor=0.0)
+    flagged = average_group(recordings, AveragingParameters(lcac="flagged", **everything), group_path="g")
+    auto = average_group(recordings, AveragingParameters(lcac="auto", **everything), group_path="g")
+    hips = flagged.joint_names.index("Hips")
+
+    def la_hips(result):
+        return float(result.pose_errors["la"].plain.geodesic_joint[hips])
+
+    unedited = float(auto.unedited_pose_errors["la"].plain.geodesic_joint[hips])
+    assert la_hips(flagged) > unedited + 0.5  # flagged: LCAC made the joint worse
+    assert la_hips(auto) == unedited  # auto took it back: LA's Hips is as averaged
+    for channel in ("Hips.Rz", "Hips.Ry"):
+        np.testing.assert_array_equal(auto.curves["la"][channel], auto.unedited_curves["la"][channel])
+    [rejected] = [r for r in auto.rejected_edits if r.method == "la"]
+    assert rejected.channels == ("Hips.Rz", "Hips.Ry") and rejected.after.geodesic >= rejected.before.geodesic
+    assert rejected.describe().startswith("LCAC on Hips.Rz, Hips.Ry not kept for LA: 3D Hips ")
+    # what it kept lowered its joint's error: Arm, both templates
+    kept = {(e.channel, t) for e in auto.automatic_edits for t in e.targets}
+    assert {("Arm.Rz", "la"), ("Arm.Rz", "na")} <= kept and ("Hips.Rz", "la") not in kept
+    arm = auto.joint_names.index("Arm")
+    for method in ("la", "na"):
+        errors = auto.pose_errors[method].natural(method).geodesic_joint[arm]
+        assert errors < auto.unedited_pose_errors[method].natural(method).geodesic_joint[arm]
+    assert all(r.automatic for r in auto.applied)

@@ -8,6 +8,7 @@ import sys
 
 from .. import __version__
 from ..core.errors import MocapInputError
+from ..kernels.blas_threads import one_blas_thread_for_the_process
 
 # sub-command -> module under mocap_studio.cli with add_arguments(parser) and run(args) -> int
 SUBCOMMANDS = {
@@ -52,6 +53,7 @@ def build_subcommand_parser(name: str) -> tuple[argparse.ArgumentParser, object]
 
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
+    one_blas_thread_for_the_process()  # the pool is the parallelism (see kernels/blas_threads.py)
     try:
         if argv and argv[0] in SUBCOMMANDS:
             parser, module = build_subcommand_parser(argv[0])

@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..kernels.blas_threads import single_threaded_blas
 from ..kernels.parallel import submit
 from .angles import circular_mean
 from .dataset import TechniqueGroup
@@ -62,6 +63,11 @@ def average_group(
     ``group``: a GroupInput; a TechniqueGroup (refused when it has unreadable files: build a
     GroupInput to leave them out); or plain recordings, named after their files (``group_path``
     names the group then)."""
+    with single_threaded_blas():  # taken here when called on the main thread (kernels/blas_threads.py)
+        return _average_group(group, parameters, edits, group_path, progress, cancel)
+
+
+def _average_group(group, parameters, edits, group_path, progress, cancel) -> GroupResult:
     started = time.perf_counter()
     group_input = as_group_input(group, group_path)
     for edit in edits:

@@ -19,10 +19,10 @@ import numpy as np
 
 from .atomic import atomic_write_text
 from .dataset import TechniqueGroup
-from .methods import method_group_name
+from .methods import method_group_name, short_label
 from .metrics import METRIC_KEYS, summarize, table1
 from .parameters import AveragingParameters
-from .results import METHOD_LABELS, METHODS, FlagChoice, GroupResult
+from .results import METHODS, FlagChoice, GroupResult
 
 REPORT_VERSION = 2
 FIGURES_3D = ("mpjpe_aligned", "mpjpe_plain", "geodesic_aligned", "geodesic_plain")
@@ -180,7 +180,7 @@ _FIGURE_LABELS = {"mpjpe_aligned": "aligned MPJPE", "mpjpe_plain": "plain MPJPE"
 def format_summary_3d(summary: dict[str, dict[str, dict | None]]) -> str:
     """The 3D summary as text: one block per figure, one column per template."""
     templates = list(summary)
-    labels = [METHOD_LABELS.get(t, t).split(" ")[0] for t in templates]
+    labels = [short_label(t) for t in templates]
     rows = []
     for figure in FIGURES_3D:
         rows.append([_FIGURE_LABELS[figure]] + [""] * len(templates))

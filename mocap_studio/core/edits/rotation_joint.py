@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 from ..metrics import channel_metrics
 from ..metrics3d import ROTATION_METHOD_OF
-from ..methods import METHOD_LABELS, PAPER_METHODS
+from ..methods import PAPER_METHODS, short_label
 from ..errors import GroupError
 from ..results import GroupResult
 from .base import Edit, edit_kind
@@ -54,7 +54,7 @@ class RotationJointEdit(Edit):
     def problem(self, result: GroupResult) -> str | None:
         missing = [ROTATION_METHOD_OF[t] for t in self.targets if ROTATION_METHOD_OF[t] not in result.rotation_motion]
         if missing:
-            return f"the {', '.join(METHOD_LABELS[m] for m in missing)} template was not computed (the 3D flag is off)"
+            return f"the {' and '.join(map(short_label, missing))} template was not computed (the 3D flag is off)"
         for joint in result.per_channel_joints:
             if joint.name == self.joint:
                 return f"its rotation-space template is the per-channel average ({joint.reason})"
@@ -76,5 +76,5 @@ class RotationJointEdit(Edit):
         return curve, channel_metrics(curve, result.stages[channel].rescaled)
 
     def describe(self) -> str:
-        sources = ", ".join(f"{t.upper()} ← {METHOD_LABELS[ROTATION_METHOD_OF[t]].split(' ')[0]}" for t in self.targets)
+        sources = ", ".join(f"{short_label(t)} ← {short_label(ROTATION_METHOD_OF[t])}" for t in self.targets)
         return f"rotation-space template for {self.joint} ({sources})"

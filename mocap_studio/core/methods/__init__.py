@@ -32,6 +32,11 @@ def template_file_name(method: str, extension: str) -> str:
     return f"template_{method.replace('-', '_')}.{extension}"
 
 
+def short_label(method: str) -> str:
+    """"LA", "NA-rot": a method's label without its explanation (a name that is no method, as is)."""
+    return METHOD_LABELS[method].split(" (")[0] if method in METHOD_LABELS else method
+
+
 def get_method(name: str) -> AveragingMethod:
     try:
         return registered()[name]
@@ -62,5 +67,5 @@ def method_group_name(methods: tuple[str, ...]) -> str:
 __all__ = [
     "METHODS", "METHOD_GROUPS", "METHOD_LABELS", "PAPER_METHODS", "ROTATION_METHOD_OF", "AveragingMethod",
     "MethodOutput", "TEMPLATE_DECIMALS", "Task", "get_method", "method_group_name", "parse_methods", "per_channel",
-    "register", "template_file_name",
+    "register", "short_label", "template_file_name",
 ]  # fmt: skip
