@@ -7,6 +7,13 @@ CORE_MODULES = [
     "mocap_studio.core.bvh", "mocap_studio.core.csvio", "mocap_studio.core.kinematics", "mocap_studio.core.dataset",
     "mocap_studio.core.engine", "mocap_studio.core.report", "mocap_studio.core.figures", "mocap_studio.cli.main",
     "mocap_studio.cli.average", "mocap_studio.cli.evaluate", "mocap_studio.cli.info",
+    # rotation-space templates and the 3D measures (issue 11)
+    "mocap_studio.core.quaternions", "mocap_studio.core.rotations", "mocap_studio.core.la_rot",
+    "mocap_studio.core.na_rot", "mocap_studio.core.pose_positions", "mocap_studio.core.pose_inputs",
+    "mocap_studio.core.pose_measures", "mocap_studio.core.metrics3d", "mocap_studio.core.flagging",
+    "mocap_studio.core.methods.rotation", "mocap_studio.core.methods.la_rot", "mocap_studio.core.methods.na_rot",
+    "mocap_studio.core.edits.rotation_joint", "mocap_studio.core.edits.automatic",
+    "mocap_studio.kernels.blas_threads", "mocap_studio.review.dataset_metrics", "mocap_studio.review.export",
 ]  # fmt: skip
 OPTIONAL = ["mocap_studio.core.demo_data", "mocap_studio.recognition.classifier", "mocap_studio.recognition.compare",
             "mocap_studio.review.workspace", "mocap_studio.review.session", "mocap_studio.review.playback",

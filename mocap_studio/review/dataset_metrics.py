@@ -41,7 +41,10 @@ def dataset_table1(results: dict[str, GroupResult]) -> dict[str, dict | None]:
 
 
 def _joint_reports(results: dict[str, GroupResult]) -> list[dict]:
-    return [{"path": path, "channels": r.channels, "joints": report.joints_report(r)} for path, r in results.items()]
+    return [
+        {"path": path, "channels": r.channels, "joints": report.joints_report(r), "errors_3d": report.measured_3d(r)}
+        for path, r in results.items()
+    ]
 
 
 def joint_matrix(results: dict[str, GroupResult], template: str, figure: str) -> tuple[list[str], list[str], np.ndarray]:
