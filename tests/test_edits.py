@@ -358,3 +358,30 @@ def test_lcac_auto_keeps_an_edit_only_where_it_lowers_its_joints_3d_error():
         errors = auto.pose_errors[method].natural(method).geodesic_joint[arm]
         assert errors < auto.unedited_pose_errors[method].natural(method).geodesic_joint[arm]
     assert all(r.automatic for r in auto.applied)
+
+
+def test_lcac_auto_rejects_what_made_a_real_limb_worse(real_session2):
+    """session2/hiza_geri_right: `flagged` moves NA's left foot from 12.6 to 25.5 cm (aligned, mean
+    over recordings) off its recordings; `auto` takes back whatever LCAC made worse in 3D."""
+    from mocap_studio.core.dataset import load_group
+
+    group = load_group(real_session2 / "hiza_geri_right", real_session2)
+    flagged = average_group(group, AveragingParameters(lcac="flagged"))
+    auto = average_group(group, AveragingParameters(lcac="auto"))
+    foot = auto.joint_names.index("LeftFoot")
+
+    def foot_error(result, which="pose_errors"):
+        return float(getattr(result, which)["na"].aligned.mpjpe_joint[foot])
+
+    assert foot_error(flagged) > foot_error(flagged, "unedited_pose_errors") + 10.0
+    assert foot_error(auto) <= foot_error(auto, "unedited_pose_errors") + 1e-9
+    assert auto.rejected_edits and all(r.after.geodesic >= r.before.geodesic for r in auto.rejected_edits)
+    for record in auto.applied:  # each joint kept only where its geodesic error fell, per template
+        assert record.automatic
+    for method in ("la", "na"):
+        natural = {"la": "plain", "na": "aligned"}[method]
+        edited = {j for e in auto.automatic_edits if method in e.targets for j in e.joints}
+        for joint in edited:
+            j = auto.joint_names.index(joint)
+            after = auto.pose_errors[method].by(natural).geodesic_joint[j]
+            assert after < auto.unedited_pose_errors[method].by(natural).geodesic_joint[j], (method, joint)
