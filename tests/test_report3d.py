@@ -107,3 +107,18 @@ def test_lcac_auto_rejections_are_reported():
     arm = edits["Arm.Rz"][0]
     assert arm["errors_3d_after"]["la"]["geodesic"] < arm["errors_3d_before"]["la"]["geodesic"]
     assert arm["errors_3d_before"]["na"]["measure"] == "aligned"
+
+
+def test_the_workspace_gives_the_window_the_3d_matrices(tmp_path, monkeypatch):
+    from review_datasets import write_small_dataset
+
+    from mocap_studio.review.workspace import Workspace
+
+    monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path / "config"))
+    workspace = Workspace()
+    workspace.open_dataset(write_small_dataset(tmp_path / "ds"))
+    result = workspace.average_now("session1/kick_left")
+    rows, columns, matrix = workspace.joint_matrix("na", "mpjpe_aligned")
+    assert rows == ["session1/kick_left"] and columns == result.joint_names
+    np.testing.assert_array_equal(matrix[0], result.pose_errors["na"].aligned.mpjpe_joint)
+    assert list(workspace.summary_3d()) == ["la", "na", "la-rot", "na-rot", "medoid"]

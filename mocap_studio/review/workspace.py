@@ -432,6 +432,15 @@ class Workspace(WorkspaceSession):
     def table1(self) -> dict[str, dict | None]:
         return dataset_metrics.dataset_table1(self._current_results())
 
+    def joint_matrix(self, template: str, figure: str) -> tuple[list[str], list[str], np.ndarray]:
+        """Techniques × joints of one 3D figure ("mpjpe_aligned", "mpjpe_plain", "geodesic_aligned",
+        "geodesic_plain") of one template ("la" … "na-rot", "medoid") over the averaged groups."""
+        return dataset_metrics.joint_matrix(self._current_results(), template, figure)
+
+    def summary_3d(self) -> dict[str, dict[str, dict | None]]:
+        """Per template and 3D figure, Table 1's statistics over the averaged groups × joints."""
+        return dataset_metrics.dataset_summary_3d(self._current_results())
+
     def export_templates(self, folder: str | Path, fmt: str = "bvh", group_path: str | None = None) -> list[Path]:
         """Write the group's templates (with its edits) as template_<method>.<fmt>; atomic."""
         group_path = group_path or self.current_group
