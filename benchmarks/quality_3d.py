@@ -65,7 +65,7 @@ def summarise(path: str) -> None:
           f"NA-rot aligned below the medoid on {int(np.sum(aligned['na-rot'] < aligned['medoid']))}/{n}, "
           f"below NA on {int(np.sum(aligned['na-rot'] < aligned['na']))}/{n}, "
           f"{np.mean(1 - aligned['na-rot'] / aligned['na']):.0%} below NA on average per group")  # fmt: skip
-    for template in ("la-rot", "la"):
+    for template in ("la-rot",):
         over = [(g["path"], j["name"], j[template]["mpjpe_plain"]) for g in groups for j in g["joints"]
                 if j[template]["mpjpe_plain"] > LIMIT]  # fmt: skip
         for group, joint, value in over:
