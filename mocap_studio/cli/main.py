@@ -21,6 +21,8 @@ SUBCOMMANDS = {
     "video": ("video", "render a group's sources and templates to MP4 or GIF"),
 }
 
+NEVER_AVERAGE = ("info", "demo-data")  # sub-commands that start faster without loading the BLAS
+
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message):  # bad arguments: one line, exit 2
@@ -53,7 +55,9 @@ def build_subcommand_parser(name: str) -> tuple[argparse.ArgumentParser, object]
 
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    one_blas_thread_for_the_process()  # the pool is the parallelism (see kernels/blas_threads.py)
+    if not argv or argv[0] not in NEVER_AVERAGE:
+        # the pool is the parallelism, and only the main thread can say so (kernels/blas_threads.py)
+        one_blas_thread_for_the_process()
     try:
         if argv and argv[0] in SUBCOMMANDS:
             parser, module = build_subcommand_parser(argv[0])
