@@ -315,19 +315,20 @@ def test_the_workspace_makes_undoes_and_restores_the_rotation_space_repair(tmp_p
     dataset = write_small_dataset(tmp_path / "ds")
     first = Workspace()
     first.open_dataset(dataset)
-    first.select_group("session1/kick_left")
-    result = first.average_now()
-    first.add_edits([RotationJointEdit.on(result, "Chest")])
+    group = "session1/kick_left"
+    first.view.select_group(group)
+    result = first.average_now(group)
+    first.add_edits([RotationJointEdit.on(result, "Chest")], group)
     repaired = result.curves["la"]["Chest.Rz"].copy()
     skeleton = result.skeleton_template.skeleton
     np.testing.assert_array_equal(repaired, result.rotation_motion["la-rot"][:, skeleton.channel_index("Chest.Rz")])
     del first
     second = Workspace()
     second.open_dataset(dataset)
-    restored = second.average_now("session1/kick_left")
+    restored = second.average_now(group)
     assert [e.kind for e in restored.edits] == ["rotation_joint"]
     np.testing.assert_array_equal(restored.curves["la"]["Chest.Rz"], repaired)
-    second.undo_edit()
+    second.undo_edit(group_path=group)
     assert restored.edits == [] and not np.array_equal(restored.curves["la"]["Chest.Rz"], repaired)
 
 
