@@ -293,7 +293,8 @@ def test_the_rotation_space_repair_needs_its_twin(flipped):
 
 
 def test_the_rotation_space_repair_round_trips_through_json_and_the_session(tmp_path):
-    from mocap_studio.review.session import Session, load_session
+    from mocap_studio.review.session import Session
+    from mocap_studio.review.session_reader import load_session
 
     edit = RotationJointEdit("Arm", ("Arm.Rz", "Arm.Ry", "Arm.Rx"), ("la", "na"))
     assert edit.to_json() == {"kind": "rotation_joint", "joint": "Arm", "joint_channels": ["Arm.Rz", "Arm.Ry", "Arm.Rx"],
@@ -322,7 +323,7 @@ def test_the_workspace_makes_undoes_and_restores_the_rotation_space_repair(tmp_p
     repaired = result.curves["la"]["Chest.Rz"].copy()
     skeleton = result.skeleton_template.skeleton
     np.testing.assert_array_equal(repaired, result.rotation_motion["la-rot"][:, skeleton.channel_index("Chest.Rz")])
-    del first
+    first.close_session()  # the window closes: only what is on disk counts
     second = Workspace()
     second.open_dataset(dataset)
     restored = second.average_now(group)
