@@ -68,3 +68,15 @@ def test_a_resolved_flag_is_the_latest_resolve_edit_of_its_channel(recordings):
     assert resolution_of(result.edits, flagged) is None
     assert ResolveFlagEdit(flagged, False).describe() == f"reopened the flag of {flagged}"
     assert edit_from_json(edits[0].to_json()) == edits[0]
+
+
+def test_flag_reasons_count_frames_as_the_3d_view_and_give_the_plots_seconds():
+    from mocap_studio.core.flagging import residual_jump_flags
+    from mocap_studio.core.preprocessing import ChannelStages
+
+    rescaled = np.zeros((3, 50))
+    rescaled[1, 21:] = 200.0  # X2 jumps between index 20 and 21: the 3D view's frames 21 and 22
+    stages = ChannelStages(rescaled, rescaled, rescaled)
+    (flag,) = residual_jump_flags("A.Rz", stages, {}, 120.0, frame_time=0.01)
+    assert "X2" in flag.reason and "between frames 21 and 22 (0.20 s)" in flag.reason
+    assert flag.recordings == (1,)

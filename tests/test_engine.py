@@ -232,6 +232,7 @@ def test_measure_and_flag_steps_equal_the_per_channel_functions():
         expected_flags += flag_channel(
             c, prepared.stages[c], {m: curves[m][c] for m in curves}, {m: metrics[m][c] for m in curves},
             correction_tolerance=120.0, outlier_factor=3.0, outlier_floor=10.0,
+            frame_time=prepared.input.recordings[0].frame_time,
         )  # fmt: skip
     flags = flag(prepared, curves, metrics, parameters)
     assert flags == expected_flags and any(f.channel == "Arm.Rz" for f in flags)

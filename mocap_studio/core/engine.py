@@ -246,6 +246,7 @@ def flag(prepared: PreparedGroup, curves, metrics, parameters: AveragingParamete
             correction_tolerance=parameters.correction_tolerance,
             outlier_factor=parameters.outlier_factor,
             outlier_floor=parameters.outlier_floor,
+            frame_time=prepared.input.recordings[0].frame_time,  # reasons name frames and seconds as the views do
         )
     if pose_errors and parameters.geodesic_threshold is not None:
         flags += geodesic_3d_flags(pose_errors, prepared.skeleton, prepared.channels, parameters.geodesic_threshold)

@@ -21,7 +21,15 @@ def recording_label(index: int) -> str:
     return f"X{index + 1}"
 
 
-def residual_jump_flags(channel: str, stages: ChannelStages, curves: dict[str, np.ndarray], tolerance: float) -> list[Flag]:
+def frame_words(index: int, frame_time: float | None) -> str:
+    """A frame as the 3D view's frame label and the plots' frame axis count it (from 1), with its
+    time on the plots' seconds axis: "frames 13 and 14 (0.12 s)"."""
+    at = f" ({index * frame_time:.2f} s)" if frame_time else ""
+    return f"frames {index + 1} and {index + 2}{at}"
+
+
+def residual_jump_flags(channel: str, stages: ChannelStages, curves: dict[str, np.ndarray], tolerance: float,
+                        frame_time: float | None = None) -> list[Flag]:
     """A preprocessed recording, or a template, that still jumps by more than τc between two samples."""
     flags = []
     steps = np.abs(np.diff(stages.rescaled, axis=1))
@@ -34,7 +42,7 @@ def residual_jump_flags(channel: str, stages: ChannelStages, curves: dict[str, n
         flags.append(Flag(
             channel, "residual_jump",
             f"{names} still jump{'s' if len(jumping) == 1 else ''} after correction "
-            f"({recording_label(k)}: {worst[k]:.0f}° between frames {t} and {t + 1}; τc = {tolerance:g}°)",
+            f"({recording_label(k)}: {worst[k]:.0f}° between {frame_words(t, frame_time)}; τc = {tolerance:g}°)",
             jumping,
         ))  # fmt: skip
     for method, curve in curves.items():
@@ -43,7 +51,7 @@ def residual_jump_flags(channel: str, stages: ChannelStages, curves: dict[str, n
             t = int(np.argmax(steps))
             flags.append(Flag(
                 channel, "residual_jump",
-                f"the {method.upper()} template jumps by {steps[t]:.0f}° between frames {t} and {t + 1}",
+                f"the {method.upper()} template jumps by {steps[t]:.0f}° between {frame_words(t, frame_time)}",
                 (), method,
             ))  # fmt: skip
     return flags
@@ -97,9 +105,10 @@ def flag_channel(
     correction_tolerance: float,
     outlier_factor: float,
     outlier_floor: float,
+    frame_time: float | None = None,
 ) -> list[Flag]:
     return [
-        *residual_jump_flags(channel, stages, curves, correction_tolerance),
+        *residual_jump_flags(channel, stages, curves, correction_tolerance, frame_time),
         *period_disagreement_flags(channel, stages),
         *outlier_flags(channel, metrics, outlier_factor, outlier_floor),
     ]
