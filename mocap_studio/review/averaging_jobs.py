@@ -8,6 +8,7 @@ the edits made so far); :func:`run_job` touches nothing else, so a worker thread
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from ..core.edits import Edit
 from ..core.engine import average_group
@@ -15,6 +16,9 @@ from ..core.errors import MocapInputError
 from ..core.group_input import GroupInput
 from ..core.parameters import AveragingParameters
 from ..core.results import GroupResult
+
+if TYPE_CHECKING:
+    from .result_cache import ResultCache
 
 
 def result_key(parameters: AveragingParameters, edits) -> tuple:
@@ -29,6 +33,7 @@ class AveragingJob:
     input: GroupInput  # the group's readable recordings; its unreadable files are left out
     parameters: AveragingParameters
     edits: tuple[Edit, ...]  # the group's edits when the job was made
+    cache: "ResultCache | None" = None  # where the result is kept on disk for the next opening
 
     @property
     def group_path(self) -> str:
@@ -40,8 +45,15 @@ class AveragingJob:
 
 
 def run_job(job: AveragingJob, progress=None, cancel=None) -> GroupResult:
-    """The group's result with its edits; edits that could not be made again are in its warnings."""
-    return average_group(job.input, job.parameters, edits=job.edits, progress=progress, cancel=cancel)
+    """The group's result with its edits; edits that could not be made again are in its warnings.
+    The result as averaged is kept in the job's cache here, on the worker's thread."""
+    result = average_group(job.input, job.parameters, edits=job.edits, progress=progress, cancel=cancel)
+    if job.cache is not None:
+        try:
+            job.cache.store(job.input, job.parameters, job.edits, result)
+        except OSError as exc:
+            result.warnings.append(f"the result could not be kept on disk for the next opening: {exc.strerror or exc}")
+    return result
 
 
 def describe_exception(exc: BaseException) -> str:

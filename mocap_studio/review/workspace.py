@@ -38,6 +38,7 @@ from ..core.parameters import AveragingParameters
 from ..core.results import FlagChoice, GroupResult
 from . import dataset_metrics, export
 from .averaging_jobs import AveragingJob, describe_exception, result_key, run_job
+from .result_cache import ResultCache, session_cache_folder
 from .session import REVIEW_STATUSES, Session
 from .tree import TreeNode, build_tree
 from .view_state import ReviewView
@@ -78,6 +79,7 @@ class Workspace(WorkspaceSession):
         self._results: dict[tuple[str, tuple], GroupResult] = {}
         self._running: set[str] = set()
         self._errors: dict[str, str] = {}
+        self._cache: ResultCache | None = None  # results on disk beside the session
         self.view = ReviewView()
 
     @property
@@ -117,6 +119,8 @@ class Workspace(WorkspaceSession):
         self._running.clear()
         self._errors.clear()
         self.view.close()
+        self._cache = ResultCache(lambda: session_cache_folder(session))
+        restored = [g.path for g in dataset.groups if self._restore_cached(g.path) is not None]
         broken = sum(len(g.errors) for g in dataset.groups)
         recordings = sum(len(g.recordings) for g in dataset.groups)
         self.log(f"opened {printable(dataset.root)}: {len(dataset.groups)} technique groups, {recordings} recordings")
@@ -128,6 +132,8 @@ class Workspace(WorkspaceSession):
         if broken:
             self.log(f"{broken} file(s) could not be used; they are listed in the tree", "warning")
         self._report_session()
+        if restored:
+            self.log(f"{len(restored)} averaged group(s) shown from {self._cache.folder}, without averaging again")
         self._emit(DATASET_OPENED, dataset=dataset)
         self.view.open(self.group_paths(), session.ui, self._save)
         return dataset
@@ -155,7 +161,7 @@ class Workspace(WorkspaceSession):
             review.history.undone.clear()  # undone edits belong to the results of the old parameters
         # a cached result of the new parameter set gets the edits made since it was computed
         for group_path in self.group_paths():
-            result = self.result(group_path)
+            result = self.result(group_path) or self._restore_cached(group_path)
             made = [r.edit for r in result.applied if not r.automatic] if result is not None else None
             if made is not None and made != self.history(group_path).edits:
                 self._replay(group_path, result)
@@ -222,7 +228,19 @@ class Workspace(WorkspaceSession):
         session = self._require_session()
         # a group with unreadable files is averaged from its readable recordings (the tree lists the rest)
         group_input = GroupInput.from_group(self.group(group_path))
-        return AveragingJob(group_input, session.parameters, tuple(self.history(group_path).edits))
+        return AveragingJob(group_input, session.parameters, tuple(self.history(group_path).edits), self._cache)
+
+    def _restore_cached(self, group_path: str) -> GroupResult | None:
+        """The group's result for the current parameters and input edits from the disk cache, with
+        the session's edits replayed on it; None when there is none (or it is out of date)."""
+        if self._cache is None or len(self.group(group_path).recordings) < 2:
+            return None
+        job = self.averaging_job(group_path)
+        result = self._cache.load(job.input, job.parameters, job.edits)
+        if result is not None:
+            self._results[(group_path, job.key)] = result
+            self._replay(group_path, result)
+        return result
 
     @staticmethod
     def run_job(job: AveragingJob, progress=None, cancel=None) -> GroupResult:
@@ -337,7 +355,7 @@ class Workspace(WorkspaceSession):
         return edit
 
     def _edits_changed(self, group_path: str, replay: bool = False) -> None:
-        result = self.result(group_path)
+        result = self.result(group_path) or self._restore_cached(group_path)  # a recording left out or back in
         if replay and result is not None:
             self._replay(group_path, result)
         self._save()
