@@ -81,3 +81,10 @@ def test_the_palette_loads_no_qt_or_vtk():
     code = "import sys, mocap_studio.render.palette; print([m for m in ('PySide6', 'vtk', 'pyvista') if m in sys.modules])"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
+
+
+def test_ten_recordings_get_ten_colours_and_thirty_get_thirty_distinct_looks():
+    assert len(set(palette.recording_colors(10))) == 10  # a session's ten repetitions
+    looks = {(palette.recording_color(k), palette.recording_line_style(k)) for k in range(30)}
+    assert len(looks) == 30
+    assert palette.recording_line_style(0) == "solid" and palette.recording_line_style(10) == "dash"

@@ -2,14 +2,22 @@
 
 Curve items are created once per group size and then only fed new arrays with ``setData`` when
 the channel or the result changes. A vertical time cursor runs through all three plots; it
-follows the 3D playback and, when dragged, tells the window which frame to show.
+follows the 3D playback and, when dragged, tells the window which frame to show. The time axis
+is in seconds below and in frames above (counted from 1, as the 3D view and the flag reasons count).
+
+Recordings: a curve under the pointer is emphasised and named; a click on it (or on its legend
+entry) asks for it to be the recording in focus (``recordingClicked``), which the window turns
+into the view model's ``focus``; the focused recording is drawn thick, the others dimmed, or
+hidden when it plays solo (``set_focus``). With no result to show, the plots give way to a
+message saying why (``show_message``), so no stale curve or legend stays on screen.
 """
 
 from __future__ import annotations
 
+import numpy as np
 import pyqtgraph as pg
-from PySide6.QtCore import Qt, Signal
-from PySide6.QtGui import QColor, QFont
+from PySide6.QtCore import QPoint, Qt, Signal
+from PySide6.QtGui import QColor, QCursor, QFont
 from PySide6.QtWidgets import (
     QComboBox,
     QHBoxLayout,
@@ -17,6 +25,8 @@ from PySide6.QtWidgets import (
     QListWidget,
     QListWidgetItem,
     QSplitter,
+    QStackedWidget,
+    QToolTip,
     QVBoxLayout,
     QWidget,
 )
@@ -24,16 +34,32 @@ from PySide6.QtWidgets import (
 from ..core.channels import axis_of, joint_of
 from ..core.flagging import recording_label
 from ..core.results import METHOD_LABELS, GroupResult
-from ..render.palette import CURSOR_COLOR, CURSOR_HOVER_COLOR, FLAGGED_COLOR, method_color, recording_colors, rgb255
-from ..review.plot_data import BAND_SD, STAGE_TITLES, STAGES, channel_plot_data, channel_to_show, frame_at_time
+from ..render.palette import CURSOR_COLOR, CURSOR_HOVER_COLOR, FLAGGED_COLOR, HINT_TEXT, method_color, rgb255
+from ..review.plot_data import (
+    BAND_SD,
+    STAGE_TITLES,
+    STAGES,
+    channel_plot_data,
+    channel_to_show,
+    frame_at_time,
+    nearest_curve,
+    recording_titles,
+    spread_labels,
+)
+from .recording_bar import RecordingBar
+from .plot_items import FrameAxis, LegendSample, degrees_axis, end_label, recording_pen
 
 FLAG_MARK = "⚑"
 EDIT_MARK = "✎"
+END_LABELS_UP_TO = 12  # more recordings: only the one in focus or under the pointer is named at its end
+HOVER_PIXELS = 6  # how near the pointer a curve must be to count as under it
+MIN_DEGREES_SPAN = 2.0  # a flat channel is shown on at least this range, not on a thousandth of a degree
 
 
 class ChannelPlots(QWidget):
     channelSelected = Signal(str)  # the user picked a channel here
     frameChanged = Signal(int)  # the user dragged the time cursor
+    recordingClicked = Signal(int)  # a recording's curve or legend entry was clicked (its index)
 
     def __init__(self, parent: QWidget | None = None):
         super().__init__(parent)
@@ -45,6 +71,11 @@ class ChannelPlots(QWidget):
         self.recording_items: dict[str, list[pg.PlotDataItem]] = {s: [] for s in STAGES}
         self.template_items: dict[str, pg.PlotDataItem] = {}
         self.before_items: dict[str, pg.PlotDataItem] = {}
+        self.end_labels: list[pg.TextItem] = []
+        self.focus: int | None = None
+        self.solo = False
+        self.hovered: int | None = None
+        self._data = None  # the ChannelPlotData drawn
 
         self.joint_box = QComboBox()
         self.joint_box.setMinimumContentsLength(12)
@@ -70,10 +101,20 @@ class ChannelPlots(QWidget):
         picker.addWidget(self.joint_box)
         picker.addWidget(QLabel("Axis"))
         picker.addWidget(self.axis_box)
+        picker.addSpacing(16)
+        self.recording_bar = RecordingBar()
+        picker.addWidget(self.recording_bar)
         picker.addStretch(1)
+        self.message = QLabel("")
+        self.message.setAlignment(Qt.AlignCenter)
+        self.message.setWordWrap(True)
+        self.message.setStyleSheet(f"color: {HINT_TEXT}; font-size: 13pt; padding: 24px;")
+        self.plot_stack = QStackedWidget()
+        self.plot_stack.addWidget(self.graphics)
+        self.plot_stack.addWidget(self.message)
         splitter = QSplitter(Qt.Horizontal)
         splitter.addWidget(self.channel_list)
-        splitter.addWidget(self.graphics)
+        splitter.addWidget(self.plot_stack)
         splitter.setStretchFactor(1, 1)
         splitter.setSizes([135, 800])
         layout = QVBoxLayout(self)
@@ -85,22 +126,26 @@ class ChannelPlots(QWidget):
         self.joint_box.currentTextChanged.connect(self._picker_changed)
         self.axis_box.currentTextChanged.connect(self._picker_changed)
         self.channel_list.currentItemChanged.connect(self._list_changed)
+        self.graphics.scene().sigMouseMoved.connect(self._pointer_moved)
+        self.graphics.scene().sigMouseClicked.connect(self._scene_clicked)
 
     # ------------------------------------------------------------------ items
     def _build_plots(self) -> None:
         """Three stacked plots on one time axis; legends in rows of their own above and below
         the plots, so they never hide a curve."""
         self.graphics = pg.GraphicsLayoutWidget()
-        self.legend = pg.LegendItem(colCount=10, labelTextSize="8pt", verSpacing=-4, horSpacing=12)
+        self.legend = pg.LegendItem(colCount=5, labelTextSize="8pt", verSpacing=-4, horSpacing=12, sampleType=LegendSample)
         self.graphics.addItem(self.legend, row=0, col=0)
         self.plots: dict[str, pg.PlotItem] = {}
+        self.frame_axis = FrameAxis("top")
         for row, stage in enumerate(STAGES, start=1):
-            plot = self.graphics.addPlot(row=row, col=0)
+            plot = self.graphics.addPlot(row=row, col=0, axisItems={"top": self.frame_axis} if row == 1 else None)
             plot.setTitle(STAGE_TITLES[stage], size="8pt")
             # no grid: a pyqtgraph grid is drawn by the axis across the whole plot with alpha
             # blending, which on a software display doubles the cost of every repaint (~35 → 70 ms)
-            plot.setLabel("left", "degrees")
+            degrees_axis(plot)
             plot.getAxis("left").setWidth(52)
+            plot.getViewBox().setLimits(minYRange=MIN_DEGREES_SPAN)
             plot.getAxis("bottom").enableAutoSIPrefix(False)  # seconds stay seconds, never "(x0.001)"
             if stage != STAGES[-1]:
                 plot.getAxis("bottom").setStyle(showValues=False)  # the shared time axis is labelled once, below
@@ -109,7 +154,9 @@ class ChannelPlots(QWidget):
                 plot.setXLink(self.plots[STAGES[0]])
             self.plots[stage] = plot
         self.plots["rescaled"].setLabel("bottom", "time (s)")
-        self.template_legend = pg.LegendItem(colCount=5, labelTextSize="8pt", verSpacing=-4, horSpacing=12)
+        self.plots["raw"].showAxis("top")
+        self.plots["raw"].setLabel("top", "frame")
+        self.template_legend = pg.LegendItem(colCount=6, labelTextSize="8pt", verSpacing=-4, horSpacing=12, sampleType=LegendSample)
         self.graphics.addItem(self.template_legend, row=len(STAGES) + 1, col=0)
         self.graphics.ci.layout.setRowStretchFactor(0, 0)
         self.graphics.ci.layout.setRowStretchFactor(len(STAGES) + 1, 0)
@@ -135,41 +182,54 @@ class ChannelPlots(QWidget):
         plot.addItem(self._band_high)
         plot.addItem(self.band)
         self.band.setZValue(5)
+        self._band_sample = pg.BarGraphItem(x=[0], height=[0], width=0, brush=pg.mkBrush(*la_color, 90))
         for method in METHOD_LABELS:
             color = method_color(method)
             item = pg.PlotDataItem(pen=pg.mkPen(color, width=3.2))
             item.setZValue(20)
             plot.addItem(item)
-            self.template_legend.addItem(item, METHOD_LABELS[method])
             self.template_items[method] = item
             before = pg.PlotDataItem(pen=pg.mkPen(color, width=1.8, style=Qt.DashLine))
             before.setZValue(19)
             plot.addItem(before)
             self.before_items[method] = before
-        self.template_legend.addItem(pg.BarGraphItem(x=[0], height=[0], width=0, brush=pg.mkBrush(*la_color, 90)), f"LA ±{BAND_SD:g} sd")
         for item in (*self.template_items.values(), *self.before_items.values()):
             item.setVisible(False)
 
-    def _ensure_recording_items(self, count: int) -> None:
-        """Create curve items only when the number of recordings changes."""
-        if len(self.recording_items["raw"]) == count:
-            return
-        for stage in STAGES:
-            for item in self.recording_items[stage]:
-                self.plots[stage].removeItem(item)
-            self.recording_items[stage] = []
+    def _fill_template_legend(self, data) -> None:
+        """Entries for what is drawn, and only that (a method the group lacks has none)."""
+        self.template_legend.clear()
+        for method, item in self.template_items.items():
+            if method in data.templates:
+                self.template_legend.addItem(LegendSample(item), METHOD_LABELS[method])
+        if data.band is not None:
+            self.template_legend.addItem(LegendSample(self._band_sample), f"LA ±{BAND_SD:g} sd")
+        for method in data.before_edit:
+            self.template_legend.addItem(LegendSample(self.before_items[method]), f"{method.upper()} before LCAC")
+
+    def _ensure_recording_items(self, result: GroupResult) -> None:
+        """Create curve items only when the number of recordings changes; the legend names them."""
+        count = len(result.recording_names)
+        if len(self.recording_items["raw"]) != count:
+            for stage in STAGES:
+                for item in self.recording_items[stage]:
+                    self.plots[stage].removeItem(item)
+                self.recording_items[stage] = []
+            for label in self.end_labels:
+                self.plots["rescaled"].removeItem(label)
+            for stage in STAGES:
+                for k in range(count):
+                    # thin source curves recede behind the templates; without antialiasing 30 of
+                    # them repaint in half the time
+                    item = pg.PlotDataItem(pen=recording_pen(k), antialias=False)
+                    item.setZValue(10)
+                    self.plots[stage].addItem(item)
+                    self.recording_items[stage].append(item)
+            self.end_labels = [end_label(self.plots["rescaled"], recording_label(k), k) for k in range(count)]
         self.legend.clear()
-        colors = [rgb255(c) for c in recording_colors(count)]
-        for stage in STAGES:
-            for k, color in enumerate(colors):
-                # thin, translucent source curves recede behind the templates; without antialiasing
-                # 30 of them repaint in half the time
-                item = pg.PlotDataItem(pen=pg.mkPen((*color, 200), width=1.2), antialias=False)
-                item.setZValue(10)
-                self.plots[stage].addItem(item)
-                if stage == "raw":
-                    self.legend.addItem(item, recording_label(k))
-                self.recording_items[stage].append(item)
+        for k, title in enumerate(recording_titles(result)):
+            sample = LegendSample(self.recording_items["raw"][k], on_click=lambda k=k: self.recordingClicked.emit(k))
+            self.legend.addItem(sample, title)
 
     # ------------------------------------------------------------------ data
     def set_result(self, result: GroupResult | None, channel: str | None = None) -> None:
@@ -177,10 +237,14 @@ class ChannelPlots(QWidget):
         self._result = result
         self._fill_pickers()
         if result is None:
-            self.title.setText("No group averaged yet")
-            self._clear_curves()
+            self.show_message("No group averaged yet")
             return
-        self._ensure_recording_items(len(result.recording_names))
+        self.plot_stack.setCurrentWidget(self.graphics)
+        self.frame_axis.frame_time = result.frame_time
+        self.hovered = None
+        self._ensure_recording_items(result)
+        self.recording_bar.set_recordings(recording_titles(result))
+        self.recording_bar.set_focus(self.focus, self.solo)
         self._channel = None
         self.show_channel(channel_to_show(result, channel or self._channel))
         self.plots["raw"].enableAutoRange()
@@ -208,7 +272,7 @@ class ChannelPlots(QWidget):
         self._draw(channel)
 
     def _draw(self, channel: str) -> None:
-        data = channel_plot_data(self._result, channel)
+        data = self._data = channel_plot_data(self._result, channel)
         for stage in STAGES:
             for item, values in zip(self.recording_items[stage], data.stages[stage]):
                 item.setData(data.time, values)
@@ -220,14 +284,15 @@ class ChannelPlots(QWidget):
         for method, item in self.before_items.items():
             curve = data.before_edit.get(method)
             item.setVisible(curve is not None)
-            self.template_legend.removeItem(item)
             if curve is not None:
                 item.setData(data.time, curve)
-                self.template_legend.addItem(item, f"{method.upper()} before LCAC")
         if data.band is not None:
             self._band_low.setData(data.time, data.band[0])
             self._band_high.setData(data.time, data.band[1])
         self.band.setVisible(data.band is not None)
+        self._fill_template_legend(data)
+        self._place_end_labels()
+        self._apply_pens()
         state = f"  {FLAG_MARK} flagged" if data.flagged else ""
         edits = [e for e in self._result.edits if channel in e.channels and e.targets]  # those that change templates
         if edits:
@@ -236,13 +301,101 @@ class ChannelPlots(QWidget):
         self.title.setToolTip("\n".join(data.reasons) or "no automatic flag")
         self.set_frame(self._frame)
 
+    def show_message(self, text: str) -> None:
+        """No curves: why (not averaged yet, averaging, one recording, failed), in place of the plots."""
+        self._result, self._data = None, None
+        self._clear_curves()
+        self.legend.clear()
+        self.template_legend.clear()
+        self.recording_bar.set_recordings([])
+        self.title.setText(text.split("\n", 1)[0])
+        self.message.setText(text)
+        self.plot_stack.setCurrentWidget(self.message)
+
     def _clear_curves(self) -> None:
         for stage in STAGES:
             for item in self.recording_items[stage]:
                 item.setData([], [])
         for item in (*self.template_items.values(), *self.before_items.values()):
             item.setVisible(False)
+        for label in self.end_labels:
+            label.setVisible(False)
         self.band.setVisible(False)
+
+    # ------------------------------------------------------------------ recordings in focus
+    def set_focus(self, focus: int | None, solo: bool = False) -> None:
+        """The view model's recording in focus (None: none) and whether it plays solo."""
+        self.focus, self.solo = focus, bool(solo) and focus is not None
+        self.recording_bar.set_focus(focus, self.solo)
+        self._apply_pens()
+
+    def _state_of(self, k: int) -> str:
+        if k == self.focus:
+            return "focus"
+        if k == self.hovered:
+            return "hover"
+        return "dimmed" if self.focus is not None else "normal"
+
+    def _apply_pens(self) -> None:
+        count = len(self.recording_items["raw"])
+        for k in range(count):
+            state = self._state_of(k)
+            visible = not self.solo or k == self.focus
+            for stage in STAGES:
+                item = self.recording_items[stage][k]
+                item.setPen(recording_pen(k, state))
+                item.setVisible(visible)
+                item.setZValue(15 if state in ("focus", "hover") else 10)
+        named_all = count <= END_LABELS_UP_TO and not self.solo
+        for k, label in enumerate(self.end_labels):
+            label.setVisible(self._data is not None and (named_all or k in (self.focus, self.hovered)))
+            label.setOpacity(0.35 if self._state_of(k) == "dimmed" else 1.0)
+
+    def _place_end_labels(self) -> None:
+        if self._data is None or not self.end_labels:
+            return
+        ends = self._data.stages["rescaled"][:, -1]
+        values = self._data.stages["rescaled"]
+        gap = max(float(np.ptp(values)) if values.size else 0.0, MIN_DEGREES_SPAN) * 0.055
+        for label, y in zip(self.end_labels, spread_labels(ends, gap)):
+            label.setPos(float(self._data.time[-1]), float(y))
+
+    def recording_at(self, scene_pos) -> tuple[str, int] | None:
+        """(stage, recording) of the curve under a scene position, if one is within a few pixels."""
+        if self._data is None:
+            return None
+        for stage, plot in self.plots.items():
+            box = plot.getViewBox()
+            if not box.sceneBoundingRect().contains(scene_pos):
+                continue
+            point = box.mapSceneToView(scene_pos)
+            frame = frame_at_time(point.x(), self._result.frame_time, self._result.frames)
+            values = self._data.stages[stage][:, frame].astype(float)
+            if self.solo:
+                values = np.where(np.arange(len(values)) == self.focus, values, np.inf)
+            degrees_per_pixel = box.viewRange()[1][1] - box.viewRange()[1][0]
+            degrees_per_pixel /= max(box.sceneBoundingRect().height(), 1.0)
+            k = nearest_curve(values, point.y(), HOVER_PIXELS * degrees_per_pixel)
+            return None if k is None else (stage, k)
+        return None
+
+    def _pointer_moved(self, scene_pos) -> None:
+        found = self.recording_at(scene_pos)
+        hovered = found[1] if found else None
+        if hovered != self.hovered:
+            self.hovered = hovered
+            self._apply_pens()
+            if hovered is not None:
+                QToolTip.showText(QCursor.pos() + QPoint(12, 12), recording_titles(self._result)[hovered], self.graphics)
+            else:
+                QToolTip.hideText()
+
+    def _scene_clicked(self, event) -> None:
+        if event.button() != Qt.LeftButton:
+            return
+        found = self.recording_at(event.scenePos())
+        if found is not None:
+            self.recordingClicked.emit(found[1])
 
     # ------------------------------------------------------------------ pickers
     def _fill_pickers(self) -> None:

@@ -1,6 +1,16 @@
-"""Flagged channels: reasons, manual flag/unflag, LCAC on a selection, and the edits with Undo."""
+"""Flagged channels: reasons, manual flag/unflag, resolved marks, LCAC, and the edits with Undo.
+
+LCAC acts on what the pane says it will, and that is always the channel on screen: the list's
+selection follows the channel shown in the plots (picking another channel anywhere drops a
+selection that does not hold it), several rows are corrected together only when the channel on
+screen is among them, and a selection never passes to another group by name. The reasons of
+the channel on screen are shown whole below the list, each recording named in them a link that
+brings that recording into focus.
+"""
 
 from __future__ import annotations
+
+import re
 
 from PySide6.QtCore import Qt, Signal
 from PySide6.QtWidgets import (
@@ -21,7 +31,9 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
+from ..core.edits import resolution_of
 from ..core.results import FlagChoice, GroupResult
+from ..render.palette import HINT_TEXT, recording_color
 
 DEFAULT_COMPANION = ""  # the companion combo's data for "the default of each channel"
 TARGET_CHOICES = (("LA and NA", ("la", "na")), ("LA only", ("la",)), ("NA only", ("na",)))
@@ -31,6 +43,8 @@ KIND_LABELS = {
     "outlier": "outlier",
     "manual": "by hand",
 }
+RESOLVED_MARK = "✓"
+RECORDING_IN_REASON = re.compile(r"\bX(\d+)\b")
 
 
 class FlagsPane(QWidget):
@@ -40,6 +54,8 @@ class FlagsPane(QWidget):
     lcacRequested = Signal(list, str, tuple, int)  # channels, companion ("" = default), targets, median window
     undoRequested = Signal(int)  # position of the edit in result.edits
     redoRequested = Signal()
+    resolveRequested = Signal(list, bool)  # channels, resolved (False: open again)
+    recordingFocused = Signal(int)  # a recording named in a reason was clicked (its index)
 
     def __init__(self, parent: QWidget | None = None):
         super().__init__(parent)
@@ -56,6 +72,7 @@ class FlagsPane(QWidget):
         layout.setContentsMargins(4, 4, 4, 4)
         layout.addWidget(self.summary)
         layout.addWidget(self.flag_list, 3)
+        layout.addWidget(self.reasons)
         layout.addLayout(flag_row)
         layout.addWidget(lcac_box)
         layout.addWidget(QLabel("Edits"))
@@ -67,6 +84,8 @@ class FlagsPane(QWidget):
         self.flag_button.clicked.connect(self._flag_current)
         self.unflag_button.clicked.connect(lambda: self._flag_selected("unflag"))
         self.clear_button.clicked.connect(lambda: self._flag_selected("automatic"))
+        self.resolve_button.clicked.connect(self._resolve)
+        self.reasons.linkActivated.connect(lambda link: self.recordingFocused.emit(int(link.split(":")[1])))
         self.apply_button.clicked.connect(self._apply)
         self.undo_last_button.clicked.connect(self._undo_last)
         self.redo_button.clicked.connect(self.redoRequested)
@@ -82,6 +101,10 @@ class FlagsPane(QWidget):
         self.flag_list.header().setSectionResizeMode(0, QHeaderView.ResizeToContents)
         self.flag_list.header().setStretchLastSection(True)
         self.flag_list.setMinimumHeight(120)
+        self.reasons = QLabel("")
+        self.reasons.setWordWrap(True)
+        self.reasons.setTextFormat(Qt.RichText)
+        self.reasons.setToolTip("why the channel on screen is flagged; click a recording to bring it into focus")
 
         self.flag_button = QPushButton("Flag current")
         self.flag_button.setToolTip("flag the channel shown in the plots by hand")
@@ -89,8 +112,10 @@ class FlagsPane(QWidget):
         self.unflag_button.setToolTip("remove the selected channels from the flagged list (kept in the session)")
         self.clear_button = QPushButton("Automatic")
         self.clear_button.setToolTip("forget the manual choice for the selected channels")
+        self.resolve_button = QPushButton("Resolved")
+        self.resolve_button.setToolTip("mark the flag of the channel on screen resolved, or open it again (R)")
         flag_row = QHBoxLayout()
-        for button in (self.flag_button, self.unflag_button, self.clear_button):
+        for button in (self.flag_button, self.unflag_button, self.clear_button, self.resolve_button):
             flag_row.addWidget(button)
         return flag_row
 
@@ -108,8 +133,11 @@ class FlagsPane(QWidget):
         lcac_form.addRow("Target", self.targets)
         lcac_form.addRow("Median window", self.median_window)
         lcac_box = QGroupBox("Last-chance angle correction")
+        self.lcac_target = QLabel("")
+        self.lcac_target.setWordWrap(True)
         lcac_layout = QVBoxLayout(lcac_box)
         lcac_layout.addLayout(lcac_form)
+        lcac_layout.addWidget(self.lcac_target)
         lcac_layout.addWidget(self.apply_button)
         return lcac_box
 
@@ -134,7 +162,8 @@ class FlagsPane(QWidget):
 
     # ------------------------------------------------------------------ content
     def set_result(self, result: GroupResult | None, can_redo: bool = False) -> None:
-        selected = set(self.selected_channels())
+        same_group = result is not None and self._result is not None and result.group_path == self._result.group_path
+        selected = set(self.selected_channels()) if same_group else set()  # never carried into another group
         self._result = result
         self.flag_list.blockSignals(True)
         self.flag_list.clear()
@@ -151,7 +180,13 @@ class FlagsPane(QWidget):
                 if result.flag_choice(channel) is FlagChoice.FLAGGED:
                     reasons.append(("by hand", "flagged by hand"))
                 short = ", ".join(dict.fromkeys(k for k, _ in reasons))
-                item = QTreeWidgetItem([channel, short + ": " + reasons[0][1] if reasons else ""])
+                resolved = resolution_of(result.edits, channel)
+                mark = f"{RESOLVED_MARK} " if resolved else ""
+                item = QTreeWidgetItem([mark + channel, short + ": " + reasons[0][1] if reasons else ""])
+                if resolved:
+                    item.setForeground(0, Qt.darkGray)
+                    item.setForeground(1, Qt.darkGray)
+                    reasons.append(("resolved", "resolved" + (f": {resolved.note}" if resolved.note else "")))
                 item.setData(0, Qt.UserRole, channel)
                 item.setToolTip(1, "\n".join(r for _, r in reasons))
                 item.setToolTip(0, "\n".join(r for _, r in reasons))
@@ -162,6 +197,7 @@ class FlagsPane(QWidget):
         self._fill_edits()
         self._update_buttons(can_redo)
         self._fill_companions()
+        self._show_reasons()
 
     def _fill_edits(self) -> None:
         self.edit_list.clear()
@@ -188,8 +224,20 @@ class FlagsPane(QWidget):
 
     def _update_buttons(self, can_redo: bool) -> None:
         has = self._result is not None
-        chosen = bool(self.selected_channels() or self._current_channel)
-        self.apply_button.setEnabled(has and chosen)
+        channels = self.lcac_channels() if has else []
+        self.apply_button.setEnabled(bool(channels))
+        if len(channels) == 1:
+            self.apply_button.setText(f"Apply LCAC to {channels[0]}")
+            self.lcac_target.setText(f"Changes <b>{channels[0]}</b>, the channel on screen.")
+        elif channels:
+            self.apply_button.setText(f"Apply LCAC to {len(channels)} channels")
+            self.lcac_target.setText(f"Changes the {len(channels)} selected channels: <b>{', '.join(channels)}</b>.")
+        else:
+            self.apply_button.setText("Apply LCAC")
+            self.lcac_target.setText("")
+        self.resolve_button.setEnabled(has and self._current_channel in (self._result.flagged_channels() if has else []))
+        resolved = has and resolution_of(self._result.edits, self._current_channel or "") is not None
+        self.resolve_button.setText("Reopen" if resolved else "Resolved")
         self.flag_button.setEnabled(has and self._current_channel is not None)
         self.unflag_button.setEnabled(has and bool(self.selected_channels()))
         self.clear_button.setEnabled(has and bool(self.selected_channels()))
@@ -200,19 +248,28 @@ class FlagsPane(QWidget):
         """The channel shown in the plots: the target of LCAC when nothing is selected here."""
         self._current_channel = channel
         self.flag_list.blockSignals(True)
-        for i in range(self.flag_list.topLevelItemCount()):
-            item = self.flag_list.topLevelItem(i)
-            if item.data(0, Qt.UserRole) == channel and not self.selected_channels():
-                self.flag_list.setCurrentItem(item)
+        if channel not in self.selected_channels():
+            self.flag_list.clearSelection()  # a selection the channel on screen is not in is dropped
+            self.flag_list.setCurrentItem(None)
+            for i in range(self.flag_list.topLevelItemCount()):
+                item = self.flag_list.topLevelItem(i)
+                if item.data(0, Qt.UserRole) == channel:
+                    self.flag_list.setCurrentItem(item)
+                    item.setSelected(True)
         self.flag_list.blockSignals(False)
         self._fill_companions()
         self._update_buttons(self.redo_button.isEnabled())
+        self._show_reasons()
 
     def selected_channels(self) -> list[str]:
         return [item.data(0, Qt.UserRole) for item in self.flag_list.selectedItems()]
 
     def lcac_channels(self) -> list[str]:
-        return self.selected_channels() or ([self._current_channel] if self._current_channel else [])
+        """What Apply LCAC changes: the selected rows when the channel on screen is one of them, else that channel."""
+        if self._result is None or self._current_channel is None:
+            return []
+        selected = self.selected_channels()
+        return selected if self._current_channel in selected else [self._current_channel]
 
     def select_channels(self, channels: list[str]) -> None:
         for i in range(self.flag_list.topLevelItemCount()):
@@ -272,6 +329,33 @@ class FlagsPane(QWidget):
             window += 1
         companion = self.companion.currentData() or DEFAULT_COMPANION
         self.lcacRequested.emit(channels, companion, tuple(self.targets.currentData()), window)
+
+    def _resolve(self) -> None:
+        channel = self._current_channel
+        if self._result is not None and channel in self._result.flagged_channels():
+            self.resolveRequested.emit([channel], resolution_of(self._result.edits, channel) is None)
+
+    def _show_reasons(self) -> None:
+        """The reasons of the channel on screen, whole, with the recordings they name as links."""
+        channel, result = self._current_channel, self._result
+        if result is None or channel not in result.flagged_channels():
+            self.reasons.setText(f"<span style='color:{HINT_TEXT}'>{channel or ''} is not flagged</span>" if channel else "")
+            return
+        lines = [f.reason for f in result.flags_of(channel)]
+        if result.flag_choice(channel) is FlagChoice.FLAGGED:
+            lines.append("flagged by hand")
+        resolved = resolution_of(result.edits, channel)
+        if resolved is not None:
+            lines.append(f"{RESOLVED_MARK} resolved" + (f": {resolved.note}" if resolved.note else ""))
+        count = len(result.recording_names)
+
+        def link(match):
+            k = int(match.group(1)) - 1
+            if not 0 <= k < count:
+                return match.group(0)
+            return f"<a href='rec:{k}' style='color:{recording_color(k)}; font-weight:bold'>{match.group(0)}</a>"
+
+        self.reasons.setText("<br>".join(f"<b>{channel}</b>: " * (i == 0) + RECORDING_IN_REASON.sub(link, line) for i, line in enumerate(lines)))
 
     def _undo_last(self) -> None:
         if self._result is not None and self._result.edits:

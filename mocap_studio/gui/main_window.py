@@ -23,7 +23,7 @@ from ..review import workspace as events
 from ..review.workspace import GroupState, Workspace, describe_exception
 from . import runtime
 from .averaging_queue import AveragingController
-from .averaging_status import AveragingStatus
+from .averaging_status import AveragingStatus, EngineWarmUp
 from .channel_plots import ChannelPlots
 from .flags_pane import FlagsPane
 from .gl_canvas import keep_opengl_to_itself
@@ -31,6 +31,7 @@ from .log_pane import LogPane
 from .metrics_pane import MetricsPane
 from .observe import observe
 from .parameters_pane import ParametersPane
+from .review_commands import ReviewCommands, nothing_to_draw
 from .review_notes_pane import ReviewNotesPane
 from .session_banner import SessionBanner
 from .technique_tree import TechniqueTree
@@ -69,8 +70,11 @@ class MainWindow(QMainWindow):
         self.controller = AveragingController(self.workspace, self)
         self._build_central(optional_views)
         self._build_docks()
-        self.averaging_status = AveragingStatus(self.controller, self.statusBar())
+        self.warm_up = EngineWarmUp(self)
+        self.averaging_status = AveragingStatus(self.controller, self.statusBar(), self.warm_up)
+        self.warm_up.changed.connect(self._preparing_changed)
         self.exports = WindowExports(self)
+        self.review_commands = ReviewCommands(self)
         self.actions_ = build_menus(self)
         self._connect_panes()
         self._observe_models()
@@ -358,7 +362,12 @@ class MainWindow(QMainWindow):
             handler(**data)
 
     def _dataset_opened(self, dataset) -> None:
-        self._shown_result = None
+        self._shown_result = None  # nothing of the dataset before stays on screen
+        self.plots.set_result(None)
+        if self.viewer is not None:
+            self.guarded(lambda: self.viewer.show_result(None))
+        if not dataset.groups:
+            self.show_message(nothing_to_draw(self.workspace, None).replace("\n", " "), "info")
         self.tree.rebuild()
         self.stack.setCurrentWidget(self.review_splitter)
         self.setWindowTitle(f"{WINDOW_TITLE} — {dataset.root}")
@@ -409,9 +418,12 @@ class MainWindow(QMainWindow):
         workspace, view = self.workspace, self.view
         group = view.group
         result = workspace.latest_result(group) if group else None
+        if result is None:
+            self.plots.show_message(nothing_to_draw(workspace, group, self.averaging_status.preparing))
         if result is not self._shown_result:
             self._shown_result = result
-            self.plots.set_result(result, view.channel)
+            if result is not None:
+                self.plots.set_result(result, view.channel)
             view.playback.set_time_axis(result.frames if result else 0, result.frame_time if result else 0.01)
             if self.viewer is not None:
                 # building the 3D scene takes a while: let the plots appear first
@@ -430,6 +442,11 @@ class MainWindow(QMainWindow):
         else:
             self.notes_pane.set_review(None, "", "")
         self._update_actions()
+
+    def _preparing_changed(self, preparing: bool) -> None:
+        self.welcome.set_preparing(preparing)
+        if self.workspace.result() is None and self.workspace.dataset is not None:
+            self.plots.show_message(nothing_to_draw(self.workspace, self.view.group, preparing))
 
     def _show_in_viewer(self, result) -> None:
         if result is self._shown_result and self.viewer is not None:  # else another group was chosen meanwhile

@@ -5,7 +5,9 @@ from __future__ import annotations
 from pathlib import Path
 
 from PySide6.QtCore import Qt, Signal
-from PySide6.QtWidgets import QHBoxLayout, QLabel, QListWidget, QListWidgetItem, QPushButton, QVBoxLayout, QWidget
+from PySide6.QtWidgets import QHBoxLayout, QLabel, QListWidget, QListWidgetItem, QProgressBar, QPushButton, QVBoxLayout, QWidget
+
+PREPARING = "Preparing the averaging engine (first run only; about 20 s on a small machine)…"
 
 
 class WelcomePane(QWidget):
@@ -39,6 +41,11 @@ class WelcomePane(QWidget):
         self.recent.setMaximumHeight(220)
         self.recent.setToolTip("double-click to open")
         self.recent_label = QLabel("<b>Recent datasets</b>")
+        self.preparing_label = QLabel(PREPARING)
+        self.preparing_bar = QProgressBar()
+        self.preparing_bar.setRange(0, 0)  # moving: how long it takes is not known
+        self.preparing_bar.setMaximumWidth(620)
+        self.preparing_bar.setTextVisible(False)
 
         column = QVBoxLayout()
         column.addStretch(1)
@@ -46,6 +53,9 @@ class WelcomePane(QWidget):
         column.addWidget(blurb)
         column.addSpacing(12)
         column.addLayout(buttons)
+        column.addSpacing(10)
+        column.addWidget(self.preparing_label)
+        column.addWidget(self.preparing_bar)
         column.addSpacing(18)
         column.addWidget(self.recent_label)
         column.addWidget(self.recent)
@@ -58,6 +68,12 @@ class WelcomePane(QWidget):
         self.open_button.clicked.connect(self.openFolderRequested)
         self.demo_button.clicked.connect(self.openDemoRequested)
         self.recent.itemActivated.connect(lambda item: self.openPathRequested.emit(item.data(Qt.UserRole)))
+        self.set_preparing(False)
+
+    def set_preparing(self, preparing: bool) -> None:
+        """The numba kernels compile (first start after an install); a dataset can be opened meanwhile."""
+        self.preparing_label.setVisible(preparing)
+        self.preparing_bar.setVisible(preparing)
 
     def set_recent(self, paths: list[str]) -> None:
         self.recent.clear()

@@ -7,6 +7,11 @@ from types import SimpleNamespace
 
 from PySide6.QtCore import Qt
 from PySide6.QtGui import QAction, QKeySequence, QShortcut
+from PySide6.QtWidgets import QMessageBox
+
+from .. import __version__
+from ..review.session import REVIEW_STATUSES
+from .review_commands import STATUS_KEYS
 
 
 def _action(window, text: str, slot, shortcut=None) -> QAction:
@@ -18,7 +23,7 @@ def _action(window, text: str, slot, shortcut=None) -> QAction:
 
 
 def build_menus(window) -> SimpleNamespace:
-    """File, Edit, Averaging and View menus and the playback keys; the actions by name."""
+    """File, Edit, Review, Averaging, View and Help menus and the playback keys; the actions by name."""
     exports, menu = window.exports, window.menuBar()
     a = SimpleNamespace()
     file_menu = menu.addMenu("&File")
@@ -37,16 +42,19 @@ def build_menus(window) -> SimpleNamespace:
     a.export_plots = _action(window, "Export plots as PNG…", lambda: exports.ask_png("plots"))
     a.export_metrics = _action(window, "Export metrics pane as PNG…", lambda: exports.ask_png("metrics"))
     a.export_window = _action(window, "Export window as PNG…", lambda: exports.ask_png("window"))
-    for action in (a.export_bvh, a.export_csv, a.export_report, a.export_plots, a.export_metrics, a.export_window):
+    a.print_report = _action(window, "&Print review report (HTML, PDF)…", exports.ask_review_report, "Ctrl+P")
+    for action in (a.export_bvh, a.export_csv, a.export_report, a.print_report, a.export_plots, a.export_metrics, a.export_window):
         file_menu.addAction(action)
     file_menu.addSeparator()
     file_menu.addAction(_action(window, "&Quit", window.close, QKeySequence.Quit))
 
     edit_menu = menu.addMenu("&Edit")
-    a.undo = _action(window, "&Undo LCAC edit", window.undo_last, QKeySequence.Undo)
-    a.redo = _action(window, "&Redo LCAC edit", window.redo, QKeySequence.Redo)
+    a.undo = _action(window, "&Undo edit", window.undo_last, QKeySequence.Undo)
+    a.redo = _action(window, "&Redo edit", window.redo, QKeySequence.Redo)
     edit_menu.addAction(a.undo)
     edit_menu.addAction(a.redo)
+
+    _review_menu(window, menu.addMenu("&Review"), a)
 
     averaging_menu = menu.addMenu("&Averaging")
     a.average = _action(window, "Average this &group", window.average_current, "Ctrl+R")
@@ -59,11 +67,75 @@ def build_menus(window) -> SimpleNamespace:
     for dock in (window.tree_dock, window.flags_dock, window.notes_dock, window.parameters_dock, window.log_dock):
         view_menu.addAction(dock.toggleViewAction())
 
+    help_menu = menu.addMenu("&Help")
+    a.shortcuts = _action(window, "&Keyboard shortcuts", lambda: show_shortcuts(window), QKeySequence.HelpContents)
+    a.about = _action(window, "&About MoCap Studio", lambda: show_about(window))
+    help_menu.addAction(a.shortcuts)
+    help_menu.addAction(a.about)
+
     # playback keys; text fields keep space and arrows for typing (they claim the shortcut)
     QShortcut(QKeySequence(Qt.Key_Space), window, activated=lambda: window.guarded(window.toggle_play))
     QShortcut(QKeySequence(Qt.Key_Left), window, activated=lambda: window.guarded(lambda: window.step(-1)))
     QShortcut(QKeySequence(Qt.Key_Right), window, activated=lambda: window.guarded(lambda: window.step(1)))
     return a
+
+
+def _review_menu(window, review_menu, a: SimpleNamespace) -> None:
+    """The triage keys: single letters, which text fields keep for typing (they claim them first)."""
+    commands = window.review_commands
+    a.next_flag = _action(window, "&Next flagged channel", lambda: commands.next_flagged(1), "N")
+    a.previous_flag = _action(window, "&Previous flagged channel", lambda: commands.next_flagged(-1), "Shift+N")
+    a.resolve = _action(window, "Mark the flag &resolved / open again", commands.toggle_resolved, "R")
+    for action in (a.next_flag, a.previous_flag, a.resolve):
+        review_menu.addAction(action)
+    review_menu.addSeparator()
+    a.status = {}
+    for status in REVIEW_STATUSES:
+        a.status[status] = _action(window, f"Mark the group “{status}”", lambda s=status: commands.set_status(s), STATUS_KEYS[status])
+        review_menu.addAction(a.status[status])
+    review_menu.addSeparator()
+    a.solo = _action(window, "&Solo the recording in focus", commands.toggle_solo, "S")
+    a.unfocus = _action(window, "&Clear the recording in focus", lambda: window.view.focus_recording(None), "Escape")
+    review_menu.addAction(a.solo)
+    review_menu.addAction(a.unfocus)
+
+
+PLAYBACK_KEYS = (("Space", "play / pause the 3D view"), ("← / →", "previous / next frame"))
+
+
+def shortcut_rows(window) -> list[tuple[str, str]]:
+    """(keys, what they do) of every menu action with a shortcut, then the playback keys."""
+    rows = []
+    for menu_action in window.menuBar().actions():
+        for action in menu_action.menu().actions():
+            if not action.shortcut().isEmpty():
+                rows.append((action.shortcut().toString(QKeySequence.NativeText), action.text().replace("&", "")))
+    return rows + list(PLAYBACK_KEYS)
+
+
+def show_shortcuts(window) -> None:
+    table = "".join(f"<tr><td><b>{keys}</b>&nbsp;&nbsp;</td><td>{what}</td></tr>" for keys, what in shortcut_rows(window))
+    _information(window, "Keyboard shortcuts", f"<table>{table}</table>")
+
+
+def show_about(window) -> None:
+    _information(window, "About MoCap Studio", (
+        f"<h3>MoCap Studio {__version__}</h3>"
+        "<p>Averages repeated motion-capture recordings of a technique into full-body templates — "
+        "LA (Kalman local-level averaging), NA (DTW barycenter averaging) and LCAC (last-chance angle "
+        "correction) — to review in 3D, compare and recognise.</p>"
+        "<p>Recording colours: Paul Tol's muted scheme and black; methods: Okabe–Ito.</p>"
+    ))  # fmt: skip
+
+
+def _information(window, title: str, html: str) -> None:
+    window.last_message = title
+    if window.quiet:
+        return
+    box = QMessageBox(QMessageBox.Information, title, html, parent=window)
+    box.setTextFormat(Qt.RichText)
+    box.setAttribute(Qt.WA_DeleteOnClose)
+    box.open()
 
 
 def fill_recent_menu(window, actions: SimpleNamespace, paths: list[str]) -> None:

@@ -1,7 +1,9 @@
 """Every colour the views draw with, in one place and free of Qt and VTK.
 
-Recordings X1..XK take Paul Tol's *muted* qualitative scheme (nine colours that stay apart under
-the common colour-vision deficiencies; beyond nine they repeat, the labels tell them apart). Each
+Recordings X1..XK take Paul Tol's *muted* qualitative scheme and black: ten colours that stay
+apart under the common colour-vision deficiencies (a group of ten repetitions, the usual session,
+gets ten different ones); beyond ten the colours come round again with a dashed, then a dotted
+line (``recording_line_style``), and the names on the curves tell them apart. Each
 averaging method has one fixed colour from the Okabe–Ito set, the same in the channel plots, the
 3D view, the compare view and the legends: LA warm (vermillion, its rotation-space variant
 orange), NA cool (sky blue, its rotation-space variant blue). Continuous values use perceptually
@@ -13,7 +15,8 @@ Colours are ``#rrggbb`` strings; ``rgb`` and ``rgb255`` give the tuples VTK and 
 from __future__ import annotations
 
 # Paul Tol, "muted" (https://personal.sron.nl/~pault/#sec:qualitative), in his order
-RECORDING_COLORS = ("#CC6677", "#332288", "#DDCC77", "#117733", "#88CCEE", "#882255", "#44AA99", "#999933", "#AA4499")
+RECORDING_COLORS = ("#CC6677", "#332288", "#DDCC77", "#117733", "#88CCEE", "#882255", "#44AA99", "#999933", "#AA4499", "#000000")
+RECORDING_LINE_STYLES = ("solid", "dash", "dot")  # the 1st, 2nd and 3rd round of the colours
 # Okabe & Ito (2008): vermillion, orange, sky blue, blue (NA's sky blue reads on the 3D view's dark floor too)
 METHOD_COLORS = {"la": "#D55E00", "la-rot": "#E69F00", "na": "#56B4E9", "na-rot": "#0072B2"}
 UNKNOWN_METHOD_COLOR = "#F0E442"  # Okabe–Ito yellow: a method this palette does not know yet
@@ -81,6 +84,11 @@ def recording_color(index: int) -> str:
 
 def recording_colors(count: int) -> list[str]:
     return [recording_color(k) for k in range(count)]
+
+
+def recording_line_style(index: int) -> str:
+    """Solid for X1..X10, dashed for X11..X20, dotted for X21..X30, then solid again."""
+    return RECORDING_LINE_STYLES[(index // len(RECORDING_COLORS)) % len(RECORDING_LINE_STYLES)]
 
 
 def method_color(method: str) -> str:

@@ -7,9 +7,11 @@ checked in a unit test against the GroupResult it came from.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
+from ..core.flagging import recording_label
 from ..core.results import GroupResult
 
 STAGES = ("raw", "corrected", "rescaled")
@@ -72,3 +74,31 @@ def channel_to_show(result: GroupResult, wanted: str | None) -> str:
         return wanted
     flagged = result.flagged_channels()
     return flagged[0] if flagged else result.channels[0]
+
+
+def recording_titles(result: GroupResult) -> list[str]:
+    """"X3 kick_03" per recording: the number the reasons and the 3D labels use, and the file."""
+    return [f"{recording_label(k)} {Path(name).stem}" for k, name in enumerate(result.recording_names)]
+
+
+def nearest_curve(values: np.ndarray, value: float, tolerance: float) -> int | None:
+    """The row of ``values`` (one value per curve at the pointer's time) nearest ``value``, if within ``tolerance``."""
+    if len(values) == 0:
+        return None
+    distance = np.abs(np.asarray(values, dtype=np.float64) - value)
+    best = int(np.argmin(distance))
+    return best if distance[best] <= tolerance else None
+
+
+def spread_labels(positions, gap: float) -> np.ndarray:
+    """Label heights near ``positions`` that stay at least ``gap`` apart (in the input's order):
+    sorted, pushed up where they crowd, then the block shifted back to keep the mean in place."""
+    positions = np.asarray(positions, dtype=np.float64)
+    order = np.argsort(positions, kind="stable")
+    placed = positions[order].copy()
+    for i in range(1, len(placed)):
+        placed[i] = max(placed[i], placed[i - 1] + gap)
+    placed -= placed.mean() - positions.mean() if len(placed) else 0.0
+    spread = np.empty_like(placed)
+    spread[order] = placed
+    return spread
