@@ -19,6 +19,7 @@ SUBCOMMANDS = {
     "classify": ("classify", "recognise techniques with a DTW classifier over templates"),
     "compare": ("compare", "compare a recording with a template, joint by joint"),
     "video": ("video", "render a group's sources and templates to MP4 or GIF"),
+    "report": ("report", "the printable review report of a dataset (HTML or PDF)"),
 }
 
 NEVER_AVERAGE = ("info", "demo-data")  # sub-commands that start faster without loading the BLAS

@@ -53,6 +53,7 @@ FLAG_MARK = "⚑"
 EDIT_MARK = "✎"
 END_LABELS_UP_TO = 12  # more recordings: only the one in focus or under the pointer is named at its end
 HOVER_PIXELS = 6  # how near the pointer a curve must be to count as under it
+LABEL_ROOM = 0.05  # of the time axis, right of the curves, for their names
 MIN_DEGREES_SPAN = 2.0  # a flat channel is shown on at least this range, not on a thousandth of a degree
 
 
@@ -247,7 +248,8 @@ class ChannelPlots(QWidget):
         self.recording_bar.set_focus(self.focus, self.solo)
         self._channel = None
         self.show_channel(channel_to_show(result, channel or self._channel))
-        self.plots["raw"].enableAutoRange()
+        end = max(result.frames - 1, 1) * result.frame_time
+        self.plots["raw"].setXRange(0.0, end * (1.0 + LABEL_ROOM), padding=0.01)  # room for the names at the curves' ends
         for plot in self.plots.values():
             plot.enableAutoRange(axis="y")
 

@@ -5,10 +5,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from PySide6.QtCore import QBuffer, QByteArray, QIODevice, QSettings
+from PySide6.QtCore import QBuffer, QByteArray, QIODevice, QSettings, Qt
 from PySide6.QtWidgets import QApplication, QFileDialog, QWidget
 
-from ..core.atomic import atomic_write_bytes
+from ..core.atomic import atomic_write_bytes, atomic_write_text
 from ..core.errors import MocapInputError
 from .export_image import save_widget_png, widget_png_bytes
 
@@ -93,6 +93,32 @@ class WindowExports:
         path, _ = QFileDialog.getSaveFileName(self._window, "Export the report", name, "JSON (*.json)")
         if path:
             self._workspace.export_report(path)
+
+    def ask_review_report(self) -> None:
+        """The printable review report of the dataset, as HTML or PDF."""
+        if self._workspace.dataset is None:
+            raise MocapInputError("open a dataset first")
+        name = (Path(self._workspace.dataset.root).name or "dataset") + "_review.html"
+        path, _ = QFileDialog.getSaveFileName(self._window, "Review report", name, "HTML (*.html);;PDF (*.pdf)")
+        if path:
+            self.review_report(path)
+
+    def review_report(self, path: str | Path) -> Path:
+        """Write the report of what the window shows now (the averaged groups; no averaging)."""
+        from ..render.report_still import review_report_text
+        from .report_pdf import html_to_pdf
+
+        path = Path(path)
+        if path.suffix.lower() not in (".html", ".htm", ".pdf"):
+            path = path.with_suffix(".html")
+        QApplication.setOverrideCursor(Qt.WaitCursor)
+        try:
+            text = review_report_text(self._workspace, on_problem=lambda m: self._workspace.log(m, "warning"))
+            html_to_pdf(text, path) if path.suffix.lower() == ".pdf" else atomic_write_text(path, text)
+        finally:
+            QApplication.restoreOverrideCursor()
+        self._workspace.log(f"wrote the review report {path}")
+        return path
 
     def png(self, what: str, path: str | Path) -> Path:
         """"plots", "metrics" or "window" as a PNG picture."""
