@@ -221,6 +221,7 @@ def test_lcac_on_several_channels_with_a_chosen_companion(window, dataset, qtbot
         window.workspace.set_manual_flag(channel, True)
     pane = window.flags_pane
     pane.select_channels(["Chest.Rz", "Chest.Rx"])
+    window.view.select_channel("Chest.Rz")  # a ctrl-click on a row shows its channel: LCAC acts on the selection it is in
     pane.companion.setCurrentIndex(pane.companion.findData("Chest.Ry"))
     pane.apply_button.click()
     lcac = [e for e in result.edits if e.kind == "lcac"]  # after the two flags by hand

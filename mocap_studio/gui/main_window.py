@@ -363,7 +363,7 @@ class MainWindow(QMainWindow):
 
     def _dataset_opened(self, dataset) -> None:
         self._shown_result = None  # nothing of the dataset before stays on screen
-        self.plots.set_result(None)
+        self.plots.show_message(nothing_to_draw(self.workspace, None))
         if self.viewer is not None:
             self.guarded(lambda: self.viewer.show_result(None))
         if not dataset.groups:
