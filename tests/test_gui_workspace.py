@@ -89,7 +89,7 @@ def test_plots_show_every_stage_and_the_templates_and_update_in_place(window, da
         np.testing.assert_array_equal(plots.template_items["na"].getData()[1], result.curves["na"][channel])
         sd = np.sqrt(result.la_variance[channel])
         np.testing.assert_allclose(plots._band_high.getData()[1], result.curves["la"][channel] + BAND_SD * sd)
-        assert plots.legend.items and [label.text for _, label in plots.legend.items] == ["X1", "X2", "X3", "X4", "X5"]
+        assert [label.text for _, label in plots.legend.items] == [f"X{k + 1} sample{k}" for k in range(5)]  # number and file
     # the joint and axis pickers and the channel list choose channels too
     plots.joint_box.setCurrentText("Head")
     plots.axis_box.setCurrentText("Rx")
