@@ -9,6 +9,13 @@ numba's user-provided cache locator can put the cache in a per-user folder inste
 frozen program's cache on the executable alone, which does not change when only the kernels'
 sources do, so the folder is named after a hash of those sources: a rebuilt application never
 loads machine code compiled from older kernels.
+
+The build compiles the kernels once into the bundle (``numba-cache``, see ``packaging/build.sh``),
+so that a fresh user profile's first averaging takes no longer than the second: at start the
+shipped cache files are copied into the user's cache folder, into the sub-folder numba looks in
+for the kernels of *this* install location (numba names it after the source folder's path). A
+machine whose CPU differs from the build machine's does not match their index and compiles, once,
+as before.
 """
 
 from __future__ import annotations
@@ -21,6 +28,8 @@ import tempfile
 from pathlib import Path
 
 APP_CACHE_NAME = "mocap-studio"
+SHIPPED_CACHE = "numba-cache"  # in the bundle: the kernels as compiled by the build
+CACHE_SUFFIXES = (".nbi", ".nbc")
 
 
 def is_frozen() -> bool:
@@ -93,8 +102,36 @@ def _private_temporary_folder() -> Path:
     return shared if is_private_folder else Path(tempfile.mkdtemp(prefix=f"{APP_CACHE_NAME}-"))
 
 
+def numba_cache_subpath(source_folder: Path) -> str:
+    """The sub-folder of NUMBA_CACHE_DIR where numba keeps the functions of ``source_folder``:
+    its name and the SHA-1 of its absolute path (``_CacheLocator.get_suitable_cache_subpath``,
+    the same from numba 0.49 to 0.68 at least; if it ever changes, the kernels compile once)."""
+    path = os.path.abspath(source_folder)
+    return f"{os.path.basename(path)}_{hashlib.sha1(path.encode()).hexdigest()}"
+
+
+def install_shipped_cache(bundle: Path, cache_folder: Path) -> int:
+    """Copy the bundle's compiled kernels where numba will look for them; the files copied."""
+    shipped = bundle / SHIPPED_CACHE
+    if not shipped.is_dir():
+        return 0
+    target = cache_folder / numba_cache_subpath(bundle / "mocap_studio" / "kernels")
+    target.mkdir(parents=True, exist_ok=True)
+    copied = 0
+    for source in sorted(shipped.iterdir()):
+        destination = target / source.name
+        if source.suffix not in CACHE_SUFFIXES or destination.exists():
+            continue  # what numba wrote there itself is newer than anything shipped
+        temporary = target / f".{source.name}.{os.getpid()}.part"
+        temporary.write_bytes(source.read_bytes())
+        os.replace(temporary, destination)
+        copied += 1
+    return copied
+
+
 def configure_frozen_environment(environ: dict[str, str] | None = None) -> None:
-    """Point numba's cache at a writable per-user folder; the user's own NUMBA_CACHE_DIR wins."""
+    """Point numba's cache at a writable per-user folder (the user's own NUMBA_CACHE_DIR wins) and
+    put the kernels compiled by the build there."""
     if not is_frozen():
         return
     environ = os.environ if environ is None else environ
@@ -103,3 +140,7 @@ def configure_frozen_environment(environ: dict[str, str] | None = None) -> None:
         raise RuntimeError("mocap_studio.frozen must run before numba is imported")
     if not environ.get("NUMBA_CACHE_DIR"):
         environ["NUMBA_CACHE_DIR"] = str(numba_cache_folder(bundle_root(), environ))
+    try:
+        install_shipped_cache(bundle_root(), Path(environ["NUMBA_CACHE_DIR"]))
+    except OSError:
+        pass  # no room or no permission: the kernels compile on first use instead

@@ -45,4 +45,14 @@ cp packaging/install-desktop-entry.sh "$app/"
 chmod +x "$app/install-desktop-entry.sh"
 
 "$app/mocap-studio" --version
+
+# the kernels compiled once here ship with the application (mocap_studio/frozen.py installs them
+# into the user's cache at start), so a fresh user profile's first averaging is not a compile
+echo "== compiling the numba kernels into the application"
+staging="$repo/build/numba-cache"
+rm -rf "$staging" "$app/_internal/numba-cache"
+NUMBA_CACHE_DIR="$staging" "$app/mocap-studio" --prepare-engine
+mkdir -p "$app/_internal/numba-cache"
+find "$staging" -name '*.nb[ic]' -exec cp {} "$app/_internal/numba-cache/" \;
+echo "shipped $(find "$app/_internal/numba-cache" -name '*.nbi' | wc -l) compiled kernel indexes"
 echo "== built $app: $(du -sh "$app" | cut -f1), in $(( $(date +%s) - started )) s"

@@ -63,7 +63,22 @@ PY
 [ -f "$app/_internal/mocap_studio/resources/icon.png" ] || fail "the window icon is not in the bundle"
 [ -f "$app/share/mocap-studio.desktop" ] && [ -x "$app/install-desktop-entry.sh" ] || fail "the desktop entry or its installer is not in the folder"
 
-echo "== smoke test on the demo dataset (empty cache: includes numba's compiles)"
+echo "== a fresh user profile: the first averaging of a demo group, then the second"
+"$executable" demo-data "$work/demo" > /dev/null || fail "demo-data exited $?"
+demo_group="$work/demo/kicks/mae_geri_right"
+rm -rf "$XDG_CACHE_HOME"
+start=$(now)
+"$executable" average "$demo_group" --out "$work/demo-first" --quiet || fail "the first average exited $?"
+first=$(seconds_since "$start")
+start=$(now)
+"$executable" average "$demo_group" --out "$work/demo-second" --quiet || fail "the second average exited $?"
+second=$(seconds_since "$start")
+echo "fresh profile, demo group $demo_group: first averaging $first s, second $second s (process start included)"
+python3 -c 'import sys; first, second = map(float, sys.argv[1:]); sys.exit(first > max(3.0, 1.5 * second))' "$first" "$second" \
+    || fail "the first averaging ($first s) took longer than the second ($second s): the shipped kernels were not used"
+rm -rf "$XDG_CACHE_HOME"
+
+echo "== smoke test on the demo dataset (fresh profile: the shipped kernels are installed at start)"
 start=$(now)
 if smoke "$work/smoke1.png" "$work/smoke1.log"; then
     echo "first run: $(seconds_since "$start") s"

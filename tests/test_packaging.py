@@ -363,3 +363,35 @@ def test_frozen_setup_never_uses_a_temporary_folder_another_user_could_write(tmp
     frozen.configure_frozen_environment(environ)
     folder = Path(environ["NUMBA_CACHE_DIR"])
     assert folder.is_dir() and temporary in folder.parents and planted not in folder.parents
+
+
+def test_the_shipped_kernels_go_where_numba_looks_for_this_install_location(tmp_path, monkeypatch):
+    from numba.core.caching import _CacheLocator
+
+    from mocap_studio import frozen
+
+    bundle = fake_bundle(tmp_path / "somewhere" / "_internal")
+    kernels = bundle / "mocap_studio" / "kernels"
+    # numba's own formula for the sub-folder is the oracle
+    assert frozen.numba_cache_subpath(kernels) == _CacheLocator.get_suitable_cache_subpath(str(kernels / "dtw.py"))
+    shipped = bundle / frozen.SHIPPED_CACHE
+    shipped.mkdir()
+    (shipped / "dtw.f-1.py311.nbi").write_bytes(b"index")
+    (shipped / "dtw.f-1.py311.1.nbc").write_bytes(b"code")
+    (shipped / "notes.txt").write_text("not a cache file")
+    cache = tmp_path / "cache"
+    assert frozen.install_shipped_cache(bundle, cache) == 2
+    target = cache / frozen.numba_cache_subpath(kernels)
+    assert sorted(p.name for p in target.iterdir()) == ["dtw.f-1.py311.1.nbc", "dtw.f-1.py311.nbi"]
+    (target / "dtw.f-1.py311.nbi").write_bytes(b"numba's own, newer")
+    assert frozen.install_shipped_cache(bundle, cache) == 0  # what numba wrote is kept
+    assert (target / "dtw.f-1.py311.nbi").read_bytes() == b"numba's own, newer"
+    assert frozen.install_shipped_cache(tmp_path / "no-bundle", cache) == 0
+
+    monkeypatch.setattr(sys, "frozen", True, raising=False)
+    monkeypatch.setattr(sys, "_MEIPASS", str(bundle), raising=False)
+    monkeypatch.delitem(sys.modules, "numba", raising=False)
+    environ = {"XDG_CACHE_HOME": str(tmp_path / "fresh")}
+    frozen.configure_frozen_environment(environ)  # a fresh profile gets them at start
+    installed = Path(environ["NUMBA_CACHE_DIR"]) / frozen.numba_cache_subpath(kernels)
+    assert (installed / "dtw.f-1.py311.nbi").read_bytes() == b"index"

@@ -43,6 +43,10 @@ def build_parser() -> argparse.ArgumentParser:
         "--smoke-test", metavar="OUT.png",
         help="open, average the first group, exercise LCAC and the viewer, save a screenshot, exit",
     )  # fmt: skip
+    parser.add_argument(
+        "--prepare-engine", action="store_true",
+        help="compile (or load) the averaging kernels and exit; the packaging build ships what this compiles",
+    )  # fmt: skip
     return parser
 
 
@@ -65,6 +69,11 @@ def main(argv: list[str] | None = None) -> int:
             args = parser.parse_args(argv[1:])
             return int(module.run(args) or 0)
         args = build_parser().parse_args(argv)
+        if args.prepare_engine:
+            from ..review.warm_up import warm_up_engine
+
+            print(f"averaging engine ready in {warm_up_engine():.1f} s")
+            return 0
         from ..gui.app import run_gui  # imported late: the core and the jobs never load Qt
 
         return run_gui(path=args.path, demo=args.demo, smoke_test=args.smoke_test)
