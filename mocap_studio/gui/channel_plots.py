@@ -96,7 +96,16 @@ class ChannelPlots(QWidget):
         self._build_plots()
         self._make_template_items()
         self._make_cursors()
+        self._lay_out()
 
+        self.joint_box.currentTextChanged.connect(self._picker_changed)
+        self.axis_box.currentTextChanged.connect(self._picker_changed)
+        self.channel_list.currentItemChanged.connect(self._list_changed)
+        self.graphics.scene().sigMouseMoved.connect(self._pointer_moved)
+        self.graphics.scene().sigMouseClicked.connect(self._scene_clicked)
+
+    def _lay_out(self) -> None:
+        """Title, pickers and the recording bar above; the channel list beside the plots (or their message)."""
         picker = QHBoxLayout()
         picker.addWidget(QLabel("Joint"))
         picker.addWidget(self.joint_box)
@@ -123,12 +132,6 @@ class ChannelPlots(QWidget):
         layout.addWidget(self.title)
         layout.addLayout(picker)
         layout.addWidget(splitter, 1)
-
-        self.joint_box.currentTextChanged.connect(self._picker_changed)
-        self.axis_box.currentTextChanged.connect(self._picker_changed)
-        self.channel_list.currentItemChanged.connect(self._list_changed)
-        self.graphics.scene().sigMouseMoved.connect(self._pointer_moved)
-        self.graphics.scene().sigMouseClicked.connect(self._scene_clicked)
 
     # ------------------------------------------------------------------ items
     def _build_plots(self) -> None:

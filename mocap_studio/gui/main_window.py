@@ -72,7 +72,6 @@ class MainWindow(QMainWindow):
         self._build_docks()
         self.warm_up = EngineWarmUp(self)
         self.averaging_status = AveragingStatus(self.controller, self.statusBar(), self.warm_up)
-        self.warm_up.changed.connect(self._preparing_changed)
         self.exports = WindowExports(self)
         self.review_commands = ReviewCommands(self)
         self.actions_ = build_menus(self)
@@ -442,11 +441,6 @@ class MainWindow(QMainWindow):
         else:
             self.notes_pane.set_review(None, "", "")
         self._update_actions()
-
-    def _preparing_changed(self, preparing: bool) -> None:
-        self.welcome.set_preparing(preparing)
-        if self.workspace.result() is None and self.workspace.dataset is not None:
-            self.plots.show_message(nothing_to_draw(self.workspace, self.view.group, preparing))
 
     def _show_in_viewer(self, result) -> None:
         if result is self._shown_result and self.viewer is not None:  # else another group was chosen meanwhile

@@ -38,6 +38,13 @@ class ReviewCommands:
         w.flags_pane.resolveRequested.connect(lambda channels, resolved: g(lambda: self.resolve(channels, resolved)))
         observe(w, view.events.focus, lambda _focus: w.plots.set_focus(view.focus, view.solo))
         observe(w, view.events.solo, lambda _solo: w.plots.set_focus(view.focus, view.solo))
+        w.warm_up.changed.connect(self._preparing_changed)
+
+    def _preparing_changed(self, preparing: bool) -> None:
+        window = self.window
+        window.welcome.set_preparing(preparing)
+        if window.workspace.result() is None and window.workspace.dataset is not None:
+            window.plots.show_message(nothing_to_draw(window.workspace, window.view.group, preparing))
 
     # ----------------------------------------------------------------- recordings
     def toggle_focus(self, index: int) -> None:

@@ -6,24 +6,10 @@ from __future__ import annotations
 
 from ..core.bvh import parse_bvh
 from ..review.scene import ReviewScene
+from ..review.warm_up import TINY_HIERARCHY  # the same two bones the engine warms up on
 from .scene_renderer import SceneRenderer
 
-TWO_BONES_BVH = """HIERARCHY
-ROOT Hips
-{
-  OFFSET 0 0 0
-  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation
-  JOINT Chest
-  {
-    OFFSET 0 10 0
-    CHANNELS 3 Zrotation Xrotation Yrotation
-    End Site
-    {
-      OFFSET 0 10 0
-    }
-  }
-}
-MOTION
+TWO_BONES_BVH = TINY_HIERARCHY + """MOTION
 Frames: 2
 Frame Time: 0.01
 0 10 0 0 0 0 0 0 0
