@@ -53,6 +53,8 @@ FLAG_MARK = "⚑"
 EDIT_MARK = "✎"
 END_LABELS_UP_TO = 12  # more recordings: only the one in focus or under the pointer is named at its end
 HOVER_PIXELS = 6  # how near the pointer a curve must be to count as under it
+LABEL_PIXELS = 11  # a line of the curve-end names
+FOCUS_OUTLINE = pg.mkPen((25, 25, 25, 210), width=5.5)
 LABEL_ROOM = 0.05  # of the time axis, right of the curves, for their names
 MIN_DEGREES_SPAN = 2.0  # a flat channel is shown on at least this range, not on a thousandth of a degree
 
@@ -77,9 +79,11 @@ class ChannelPlots(QWidget):
         self.solo = False
         self.hovered: int | None = None
         self._data = None  # the ChannelPlotData drawn
+        self._labels_fit = True
 
         self.joint_box = QComboBox()
-        self.joint_box.setMinimumContentsLength(12)
+        self.joint_box.setMinimumContentsLength(9)
+        self.joint_box.setSizeAdjustPolicy(QComboBox.AdjustToMinimumContentsLengthWithIcon)
         self.axis_box = QComboBox()
         self.axis_box.addItems(["Rx", "Ry", "Rz"])
         self.title = QLabel("No group averaged yet")
@@ -349,20 +353,24 @@ class ChannelPlots(QWidget):
             for stage in STAGES:
                 item = self.recording_items[stage][k]
                 item.setPen(recording_pen(k, state))
+                item.setShadowPen(FOCUS_OUTLINE if state == "focus" else None)  # apart from a template of a like colour
                 item.setVisible(visible)
                 item.setZValue(15 if state in ("focus", "hover") else 10)
-        named_all = count <= END_LABELS_UP_TO and not self.solo
+        named_all = count <= END_LABELS_UP_TO and not self.solo and self._labels_fit
         for k, label in enumerate(self.end_labels):
             label.setVisible(self._data is not None and (named_all or k in (self.focus, self.hovered)))
             label.setOpacity(0.35 if self._state_of(k) == "dimmed" else 1.0)
 
     def _place_end_labels(self) -> None:
+        """Names at the curves' ends, spread to a line of text apart; when the plot is too low for
+        all of them, only the recording in focus or under the pointer is named."""
         if self._data is None or not self.end_labels:
             return
-        ends = self._data.stages["rescaled"][:, -1]
         values = self._data.stages["rescaled"]
-        gap = max(float(np.ptp(values)) if values.size else 0.0, MIN_DEGREES_SPAN) * 0.055
-        for label, y in zip(self.end_labels, spread_labels(ends, gap)):
+        pixels = max(self.plots["rescaled"].getViewBox().sceneBoundingRect().height(), 1.0)
+        degrees_per_pixel = max(float(np.ptp(values)) if values.size else 0.0, MIN_DEGREES_SPAN) * 1.05 / pixels
+        self._labels_fit = len(self.end_labels) * LABEL_PIXELS <= 0.9 * pixels
+        for label, y in zip(self.end_labels, spread_labels(values[:, -1], LABEL_PIXELS * degrees_per_pixel)):
             label.setPos(float(self._data.time[-1]), float(y))
 
     def recording_at(self, scene_pos) -> tuple[str, int] | None:

@@ -24,6 +24,7 @@ from PySide6.QtWidgets import (
     QListWidget,
     QListWidgetItem,
     QPushButton,
+    QScrollArea,
     QSpinBox,
     QTreeWidget,
     QTreeWidgetItem,
@@ -72,7 +73,10 @@ class FlagsPane(QWidget):
         layout.setContentsMargins(4, 4, 4, 4)
         layout.addWidget(self.summary)
         layout.addWidget(self.flag_list, 3)
-        layout.addWidget(self.reasons)
+        reasons_row = QHBoxLayout()
+        reasons_row.addWidget(self.reasons_scroll, 1)
+        reasons_row.addWidget(self.resolve_button, 0, Qt.AlignTop)
+        layout.addLayout(reasons_row)
         layout.addLayout(flag_row)
         layout.addWidget(lcac_box)
         layout.addWidget(QLabel("Edits"))
@@ -105,17 +109,24 @@ class FlagsPane(QWidget):
         self.reasons.setWordWrap(True)
         self.reasons.setTextFormat(Qt.RichText)
         self.reasons.setToolTip("why the channel on screen is flagged; click a recording to bring it into focus")
+        self.reasons.setAlignment(Qt.AlignLeft | Qt.AlignTop)
+        self.reasons_scroll = QScrollArea()  # long reasons scroll: the pane keeps its height on a small screen
+        self.reasons_scroll.setWidget(self.reasons)
+        self.reasons_scroll.setWidgetResizable(True)
+        self.reasons_scroll.setFrameShape(QScrollArea.NoFrame)
+        self.reasons_scroll.setMaximumHeight(92)
+        self.reasons_scroll.setMinimumHeight(36)
 
-        self.flag_button = QPushButton("Flag current")
+        self.flag_button = QPushButton("Flag")
         self.flag_button.setToolTip("flag the channel shown in the plots by hand")
         self.unflag_button = QPushButton("Unflag")
         self.unflag_button.setToolTip("remove the selected channels from the flagged list (kept in the session)")
-        self.clear_button = QPushButton("Automatic")
+        self.clear_button = QPushButton("Auto")
         self.clear_button.setToolTip("forget the manual choice for the selected channels")
-        self.resolve_button = QPushButton("Resolved")
+        self.resolve_button = QPushButton("Resolve")
         self.resolve_button.setToolTip("mark the flag of the channel on screen resolved, or open it again (R)")
         flag_row = QHBoxLayout()
-        for button in (self.flag_button, self.unflag_button, self.clear_button, self.resolve_button):
+        for button in (self.flag_button, self.unflag_button, self.clear_button):
             flag_row.addWidget(button)
         return flag_row
 
@@ -228,6 +239,7 @@ class FlagsPane(QWidget):
         self.apply_button.setEnabled(bool(channels))
         if len(channels) == 1:
             self.apply_button.setText(f"Apply LCAC to {channels[0]}")
+            self.apply_button.setMinimumWidth(0)
             self.lcac_target.setText(f"Changes <b>{channels[0]}</b>, the channel on screen.")
         elif channels:
             self.apply_button.setText(f"Apply LCAC to {len(channels)} channels")
@@ -237,7 +249,7 @@ class FlagsPane(QWidget):
             self.lcac_target.setText("")
         self.resolve_button.setEnabled(has and self._current_channel in (self._result.flagged_channels() if has else []))
         resolved = has and resolution_of(self._result.edits, self._current_channel or "") is not None
-        self.resolve_button.setText("Reopen" if resolved else "Resolved")
+        self.resolve_button.setText("Reopen" if resolved else "Resolve")
         self.flag_button.setEnabled(has and self._current_channel is not None)
         self.unflag_button.setEnabled(has and bool(self.selected_channels()))
         self.clear_button.setEnabled(has and bool(self.selected_channels()))

@@ -20,7 +20,8 @@ class RecordingBar(QWidget):
     def __init__(self, parent: QWidget | None = None):
         super().__init__(parent)
         self.combo = QComboBox()
-        self.combo.setMinimumContentsLength(14)
+        self.combo.setMinimumContentsLength(8)
+        self.combo.setSizeAdjustPolicy(QComboBox.AdjustToMinimumContentsLengthWithIcon)  # shrinks on a small screen
         self.combo.setToolTip("bring one recording forward in the plots and the 3D view (or click its curve)")
         self.solo = QCheckBox("Solo")
         self.solo.setToolTip("draw only the recording in focus")
