@@ -3,7 +3,8 @@
     xvfb-run -a -s "-screen 0 1920x1200x24" python docs/screenshots/make_screenshots.py
 
 welcome.png: the empty window; workspace.png: the demo side kick with a flagged channel
-repaired by LCAC (the dashed curve is the template before the edit); metrics.png: the dataset's
+repaired by LCAC (the dashed curve is the template before the edit) and the first recording its
+flag names in focus (outlined, the others dimmed, in the 3D view too); metrics.png: the dataset's
 Table 1 and RMSD heatmap after averaging every group; viewer.png: the 3D review pane on the real
 mae_geri_left group (10 recordings, LA and NA) when ../shared/data is there. Uses a throwaway
 settings file and session.
@@ -52,9 +53,13 @@ def window_shots(scratch: Path) -> None:
     workspace.set_note("LeftThigh: gimbal flips in X4, X5, X8 during the extension; LCAC repairs Rz.")
     if window.viewer is not None and window.viewer.available():
         wait_until(lambda: window.viewer.result is result, 30, "the 3D scene")
+    culprits = [k for f in result.flags_of(channel) for k in f.recordings]
+    if culprits:
+        view.focus_recording(culprits[0])
     view.playback.set_frame(int(result.frames * 0.45))
     pump(0.8)
     save_window_png(window, HERE / "workspace.png")
+    view.focus_recording(None)
 
     window.average_all()
     wait_until(lambda: not window.controller.busy, 600, "averaging every group")

@@ -1,8 +1,8 @@
 """The status bar's averaging progress: which group runs, how far it is, and Cancel; and the
 engine's warm-up at start (``EngineWarmUp``), shown as "preparing (first run only)".
 
-Never a silent wait: until a job reports its first step the bar is a moving "busy" bar, and while
-the numba kernels still compile (the first start after an install) it says so.
+Never a silent wait: until a job reports its first step the bar says it is starting, and while
+the numba kernels still compile (the first start after an install) the label says so.
 """
 
 from __future__ import annotations
@@ -113,9 +113,11 @@ class AveragingStatus:
         self.progress.setVisible(busy)
         self.cancel_button.setVisible(busy)
         self._started = False
-        if busy:  # a moving bar until the first step is known: never an empty, still one
-            self.progress.setRange(0, 0)
-            self.progress.setFormat("starting…")
+        if busy:  # words until the first step is known, never an empty bar (a moving "busy" bar would
+            # repaint the whole window, 3D view included, without pause: the GUI thread would stall)
+            self.progress.setRange(0, 1)
+            self.progress.setValue(0)
+            self.progress.setFormat(f"{self._controller.running_group or ''}: starting…")
         else:
             self.label.setText("")
 

@@ -24,6 +24,7 @@ from PySide6.QtWidgets import (
     QLabel,
     QListWidget,
     QListWidgetItem,
+    QSizePolicy,
     QSplitter,
     QStackedWidget,
     QToolTip,
@@ -91,6 +92,7 @@ class ChannelPlots(QWidget):
         font.setBold(True)
         self.title.setFont(font)
         self.title.setTextInteractionFlags(Qt.TextSelectableByMouse)
+        self.title.setSizePolicy(QSizePolicy.Ignored, QSizePolicy.Fixed)
 
         self.channel_list = QListWidget()
         self.channel_list.setMinimumWidth(100)
@@ -120,6 +122,7 @@ class ChannelPlots(QWidget):
         picker.addWidget(self.recording_bar)
         picker.addStretch(1)
         self.message = QLabel("")
+        self.message.setSizePolicy(QSizePolicy.Ignored, QSizePolicy.Ignored)  # its text never resizes the window's panes
         self.message.setAlignment(Qt.AlignCenter)
         self.message.setWordWrap(True)
         self.message.setStyleSheet(f"color: {HINT_TEXT}; font-size: 13pt; padding: 24px;")
@@ -312,6 +315,8 @@ class ChannelPlots(QWidget):
 
     def show_message(self, text: str) -> None:
         """No curves: why (not averaged yet, averaging, one recording, failed), in place of the plots."""
+        if self._result is None and self.plot_stack.currentWidget() is self.message and self.message.text() == text:
+            return  # already said: no relayout, no repaint (the 3D view beside repaints with the window)
         self._result, self._data = None, None
         self._clear_curves()
         self.legend.clear()

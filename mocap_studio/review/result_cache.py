@@ -156,7 +156,8 @@ class ResultCache:
                 meta = json.loads(bytes(stored[_META]).decode("utf-8"))
                 if any(meta.get(k) != v for k, v in ident.items()) or not _recordings_unchanged(meta, group_input):
                     return None
-                return _rebuild(meta, stored, group_input, parameters, edits)
+                arrays = {name: stored[name] for name in stored.files if name != _META}  # each member read once
+                return _rebuild(meta, arrays, group_input, parameters, edits)
         except (OSError, ValueError, KeyError, TypeError, IndexError, zipfile.BadZipFile, EOFError):
             return None  # damaged, truncated or foreign: averaged again when asked
 
