@@ -44,6 +44,11 @@ LOG_COLORS = {"info": "#202020", "warning": "#9A6B00", "error": "#C0141E", "debu
 # the session strip above the review (read-only beside another window, a broken file): background, text
 BANNER_COLORS = {"read-only": ("#FDE9B0", "#3A2C00"), "warning": ("#FDF0C8", "#3A2C00"), "error": ("#F8D0D0", "#4A0000")}
 
+# the printable review report
+REPORT_LINES = "#B4B4B4"  # table rules
+REPORT_SHADE = "#EEEEEE"  # table headings
+REPORT_NOTE_BACKGROUND = "#F6F6F0"
+
 # the windows' furniture
 CURSOR_COLOR = "#282828"  # the channel plots' time cursor
 CURSOR_HOVER_COLOR = "#FF8C00"

@@ -55,7 +55,7 @@ def report_pictures(results: dict[str, GroupResult], stills: bool = True, on_pro
 
 def review_report_text(workspace, *, stills: bool = True, on_problem=None) -> str:
     """The review report's HTML of what the workspace holds now (its averaged groups)."""
-    from ..review.review_report import gather, review_report_html
+    from .review_report import gather, review_report_html
 
     results = {g: r for g in workspace.group_paths() if (r := workspace.result(g)) is not None}
     pictures, heatmaps = report_pictures(results, stills=stills, on_problem=on_problem)

@@ -18,17 +18,19 @@ from dataclasses import dataclass, field
 from ..core.edits import excluded_recordings, resolution_of
 from ..core.figures import HEATMAPS
 from ..core.results import METHOD_LABELS, FlagChoice, GroupResult
+from .palette import DARK_TEXT, HINT_TEXT, REPORT_LINES, REPORT_NOTE_BACKGROUND, REPORT_SHADE, REVIEW_STATUS_COLORS
 
-STATUS_COLOURS = {"approved": "#14823C", "needs work": "#BE1428", "to review": "#6E6E6E"}
+STATUS_COLOURS = REVIEW_STATUS_COLORS
 TABLE1_ROWS = (("max", "max"), ("min", "min"), ("mean ± SD", "mean"), ("median", "median"))
-STYLE = """
-body { font-family: 'DejaVu Sans', Arial, sans-serif; font-size: 10pt; color: #1B1F24; margin: 24px; }
-h1 { font-size: 17pt; margin-bottom: 2px; } h2 { font-size: 13pt; margin-top: 28px; border-bottom: 1px solid #999; }
-table { border-collapse: collapse; margin: 6px 0; } td, th { border: 1px solid #BBB; padding: 3px 6px; vertical-align: top; }
-th { background: #EEE; text-align: left; } .status { font-weight: bold; } .hint { color: #6C757D; }
-.note { white-space: pre-wrap; background: #F6F6F0; padding: 6px; border-left: 3px solid #CCC; }
-img { max-width: 100%; } .group { page-break-inside: avoid; }
+STYLE = f"""
+body {{ font-family: 'DejaVu Sans', Arial, sans-serif; font-size: 10pt; color: {DARK_TEXT}; margin: 24px; }}
+h1 {{ font-size: 17pt; margin-bottom: 2px; }} h2 {{ font-size: 13pt; margin-top: 28px; border-bottom: 1px solid {REPORT_LINES}; }}
+table {{ border-collapse: collapse; margin: 6px 0; }} td, th {{ border: 1px solid {REPORT_LINES}; padding: 3px 6px; vertical-align: top; }}
+th {{ background: {REPORT_SHADE}; text-align: left; }} .status {{ font-weight: bold; }} .hint {{ color: {HINT_TEXT}; }}
+.note {{ white-space: pre-wrap; background: {REPORT_NOTE_BACKGROUND}; padding: 6px; border-left: 3px solid {REPORT_LINES}; }}
+img {{ max-width: 100%; }} .group {{ page-break-inside: avoid; }}
 """
+OTHER_STATUS = STATUS_COLOURS["to review"]
 
 
 @dataclass
@@ -96,7 +98,7 @@ def edits_table(result: GroupResult) -> str:
 
 
 def group_section(group: GroupReview) -> str:
-    colour = STATUS_COLOURS.get(group.status, "#6E6E6E")
+    colour = STATUS_COLOURS.get(group.status, OTHER_STATUS)
     parts = [f"<div class='group'><h2>{_e(group.path)}</h2>",
              f"<p><span class='status' style='color:{colour}'>{_e(group.status)}</span> · {_e(group.state)}</p>"]  # fmt: skip
     if group.note:
@@ -140,7 +142,7 @@ def review_report_html(root: str, parameters, groups: list[GroupReview], table1:
     approved = sum(g.status == "approved" for g in groups)
     when = datetime.datetime.now().strftime("%Y-%m-%d %H:%M")
     summary = "".join(
-        f"<tr><td>{_e(g.path)}</td><td style='color:{STATUS_COLOURS.get(g.status, '#6E6E6E')}'>{_e(g.status)}</td>"
+        f"<tr><td>{_e(g.path)}</td><td style='color:{STATUS_COLOURS.get(g.status, OTHER_STATUS)}'>{_e(g.status)}</td>"
         f"<td>{_e(g.state)}</td></tr>" for g in groups
     )  # fmt: skip
     pictures = "".join(f"<h3>{_e(HEATMAPS[k])}</h3>{_image(png, HEATMAPS[k])}" for k, png in heatmaps.items() if png)
