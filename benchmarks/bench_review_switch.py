@@ -11,17 +11,19 @@ user does); the time runs until the plots show it and the 3D viewer says its sce
 
 from __future__ import annotations
 
+import functools
 import statistics
 import sys
 import tempfile
 import time
 from pathlib import Path
 
+print = functools.partial(print, flush=True)  # noqa: A001 - progress shows as it happens
 REPO = Path(__file__).resolve().parents[1]
 REAL = REPO.parent / "shared" / "data" / "shorin_ryu" / "session1"
 
 
-def wait(app, condition, timeout=600.0):
+def wait(app, condition, timeout=120.0):
     end = time.perf_counter() + timeout
     while not condition():
         app.processEvents()
@@ -37,12 +39,22 @@ def click_each_group(app, window, groups) -> list[float]:
     times, ready = [], []
     window.viewer.sceneReady.connect(lambda: ready.append(time.perf_counter()))
     for group in groups * 2:  # every group twice, each switch from another group
+        if window.view.group == group:  # a click on the current row changes nothing: start from another
+            ready.clear()
+            window.view.select_group(next(g for g in groups if g != group))
+            wait(app, lambda: bool(ready))
         item = window.tree.group_items[group]
+        window.tree.scrollToItem(item)
+        app.processEvents()
         rect = window.tree.visualItemRect(item)
         ready.clear()
         started = time.perf_counter()
         QTest.mouseClick(window.tree.viewport(), Qt.LeftButton, pos=rect.center())
-        wait(app, lambda g=group: window.plots._result is not None and window.plots._result.group_path == g and ready)
+        try:
+            wait(app, lambda g=group: window.plots._result is not None and window.plots._result.group_path == g and ready)
+        except TimeoutError:
+            shown = window.plots._result.group_path if window.plots._result else None
+            raise TimeoutError(f"clicked {group}: view {window.view.group}, plots {shown}, viewer ready {len(ready)}") from None
         times.append(ready[-1] - started)
         for _ in range(20):  # let the 3D actors finish their last event-loop turns
             app.processEvents()
@@ -64,10 +76,38 @@ def open_window(app, settings_path, dataset, auto_average):
     return window, time.perf_counter() - started
 
 
-def main() -> None:
+def phase(mode: str, dataset: Path, work: Path) -> None:
+    """One window in this process: "average" averages the groups and clicks them; "reopen" opens
+    the dataset again (results from the cache) and clicks the same groups."""
+    import json
+    import os
+
     from PySide6.QtWidgets import QApplication
 
     app = QApplication(sys.argv[:1])
+    os.environ["XDG_CONFIG_HOME"] = str(work / "config")  # a read-only dataset keeps its session (and cache) here
+    window, opened = open_window(app, work / f"{mode}.ini", dataset, auto_average=mode == "reopen")
+    groups = [g for g in window.workspace.group_paths() if len(window.workspace.group(g).recordings) >= 2][:6]
+    if mode == "average":
+        t0 = time.perf_counter()
+        window.controller.request(groups)
+        wait(app, lambda: not window.controller.busy, 900)
+        print(f"{dataset}: opened in {opened:.2f} s, averaged {len(groups)} groups in {time.perf_counter() - t0:.1f} s")
+    else:
+        shown = [g for g in groups if window.workspace.result(g) is not None]
+        print(f"reopened in {opened:.2f} s: {len(shown)} of {len(groups)} groups shown from the cache, "
+              f"averaging started: {window.controller.busy}")  # fmt: skip
+    times = click_each_group(app, window, groups)
+    window.close()
+    (work / f"{mode}.json").write_text(json.dumps(times))
+
+
+def main() -> None:
+    import json
+    import subprocess
+
+    if len(sys.argv) == 4 and sys.argv[1] in ("average", "reopen"):
+        return phase(sys.argv[1], Path(sys.argv[2]), Path(sys.argv[3]))
     work = Path(tempfile.mkdtemp(prefix="bench-switch-"))
     if len(sys.argv) > 1:
         dataset = Path(sys.argv[1])
@@ -76,29 +116,17 @@ def main() -> None:
     else:
         from mocap_studio.core.demo_data import write_demo_dataset
 
-        dataset = write_demo_dataset(work / "demo", seed=0) and work / "demo"
-    import os
-
-    os.environ["XDG_CONFIG_HOME"] = str(work / "config")  # a read-only dataset keeps its session (and cache) here
-    first, opened_first = open_window(app, work / "a.ini", dataset, auto_average=False)
-    groups = [g for g in first.workspace.group_paths() if len(first.workspace.group(g).recordings) >= 2][:6]
-    t0 = time.perf_counter()
-    first.controller.request(groups)
-    wait(app, lambda: not first.controller.busy)
-    print(f"{dataset}: averaged {len(groups)} groups in {time.perf_counter() - t0:.1f} s (opening took {opened_first:.2f} s)")
-    averaged = click_each_group(app, first, groups)
-    first.close()
-
-    second, opened_second = open_window(app, work / "b.ini", dataset, auto_average=True)
-    shown = [g for g in groups if second.workspace.result(g) is not None]
-    print(f"reopened in {opened_second:.2f} s: {len(shown)} of {len(groups)} groups shown from the cache, "
-          f"averaging queued: {second.controller.busy}")  # fmt: skip
-    reopened = click_each_group(app, second, groups)
-    second.close()
-    for name, values in (("averaged this session", averaged), ("reopened (cache)", reopened)):
+        write_demo_dataset(work / "demo", seed=0)
+        dataset = work / "demo"
+    results = {}
+    for mode in ("average", "reopen"):  # each in a process of its own, as a coach's two sessions are
+        subprocess.run([sys.executable, __file__, mode, str(dataset), str(work)], check=True)
+        results[mode] = json.loads((work / f"{mode}.json").read_text())
+    for mode, name in (("average", "averaged this session"), ("reopen", "reopened (cache)")):
+        values = results[mode]
         print(f"click → plots and 3D, {name}: median {statistics.median(values):.3f} s, "
               f"max {max(values):.3f} s over {len(values)} clicks")  # fmt: skip
-    print(f"ratio reopened / averaged (median): {statistics.median(reopened) / statistics.median(averaged):.2f}")
+    print(f"ratio reopened / averaged (median): {statistics.median(results['reopen']) / statistics.median(results['average']):.2f}")
 
 
 if __name__ == "__main__":
