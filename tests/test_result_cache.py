@@ -30,7 +30,9 @@ def _averaged(dataset):
     return workspace
 
 
-def _reopened(dataset, monkeypatch=None):
+def _reopened(dataset, monkeypatch=None, *, after=None):
+    if after is not None:
+        after.close_session()  # one workspace holds a dataset's session at a time (the others read only)
     workspace = Workspace()
     if monkeypatch is not None:  # averaging would raise: the results must come from the disk
         monkeypatch.setattr(workspace, "run_job", lambda *a, **k: pytest.fail("averaged again"))
@@ -57,6 +59,16 @@ def _assert_same(a, b):
     np.testing.assert_array_equal(a.base_motion, b.base_motion)
     for method in a.methods:
         np.testing.assert_array_equal(a.template(method).motion, b.template(method).motion)
+    assert list(a.rotation_motion) == list(b.rotation_motion) and a.method_details == b.method_details
+    for method in a.rotation_motion:
+        np.testing.assert_array_equal(a.rotation_motion[method], b.rotation_motion[method])
+    assert list(a.pose_errors) == list(b.pose_errors) and (a.medoid_errors is None) == (b.medoid_errors is None)
+    for method, errors in a.pose_errors.items():  # the 3D measures, computed again on loading
+        for measure in ("aligned", "plain"):
+            ours, theirs = vars(getattr(errors, measure)), vars(getattr(b.pose_errors[method], measure))
+            assert any(isinstance(v, np.ndarray) for v in ours.values())
+            for name, value in ours.items():
+                np.testing.assert_array_equal(value, theirs[name])
 
 
 def test_a_reopened_dataset_has_every_result_state_flag_and_edit_without_averaging(dataset, monkeypatch):
@@ -66,7 +78,7 @@ def test_a_reopened_dataset_has_every_result_state_flag_and_edit_without_averagi
     before_flag = first.flagged_channels(GROUP)
     first.set_manual_flag("Chest.Rx", True, GROUP)
     states = {g: first.group_state_label(g) for g in first.group_paths()}
-    second = _reopened(dataset, monkeypatch)
+    second = _reopened(dataset, monkeypatch, after=first)
     assert {g: second.group_state_label(g) for g in second.group_paths()} == states
     assert all(second.group_state(g) is not GroupState.NOT_AVERAGED for g in second.group_paths() if len(second.group(g).recordings) >= 2)
     for group in first.group_paths():
@@ -87,19 +99,20 @@ def test_a_changed_recording_a_changed_parameter_or_a_damaged_file_is_averaged_a
     recording = first.group(GROUP).recordings[0].source
     stat = recording.stat()
     os.utime(recording, ns=(stat.st_atime_ns, stat.st_mtime_ns + 10**9))  # touched, same content: still valid
-    assert _reopened(dataset).result(GROUP) is not None
+    reopened = _reopened(dataset, after=first)
+    assert reopened.result(GROUP) is not None
     text = recording.read_text()
     recording.write_text(text.replace("\n0", "\n1", 1) if "\n0" in text else text + "\n")  # another content
-    reopened = _reopened(dataset)
+    reopened = _reopened(dataset, after=reopened)
     assert reopened.result(GROUP) is None and reopened.group_state(GROUP) is GroupState.NOT_AVERAGED
     other = next(g for g in first.group_paths() if g != GROUP and first.result(g) is not None)
     assert reopened.result(other) is not None
     for entry in cache.glob("*.npz"):
         entry.write_bytes(entry.read_bytes()[: len(entry.read_bytes()) // 2])  # truncated by a crash
-    damaged = _reopened(dataset)
+    damaged = _reopened(dataset, after=reopened)
     assert all(damaged.result(g) is None for g in damaged.group_paths())  # ignored, never fatal
     damaged.average_now(other)
-    assert _reopened(dataset).result(other) is not None  # and replaced by the next averaging
+    assert _reopened(dataset, after=damaged).result(other) is not None  # and replaced by the next averaging
 
 
 def test_parameters_and_left_out_recordings_have_entries_of_their_own(dataset):
@@ -111,7 +124,7 @@ def test_parameters_and_left_out_recordings_have_entries_of_their_own(dataset):
     assert first.result(GROUP) is None  # what is averaged changed
     excluded = first.average_now(GROUP)
     assert names[1] not in excluded.recording_names
-    reopened = _reopened(dataset)
+    reopened = _reopened(dataset, after=first)
     assert reopened.result(GROUP).recording_names == excluded.recording_names
     reopened.undo_edit(group_path=GROUP)  # the recording back in: its earlier result is on disk too
     assert reopened.result(GROUP) is not None and reopened.result(GROUP).recording_names == names

@@ -51,8 +51,8 @@ def run_job(job: AveragingJob, progress=None, cancel=None) -> GroupResult:
     if job.cache is not None:
         try:
             job.cache.store(job.input, job.parameters, job.edits, result)
-        except OSError as exc:
-            result.warnings.append(f"the result could not be kept on disk for the next opening: {exc.strerror or exc}")
+        except (OSError, TypeError, ValueError) as exc:  # the cache is never needed: averaging goes on without it
+            result.warnings.append(f"the result could not be kept on disk for the next opening: {getattr(exc, 'strerror', None) or exc}")
     return result
 
 

@@ -33,12 +33,15 @@ import numpy as np
 from .. import __version__
 from ..core.atomic import atomic_write_bytes
 from ..core.edits import edit_from_json
+from ..core.engine import measure_3d
 from ..core.group_input import GroupInput
 from ..core.parameters import AveragingParameters
+from ..core.pose_inputs import pose_inputs
 from ..core.preprocessing import ChannelStages, resample_motion
 from ..core.results import ChannelMetrics, Flag, GroupResult
+from .session_places import config_session_path, dataset_session_path, folder_is_writable
 
-CACHE_VERSION = 1
+CACHE_VERSION = 2  # 2: the rotation-space templates and their details (3D measures computed on loading)
 ENTRIES_PER_GROUP = 4  # parameter sets / exclusions remembered per group
 _META = "meta"
 _HASH_CHUNK = 1 << 20
@@ -52,8 +55,6 @@ def cache_folder_for(session_path: Path) -> Path:
 def session_cache_folder(session) -> Path:
     """Beside the session's file: where it was read from or saved, else where it will be saved
     (beside the dataset, or in the config folder when the dataset's folder is read-only)."""
-    from .session_places import config_session_path, dataset_session_path, folder_is_writable
-
     if session.path is not None:
         return cache_folder_for(Path(session.path))
     root = Path(session.dataset)
@@ -129,7 +130,7 @@ class ResultCache:
         stamps = [RecordingStamp.of(n, r.source) for n, r in zip(group_input.names, group_input.recordings) if r.source is not None]
         arrays = _result_arrays(result)
         meta = {**ident, "stamps": [vars(s) for s in stamps], **_result_meta(result)}
-        arrays[_META] = np.frombuffer(json.dumps(meta).encode("utf-8"), dtype=np.uint8)
+        arrays[_META] = np.frombuffer(json.dumps(meta, default=_plain).encode("utf-8"), dtype=np.uint8)
         buffer = io.BytesIO()
         np.savez_compressed(buffer, **arrays)
         path = self._path(ident)
@@ -162,6 +163,13 @@ class ResultCache:
             return None  # damaged, truncated or foreign: averaged again when asked
 
 
+def _plain(value):
+    """numpy's scalars as Python numbers in the JSON; anything else is refused (TypeError)."""
+    if isinstance(value, np.generic):
+        return value.item()
+    raise TypeError(f"{type(value).__name__} is not kept in the result cache")
+
+
 def _recordings_unchanged(meta: dict, group_input: GroupInput) -> bool:
     stamps = {s["name"]: RecordingStamp(**s) for s in meta["stamps"]}
     for name, recording in zip(group_input.names, group_input.recordings):
@@ -188,6 +196,8 @@ def _result_arrays(result: GroupResult) -> dict[str, np.ndarray]:
         arrays[f"dtwn_per.{method}"] = np.stack([m.dtwn_per_recording for m in metrics])
     for method, by_channel in result.variances.items():
         arrays[f"variance.{method}"] = np.stack([by_channel[c] for c in channels if c in by_channel])
+    for method, motion in result.rotation_motion.items():
+        arrays[f"rotation_motion.{method}"] = np.asarray(motion)
     return arrays
 
 
@@ -198,12 +208,14 @@ def _result_meta(result: GroupResult) -> dict:
         "frames": result.frames,
         "channels": list(result.channels),
         "methods": list(result.unedited_curves),
+        "rotation_methods": list(result.rotation_motion),
         "variance_channels": {m: [c for c in result.channels if c in v] for m, v in result.variances.items()},
         "flags": [
             {"channel": f.channel, "kind": f.kind, "reason": f.reason, "recordings": list(f.recordings), "method": f.method}
             for f in result.flags
         ],
         "automatic_edits": [e.to_json() for e in result.automatic_edits],
+        "method_details": result.method_details,  # plain numbers and flags (json.dumps refuses anything else)
         "timings": dict(result.timings),
     }
 
@@ -241,6 +253,12 @@ def _rebuild(meta: dict, stored, group_input: GroupInput, parameters: AveragingP
         automatic_edits=tuple(edit_from_json(e) for e in meta["automatic_edits"]),
         warnings=group_input.warnings(), timings=dict(meta["timings"]),
         skeleton_template=group_input.recordings[0], base_motion=np.asarray(stored["base_motion"]),
+        poses=pose_inputs(group_input.recordings, frames, parameters.reference),
+        rotation_motion={m: stored[f"rotation_motion.{m}"] for m in meta["rotation_methods"]},
+        method_details=meta["method_details"],
     )  # fmt: skip
+    # the 3D measures are computed again from what is stored (tens of ms), as the engine computes them
+    result.unedited_pose_errors, result.medoid_errors = measure_3d(result)
+    result.reset_to_unedited()
     return result
 
