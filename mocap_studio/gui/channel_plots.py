@@ -37,7 +37,6 @@ from ..core.flagging import recording_label
 from ..core.results import METHOD_LABELS, GroupResult
 from ..render.palette import CURSOR_COLOR, CURSOR_HOVER_COLOR, FLAGGED_COLOR, HINT_TEXT, method_color, rgb255
 from ..review.plot_data import (
-    BAND_SD,
     STAGE_TITLES,
     STAGES,
     channel_plot_data,
@@ -48,7 +47,7 @@ from ..review.plot_data import (
     spread_labels,
 )
 from .recording_bar import RecordingBar
-from .plot_items import FrameAxis, LegendSample, degrees_axis, end_label, recording_pen
+from .plot_items import FrameAxis, LegendSample, degrees_axis, end_label, fill_template_legend, recording_pen
 
 FLAG_MARK = "⚑"
 EDIT_MARK = "✎"
@@ -207,17 +206,6 @@ class ChannelPlots(QWidget):
         for item in (*self.template_items.values(), *self.before_items.values()):
             item.setVisible(False)
 
-    def _fill_template_legend(self, data) -> None:
-        """Entries for what is drawn, and only that (a method the group lacks has none)."""
-        self.template_legend.clear()
-        for method, item in self.template_items.items():
-            if method in data.templates:
-                self.template_legend.addItem(LegendSample(item), METHOD_LABELS[method])
-        if data.band is not None:
-            self.template_legend.addItem(LegendSample(self._band_sample), f"LA ±{BAND_SD:g} sd")
-        for method in data.before_edit:
-            self.template_legend.addItem(LegendSample(self.before_items[method]), f"{method.upper()} before LCAC")
-
     def _ensure_recording_items(self, result: GroupResult) -> None:
         """Create curve items only when the number of recordings changes; the legend names them."""
         count = len(result.recording_names)
@@ -302,7 +290,7 @@ class ChannelPlots(QWidget):
             self._band_low.setData(data.time, data.band[0])
             self._band_high.setData(data.time, data.band[1])
         self.band.setVisible(data.band is not None)
-        self._fill_template_legend(data)
+        fill_template_legend(self.template_legend, data, self.template_items, self._band_sample, self.before_items)
         self._place_end_labels()
         self._apply_pens()
         state = f"  {FLAG_MARK} flagged" if data.flagged else ""

@@ -361,12 +361,8 @@ class MainWindow(QMainWindow):
             handler(**data)
 
     def _dataset_opened(self, dataset) -> None:
-        self._shown_result = None  # nothing of the dataset before stays on screen
-        self.plots.show_message(nothing_to_draw(self.workspace, None))
-        if self.viewer is not None:
-            self.guarded(lambda: self.viewer.show_result(None))
-        if not dataset.groups:
-            self.show_message(nothing_to_draw(self.workspace, None).replace("\n", " "), "info")
+        self._shown_result = None
+        self.review_commands.clear_review(dataset)  # nothing of the dataset before stays on screen
         self.tree.rebuild()
         self.stack.setCurrentWidget(self.review_splitter)
         self.setWindowTitle(f"{WINDOW_TITLE} — {dataset.root}")

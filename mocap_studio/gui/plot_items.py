@@ -9,7 +9,9 @@ import pyqtgraph as pg
 from pyqtgraph.graphicsItems.LegendItem import ItemSample
 from PySide6.QtCore import Qt
 
+from ..core.results import METHOD_LABELS
 from ..render.palette import recording_color, recording_line_style, rgb255
+from ..review.plot_data import BAND_SD
 
 LINE_STYLES = {"solid": Qt.SolidLine, "dash": Qt.DashLine, "dot": Qt.DotLine}
 NORMAL_WIDTH, FOCUS_WIDTH, HOVER_WIDTH = 1.5, 3.0, 2.6
@@ -88,3 +90,15 @@ def end_label(plot: pg.PlotItem, text: str, index: int) -> pg.TextItem:
     label.setZValue(30)
     plot.addItem(label, ignoreBounds=True)
     return label
+
+
+def fill_template_legend(legend: pg.LegendItem, data, templates: dict, band_sample, before: dict) -> None:
+    """Entries for what is drawn, and only that (a method the group lacks has none)."""
+    legend.clear()
+    for method, item in templates.items():
+        if method in data.templates:
+            legend.addItem(LegendSample(item), METHOD_LABELS[method])
+    if data.band is not None:
+        legend.addItem(LegendSample(band_sample), f"LA ±{BAND_SD:g} sd")
+    for method in data.before_edit:
+        legend.addItem(LegendSample(before[method]), f"{method.upper()} before LCAC")

@@ -40,6 +40,15 @@ class ReviewCommands:
         observe(w, view.events.solo, lambda _solo: w.plots.set_focus(view.focus, view.solo))
         w.warm_up.changed.connect(self._preparing_changed)
 
+    def clear_review(self, dataset) -> None:
+        """Another dataset: its message in place of the plots, an empty 3D view; an empty folder says so."""
+        window = self.window
+        window.plots.show_message(nothing_to_draw(window.workspace, None))
+        if window.viewer is not None:
+            window.guarded(lambda: window.viewer.show_result(None))
+        if not dataset.groups:
+            window.show_message(nothing_to_draw(window.workspace, None).replace("\n", " "), "info")
+
     def _preparing_changed(self, preparing: bool) -> None:
         window = self.window
         window.welcome.set_preparing(preparing)
