@@ -33,6 +33,18 @@ def click_scene(qtbot, graphics, scene_point):
     qtbot.mouseClick(graphics.viewport(), Qt.LeftButton, pos=graphics.mapFromScene(scene_point))
 
 
+def hover_scene(graphics, scene_point):
+    """The pointer over a point, no button down (QTest.mouseMove moves no pointer under Xvfb)."""
+    from PySide6.QtCore import QEvent
+    from PySide6.QtGui import QMouseEvent
+    from PySide6.QtWidgets import QApplication
+
+    pos = QPointF(graphics.mapFromScene(scene_point))
+    event = QMouseEvent(QEvent.MouseMove, pos, QPointF(graphics.viewport().mapToGlobal(pos.toPoint())),
+                        Qt.NoButton, Qt.NoButton, Qt.NoModifier)  # fmt: skip
+    QApplication.sendEvent(graphics.viewport(), event)
+
+
 def test_lcac_changes_the_channel_on_screen_and_says_so_before_the_click(window, dataset, qtbot):
     window.open_dataset(dataset)
     result = average(qtbot, window, GROUP)
@@ -62,10 +74,16 @@ def test_a_reopened_dataset_shows_every_group_at_once_on_the_last_group_channel_
     first.open_dataset(dataset)
     first.average_all()
     wait_idle(qtbot, first)
-    first.view.select_group(OTHER)
-    first.workspace.apply_lcac("Chest.Rz")
-    first.view.select_channel("Chest.Rz")
-    first.view.playback.set_frame(17)
+    first.tree.scrollToItem(first.tree.group_items[OTHER])
+    click_row(qtbot, first.tree, first.tree.group_items[OTHER])  # as a coach leaves it: a group, a channel, a frame
+    channels = first.plots.channel_list
+    channels.scrollToItem(channels.item(first.workspace.result(OTHER).channels.index("Chest.Rz")))
+    click_row(qtbot, channels, channels.item(first.workspace.result(OTHER).channels.index("Chest.Rz")))
+    first.flags_pane.apply_button.click()
+    first.view.playback.set_frame(0)
+    for _ in range(17):
+        qtbot.keyClick(first, Qt.Key_Right)
+    assert (first.view.group, first.view.channel, first.view.playback.frame) == (OTHER, "Chest.Rz", 17)
     labels = {g: first.tree.group_items[g].text(2) for g in first.workspace.group_paths()}
     first.close()
 
@@ -105,6 +123,12 @@ def test_the_culprit_recording_is_found_from_its_curve_legend_and_reason_and_lef
     names = [label.text.split(" ", 1)[1] for _, label in plots.legend.items]
     assert names == [n.rsplit("/", 1)[-1].removesuffix(".bvh") for n in result.recording_names]  # names, not only X3
     frame = _frame_where_apart(plots, "rescaled", 2)
+    from mocap_studio.gui.plot_items import HOVER_WIDTH, NORMAL_WIDTH
+
+    hover_scene(plots.graphics, _curve_point(plots, "rescaled", 2, frame))
+    qtbot.waitUntil(lambda: plots.hovered == 2, timeout=3000)  # the pointer over a curve names it
+    assert plots.recording_items["raw"][2].opts["pen"].widthF() == HOVER_WIDTH
+    assert plots.recording_items["raw"][0].opts["pen"].widthF() == NORMAL_WIDTH and plots.end_labels[2].isVisible()
     click_scene(qtbot, plots.graphics, _curve_point(plots, "rescaled", 2, frame))
     assert view.focus == 2  # the curve clicked
     pens = [item.opts["pen"] for item in plots.recording_items["raw"]]
