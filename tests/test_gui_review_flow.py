@@ -304,6 +304,14 @@ def test_the_review_report_from_the_window_and_the_command_line(window, dataset,
     assert base64.b64decode(first)[:8] == b"\x89PNG\r\n\x1a\n"
 
     window.close()  # the session is saved; the command line reads it and the cached results
+    from mocap_studio.core.edits import resolution_of
+    from mocap_studio.review.workspace import Workspace
+
+    reread = Workspace()
+    reread.autosave = False
+    reread.open_dataset(dataset)
+    assert resolution_of(reread.edits(GROUP), "Chest.Rz") is not None  # the resolution (no note) survives
+    assert not list(dataset.glob("*set-aside*"))  # and nothing of the session was put aside
     out = tmp_path / "r.pdf"
     run = subprocess.run([sys.executable, "-m", "mocap_studio", "report", str(dataset), "--out", str(out), "--no-average"],
                          capture_output=True, text=True, timeout=600)  # fmt: skip

@@ -240,10 +240,11 @@ def _edit_list(value, make, aside: list[str], where: str) -> list[Edit]:
 
 
 def _checked(edit: Edit) -> Edit:
-    """An edit whose names are names: the classes take whatever JSON gave their fields."""
+    """An edit whose names are names: the classes take whatever JSON gave their fields. A text
+    field that defaults to "" (a note, a reason) is free text and may stay empty."""
     for f in fields(edit):
         value = getattr(edit, f.name)
-        if f.type in ("str", str) and not (isinstance(value, str) and value):
+        if f.type in ("str", str) and f.default != "" and not (isinstance(value, str) and value):
             raise ValueError(f"{f.name} {_shown(value)} is not a channel name")
     hash(edit)  # a list where a name belongs would fail later, in a set of edits
     return edit
