@@ -63,7 +63,9 @@ def test_templates_are_built_once_per_method_and_members(loo_run, monkeypatch):
 
     built = []
     original = module.full_template
-    monkeypatch.setattr(module, "full_template", lambda members, method, label: built.append(label) or original(members, method, label))
+    monkeypatch.setattr(
+        module, "full_template", lambda members, method, label, base: built.append(label) or original(members, method, label, base)
+    )
     templates = ComparisonTemplates()
     item = loo_run.train.items[0]
     first = templates.pair(loo_run, item.file, item.label)
@@ -77,3 +79,33 @@ def test_templates_are_built_once_per_method_and_members(loo_run, monkeypatch):
 def test_an_unknown_recording_is_a_key_error(loo_run):
     with pytest.raises(KeyError):
         ComparisonTemplates().pair(loo_run, "nowhere.bvh", loo_run.train.classes[0])
+
+
+def test_heading_frame_features_show_the_members_turned_to_face_one_way(sets):
+    """The classifier turned them before averaging (``legs``, ``body``); so does the template shown."""
+    from mocap_studio.recognition.facing import face_forward
+    from mocap_studio.recognition.options import feature_set
+
+    run = run_recognition(sets[0], options=feature_set("legs"))
+    item = run.train.items[0]
+    others = [m for m in run.train.of_class(item.label) if m.file != item.file]
+    pair = ComparisonTemplates().pair(run, item.file, item.label)
+    wanted = expected_template([face_forward(m.recording, m.roles) for m in others], "la")
+    np.testing.assert_allclose(pair.template.motion, wanted.motion)
+    unturned = expected_template([m.recording for m in others], "la")
+    assert not np.allclose(pair.template.motion, unturned.motion)  # the turn mattered for these recordings
+
+
+def test_a_single_recording_template_is_the_recording_and_says_so(sets):
+    run = run_recognition(sets[0], test_root=sets[1], options=feature_set_knn())
+    item = run.test.items[0]
+    nearest = run.evaluation.items[0].templates[item.label]
+    pair = ComparisonTemplates().pair(run, item.file, item.label)
+    assert pair.template is nearest.members[0].recording
+    assert pair.template_name == f"{item.label}: the recording {nearest.members[0].file}"
+
+
+def feature_set_knn():
+    from mocap_studio.recognition.options import feature_set
+
+    return feature_set("paper", templates="knn")

@@ -1,10 +1,12 @@
-"""The template a recording of a recognition run is shown beside, and what to call the two.
+"""The template a recording of a recognition run (or a dropped recording) is shown beside, and
+what to call the two.
 
 The classifier's own templates carry only the feature joints; beside a recording the whole body
 is shown, so the class's complete template is averaged from the same members: in leave-one-out
-the recording's own class without the recording, otherwise the class's training recordings.
-Templates are kept by (method, members), so showing another recording of the same cell again
-averages nothing.
+the recording's own class without the recording, otherwise the members of the class's template
+nearest to the recording. For heading-frame features the members are turned to face one way
+first, as the classifier's templates were. Templates are kept by (method, base, members), so
+showing another recording of the same cell again averages nothing.
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ from dataclasses import dataclass
 
 from ..core.recording import Recording
 from .classifier import RecognitionRun, full_template
+from .labelled import LabelledRecording
 
 
 @dataclass(frozen=True)
@@ -25,7 +28,7 @@ class ComparisonPair:
 
 
 class ComparisonTemplates:
-    """Complete class templates by (method, members), built on demand."""
+    """Complete class templates by (method, base, members), built on demand."""
 
     def __init__(self):
         self._templates: dict[tuple, Recording] = {}
@@ -36,11 +39,27 @@ class ComparisonTemplates:
     def pair(self, run: RecognitionRun, file: str, label: str) -> ComparisonPair:
         """Recording ``file`` of ``run`` beside the complete template of class ``label``."""
         item = run.item(file)
-        method = run.evaluation.method
-        members = run.template_members(file, label)
-        key = (method, tuple(m.identity for m in members))
+        without = run.test is None and label == item.label
+        options = run.evaluation.options
+        return self.beside(item.recording, file, run.template_members(file, label), label, options.method, options.base, without)
+
+    def beside(
+        self,
+        recording: Recording,
+        recording_name: str,
+        members: list[LabelledRecording],
+        label: str,
+        method: str,
+        base: str,
+        without: bool = False,
+    ) -> ComparisonPair:
+        """``recording`` beside the complete template of class ``label`` averaged from
+        ``members`` (``without``: the recording's own class, made without it)."""
+        key = (method, base, tuple((m.identity, tuple(sorted(m.roles.joints.items()))) for m in members))
         if key not in self._templates:
-            self._templates[key] = full_template(members, method, label)
-        without = " without it" if run.test is None and label == item.label else ""
-        name = f"{label} {method.upper()} template ({len(members)} recordings{without})"
-        return ComparisonPair(self._templates[key], item.recording, name, file, method)
+            self._templates[key] = full_template(members, method, label, base=base)
+        if len(members) == 1:
+            name = f"{label}: the recording {members[0].file}"
+        else:
+            name = f"{label} {method.upper()} template ({len(members)} recordings{' without it' if without else ''})"
+        return ComparisonPair(self._templates[key], recording, name, recording_name, method)

@@ -27,6 +27,17 @@ from .feature_sets import BASES
 # with one line once the engine registers them: ("la", "na", "la-rot", "na-rot").
 TEMPLATE_METHODS = ("la", "na")
 TEMPLATE_MODES = ("class", "set", "knn")
+FEATURE_SET_LABELS = {
+    "paper": "Paper: the twelve leg angles",
+    "improved": "Improved: the angles smoothed, centred, with their rates",
+    "legs": "Legs: trunk, thigh and shin directions in the heading frame",
+    "body": "Body: the whole body's directions and travel (arms too)",
+}
+TEMPLATE_MODE_LABELS = {
+    "set": "one per class and set, nearest wins",
+    "class": "one per class",
+    "knn": "the k nearest recordings vote (no averaging)",
+}
 SHORT_BASE_NAMES = {"angles": "12 angles", "legs": "leg directions", "body": "body directions and travel"}
 
 

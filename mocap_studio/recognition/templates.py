@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from ..core.engine import average_group
 from ..core.recording import Recording
 from ..core.results import AveragingParameters
+from .feature_sets import BASES
 from .labelled import LabelledRecording, Measured
 
 SINGLE = "recording"  # the method name of a template that is one recording
@@ -72,8 +73,9 @@ class TemplateCache:
     def get(self, label: str, set_name: str | None, items: list[LabelledRecording], method: str, base: str) -> Template:
         if len(items) == 1:
             return single_template(items[0], set_name)
-        # the files' absolute paths: two sessions use the same relative names
-        key = (method, base, tuple(item.identity for item in items))
+        # the files' absolute paths (two sessions use the same relative names) and the joints that
+        # play the roles (a roles file changes what is averaged)
+        key = (method, base, tuple(item.identity for item in items), items[0].roles.key(BASES[base].roles))
         if key not in self._templates:
             self._templates[key] = averaged_template(label, set_name, items, method, base)
         template = self._templates[key]
