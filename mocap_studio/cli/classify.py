@@ -20,7 +20,7 @@ from ..recognition.classifier import (
     read_roles_file,
 )
 from ..recognition.report import text_report
-from ..recognition.selection import choose_options, default_candidates
+from ..recognition.selection import choose_options, default_candidates, nested_leave_one_set_out
 
 FEATURE_HELP = (
     "paper: the paper's twelve leg angles (default); improved: those smoothed, centred and with their rates; "
@@ -75,37 +75,42 @@ def _progress_printer():
     return show
 
 
-def _chosen_options(args, train, options, cache):
-    """--features auto: the feature set (and template mode, unless given) chosen on --train."""
+def _candidates(args, options):
     modes = (args.templates,) if args.templates else ("set", "knn")
-    candidates = {
-        name: replace(o, k=options.k, window=options.window) for name, o in default_candidates(args.method, modes).items()
-    }
-    selection = choose_options(train, candidates, cache=cache)
-    return selection.options, selection
+    return {name: replace(o, k=options.k, window=options.window) for name, o in default_candidates(args.method, modes).items()}
+
+
+def _evaluate(args, train, options, roles, cache):
+    steps = {"cache": cache, "progress": _progress_printer()}
+    if args.loo:
+        return leave_one_out(train, options, **steps)
+    if args.loso:
+        return leave_one_set_out(train, options, **steps)
+    test = load_labelled_set(args.test, args.classes, roles=roles, sets=args.sets)
+    return cross_set(train, test, options, **steps)
 
 
 def run(args) -> int:
     options = options_from_args(args)
     roles = read_roles_file(args.roles) if args.roles else None
     train = load_labelled_set(args.train, args.classes, roles=roles, sets=args.sets)
-    cache = TemplateCache()
-    selection = None
-    if args.features == "auto":
-        options, selection = _chosen_options(args, train, options, cache)
-    steps = {"cache": cache, "progress": _progress_printer()}
-    if args.loo:
-        evaluation = leave_one_out(train, options, **steps)
-    elif args.loso:
-        evaluation = leave_one_set_out(train, options, **steps)
+    cache = TemplateCache(share_distances=args.features == "auto")
+    selection, note = None, ""
+    if args.features == "auto" and args.loso:  # each held-out set with settings chosen on the others
+        evaluation = nested_leave_one_set_out(train, _candidates(args, options), cache=cache)
     else:
-        test = load_labelled_set(args.test, args.classes, roles=roles, sets=args.sets)
-        evaluation = cross_set(train, test, options, **steps)
+        if args.features == "auto":
+            selection = choose_options(train, _candidates(args, options), cache=cache)
+            options = selection.options
+            if args.loo:
+                note = ("\n(these recordings chose the settings, so this accuracy is optimistic; --loso --features auto "
+                        "chooses them on the other sets for each held-out set)")  # fmt: skip
+        evaluation = _evaluate(args, train, options, roles, cache)
     if args.json:
         data = evaluation.to_json()
         if selection is not None:
             data["selection"] = {"protocol": selection.protocol, "chosen": selection.chosen, "candidates": selection.table}
         print(json.dumps(data, indent=2))
     else:
-        print(text_report(evaluation) + ("\n\n" + selection.describe() if selection is not None else ""))
+        print(text_report(evaluation) + ("\n\n" + selection.describe() if selection is not None else "") + note)
     return 0

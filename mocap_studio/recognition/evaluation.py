@@ -42,14 +42,16 @@ class Decision:
 
 
 class DistanceMemo:
-    """DTWn of sequence pairs already compared in a run (DTW symmetric2 is symmetric): in
-    leave-one-set-out with the nearest recordings, every pair comes up twice."""
+    """DTWn of sequence pairs already compared (DTW symmetric2 is symmetric): in leave-one-set-out
+    with the nearest recordings every pair comes up twice, and runs that share a
+    :class:`~.templates.TemplateCache` (the settings chosen fold by fold) share its ``distances``."""
 
-    def __init__(self):
-        self._distances: dict[tuple[int, int], tuple[float, object, object]] = {}
+    def __init__(self, store: dict | None = None):
+        self._distances: dict[tuple, tuple[float, object, object]] = store if store is not None else {}
 
     def distance(self, x: np.ndarray, y: np.ndarray, options: ClassifierOptions) -> float:
-        key = (id(x), id(y)) if id(x) < id(y) else (id(y), id(x))
+        pair = (id(x), id(y)) if id(x) < id(y) else (id(y), id(x))
+        key = pair + (options.window,)
         if key not in self._distances:  # the arrays are kept with it, so their ids stay theirs
             self._distances[key] = (sequence_distance(x, y, options), x, y)
         return self._distances[key][0]

@@ -58,7 +58,7 @@ class _Builder:
         self.options = options
         self.cache = cache if cache is not None else TemplateCache()
         self.notes: dict[str, None] = {}  # ordered set
-        self.memo = DistanceMemo()
+        self.memo = DistanceMemo(self.cache.distances)
 
     def template(self, unit: Unit) -> Template:
         template = self.cache.get(unit.label, unit.set, list(unit.members), self.options.method, self.options.base)

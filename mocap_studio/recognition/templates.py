@@ -64,8 +64,12 @@ class TemplateCache:
     """Templates by (method, base, members): leave-one-out folds, leave-one-set-out folds and
     repeated runs reuse them; single-recording templates are not stored (they cost nothing)."""
 
-    def __init__(self):
+    def __init__(self, share_distances: bool = False):
         self._templates: dict[tuple, Template] = {}
+        # the store of evaluation.DistanceMemo, shared by the runs (None: each run its own). It
+        # keeps every compared sequence alive: for a batch of runs on one data set (choosing
+        # settings), not for a window that loads one training set after another
+        self.distances: dict | None = {} if share_distances else None
 
     def __len__(self):
         return len(self._templates)
