@@ -1,6 +1,6 @@
 """Recognition on real recordings: accuracy under honest protocols, and speed beside a peer.
 
-    python benchmarks/bench_recognition.py [--part shorin|bandai|demo|speed|all] [--method la]
+    python benchmarks/bench_recognition.py [--part shorin|bandai|demo|methods|chosen|speed|all] [--method la]
 
 - shorin: Shorin-Ryu kicks (``--classes geri``): leave-one-out in each session for every named
   feature set and template mode; across sessions (1 → 2, 2 → 1) three ways, kept apart:
@@ -12,17 +12,27 @@
   leave-one-style-out, with the confusion matrix. These recordings chose the travel weight and
   the template mode of ``body``: figures on data used to choose settings.
 - demo: leave-one-out on the generated demo dataset (six techniques, three with the arms).
+- methods: every template method (``TEMPLATE_METHODS``: LA, NA and the rotation-space LA-rot,
+  NA-rot) with every feature set: across sessions both ways, and Bandai Namco leave-one-style-out
+  with one template per class and style (``set``: most styles hold one take, so mostly the take
+  itself) and per class (``class``: the other 14 styles averaged). For reference: read on the
+  test data, not a way to choose.
+- chosen: the honest figures with every method among the candidates: across sessions with the
+  settings chosen on the training session alone, and Bandai Namco leave-one-style-out with the
+  settings chosen for each held-out style on the other 14 (``nested_leave_one_set_out``).
 - speed: one recording against 12 templates (warm, the recording's features included) and
-  leave-one-out over a 120-recording session; the DTW part beside dtw-python on the same
-  feature sequences.
+  leave-one-out over a 120-recording session, wall and CPU time (the machine is shared); the DTW
+  part beside dtw-python on the same feature sequences.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import tempfile
 import time
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
@@ -37,8 +47,9 @@ from mocap_studio.recognition.classifier import (
     leave_one_set_out,
     load_labelled_set,
 )
+from mocap_studio.recognition.options import FEATURE_SETS, TEMPLATE_METHODS
 from mocap_studio.recognition.report import confusion_table
-from mocap_studio.recognition.selection import choose_options, default_candidates
+from mocap_studio.recognition.selection import choose_options, default_candidates, nested_leave_one_set_out
 
 DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
 SHORIN = DATA / "shorin_ryu"
@@ -53,7 +64,7 @@ def pct(value: float) -> str:
 
 
 def shorin(method: str) -> None:
-    sessions = [load_labelled_set(SHORIN / f"session{i}", "geri") for i in (1, 2)]
+    sessions = _sessions()
     cache = TemplateCache()
     candidates = default_candidates(method)
     print("\n### Shorin-Ryu kicks: leave-one-out in each session (all settings)\n")
@@ -118,6 +129,54 @@ def demo(method: str) -> None:
             print(f"| {name} | {pct(leave_one_out(data, options).accuracy)} |")
 
 
+def _sessions():
+    return [load_labelled_set(SHORIN / f"session{i}", "geri") for i in (1, 2)]
+
+
+def methods(method: str) -> None:
+    sessions, styles = _sessions(), load_labelled_set(BANDAI, TEN_ACTIONS, sets=BANDAI_STYLE)
+    cache = TemplateCache()
+    print("\n### Every template method with every feature set (reference only: read on the test data)\n")
+    print("| method | features | 1 → 2 % | 2 → 1 % | Bandai, per class and style % | Bandai, per class % | seconds |")
+    print("|---|---|---|---|---|---|---|")
+    for m in TEMPLATE_METHODS:
+        for name in FEATURE_SETS:
+            t0 = time.perf_counter()
+            across = [cross_set(sessions[a], sessions[1 - a], feature_set(name, method=m), cache=cache).accuracy for a in (0, 1)]
+            bandai_figures = [leave_one_set_out(styles, feature_set(name, method=m, templates=mode), cache=cache).accuracy
+                              for mode in ("set", "class")]  # fmt: skip
+            cells = " | ".join(pct(v) for v in across + bandai_figures)
+            print(f"| {m} | {name} | {cells} | {time.perf_counter() - t0:.0f} |", flush=True)
+
+
+def chosen(method: str) -> None:
+    """Settings chosen without the test data, every method among the candidates."""
+    candidates = default_candidates(methods=TEMPLATE_METHODS)
+    cache = TemplateCache(share_distances=True)
+    sessions = _sessions()
+    print(f"\n### Settings chosen without the test data ({len(candidates)} candidates: {', '.join(candidates)})\n")
+    print("| train → test | chosen | how | accuracy % | median margin | seconds |\n|---|---|---|---|---|---|")
+    described = []
+    for a in (0, 1):
+        t0 = time.perf_counter()
+        selection = choose_options(sessions[a], candidates, cache=cache)
+        e = cross_set(sessions[a], sessions[1 - a], selection.options, cache=cache)
+        print(f"| {a + 1} → {2 - a} | {selection.chosen} | {selection.protocol} on session {a + 1} | {pct(e.accuracy)} | "
+              f"{e.margin_summary()['median_correct']:.2f} | {time.perf_counter() - t0:.0f} |", flush=True)  # fmt: skip
+        described.append(f"session {a + 1}: {selection.describe()}")
+    print("\n```\n" + "\n".join(described) + "\n```")
+    t0 = time.perf_counter()
+    styles = load_labelled_set(BANDAI, TEN_ACTIONS, sets=BANDAI_STYLE)
+    nested = nested_leave_one_set_out(styles, candidates, cache=cache)
+    print(f"\nBandai Namco, each style held out and classified with the settings chosen by leave-one-style-out on "
+          f"the other 14: **{pct(nested.accuracy)}%** ({sum(i.correct for i in nested.items)} of {len(nested.items)}), "
+          f"median margin {nested.margin_summary()['median_correct']:.2f}, {time.perf_counter() - t0:.0f} s")  # fmt: skip
+    choices = Counter(f["chosen"] for f in nested.folds)
+    print("chosen per held-out style: " + ", ".join(f"{name} ×{n}" for name, n in choices.most_common()))
+    print("per style: " + ", ".join(f"{f['set']} {f['correct']}/{f['recordings']} ({f['chosen']})" for f in nested.folds))
+    print(f"\n```\n{confusion_table(nested.classes, nested.confusion)}\n```")
+
+
 def _best_of(repeats: int, run) -> float:
     times = []
     for _ in range(repeats):
@@ -151,21 +210,23 @@ def speed(method: str) -> None:
         print(f"| one recording vs {len(recogniser.templates)} templates, {name} | {1000 * total:.1f} ms | "
               f"{1000 * ours:.2f} ms | {1000 * theirs:.2f} ms | {theirs / ours:.1f}× |")  # fmt: skip
     for name, mode in (("paper", "set"), ("body", "set"), ("body", "knn")):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         e = leave_one_out(train, feature_set(name, method=method, templates=mode))
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         print(f"| leave-one-out, {len(e.items)} recordings, {name}/{mode}, templates made afresh | "
-              f"{time.perf_counter() - t0:.1f} s ({pct(e.accuracy)}%) | | | |")  # fmt: skip
+              f"{wall:.1f} s wall, {cpu:.1f} s CPU ({pct(e.accuracy)}%) | | | |")  # fmt: skip
+    print(f"\nload average during the run: {', '.join(f'{v:.1f}' for v in os.getloadavg())} (2 cores)")
 
 
 def main() -> int:
     parser = argparse.ArgumentParser()
-    parser.add_argument("--part", default="all", choices=("shorin", "bandai", "demo", "speed", "all"))
+    parser.add_argument("--part", default="all", choices=("shorin", "bandai", "demo", "methods", "chosen", "speed", "all"))
     parser.add_argument("--method", default="la", help="the averaging method of the templates")
     args = parser.parse_args()
     if not SHORIN.is_dir() or not BANDAI.is_dir():
         print(f"skipped: {DATA} not found (the shared/ data folder is absent)")
         return 0
-    parts = {"shorin": shorin, "bandai": bandai, "demo": demo, "speed": speed}
+    parts = {"shorin": shorin, "bandai": bandai, "demo": demo, "methods": methods, "chosen": chosen, "speed": speed}
     for name, run in parts.items():
         if args.part in (name, "all"):
             run(args.method)
