@@ -377,7 +377,7 @@ def test_the_template_methods_are_registered_averaging_methods():
     from mocap_studio.core.methods import METHODS
     from mocap_studio.recognition.classifier import TEMPLATE_METHODS
 
-    assert set(TEMPLATE_METHODS) <= set(METHODS) and TEMPLATE_METHODS[:2] == ("la", "na")
+    assert set(TEMPLATE_METHODS) <= set(METHODS) and TEMPLATE_METHODS == ("la", "na", "la-rot", "na-rot")
 
 
 def test_run_recognition_offers_every_protocol_roles_and_sets(two_sessions, tmp_path):

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -57,26 +57,37 @@ def average_group(
     group_path: str | None = None,
     progress: ProgressCallback | None = None,
     cancel: CancelCheck | None = None,
+    templates_only: bool = False,
 ) -> GroupResult:
     """The group's templates with ``edits`` applied; edits that cannot apply are named in its warnings.
 
     ``group``: a GroupInput; a TechniqueGroup (refused when it has unreadable files: build a
     GroupInput to leave them out); or plain recordings, named after their files (``group_path``
-    names the group then)."""
+    names the group then). ``templates_only``: the templates alone, the preprocess and average
+    steps only (what a classifier needs): no metrics, no 3D measures, no flags, so neither edits
+    nor automatic LCAC, and no rotation-space twin; the chosen methods' templates are the same."""
+    if templates_only and (edits or parameters.lcac != "off"):
+        raise ValueError("templates without measuring take no edits and no automatic LCAC: nothing is flagged")
     with single_threaded_blas():  # taken here when called on the main thread (kernels/blas_threads.py)
-        return _average_group(group, parameters, edits, group_path, progress, cancel)
+        return _average_group(group, parameters, edits, group_path, progress, cancel, templates_only)
 
 
-def _average_group(group, parameters, edits, group_path, progress, cancel) -> GroupResult:
+def _average_group(group, parameters, edits, group_path, progress, cancel, templates_only=False) -> GroupResult:
     started = time.perf_counter()
     group_input = as_group_input(group, group_path)
     for edit in edits:
         if edit.acts_before_averaging:
             group_input = edit.apply_to_input(group_input)
+    if templates_only:  # no 3D flag, so no rotation-space twin to compare with
+        parameters = replace(parameters, geodesic_threshold=None)
     prepared = preprocess_group(group_input, parameters)
     timings = {"preprocessing": time.perf_counter() - started}
     averages = average(prepared, parameters, progress=progress, cancel=cancel)
     timings.update(averages.seconds)  # compute time per method (the methods overlap in wall time)
+    if templates_only:
+        result = _assemble(prepared, parameters, averages, {m: {} for m in averages.curves}, timings)
+        timings["total"] = time.perf_counter() - started
+        return result
     t0 = time.perf_counter()
     metrics = measure(prepared, averages.curves)
     timings["metrics"] = time.perf_counter() - t0

@@ -135,5 +135,5 @@ def full_template(members: list[LabelledRecording], method: str, label: str, bas
     recordings = [m.recording for m in members]
     if not BASES[base].rigid_invariant:
         recordings = [face_forward(m.recording, m.roles) for m in members]
-    result = average_group(recordings, AveragingParameters(methods=(method,)), group_path=label)
+    result = average_group(recordings, AveragingParameters(methods=(method,)), group_path=label, templates_only=True)
     return result.template(method)

@@ -23,9 +23,9 @@ from scipy.ndimage import gaussian_filter1d
 from ..kernels.dtw import dtw_normalized_distance
 from .feature_sets import BASES
 
-# The averaging methods a template can be made with. The rotation-space methods of SPEC §12 join
-# with one line once the engine registers them: ("la", "na", "la-rot", "na-rot").
-TEMPLATE_METHODS = ("la", "na")
+# The averaging methods a template can be made with (registered engine methods): the paper's, and
+# the rotation-space ones of SPEC §12
+TEMPLATE_METHODS = ("la", "na", "la-rot", "na-rot")
 TEMPLATE_MODES = ("class", "set", "knn")
 FEATURE_SET_LABELS = {
     "paper": "Paper: the twelve leg angles",

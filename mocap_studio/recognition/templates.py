@@ -54,7 +54,7 @@ def single_template(item: LabelledRecording, set_name: str | None) -> Template:
 
 def averaged_template(label: str, set_name: str | None, items: list[LabelledRecording], method: str, base: str) -> Template:
     reduced = [item.reduced(base) for item in items]
-    result = average_group(reduced, AveragingParameters(methods=(method,)), group_path=label)
+    result = average_group(reduced, AveragingParameters(methods=(method,)), group_path=label, templates_only=True)
     recording: Recording = result.template(method)
     roles = items[0].roles.restricted_to(recording.skeleton)
     return Template(recording, roles, label=label, set=set_name, method=method, members=tuple(items))
