@@ -23,6 +23,7 @@ def test_the_templates_are_the_full_engines_bit_for_bit(method):
     assert np.array_equal(lean.template(method).motion, full.template(method).motion)
     assert lean.flags == [] and lean.metrics == {method: {}} and "metrics" not in lean.timings
     assert lean.methods == full.methods == (method,)
+    assert (lean.poses is None) == (method in ("la", "na"))  # the rotations only where a method reads them
 
 
 def test_real_templates_bit_for_bit(real_session1):

@@ -80,7 +80,8 @@ def _average_group(group, parameters, edits, group_path, progress, cancel, templ
             group_input = edit.apply_to_input(group_input)
     if templates_only:  # no 3D flag, so no rotation-space twin to compare with
         parameters = replace(parameters, geodesic_threshold=None)
-    prepared = preprocess_group(group_input, parameters)
+    with_poses = not templates_only or any(m not in PAPER_METHODS for m in parameters.methods)
+    prepared = preprocess_group(group_input, parameters, with_poses)
     timings = {"preprocessing": time.perf_counter() - started}
     averages = average(prepared, parameters, progress=progress, cancel=cancel)
     timings.update(averages.seconds)  # compute time per method (the methods overlap in wall time)

@@ -63,16 +63,19 @@ class PreparedGroup:
     sources: list[Recording]  # each recording resampled to L frames (raw values)
     stack: np.ndarray  # (K, L, every channel of the file) the sources' motion
     stages: dict[str, ChannelStages]  # channel -> its stages
-    poses: PoseInputs  # the recordings as joint rotations on the same L frames (slerp) and as recorded
+    poses: PoseInputs | None  # the recordings as joint rotations on the same L frames (slerp) and as
+    # recorded; None when only paper methods' templates are asked for (``with_poses``)
 
     @property
     def skeleton(self) -> Skeleton:
         return self.input.recordings[0].skeleton
 
 
-def preprocess_group(group_input: GroupInput, parameters) -> PreparedGroup:
+def preprocess_group(group_input: GroupInput, parameters, with_poses: bool = True) -> PreparedGroup:
     """Check the input, resample every recording to the longest one's length (SPEC §3) and
-    correct and rescale each channel of the chosen set; GroupError for what cannot be averaged."""
+    correct and rescale each channel of the chosen set; GroupError for what cannot be averaged.
+    ``with_poses``: the recordings as rotations too (the rotation-space methods and the 3D
+    measures read them; LA and NA alone do not)."""
     group_input.check_averageable()
     recordings = group_input.recordings
     if not 0 <= parameters.reference < len(recordings):
@@ -96,5 +99,5 @@ def preprocess_group(group_input: GroupInput, parameters) -> PreparedGroup:
         )
         for c in channels
     }
-    poses = pose_inputs(recordings, frames, parameters.reference)
+    poses = pose_inputs(recordings, frames, parameters.reference) if with_poses else None
     return PreparedGroup(group_input, frames, channels, sources, stack, stages, poses)
