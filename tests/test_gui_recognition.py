@@ -262,3 +262,22 @@ def test_compare_view_on_its_own(qtbot, tmp_path):
     widget.compare(template, other)
     qtbot.waitUntil(lambda: "cannot compare" in widget.status.text(), timeout=30000)
     assert widget.scene.recording.frames == 100  # what was shown stays
+
+
+def test_the_tab_fits_a_laptop_screen_and_every_class_name_is_whole(qtbot, view, leg_sets):
+    """At 1366 px wide the tab needs well under the screen's width (the docks take the rest); the
+    form's long choices shrink, elided. The matrix's column titles are written bottom-up, each
+    column as narrow as a cell yet the whole name in the header's height."""
+    from mocap_studio.gui.recognition_form import ShrinkingComboBox
+
+    assert view.minimumSizeHint().width() <= 800
+    form = view.form
+    for box in (form.protocol_box, form.features_box, form.method_box, form.mode_box, form.sets_box):
+        assert isinstance(box, ShrinkingComboBox) and box.minimumSizeHint().width() < box.sizeHint().width()
+    view.set_dataset_root(leg_sets[0])
+    fill_form(view, protocol="loo", method="la", features="paper")
+    run_and_wait(qtbot, view)
+    header = view.heatmap.horizontalHeader()
+    names = [view.heatmap.horizontalHeaderItem(c).text() for c in range(view.heatmap.columnCount())]
+    assert all("\n" not in n for n in names)
+    assert header.sizeHint().height() >= max(header.fontMetrics().horizontalAdvance(n) for n in names)

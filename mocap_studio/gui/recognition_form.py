@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from PySide6.QtCore import Qt, Signal
+from PySide6.QtCore import QSize, Qt, Signal
 from PySide6.QtWidgets import (
     QComboBox,
     QFileDialog,
@@ -34,8 +34,18 @@ SET_RULES = (("folder", "the folders above each group (sessions)"), ("none", "al
              (r"_([a-z-]+)_\d+\.bvh$", "Bandai Namco's style, from the file name"))  # fmt: skip
 
 
+class ShrinkingComboBox(QComboBox):
+    """As wide as its longest choice when there is room, down to about 16 characters (the text
+    elided) when there is not: the tab fits a laptop screen beside the docks."""
+
+    def minimumSizeHint(self) -> QSize:
+        hint = super().minimumSizeHint()
+        hint.setWidth(min(hint.width(), self.fontMetrics().horizontalAdvance("x" * 16) + 36))
+        return hint
+
+
 def combo(choices, tooltip: str = "") -> QComboBox:
-    box = QComboBox(toolTip=tooltip)
+    box = ShrinkingComboBox(toolTip=tooltip)
     for text, value in choices:
         box.addItem(text, value)
     return box
@@ -84,7 +94,7 @@ class RecognitionForm(QWidget):
         self.method_box = combo([(METHOD_LABELS.get(m, m.upper()), m) for m in TEMPLATE_METHODS], "Averaging that makes each template")
         self.mode_box = combo([(text, mode) for mode, text in TEMPLATE_MODE_LABELS.items()], "Templates per class")
         self.k_spin = QSpinBox(minimum=1, maximum=25, value=1, toolTip="Neighbours that vote")
-        self.sets_box = QComboBox(editable=True, toolTip="What a recording's set (session, style) is: folder, none, "
+        self.sets_box = ShrinkingComboBox(editable=True, toolTip="What a recording's set (session, style) is: folder, none, "
                                   "or a regular expression whose first group, searched in the file's path, names it")  # fmt: skip
         for rule, meaning in SET_RULES:
             self.sets_box.addItem(rule)

@@ -34,11 +34,11 @@ from PySide6.QtWidgets import (
 
 from ..recognition.compare_scene import CompareScene
 from ..recognition.comparison_template import ComparisonTemplates
-from ..recognition.report import class_caption
 from ..recognition.role_editing import RoleEditing
 from ..recognition.settings import PROTOCOL_NAMES, Recognisers, RecognitionSettings
 from ..recognition.templates import TemplateCache
 from ..render.palette import CONFUSION_COLORMAP, DARK_TEXT, HINT_TEXT, colormap_rgb
+from .metrics_pane import VerticalHeader
 from .recognition_form import RecognitionForm, combo
 from .recording_ranking import RecordingRanking
 from .workers import JobRunner
@@ -87,7 +87,7 @@ class RecognitionView(QWidget):
         layout.setContentsMargins(4, 4, 4, 4)
         layout.addLayout(self._create_form())
         results = QSplitter(Qt.Horizontal)
-        for widget, stretch in ((self._create_heatmap(), 3), (self._create_cell_list(), 2), (self._create_recording_panel(), 3)):
+        for widget, stretch in ((self._create_heatmap(), 4), (self._create_cell_list(), 2), (self._create_recording_panel(), 3)):
             results.addWidget(widget)
             results.setStretchFactor(results.count() - 1, stretch)
         layout.addWidget(results, 1)
@@ -140,9 +140,10 @@ class RecognitionView(QWidget):
         self.heatmap.setToolTip("Rows: true class; columns: assigned class. Click a cell to list its recordings.")
         self.heatmap.cellClicked.connect(self.select_cell)
         self.heatmap.setMinimumHeight(240)
+        self.heatmap.setHorizontalHeader(VerticalHeader(self.heatmap))  # narrow columns: a dozen classes fit
         self.heatmap.horizontalHeader().setSectionResizeMode(QHeaderView.Stretch)
         self.heatmap.verticalHeader().setSectionResizeMode(QHeaderView.Stretch)
-        hint = QLabel("rows: true class · columns: assigned class")
+        hint = QLabel("rows: true class · columns: assigned class", wordWrap=True)
         hint.setStyleSheet(f"QLabel {{ color: {HINT_TEXT}; }}")
         return _column(self.accuracy_label, (self.heatmap, 1), hint)
 
@@ -402,8 +403,8 @@ class RecognitionView(QWidget):
         self.heatmap.clear()
         self.heatmap.setRowCount(n)
         self.heatmap.setColumnCount(n)
-        # two lines per header, the last word below (Bandai Namco's "walk-back" as "walk" over "back")
-        self.heatmap.setHorizontalHeaderLabels(["\n".join(p for p in class_caption(c.replace("-", "_")) if p) for c in classes])
+        self.heatmap.setHorizontalHeaderLabels([c.replace("_", " ") for c in classes])  # written bottom-up
+        self.heatmap.horizontalHeader().updateGeometry()  # its height follows the longest name
         self.heatmap.setVerticalHeaderLabels([c.replace("_", " ") for c in classes])
         totals = confusion.sum(axis=1)
         for r in range(n):

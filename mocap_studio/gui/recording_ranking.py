@@ -56,6 +56,7 @@ class RecordingRanking(QGroupBox):
             name = label.replace("_", " ") + (f" ({votes} vote{'s' if votes > 1 else ''})" if votes else "")
             cells = [QTableWidgetItem(name), QTableWidgetItem(f"{distance:.3f}"), QTableWidgetItem(template)]
             cells[1].setTextAlignment(Qt.AlignRight | Qt.AlignVCenter)
+            cells[2].setToolTip(template)  # elided in a narrow pane
             for column, cell in enumerate(cells):
                 font = cell.font()
                 font.setBold(row == 0)
