@@ -94,6 +94,10 @@ def test_heading_frame_features_show_the_members_turned_to_face_one_way(sets):
     np.testing.assert_allclose(pair.template.motion, wanted.motion)
     unturned = expected_template([m.recording for m in others], "la")
     assert not np.allclose(pair.template.motion, unturned.motion)  # the turn mattered for these recordings
+    np.testing.assert_allclose(pair.recording.motion, face_forward(item.recording, item.roles).motion)  # as they face
+    assert not np.allclose(pair.recording.motion, item.recording.motion)
+    paper = run_recognition(sets[0])
+    assert ComparisonTemplates().pair(paper, item.file, item.label).recording is paper.item(item.file).recording
 
 
 def test_a_single_recording_template_is_the_recording_and_says_so(sets):

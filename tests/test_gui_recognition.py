@@ -189,7 +189,10 @@ def test_a_dropped_recording_is_ranked_and_compared_with_the_winner_in_the_compa
     assert "side_kick LA template (4 recordings)" in compare.title.text() and "sample2.bvh" in compare.title.text()
     members = verdict.decision.templates["side_kick"].members
     np.testing.assert_allclose(compare.scene.template.motion, expected_full_template(members, "la").motion, atol=1e-9)
-    assert compare.scene.recording is verdict.recording
+    from mocap_studio.recognition.facing import face_forward  # legs: the recording turned as the members were
+
+    assert verdict.roles is not None and verdict.roles.joints["left_knee"] == "LeftLeg"
+    np.testing.assert_allclose(compare.scene.recording.motion, face_forward(verdict.recording, verdict.roles).motion)
 
 
 def test_a_cell_of_the_matrix_goes_beside_its_template_in_the_compare_tab(qtbot, window, leg_sets):

@@ -252,7 +252,8 @@ class RecognitionView(QWidget):
         label = label or verdict.decision.predicted
         members = list(verdict.decision.templates[label].members)
         options, comparisons = verdict.options, self.comparisons
-        self._compare(lambda: comparisons.beside(verdict.recording, verdict.name, members, label, options.method, options.base),
+        self._compare(lambda: comparisons.beside(verdict.recording, verdict.name, members, label, options.method,
+                                                 options.base, roles=verdict.roles),
                       f"{verdict.name} beside the {label} template")  # fmt: skip
 
     def edit_roles(self) -> None:

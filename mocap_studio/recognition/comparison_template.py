@@ -5,7 +5,7 @@ The classifier's own templates carry only the feature joints; beside a recording
 is shown, so the class's complete template is averaged from the same members: in leave-one-out
 the recording's own class without the recording, otherwise the members of the class's template
 nearest to the recording. For heading-frame features the members are turned to face one way
-first, as the classifier's templates were. Templates are kept by (method, base, members), so
+first, as the classifier's templates were, and so is the recording shown beside them. Templates are kept by (method, base, members), so
 showing another recording of the same cell again averages nothing.
 """
 
@@ -15,7 +15,10 @@ from dataclasses import dataclass
 
 from ..core.recording import Recording
 from .classifier import RecognitionRun, full_template
+from .facing import face_forward
+from .feature_sets import BASES
 from .labelled import LabelledRecording
+from .roles import RoleMap
 
 
 @dataclass(frozen=True)
@@ -41,7 +44,8 @@ class ComparisonTemplates:
         item = run.item(file)
         without = run.test is None and label == item.label
         options = run.evaluation.options
-        return self.beside(item.recording, file, run.template_members(file, label), label, options.method, options.base, without)
+        members = run.template_members(file, label)
+        return self.beside(item.recording, file, members, label, options.method, options.base, without, item.roles)
 
     def beside(
         self,
@@ -52,9 +56,14 @@ class ComparisonTemplates:
         method: str,
         base: str,
         without: bool = False,
+        roles: RoleMap | None = None,
     ) -> ComparisonPair:
         """``recording`` beside the complete template of class ``label`` averaged from
-        ``members`` (``without``: the recording's own class, made without it)."""
+        ``members`` (``without``: the recording's own class, made without it). For heading-frame
+        features the recording is turned as the members were (its ``roles`` say where its hips
+        are), so the two face one way and the hips' heading is no deviation."""
+        if roles is not None and not BASES[base].rigid_invariant:
+            recording = face_forward(recording, roles)
         key = (method, base, tuple((m.identity, tuple(sorted(m.roles.joints.items()))) for m in members))
         if key not in self._templates:
             self._templates[key] = full_template(members, method, label, base=base)

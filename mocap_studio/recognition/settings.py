@@ -20,7 +20,7 @@ from .evaluation import Decision
 from .labelled import load_labelled_set
 from .options import ClassifierOptions, feature_set
 from .protocols import Recogniser
-from .roles import RoleOverrides, read_roles_file
+from .roles import RoleMap, RoleOverrides, read_roles_file, resolve_roles
 from .templates import TemplateCache
 
 PROTOCOL_NAMES = {"loo": "leave-one-out", "cross-set": "cross-set", "loso": "leave-one-set-out"}
@@ -94,6 +94,7 @@ class Verdict:
     options: ClassifierOptions
     classes: list[str]  # the classes of the training set
     in_training: bool = False  # the file is one of the training recordings (its own nearest template)
+    roles: RoleMap | None = None  # the recording's, as it was measured
 
     @property
     def name(self) -> str:
@@ -139,4 +140,5 @@ class Recognisers:
         recogniser = self.get(settings, run, run_settings, progress, cancel)
         decision = recogniser.classify(recording)
         in_training = str(Path(path).resolve()) in {item.identity for item in recogniser.train.items}
-        return Verdict(Path(path), recording, decision, recogniser.options, list(recogniser.classes), in_training)
+        roles = resolve_roles(recording.skeleton, recogniser.train.roles, recording.source)
+        return Verdict(Path(path), recording, decision, recogniser.options, list(recogniser.classes), in_training, roles)
