@@ -60,7 +60,7 @@ DEVELOPMENT_CHOICE = ("body", "knn")  # fixed on the demo and Bandai Namco befor
 
 
 def pct(value: float) -> str:
-    return f"{100 * value:.1f}"
+    return "—" if value != value else f"{100 * value:.1f}"  # NaN: not run
 
 
 def shorin(method: str) -> None:
@@ -133,18 +133,19 @@ def _sessions():
     return [load_labelled_set(SHORIN / f"session{i}", "geri") for i in (1, 2)]
 
 
-def methods(method: str) -> None:
+def methods(method: str, which: tuple[str, ...] = TEMPLATE_METHODS, with_bandai: bool = True) -> None:
     sessions, styles = _sessions(), load_labelled_set(BANDAI, TEN_ACTIONS, sets=BANDAI_STYLE)
     cache = TemplateCache()
     print("\n### Every template method with every feature set (reference only: read on the test data)\n")
     print("| method | features | 1 → 2 % | 2 → 1 % | Bandai, per class and style % | Bandai, per class % | seconds |")
     print("|---|---|---|---|---|---|---|")
-    for m in TEMPLATE_METHODS:
+    for m in which:
         for name in FEATURE_SETS:
             t0 = time.perf_counter()
             across = [cross_set(sessions[a], sessions[1 - a], feature_set(name, method=m), cache=cache).accuracy for a in (0, 1)]
             bandai_figures = [leave_one_set_out(styles, feature_set(name, method=m, templates=mode), cache=cache).accuracy
-                              for mode in ("set", "class")]  # fmt: skip
+                              for mode in ("set", "class") if with_bandai]  # fmt: skip
+            bandai_figures += [float("nan")] * (2 - len(bandai_figures))  # not run (--sessions-only)
             cells = " | ".join(pct(v) for v in across + bandai_figures)
             print(f"| {m} | {name} | {cells} | {time.perf_counter() - t0:.0f} |", flush=True)
 
@@ -222,11 +223,15 @@ def main() -> int:
     parser = argparse.ArgumentParser()
     parser.add_argument("--part", default="all", choices=("shorin", "bandai", "demo", "methods", "chosen", "speed", "all"))
     parser.add_argument("--method", default="la", help="the averaging method of the templates")
+    parser.add_argument("--methods", default=",".join(TEMPLATE_METHODS), help="methods part: the template methods, comma-separated")
+    parser.add_argument("--sessions-only", action="store_true", help="methods part: across sessions only, no Bandai Namco")
     args = parser.parse_args()
     if not SHORIN.is_dir() or not BANDAI.is_dir():
         print(f"skipped: {DATA} not found (the shared/ data folder is absent)")
         return 0
-    parts = {"shorin": shorin, "bandai": bandai, "demo": demo, "methods": methods, "chosen": chosen, "speed": speed}
+    which = tuple(m.strip() for m in args.methods.split(",") if m.strip())
+    parts = {"shorin": shorin, "bandai": bandai, "demo": demo, "methods": lambda m: methods(m, which, not args.sessions_only),
+             "chosen": chosen, "speed": speed}  # fmt: skip
     for name, run in parts.items():
         if args.part in (name, "all"):
             run(args.method)
