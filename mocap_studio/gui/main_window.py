@@ -113,8 +113,7 @@ class MainWindow(QMainWindow):
             if view is not None:
                 keep_opengl_to_itself(view)
                 self.tabs.addTab(view, title)
-        if self.recognition_view is not None and self.compare_view is not None:
-            self.recognition_view.show_comparisons_in(self.compare_view, self.view)
+        self.recognition_view and self.recognition_view.show_comparisons_in(self.compare_view, self.view)  # None: said so
         self.session_banner = SessionBanner(self.workspace)
         central = QWidget()
         layout = QVBoxLayout(central)
