@@ -157,7 +157,7 @@ def _first_visit(folder: Path, seen: dict, skipped: list[FileError], root: Path)
     return True
 
 
-def _recording_files(directory: Path) -> list[Path]:
+def recording_files(directory: Path) -> list[Path]:
     """Every .bvh entry that is not a folder: files, and links whether or not their target exists."""
     files = []
     try:
@@ -180,7 +180,7 @@ def load_group(directory: str | Path, root: str | Path | None = None) -> Techniq
     """Read every recording of one folder; unreadable or mismatched files become errors, not stops."""
     directory = Path(directory)
     root = Path(root) if root is not None else directory
-    group = TechniqueGroup(root=root, directory=directory, files=_recording_files(directory))
+    group = TechniqueGroup(root=root, directory=directory, files=recording_files(directory))
     digests: dict[str, str] = {}
     for file in group.files:
         rel = group.relative(file)

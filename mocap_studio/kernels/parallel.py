@@ -11,11 +11,16 @@ import os
 import threading
 from concurrent.futures import Future, ThreadPoolExecutor
 
-__all__ = ["core_count", "lower_this_thread_priority", "parallel_map", "run_workers_in_background", "shared_pool", "submit"]
+__all__ = [
+    "core_count", "lower_this_thread_priority", "parallel_map", "run_workers_in_background", "set_thread_count",
+    "shared_pool", "submit", "thread_count",
+]  # fmt: skip
 
 _lock = threading.Lock()
 _pool: ThreadPoolExecutor | None = None
 _on_pool_thread = threading.local()
+_thread_count: int | None = None  # None: one thread per core
+_pool_size = 0
 
 
 def core_count() -> int:
@@ -23,6 +28,25 @@ def core_count() -> int:
         return max(1, len(os.sched_getaffinity(0)))
     except AttributeError:  # not on Linux
         return max(1, os.cpu_count() or 1)
+
+
+def thread_count() -> int:
+    """Threads the kernels use in this process: one per core unless :func:`set_thread_count` said."""
+    return core_count() if _thread_count is None else _thread_count
+
+
+def set_thread_count(threads: int | None) -> None:
+    """Use this many kernel threads in this process from now on (None: one per core).
+
+    A worker process of a pool that runs one group per core calls it with 1: N workers with
+    N threads each would put N² busy threads on N cores. A pool of another size is replaced.
+    """
+    global _thread_count, _pool
+    with _lock:
+        _thread_count = None if threads is None else max(1, int(threads))
+        if _pool is not None and _pool_size != thread_count():
+            _pool.shutdown(wait=False)
+            _pool = None
 
 
 _worker_niceness = 0
@@ -49,7 +73,7 @@ def run_workers_in_background(niceness: int = 10) -> None:
     global _worker_niceness
     _worker_niceness = max(_worker_niceness, niceness)
     if _pool is not None:  # threads already running lower themselves before their next task
-        for _ in range(core_count()):
+        for _ in range(_pool_size):
             _pool.submit(lower_this_thread_priority, _worker_niceness)
 
 
@@ -59,11 +83,12 @@ def _mark_pool_thread():
 
 
 def shared_pool() -> ThreadPoolExecutor:
-    global _pool
+    global _pool, _pool_size
     with _lock:
         if _pool is None:
+            _pool_size = thread_count()
             _pool = ThreadPoolExecutor(
-                max_workers=core_count(), thread_name_prefix="mocap-kernels", initializer=_mark_pool_thread
+                max_workers=_pool_size, thread_name_prefix="mocap-kernels", initializer=_mark_pool_thread
             )
         return _pool
 
@@ -71,7 +96,7 @@ def shared_pool() -> ThreadPoolExecutor:
 def parallel_map(function, items, n_jobs: int | None = None) -> list:
     """[function(item) for item in items], spread over the pool's threads (n_jobs=1: serial)."""
     items = list(items)
-    workers = core_count() if n_jobs is None else max(1, int(n_jobs))
+    workers = thread_count() if n_jobs is None else max(1, int(n_jobs))
     if workers == 1 or len(items) <= 1 or getattr(_on_pool_thread, "active", False):
         return [function(item) for item in items]
     return list(shared_pool().map(function, items))
@@ -80,7 +105,7 @@ def parallel_map(function, items, n_jobs: int | None = None) -> list:
 def submit(function, *args) -> Future:
     """function(*args) on the pool; run at once (a finished future) on a single core or when
     called from a pool thread, where waiting for another task could deadlock the pool."""
-    if core_count() == 1 or getattr(_on_pool_thread, "active", False):
+    if thread_count() == 1 or getattr(_on_pool_thread, "active", False):
         future: Future = Future()
         try:
             future.set_result(function(*args))

@@ -1,0 +1,141 @@
+"""One run of `average` over an archive: find the groups, keep what ``--resume`` may keep, run
+the rest on an executor, write each group as it arrives, and say so in group order."""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..core.dataset import find_group_directories
+from ..core.errors import MocapInputError
+from ..core.results import AveragingParameters
+from .fingerprint import group_fingerprint, input_bytes
+from .group_task import GroupOutcome, GroupTask, group_path
+from .record import kept_part, output_settings, write_group
+from .report_parts import ReportParts
+
+LineCallback = Callable[[str], None]
+ProgressCallback = Callable[[float, int, str], None]
+
+
+@dataclass(frozen=True)
+class ArchiveOptions:
+    parameters: AveragingParameters
+    out: Path
+    csv: bool = False
+    skip_bad_files: bool = False
+    resume: bool = False
+
+    def settings(self) -> dict:
+        return output_settings(self.parameters, csv=self.csv, skip_bad_files=self.skip_bad_files)
+
+
+class ArchiveRun:
+    """What a run has done so far: filled in as groups finish, so an interrupted run can tell."""
+
+    def __init__(self, root: Path, options: ArchiveOptions):
+        self.root = root
+        self.options = options
+        self.parts = ReportParts()
+        self.written: list[str] = []  # groups whose templates and record were written, as they finished
+        self.kept: list[str] = []  # groups --resume kept
+        self.groups = 0
+        self.timing: dict = {}
+
+    @property
+    def failed(self) -> list[dict]:
+        """{"path", "errors"} of every group that failed, in group order."""
+        return [self.parts.failed[i] for i in sorted(self.parts.failed)]
+
+    def close(self) -> None:
+        self.parts.close()
+
+
+def find_groups(root: Path) -> list[Path]:
+    if not root.is_dir():
+        raise MocapInputError("not a folder", root)
+    directories = find_group_directories(root)
+    if not directories:
+        raise MocapInputError("no BVH recordings in this folder or below", root)
+    return directories
+
+
+def average_archive(root: Path, options: ArchiveOptions, executor, *, on_line: LineCallback | None = None,
+                    progress: ProgressCallback | None = None, run: ArchiveRun | None = None) -> ArchiveRun:
+    """Average every group under ``root`` on ``executor``; ``run`` (made here if not given) holds
+    the parts, what was written and kept, and the timing."""
+    started = time.perf_counter()
+    run = run or ArchiveRun(root, options)
+    absolute = Path(os.path.abspath(root))
+    directories = find_groups(root)
+    run.groups = len(directories)
+    settings = options.settings()
+    lines = OrderedLines(on_line)
+    tasks = []
+    for index, directory in enumerate(directories):
+        directory = absolute / directory.relative_to(root)
+        path = group_path(directory, absolute)
+        part = kept_part(options.out, path, group_fingerprint(directory, absolute), settings) if options.resume else None
+        if part is None:
+            tasks.append(GroupTask(index, absolute, directory, options.parameters, options.csv, options.skip_bad_files))
+            continue
+        run.parts.add(index, part)
+        run.kept.append(path)
+        lines.add(index, f"{path}: unchanged since its record, kept")
+    done = len(run.kept)
+    if progress is not None:
+        progress(done, run.groups, "")
+    if executor.workers > 1:  # the largest groups first, so no worker is left with a big one at the end
+        tasks.sort(key=lambda task: -input_bytes(task.directory))
+
+    def finished(outcome: GroupOutcome):
+        nonlocal done
+        write_group(options.out, outcome, settings)
+        run.parts.add(outcome.index, outcome.part)
+        if not outcome.failed:
+            run.written.append(outcome.path)
+        lines.add(outcome.index, group_line(outcome))
+        done += 1
+        if progress is not None:
+            progress(done, run.groups, outcome.path)
+
+    def within_group(fraction, message):
+        progress(done + fraction, run.groups, message)
+
+    executor.run(tasks, finished, progress=within_group if progress is not None else None)
+    run.timing = {
+        "total_seconds": time.perf_counter() - started,
+        "groups": run.groups,
+        "workers": executor.workers,
+        "kept": len(run.kept),
+    }
+    return run
+
+
+def group_line(outcome: GroupOutcome) -> str:
+    part = outcome.part
+    if outcome.failed:
+        return f"{outcome.path}: failed: {part['errors'][-1]['message']}"
+    flagged = sum(1 for c in part["channels"] if c.get("flagged"))
+    return (f"{outcome.path}: {len(part['recordings'])} recordings, {len(part['channels'])} channels, "
+            f"{flagged} flagged ({outcome.seconds:.1f} s)")
+
+
+class OrderedLines:
+    """Lines of groups that finish in any order, passed on in group order."""
+
+    def __init__(self, sink: LineCallback | None):
+        self.sink = sink
+        self.next = 0
+        self.waiting: dict[int, str] = {}
+
+    def add(self, index: int, line: str) -> None:
+        self.waiting[index] = line
+        while self.next in self.waiting:
+            text = self.waiting.pop(self.next)
+            if self.sink is not None:
+                self.sink(text)
+            self.next += 1

@@ -1,0 +1,65 @@
+"""A worker process's threads, and its end when the process that started it is gone.
+
+N worker processes on N cores, each with one kernel thread per core and a BLAS that splits its
+products over every core, would run N² busy threads on N cores: a worker gets its share of the
+cores instead (the kernel pool and BLAS both). A pool worker ignores Ctrl-C (the parent stops
+it) and exits when its parent dies, even by SIGKILL, rather than wait forever for work.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import sys
+import threading
+import time
+
+from ..kernels.parallel import core_count, set_thread_count
+
+_applied: int | None = None
+_blas_limit = None  # kept: threadpoolctl's limit object
+
+
+def use_threads(threads: int | None) -> None:
+    """Limit this process's kernel and BLAS threads; None: in a dask worker, cores ÷ its threads,
+    elsewhere leave them as they are (one per core)."""
+    global _applied, _blas_limit
+    if threads is None:
+        threads = _dask_worker_share()
+        if threads is None:
+            return
+    if threads == _applied:
+        return
+    set_thread_count(threads)
+    from threadpoolctl import threadpool_limits
+
+    import scipy.linalg.cython_blas  # noqa: F401 -- the BLAS numba calls, loaded before the limit is set
+
+    _blas_limit = threadpool_limits(limits=threads, user_api="blas")
+    _applied = threads
+
+
+def _dask_worker_share() -> int | None:
+    if "distributed" not in sys.modules:
+        return None
+    from distributed import get_worker
+
+    try:
+        worker = get_worker()
+    except ValueError:  # not running on a dask worker
+        return None
+    return max(1, core_count() // max(1, worker.state.nthreads))
+
+
+def start_pool_worker(threads: int) -> None:
+    """Initializer of a process-pool worker."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    parent = os.getppid()
+    threading.Thread(target=_exit_when_orphaned, args=(parent,), daemon=True, name="parent-watch").start()
+    use_threads(threads)
+
+
+def _exit_when_orphaned(parent: int, every: float = 0.5) -> None:
+    while os.getppid() == parent:
+        time.sleep(every)
+    os._exit(1)
