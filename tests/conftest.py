@@ -50,3 +50,14 @@ def demo_dataset(tmp_path_factory) -> Path:
 
 def has_display() -> bool:
     return bool(os.environ.get("DISPLAY")) or os.environ.get("QT_QPA_PLATFORM") == "offscreen"
+
+
+@pytest.fixture(scope="session")
+def demo_average(demo_dataset, tmp_path_factory):
+    """`average --jobs 1` of the demo dataset, the yardstick of the archive tests:
+    (dataset, output folder, stdout). Tests change copies, never these."""
+    from archive_support import average
+
+    out = tmp_path_factory.mktemp("jobs1") / "out"
+    proc = average(demo_dataset, out, "--jobs", "1")
+    return demo_dataset, out, proc.stdout

@@ -76,6 +76,8 @@ def check_average_outputs(out: Path) -> None:
             template = read_bvh(path)
             if path.with_suffix(".csv").exists():
                 read_csv(path.with_suffix(".csv"), template.skeleton)
+        elif path.name == "group_record.json":  # beside the templates of a group that worked
+            assert json.loads(path.read_text(encoding="utf-8"))["outputs"]
         elif path.is_file():
             assert path.suffix == ".csv", f"unexpected output {path}"
     assert not list(out.rglob("*.part"))

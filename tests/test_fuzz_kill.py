@@ -21,6 +21,7 @@ from mocap_studio.core.bvh import read_bvh
 from mocap_studio.core.csvio import read_csv
 from mocap_studio.core.dataset import OUTPUT_MARKER
 
+from archive_support import RECORD, record_without_timing
 from conftest import REAL_SESSION1
 from fuzz_support import count, fuzz_counts, fuzz_examples  # noqa: F401
 
@@ -66,6 +67,9 @@ def check_complete(out: Path, reference: Path) -> int:
         if path.name == "report.json":
             assert [g["path"] for g in json.loads(path.read_text())["groups"]] == \
                 [g["path"] for g in json.loads(twin.read_text())["groups"]]
+            continue
+        if path.name == RECORD:  # the group's record: the same but for the group's timings
+            assert record_without_timing(path) == record_without_timing(twin)
             continue
         if path.suffix == ".bvh":
             read_bvh(path)

@@ -18,7 +18,7 @@ from ..core.bvh import format_bvh
 from ..core.csvio import format_csv
 from ..core.dataset import TechniqueGroup, load_group
 from ..core.recording import Recording
-from ..core.results import AveragingParameters
+from ..core.parameters import AveragingParameters
 from .engine_adapter import average_one
 from .fingerprint import group_fingerprint
 from .worker_setup import use_threads

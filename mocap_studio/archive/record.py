@@ -15,7 +15,7 @@ from pathlib import Path
 
 from .. import __version__
 from ..core.atomic import atomic_write_bytes, atomic_write_text
-from ..core.results import AveragingParameters
+from ..core.parameters import AveragingParameters
 from .fingerprint import same_inputs
 from .group_task import GroupOutcome
 

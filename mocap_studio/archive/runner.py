@@ -11,7 +11,7 @@ from pathlib import Path
 
 from ..core.dataset import find_group_directories
 from ..core.errors import MocapInputError
-from ..core.results import AveragingParameters
+from ..core.parameters import AveragingParameters
 from .fingerprint import group_fingerprint, input_bytes
 from .group_task import GroupOutcome, GroupTask, group_path
 from .record import kept_part, output_settings, write_group
@@ -24,7 +24,7 @@ ProgressCallback = Callable[[float, int, str], None]
 @dataclass(frozen=True)
 class ArchiveOptions:
     parameters: AveragingParameters
-    out: Path
+    out: Path | None  # None: write nothing (the parts still make the report)
     csv: bool = False
     skip_bad_files: bool = False
     resume: bool = False
@@ -43,6 +43,7 @@ class ArchiveRun:
         self.written: list[str] = []  # groups whose templates and record were written, as they finished
         self.kept: list[str] = []  # groups --resume kept
         self.groups = 0
+        self.executor = ""  # where the groups ran, in words
         self.timing: dict = {}
 
     @property
@@ -63,10 +64,11 @@ def find_groups(root: Path) -> list[Path]:
     return directories
 
 
-def average_archive(root: Path, options: ArchiveOptions, executor, *, on_line: LineCallback | None = None,
+def average_archive(root: Path, options: ArchiveOptions, make_executor, *, on_line: LineCallback | None = None,
                     progress: ProgressCallback | None = None, run: ArchiveRun | None = None) -> ArchiveRun:
-    """Average every group under ``root`` on ``executor``; ``run`` (made here if not given) holds
-    the parts, what was written and kept, and the timing."""
+    """Average every group under ``root``; ``make_executor(number of groups to average)`` gives
+    where they run. ``run`` (made here if not given) holds the parts, what was written and
+    kept, and the timing."""
     started = time.perf_counter()
     run = run or ArchiveRun(root, options)
     absolute = Path(os.path.abspath(root))
@@ -78,7 +80,9 @@ def average_archive(root: Path, options: ArchiveOptions, executor, *, on_line: L
     for index, directory in enumerate(directories):
         directory = absolute / directory.relative_to(root)
         path = group_path(directory, absolute)
-        part = kept_part(options.out, path, group_fingerprint(directory, absolute), settings) if options.resume else None
+        part = None
+        if options.resume and options.out is not None:
+            part = kept_part(options.out, path, group_fingerprint(directory, absolute), settings)
         if part is None:
             tasks.append(GroupTask(index, absolute, directory, options.parameters, options.csv, options.skip_bad_files))
             continue
@@ -88,12 +92,15 @@ def average_archive(root: Path, options: ArchiveOptions, executor, *, on_line: L
     done = len(run.kept)
     if progress is not None:
         progress(done, run.groups, "")
+    executor = make_executor(len(tasks))
+    run.executor = executor.description
     if executor.workers > 1:  # the largest groups first, so no worker is left with a big one at the end
         tasks.sort(key=lambda task: -input_bytes(task.directory))
 
     def finished(outcome: GroupOutcome):
         nonlocal done
-        write_group(options.out, outcome, settings)
+        if options.out is not None:
+            write_group(options.out, outcome, settings)
         run.parts.add(outcome.index, outcome.part)
         if not outcome.failed:
             run.written.append(outcome.path)
@@ -105,7 +112,12 @@ def average_archive(root: Path, options: ArchiveOptions, executor, *, on_line: L
     def within_group(fraction, message):
         progress(done + fraction, run.groups, message)
 
-    executor.run(tasks, finished, progress=within_group if progress is not None else None)
+    try:
+        executor.run(tasks, finished, progress=within_group if progress is not None else None)
+    except BaseException:
+        executor.abort()
+        raise
+    executor.close()
     run.timing = {
         "total_seconds": time.perf_counter() - started,
         "groups": run.groups,

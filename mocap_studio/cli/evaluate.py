@@ -27,7 +27,7 @@ def run(args) -> int:
     if source.is_file():
         groups = read_report(source)["groups"]
     elif source.is_dir():
-        groups, _, _ = average_dataset(source, parameters_from_args(args, names=("channel_set",)))
+        groups, _ = average_dataset(source, parameters_from_args(args, names=("channel_set",)))
     else:
         raise MocapInputError("no such report or folder", source)
     averaged = [g for g in groups if g["channels"]]

@@ -1,0 +1,210 @@
+"""Whole archives (issue 15): `average --jobs N` and `--resume` against `--jobs 1`, a run killed
+with SIGKILL and resumed, bad files on a worker, the record check, the streamed report."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from mocap_studio.archive.fingerprint import group_fingerprint
+from mocap_studio.archive.group_task import GroupOutcome
+from mocap_studio.archive.record import RECORD_NAME, kept_part, output_settings, write_group
+from mocap_studio.archive.report_parts import ReportParts
+from mocap_studio.archive.runner import OrderedLines
+from mocap_studio.core.bvh import read_bvh, write_bvh
+from mocap_studio.core.parameters import AveragingParameters
+from mocap_studio.core.report import summary
+
+from archive_support import (
+    ALL, assert_same_outputs, average, average_command, averaged_groups, copy_dataset, kept_groups, read_report,
+    run_env, write_broken_dataset,
+)  # fmt: skip
+from test_engine import synthetic_group
+
+
+def test_jobs_2_gives_the_templates_and_report_of_jobs_1_with_lines_in_group_order(demo_average, tmp_path):
+    dataset, reference, _ = demo_average
+    out = tmp_path / "out"
+    proc = average(dataset, out, "--jobs", "2")
+    assert_same_outputs(out, reference)
+    assert "2 worker processes" in proc.stdout
+    assert averaged_groups(proc.stdout) == [g["path"] for g in read_report(reference)["groups"]]
+
+
+def children_of(pid: int) -> list[int]:
+    try:
+        return [int(c) for c in Path(f"/proc/{pid}/task/{pid}/children").read_text().split()]
+    except OSError:
+        return []
+
+
+def alive(pid: int) -> bool:
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().split(")")[-1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def records(out: Path) -> list[str]:
+    return sorted(p.parent.relative_to(out).as_posix() for p in out.rglob(RECORD_NAME))
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads the worker processes from /proc")
+def test_a_run_killed_with_sigkill_and_resumed_gives_the_uninterrupted_result(demo_average, tmp_path):
+    dataset, reference, _ = demo_average
+    out = tmp_path / "out"
+    proc = subprocess.Popen(average_command(dataset, out, "--jobs", "2"), env=run_env(),
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    workers: set[int] = set()
+    while proc.poll() is None and len(records(out)) < 2:
+        workers.update(children_of(proc.pid))
+        time.sleep(0.005)
+    if proc.poll() is not None:
+        pytest.skip("the run finished before two groups were done: nothing to kill")
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    deadline = time.monotonic() + 30
+    while any(alive(w) for w in workers) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert workers and not any(alive(w) for w in workers), "worker processes outlived their killed parent"
+    done = records(out)
+    resumed = average(dataset, out, "--jobs", "2", "--resume")
+    groups = [g["path"] for g in read_report(reference)["groups"]]
+    assert kept_groups(resumed.stdout) == [g for g in groups if g in done]
+    assert averaged_groups(resumed.stdout) == [g for g in groups if g not in done]
+    assert_same_outputs(out, reference)
+
+
+def test_a_changed_recording_is_redone_and_an_unchanged_one_is_not(demo_average, tmp_path):
+    dataset, reference, _ = demo_average
+    data = copy_dataset(dataset, tmp_path / "data")
+    out = tmp_path / "out"
+    shutil.copytree(reference, out)  # records name files relative to the root: a copied archive resumes
+    changed = data / "kicks" / "yoko_geri_left" / "sample3.bvh"
+    recording = read_bvh(changed)
+    recording.motion[10, 5] += 1.0
+    write_bvh(recording, changed)
+    touched = data / "punches" / "tsuki_right" / "sample0.bvh"
+    os.utime(touched, ns=(time.time_ns(), time.time_ns()))  # a new time, the same content
+    proc = average(data, out, "--jobs", "1", "--resume")
+    groups = [g["path"] for g in read_report(reference)["groups"]]
+    assert averaged_groups(proc.stdout) == ["kicks/yoko_geri_left"]
+    assert kept_groups(proc.stdout) == [g for g in groups if g != "kicks/yoko_geri_left"]
+    alone = tmp_path / "alone"
+    average(data / "kicks" / "yoko_geri_left", alone, "--jobs", "1")
+    for name in ("template_la.bvh", "template_na.bvh", "template_la.csv", "template_na.csv"):
+        assert (out / "kicks" / "yoko_geri_left" / name).read_bytes() == (alone / name).read_bytes()
+        assert (out / "kicks" / "yoko_geri_left" / name).read_bytes() != \
+            (reference / "kicks" / "yoko_geri_left" / name).read_bytes()
+    before, after = (next(g for g in read_report(o)["groups"] if g["path"] == "kicks/yoko_geri_left")
+                     for o in (reference, out))
+    assert before["channels"] != after["channels"]
+
+
+@pytest.fixture()
+def broken_dataset(tmp_path) -> Path:
+    return write_broken_dataset(tmp_path / "data")
+
+
+def test_a_group_with_a_bad_file_fails_on_a_worker_and_the_others_finish(broken_dataset, tmp_path):
+    serial = average(broken_dataset, tmp_path / "serial", "--jobs", "1", *ALL, expect=1)
+    pooled = average(broken_dataset, tmp_path / "pooled", "--jobs", "2", *ALL, expect=1)
+    assert "2 worker processes" in pooled.stdout
+    report = read_report(tmp_path / "pooled")
+    assert report == read_report(tmp_path / "serial")
+    groups = {g["path"]: g for g in report["groups"]}
+    assert groups["kicks/broken"]["errors"][0]["file"] == "kicks/broken/sample2.bvh"
+    assert "at least 2" in groups["stances/alone"]["errors"][0]["message"]
+    assert groups["kicks/clean"]["channels"] and groups["kicks/clean"]["errors"] == []
+    assert sorted(pooled.stderr.splitlines()) == sorted(serial.stderr.splitlines())
+    assert not (tmp_path / "pooled" / "kicks" / "broken").exists()
+    assert (tmp_path / "pooled" / "kicks" / "clean" / RECORD_NAME).exists()
+
+
+def one_group_record(tmp_path) -> tuple[Path, Path, dict, list[dict]]:
+    root = tmp_path / "data"
+    for i, rec in enumerate(synthetic_group(3)):
+        write_bvh(rec, root / "g" / f"sample{i}.bvh")
+    inputs = group_fingerprint(root / "g", root)
+    settings = output_settings(AveragingParameters(), csv=False, skip_bad_files=False)
+    part = {"path": "g", "channels": [{"name": "Arm.Rz", "rmsd_la": 1.5}], "errors": []}
+    out = tmp_path / "out"
+    write_group(out, GroupOutcome(0, "g", part, inputs, {"template_la.bvh": b"a template"}), settings)
+    return root, out, settings, inputs
+
+
+def test_a_record_is_kept_only_while_inputs_settings_and_outputs_are_unchanged(tmp_path):
+    root, out, settings, inputs = one_group_record(tmp_path)
+    assert kept_part(out, "g", group_fingerprint(root / "g", root), settings)["channels"][0]["rmsd_la"] == 1.5
+    other = output_settings(AveragingParameters(dba_iterations=49), csv=False, skip_bad_files=False)
+    assert kept_part(out, "g", inputs, other) is None
+    assert kept_part(out, "g", inputs, {**settings, "csv": True}) is None
+    assert kept_part(out, "h", inputs, settings) is None
+    (root / "g" / "sample3.bvh").write_bytes((root / "g" / "sample0.bvh").read_bytes())  # a new recording
+    assert kept_part(out, "g", group_fingerprint(root / "g", root), settings) is None
+    (root / "g" / "sample3.bvh").unlink()
+    (out / "g" / "template_la.bvh").write_bytes(b"edited by hand")
+    assert kept_part(out, "g", inputs, settings) is None
+    (out / "g" / "template_la.bvh").unlink()
+    assert kept_part(out, "g", inputs, settings) is None
+    (out / "g" / RECORD_NAME).write_text("{not json")
+    assert kept_part(out, "g", inputs, settings) is None
+
+
+def test_the_streamed_report_is_the_json_of_the_whole_report(demo_average, tmp_path):
+    _, reference, _ = demo_average
+    report = json.loads((reference / "report.json").read_text(encoding="utf-8"))
+    parts = ReportParts()
+    for index in reversed(range(len(report["groups"]))):  # in any order: written in group order
+        parts.add(index, report["groups"][index])
+    assert parts.summary() == summary(report["groups"])
+    frame = {k: None if k in ("groups", "summary") else v for k, v in report.items()}  # as report_frame
+    parts.write_report(tmp_path / "report.json", frame)
+    parts.close()
+    expected = json.dumps(report, indent=2, allow_nan=False) + "\n"
+    assert (tmp_path / "report.json").read_text(encoding="utf-8") == expected
+
+
+def test_lines_of_groups_finishing_in_any_order_come_out_in_group_order():
+    seen = []
+    lines = OrderedLines(seen.append)
+    for index in (2, 0, 3, 1, 5, 4):
+        lines.add(index, f"group {index}")
+    assert seen == [f"group {i}" for i in range(6)]
+
+
+def test_a_worker_uses_its_share_of_the_cores_in_kernel_and_blas_threads():
+    code = (
+        "from mocap_studio.archive.worker_setup import use_threads\n"
+        "from mocap_studio.kernels import parallel\n"
+        "from threadpoolctl import threadpool_info\n"
+        "use_threads(1)\n"
+        "print(parallel.thread_count(), parallel.shared_pool()._max_workers,"
+        " sorted({i['num_threads'] for i in threadpool_info() if i['user_api'] == 'blas'}))\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], env=run_env(), capture_output=True, text=True, check=True)
+    assert proc.stdout.split(maxsplit=2) == ["1", "1", "[1]\n"]
+
+
+def test_scheduler_without_dask_says_how_to_install_it(monkeypatch, capsys, broken_dataset, tmp_path):
+    from mocap_studio.cli.main import main
+
+    monkeypatch.setitem(sys.modules, "distributed", None)  # import distributed -> ImportError
+    assert main(["average", str(broken_dataset), "--out", str(tmp_path / "o"), "--scheduler", "local"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and 'pip install "mocap-studio[cluster]"' in err[0]
+
+
+@pytest.mark.parametrize("args", [("--jobs", "0"), ("--jobs", "two"), ("--jobs", "2", "--scheduler", "tcp://127.0.0.1:1")])
+def test_bad_archive_options_exit_2_with_one_line(broken_dataset, tmp_path, args):
+    proc = subprocess.run([sys.executable, "-m", "mocap_studio", "average", str(broken_dataset),
+                           "--out", str(tmp_path / "o"), *args], env=run_env(), capture_output=True, text=True)
+    assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1 and "Traceback" not in proc.stderr
