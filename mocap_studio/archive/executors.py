@@ -53,10 +53,10 @@ def _group_steps(progress, task: GroupTask):
 class ProcessExecutor:
     """N worker processes of this machine, a group at a time each, one core's threads each."""
 
-    def __init__(self, workers: int):
+    def __init__(self, workers: int, threads: int | None = None):
         self.workers = workers
         self.description = f"{workers} worker processes"
-        self._threads = threads_per_worker(workers)
+        self._threads = threads or threads_per_worker(workers)  # kernel and BLAS threads of each
         # spawn, not fork: the parent may already run the kernels' threads, which fork cannot copy
         self._pool = ProcessPoolExecutor(
             max_workers=workers, mp_context=multiprocessing.get_context("spawn"),

@@ -1,0 +1,128 @@
+"""Would `classify --loo` gain from running its folds in worker processes? Measured side by side.
+
+    python benchmarks/bench_classify_loo.py [TRAIN_DIR] [--method la|na] [--classes REGEX] [--repeats 2]
+
+Two ways, in one run, on the same recordings:
+- today's ``leave_one_out`` in this process (its templates average on the kernels' thread pool);
+- the folds split over two spawned worker processes (one kernel and BLAS thread each, as
+  ``average --jobs 2`` runs them); each worker builds the templates its folds need.
+
+The results must be the same (prediction and every distance of every recording), else the run
+stops. Printed: wall time of each and their ratio, and, load-independent, how the serial run's
+CPU time divides between the main thread (work no thread pool shares) and the kernel pool's
+threads: only the first gains from more processes, so on an idle machine with two cores the gain
+is about 1 + main ÷ (main + pool) (more where the pool's threads wait for each other). The load average is printed: on a busy machine two
+processes also get a larger share of the cores than one, which flatters them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import multiprocessing
+import os
+import statistics
+import sys
+import threading
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+DEFAULT = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "shorin_ryu" / "session1"
+
+
+def thread_cpu() -> dict[str, float]:
+    """CPU seconds of this process's threads: the main thread, the kernel pool's, the others."""
+    import psutil
+
+    names = {t.native_id: t.name for t in threading.enumerate()}
+    split = {"main": 0.0, "pool": 0.0, "other": 0.0}
+    for t in psutil.Process().threads():
+        name = names.get(t.id, "")
+        key = "main" if name == "MainThread" else "pool" if name.startswith("mocap-kernels") else "other"
+        split[key] += t.user_time + t.system_time
+    return split
+
+
+def serial(root: str, method: str, classes: str):
+    from mocap_studio.recognition.classifier import PAPER_OPTIONS, leave_one_out, load_labelled_set, with_method
+
+    data = load_labelled_set(root, classes)
+    before = thread_cpu()
+    started = time.perf_counter()
+    evaluation = leave_one_out(data, with_method(PAPER_OPTIONS, method))
+    wall = time.perf_counter() - started
+    after = thread_cpu()
+    return evaluation.items, wall, {k: after[k] - before[k] for k in after}
+
+
+def _folds(root: str, method: str, classes: str, indices: list[int]) -> list:
+    """leave_one_out's loop body for some of the recordings (the same code, a subset of folds)."""
+    from mocap_studio.recognition.classifier import (
+        PAPER_OPTIONS, ClassifiedItem, TemplateCache, _nearest, load_labelled_set, sequence_features, with_method,
+    )  # fmt: skip
+
+    options = with_method(PAPER_OPTIONS, method)
+    data = load_labelled_set(root, classes)
+    cache = TemplateCache()
+    full = {label: sequence_features(cache.get(label, data.of_class(label), method).angles, options)
+            for label in data.classes}
+    results = []
+    for index in indices:
+        item = data.items[index]
+        others = [o for o in data.of_class(item.label) if o is not item]
+        templates = dict(full)
+        templates[item.label] = sequence_features(cache.get(item.label, others, method).angles, options)
+        predicted, distances = _nearest(sequence_features(item.angles, options), templates, options)
+        results.append((index, ClassifiedItem(item.file, item.label, predicted, distances)))
+    return results
+
+
+def distributed(root: str, method: str, classes: str, items: int, workers: int = 2):
+    from mocap_studio.archive.worker_setup import start_pool_worker
+
+    started = time.perf_counter()
+    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
+                             initializer=start_pool_worker, initargs=(1,)) as pool:
+        shares = [list(range(w, items, workers)) for w in range(workers)]
+        futures = [pool.submit(_folds, root, method, classes, share) for share in shares]
+        results = dict(pair for future in futures for pair in future.result())
+    return [results[i] for i in range(items)], time.perf_counter() - started
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("train", nargs="?", default=str(DEFAULT))
+    parser.add_argument("--method", choices=("la", "na"), default="la")
+    parser.add_argument("--classes", default="")
+    parser.add_argument("--repeats", type=int, default=2)
+    args = parser.parse_args()
+    if not Path(args.train).is_dir():
+        print(f"skipped: {args.train} not found (the shared/ data folder is absent)")
+        return 0
+    serial(args.train, args.method, args.classes)  # warm: numba's cache, the files in the page cache
+    rows = []
+    for _ in range(args.repeats):
+        load = os.getloadavg()[0]
+        items, one, split = serial(args.train, args.method, args.classes)
+        spread, two = distributed(args.train, args.method, args.classes, len(items))
+        if [(i.file, i.predicted, i.distances) for i in items] != [(i.file, i.predicted, i.distances) for i in spread]:
+            raise SystemExit("the folds in worker processes gave other results")
+        rows.append((one, two, split, (load + os.getloadavg()[0]) / 2))
+        print(f"serial {one:.1f} s, two processes {two:.1f} s, ratio {one / two:.2f}×; serial CPU: main thread "
+              f"{split['main']:.1f} s, kernel pool {split['pool']:.1f} s; load {rows[-1][3]:.1f}", flush=True)
+    main_cpu = statistics.median(r[2]["main"] for r in rows)
+    pool_cpu = statistics.median(r[2]["pool"] for r in rows)
+    print(f"\nclassify --loo --method {args.method} on {args.train} ({len(items)} recordings; {os.cpu_count()} cores)")
+    print("| way | wall time (s), median | ratio |")
+    print("|---|---|---|")
+    print(f"| today: this process, kernel pool | {statistics.median(r[0] for r in rows):.1f} | 1 |")
+    print(f"| folds over 2 worker processes | {statistics.median(r[1] for r in rows):.1f} | "
+          f"{statistics.median(r[0] / r[1] for r in rows):.2f}× |")
+    print(f"serial run's CPU: main thread {main_cpu:.1f} s, kernel pool {pool_cpu:.1f} s: about "
+          f"{1 + main_cpu / (main_cpu + pool_cpu):.2f}× from a second process on an idle 2-core machine; "
+          f"load {statistics.mean(r[3] for r in rows):.1f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
