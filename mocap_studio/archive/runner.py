@@ -71,24 +71,9 @@ def average_archive(root: Path, options: ArchiveOptions, make_executor, *, on_li
     kept, and the timing."""
     started = time.perf_counter()
     run = run or ArchiveRun(root, options)
-    absolute = Path(os.path.abspath(root))
-    directories = find_groups(root)
-    run.groups = len(directories)
     settings = options.settings()
     lines = OrderedLines(on_line)
-    tasks = []
-    for index, directory in enumerate(directories):
-        directory = absolute / directory.relative_to(root)
-        path = group_path(directory, absolute)
-        part = None
-        if options.resume and options.out is not None:
-            part = kept_part(options.out, path, group_fingerprint(directory, absolute), settings)
-        if part is None:
-            tasks.append(GroupTask(index, absolute, directory, options.parameters, options.csv, options.skip_bad_files))
-            continue
-        run.parts.add(index, part)
-        run.kept.append(path)
-        lines.add(index, f"{path}: unchanged since its record, kept")
+    tasks = _keep_or_queue(root, options, settings, run, lines)
     done = len(run.kept)
     if progress is not None:
         progress(done, run.groups, "")
@@ -125,6 +110,27 @@ def average_archive(root: Path, options: ArchiveOptions, make_executor, *, on_li
         "kept": len(run.kept),
     }
     return run
+
+
+def _keep_or_queue(root: Path, options: ArchiveOptions, settings: dict, run: ArchiveRun, lines) -> list[GroupTask]:
+    """Keep the groups whose record matches (with --resume); the tasks of all the others."""
+    absolute = Path(os.path.abspath(root))  # workers elsewhere see the archive at the same place
+    directories = find_groups(root)
+    run.groups = len(directories)
+    tasks = []
+    for index, directory in enumerate(directories):
+        directory = absolute / directory.relative_to(root)
+        path = group_path(directory, absolute)
+        part = None
+        if options.resume and options.out is not None:
+            part = kept_part(options.out, path, group_fingerprint(directory, absolute), settings)
+        if part is None:
+            tasks.append(GroupTask(index, absolute, directory, options.parameters, options.csv, options.skip_bad_files))
+            continue
+        run.parts.add(index, part)
+        run.kept.append(path)
+        lines.add(index, f"{path}: unchanged since its record, kept")
+    return tasks
 
 
 def group_line(outcome: GroupOutcome) -> str:
