@@ -5,7 +5,8 @@
 Two ways, in one run, on the same recordings:
 - today's ``leave_one_out`` in this process (its templates average on the kernels' thread pool);
 - the folds split over two spawned worker processes (one kernel and BLAS thread each, as
-  ``average --jobs 2`` runs them); each worker builds the templates its folds need.
+  ``average --jobs 2`` runs them), each running leave_one_out's own loop over its share of the
+  recordings with the library's functions, after building the full templates itself.
 
 The results must be the same (prediction and every distance of every recording), else the run
 stops. Printed: wall time of each and their ratio, and, load-independent, how the serial run's
@@ -43,38 +44,50 @@ def thread_cpu() -> dict[str, float]:
     return split
 
 
+def _options(method: str):
+    from mocap_studio.recognition.classifier import PAPER_OPTIONS, with_method
+
+    return with_method(PAPER_OPTIONS, method)  # as `classify --loo --method M`: paper features, set templates
+
+
+def _decisions(evaluation) -> dict[str, tuple]:
+    return {i.file: (i.predicted, i.distances) for i in [*evaluation.items, *evaluation.absent]}
+
+
 def serial(root: str, method: str, classes: str):
-    from mocap_studio.recognition.classifier import PAPER_OPTIONS, leave_one_out, load_labelled_set, with_method
+    from mocap_studio.recognition.classifier import TemplateCache, leave_one_out, load_labelled_set
 
     data = load_labelled_set(root, classes)
     before = thread_cpu()
     started = time.perf_counter()
-    evaluation = leave_one_out(data, with_method(PAPER_OPTIONS, method))
+    evaluation = leave_one_out(data, _options(method), cache=TemplateCache())
     wall = time.perf_counter() - started
     after = thread_cpu()
-    return evaluation.items, wall, {k: after[k] - before[k] for k in after}
+    return _decisions(evaluation), wall, {k: after[k] - before[k] for k in after}
 
 
-def _folds(root: str, method: str, classes: str, indices: list[int]) -> list:
-    """leave_one_out's loop body for some of the recordings (the same code, a subset of folds)."""
-    from mocap_studio.recognition.classifier import (
-        PAPER_OPTIONS, ClassifiedItem, TemplateCache, _nearest, load_labelled_set, sequence_features, with_method,
-    )  # fmt: skip
+def _folds(root: str, method: str, classes: str, indices: list[int]) -> dict[str, tuple]:
+    """leave_one_out's loop for some of the recordings (its own code, a subset of the folds)."""
+    from mocap_studio.recognition.classifier import load_labelled_set
+    from mocap_studio.recognition.evaluation import Evaluation
+    from mocap_studio.recognition.protocols import _Builder, _classify, _Steps, usable_items
+    from mocap_studio.recognition.templates import template_units
 
-    options = with_method(PAPER_OPTIONS, method)
-    data = load_labelled_set(root, classes)
-    cache = TemplateCache()
-    full = {label: sequence_features(cache.get(label, data.of_class(label), method).angles, options)
-            for label in data.classes}
-    results = []
-    for index in indices:
-        item = data.items[index]
-        others = [o for o in data.of_class(item.label) if o is not item]
-        templates = dict(full)
-        templates[item.label] = sequence_features(cache.get(item.label, others, method).angles, options)
-        predicted, distances = _nearest(sequence_features(item.angles, options), templates, options)
-        results.append((index, ClassifiedItem(item.file, item.label, predicted, distances)))
-    return results
+    options = _options(method)
+    items, _ = usable_items(load_labelled_set(root, classes), options)
+    units = template_units(items, options.templates, options.base)
+    builder, steps = _Builder(options, None), _Steps(0, None, None)
+    full = {unit: builder.template(unit) for unit in units}
+    evaluation = Evaluation("loo", options, [], [])
+    for item in (items[i] for i in indices):
+        templates = []
+        for unit in units:
+            if item not in unit.members:
+                templates.append(full[unit])
+            elif (rest := unit.without(item)) is not None:
+                templates.append(builder.template(rest))
+        _classify(item, templates, builder, evaluation, steps)
+    return _decisions(evaluation)
 
 
 def distributed(root: str, method: str, classes: str, items: int, workers: int = 2):
@@ -85,8 +98,8 @@ def distributed(root: str, method: str, classes: str, items: int, workers: int =
                              initializer=start_pool_worker, initargs=(1,)) as pool:
         shares = [list(range(w, items, workers)) for w in range(workers)]
         futures = [pool.submit(_folds, root, method, classes, share) for share in shares]
-        results = dict(pair for future in futures for pair in future.result())
-    return [results[i] for i in range(items)], time.perf_counter() - started
+        results = {file: decision for future in futures for file, decision in future.result().items()}
+    return results, time.perf_counter() - started
 
 
 def main() -> int:
@@ -105,7 +118,7 @@ def main() -> int:
         load = os.getloadavg()[0]
         items, one, split = serial(args.train, args.method, args.classes)
         spread, two = distributed(args.train, args.method, args.classes, len(items))
-        if [(i.file, i.predicted, i.distances) for i in items] != [(i.file, i.predicted, i.distances) for i in spread]:
+        if items != spread:
             raise SystemExit("the folds in worker processes gave other results")
         rows.append((one, two, split, (load + os.getloadavg()[0]) / 2))
         print(f"serial {one:.1f} s, two processes {two:.1f} s, ratio {one / two:.2f}×; serial CPU: main thread "
