@@ -154,24 +154,13 @@ def compiled_in_a_fresh_worker(group: Path) -> tuple[float, int, int]:
 
 
 def _average_and_count(group: str) -> tuple[int, int]:
-    import importlib
-    import pkgutil
-
-    import mocap_studio.kernels
     from mocap_studio.archive.engine_adapter import average_one
+    from mocap_studio.archive.worker_setup import kernel_compiles
     from mocap_studio.core.dataset import load_group
     from mocap_studio.core.parameters import AveragingParameters
 
     average_one(load_group(group), AveragingParameters(), skip_bad_files=False)
-    compiled = loaded = 0
-    for info in pkgutil.iter_modules(mocap_studio.kernels.__path__):
-        module = importlib.import_module(f"mocap_studio.kernels.{info.name}")
-        for value in vars(module).values():
-            stats = getattr(value, "stats", None)
-            if stats is not None and hasattr(stats, "cache_misses"):
-                compiled += sum(stats.cache_misses.values())
-                loaded += sum(stats.cache_hits.values())
-    return compiled, loaded
+    return kernel_compiles()
 
 
 def main() -> int:

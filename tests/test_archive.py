@@ -208,3 +208,28 @@ def test_bad_archive_options_exit_2_with_one_line(broken_dataset, tmp_path, args
     proc = subprocess.run([sys.executable, "-m", "mocap_studio", "average", str(broken_dataset),
                            "--out", str(tmp_path / "o"), *args], env=run_env(), capture_output=True, text=True)
     assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1 and "Traceback" not in proc.stderr
+
+
+def _average_and_count_compiles(group: str) -> tuple[int, int]:
+    from mocap_studio.archive.engine_adapter import average_one
+    from mocap_studio.archive.worker_setup import kernel_compiles
+    from mocap_studio.core.dataset import load_group
+
+    assert not average_one(load_group(group), AveragingParameters(), skip_bad_files=False).failed
+    return kernel_compiles()
+
+
+def test_a_fresh_worker_loads_every_kernel_from_numbas_cache(tmp_path):
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    from mocap_studio.archive.worker_setup import start_pool_worker
+
+    group = tmp_path / "g"
+    for i, rec in enumerate(synthetic_group(4)):
+        write_bvh(rec, group / f"sample{i}.bvh")
+    context = multiprocessing.get_context("spawn")
+    for _ in range(2):  # the first may compile (a cold cache) and write the cache; the second must not
+        with ProcessPoolExecutor(1, mp_context=context, initializer=start_pool_worker, initargs=(1,)) as pool:
+            compiled, loaded = pool.submit(_average_and_count_compiles, str(group)).result()
+    assert compiled == 0 and loaded > 0

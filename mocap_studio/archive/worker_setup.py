@@ -63,3 +63,21 @@ def _exit_when_orphaned(parent: int, every: float = 0.5) -> None:
     while os.getppid() == parent:
         time.sleep(every)
     os._exit(1)
+
+
+def kernel_compiles() -> tuple[int, int]:
+    """(kernels numba compiled in this process, kernels it loaded from its on-disk cache): a
+    worker with a warm cache compiles none (a compile of every kernel takes ~20 s)."""
+    import importlib
+    import pkgutil
+
+    from .. import kernels
+
+    compiled = loaded = 0
+    for info in pkgutil.iter_modules(kernels.__path__):
+        for value in vars(importlib.import_module(f"{kernels.__name__}.{info.name}")).values():
+            stats = getattr(value, "stats", None)
+            if hasattr(stats, "cache_misses"):
+                compiled += sum(stats.cache_misses.values())
+                loaded += sum(stats.cache_hits.values())
+    return compiled, loaded
