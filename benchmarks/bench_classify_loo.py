@@ -2,18 +2,21 @@
 
     python benchmarks/bench_classify_loo.py [TRAIN_DIR] [--method la|na] [--classes REGEX] [--repeats 2]
 
-Two ways, in one run, on the same recordings:
+Three ways, in one run, on the same recordings:
 - today's ``leave_one_out`` in this process (its templates average on the kernels' thread pool);
 - the folds split over two spawned worker processes (one kernel and BLAS thread each, as
   ``average --jobs 2`` runs them), each running leave_one_out's own loop over its share of the
-  recordings with the library's functions, after building the full templates itself.
+  recordings with the library's functions, after building the full templates itself;
+- today's, with ``decide``'s DTW distances computed on the kernels' thread pool (a change the
+  recognition module could make: no process start-up, nothing built twice).
 
 The results must be the same (prediction and every distance of every recording), else the run
 stops. Printed: wall time of each and their ratio, and, load-independent, how the serial run's
 CPU time divides between the main thread (work no thread pool shares) and the kernel pool's
 threads: only the first gains from more processes, so on an idle machine with two cores the gain
-is about 1 + main ÷ (main + pool) (more where the pool's threads wait for each other). The load average is printed: on a busy machine two
-processes also get a larger share of the cores than one, which flatters them.
+is about 1 + main ÷ (main + pool) (more where the pool's threads wait for each other). The load
+average is printed: on a busy machine two processes also get a larger share of the cores than
+one, which flatters them.
 """
 
 from __future__ import annotations
@@ -29,6 +32,7 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 DEFAULT = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "shorin_ryu" / "session1"
+DECIDE = None  # the library's evaluation.decide, as protocols calls it
 
 
 def thread_cpu() -> dict[str, float]:
@@ -54,9 +58,28 @@ def _decisions(evaluation) -> dict[str, tuple]:
     return {i.file: (i.predicted, i.distances) for i in [*evaluation.items, *evaluation.absent]}
 
 
-def serial(root: str, method: str, classes: str):
+def decide_on_the_pool(features, templates, options, memo=None):
+    """evaluation.decide with its DTW distances on the kernels' thread pool (the kernel is nogil)."""
+    from mocap_studio.kernels.parallel import parallel_map
+    from mocap_studio.recognition import evaluation
+    from mocap_studio.recognition.options import sequence_distance
+
+    others = [template.features(options) for template in templates]
+    known = parallel_map(lambda other: sequence_distance(features, other, options), others)
+    table = dict(zip(map(id, others), known))
+
+    class Memo:  # decide asks it for each template's distance, in order: already computed
+        def distance(self, x, y, options):
+            return table[id(y)]
+
+    return evaluation.decide(features, templates, options, Memo())
+
+
+def serial(root: str, method: str, classes: str, threaded_distances: bool = False):
+    from mocap_studio.recognition import protocols
     from mocap_studio.recognition.classifier import TemplateCache, leave_one_out, load_labelled_set
 
+    protocols.decide = decide_on_the_pool if threaded_distances else DECIDE
     data = load_labelled_set(root, classes)
     before = thread_cpu()
     started = time.perf_counter()
@@ -112,17 +135,23 @@ def main() -> int:
     if not Path(args.train).is_dir():
         print(f"skipped: {args.train} not found (the shared/ data folder is absent)")
         return 0
+    global DECIDE
+    from mocap_studio.recognition import protocols
+
+    DECIDE = protocols.decide
     serial(args.train, args.method, args.classes)  # warm: numba's cache, the files in the page cache
     rows = []
     for _ in range(args.repeats):
         load = os.getloadavg()[0]
         items, one, split = serial(args.train, args.method, args.classes)
         spread, two = distributed(args.train, args.method, args.classes, len(items))
-        if items != spread:
-            raise SystemExit("the folds in worker processes gave other results")
-        rows.append((one, two, split, (load + os.getloadavg()[0]) / 2))
-        print(f"serial {one:.1f} s, two processes {two:.1f} s, ratio {one / two:.2f}×; serial CPU: main thread "
-              f"{split['main']:.1f} s, kernel pool {split['pool']:.1f} s; load {rows[-1][3]:.1f}", flush=True)
+        threaded, three, _ = serial(args.train, args.method, args.classes, threaded_distances=True)
+        if not items == spread == threaded:
+            raise SystemExit("the folds in worker processes or the threaded distances gave other results")
+        rows.append((one, two, split, (load + os.getloadavg()[0]) / 2, three))
+        print(f"serial {one:.1f} s, two processes {two:.1f} s ({one / two:.2f}×), distances on the pool {three:.1f} s "
+              f"({one / three:.2f}×); serial CPU: main thread {split['main']:.1f} s, kernel pool {split['pool']:.1f} s; "
+              f"load {rows[-1][3]:.1f}", flush=True)
     main_cpu = statistics.median(r[2]["main"] for r in rows)
     pool_cpu = statistics.median(r[2]["pool"] for r in rows)
     print(f"\nclassify --loo --method {args.method} on {args.train} ({len(items)} recordings; {os.cpu_count()} cores)")
@@ -131,6 +160,8 @@ def main() -> int:
     print(f"| today: this process, kernel pool | {statistics.median(r[0] for r in rows):.1f} | 1 |")
     print(f"| folds over 2 worker processes | {statistics.median(r[1] for r in rows):.1f} | "
           f"{statistics.median(r[0] / r[1] for r in rows):.2f}× |")
+    print(f"| this process, the DTW distances on the kernel pool | {statistics.median(r[4] for r in rows):.1f} | "
+          f"{statistics.median(r[0] / r[4] for r in rows):.2f}× |")
     print(f"serial run's CPU: main thread {main_cpu:.1f} s, kernel pool {pool_cpu:.1f} s: about "
           f"{1 + main_cpu / (main_cpu + pool_cpu):.2f}× from a second process on an idle 2-core machine; "
           f"load {statistics.mean(r[3] for r in rows):.1f}")
