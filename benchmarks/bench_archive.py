@@ -197,13 +197,24 @@ def main() -> int:
                           f"{result['parent']:4.0f} MB  worker {result['worker']:4.0f} MB  all {result['total']:4.0f} MB"
                           f"  load {result['load']:.1f}", flush=True)
         if args.before:
-            before_env = {**os.environ, "PYTHONPATH": args.before}
-            for name, (archive, _, _) in archives.items():
-                command = [sys.executable, "-m", "mocap_studio", "average", str(archive), "--out",
-                           str(tmp / f"before-{name}"), "--quiet"]
-                runs[(name, f"before: {args.before}")] = [timed(command, before_env)]
+            runs.update(time_before(args.before, archives, tmp))
         print_table(archives, runs)
     return 0
+
+
+def time_before(checkout: str, archives: dict, tmp: Path) -> dict:
+    """Another checkout's `average` (one warm-up run): its numba cache and byte code go to a
+    temporary folder, so nothing is written into that checkout."""
+    env = {**os.environ, "PYTHONPATH": checkout, "NUMBA_CACHE_DIR": str(tmp / "before-cache"),
+           "PYTHONDONTWRITEBYTECODE": "1"}
+    runs = {}
+    for n, (name, (archive, _, _)) in enumerate([next(iter(archives.items())), *archives.items()]):
+        command = [sys.executable, "-m", "mocap_studio", "average", str(archive), "--out",
+                   str(tmp / f"before-{n}"), "--quiet"]
+        result = timed(command, env)
+        if n:
+            runs[(name, f"before: {checkout}")] = [result]
+    return runs
 
 
 def print_table(archives: dict, runs: dict) -> None:

@@ -46,6 +46,14 @@ def children_of(pid: int) -> list[int]:
         return []
 
 
+def is_pool_worker(pid: int) -> bool:
+    """A process of the pool (not multiprocessing's resource tracker, also a child)."""
+    try:
+        return b"spawn_main" in Path(f"/proc/{pid}/cmdline").read_bytes()
+    except OSError:
+        return False
+
+
 def alive(pid: int) -> bool:
     try:
         return Path(f"/proc/{pid}/stat").read_text().split(")")[-1].split()[0] != "Z"
@@ -80,6 +88,26 @@ def test_a_run_killed_with_sigkill_and_resumed_gives_the_uninterrupted_result(de
     groups = [g["path"] for g in read_report(reference)["groups"]]
     assert kept_groups(resumed.stdout) == [g for g in groups if g in done]
     assert averaged_groups(resumed.stdout) == [g for g in groups if g not in done]
+    assert_same_outputs(out, reference)
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads the worker processes from /proc")
+def test_a_worker_killed_under_the_run_ends_it_with_one_line_and_resume_finishes(demo_average, tmp_path):
+    dataset, reference, _ = demo_average
+    out = tmp_path / "out"
+    proc = subprocess.Popen(average_command(dataset, out, "--jobs", "2"), env=run_env(),
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    while proc.poll() is None and not (workers := [c for c in children_of(proc.pid) if is_pool_worker(c)]):
+        time.sleep(0.005)
+    if workers:
+        time.sleep(0.5)
+        os.kill(workers[-1], signal.SIGKILL)  # as the out-of-memory killer would
+    _, stderr = proc.communicate()
+    if proc.returncode == 0:
+        pytest.skip("the run finished before a worker could be killed")
+    assert proc.returncode == 2 and "Traceback" not in stderr
+    assert len(stderr.strip().splitlines()) == 1 and "worker process ended abruptly" in stderr
+    average(dataset, out, "--jobs", "2", "--resume")
     assert_same_outputs(out, reference)
 
 

@@ -11,7 +11,9 @@ import multiprocessing
 from dataclasses import replace
 from collections.abc import Callable, Iterable
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 
+from ..core.errors import MocapInputError
 from ..kernels.parallel import core_count
 from .group_task import GroupOutcome, GroupTask, run_group_task
 from .worker_setup import start_pool_worker
@@ -65,18 +67,26 @@ class ProcessExecutor:
 
     def run(self, tasks: Iterable[GroupTask], on_outcome: OutcomeCallback, progress=None) -> None:
         waiting = iter(tasks)
-        running = set()
+        running = {}  # future -> the group's path
         limit = IN_FLIGHT_PER_WORKER * self.workers
         while True:
             for task in waiting:
-                running.add(self._pool.submit(run_group_task, with_threads(task, self._threads)))
+                running[self._pool.submit(run_group_task, with_threads(task, self._threads))] = task.path
                 if len(running) >= limit:
                     break
             if not running:
                 return
-            done, running = wait(running, return_when=FIRST_COMPLETED)
+            done, _ = wait(running, return_when=FIRST_COMPLETED)
             for future in done:
-                on_outcome(future.result())
+                path = running.pop(future)
+                try:
+                    outcome = future.result()
+                except BrokenProcessPool:
+                    raise MocapInputError(
+                        f"a worker process ended abruptly (killed, or out of memory?); {path} and the groups after "
+                        "it were not averaged, those written are kept: run again with --resume"
+                    ) from None
+                on_outcome(outcome)
 
     def close(self) -> None:
         self._pool.shutdown(wait=True)
