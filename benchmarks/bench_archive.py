@@ -108,7 +108,8 @@ def _status(pid: int) -> dict[str, int]:
 def timed(command: list[str], env: dict) -> dict:
     load = os.getloadavg()[0]
     started = time.perf_counter()
-    proc = subprocess.Popen(command, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    # run from / : `python -m` puts the current folder first on sys.path, which would shadow PYTHONPATH
+    proc = subprocess.Popen(command, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, cwd="/")
     sampler = PeakSampler(proc.pid)
     sampler.start()
     _, stderr = proc.communicate()
@@ -123,7 +124,7 @@ def timed(command: list[str], env: dict) -> dict:
 
 def average_command(archive: Path, out: Path, mode: str) -> list[str]:
     if mode == OVERSUBSCRIBED:
-        return [sys.executable, __file__, "--drive", str(archive), str(out)]
+        return [sys.executable, str(Path(__file__).resolve()), "--drive", str(archive), str(out)]
     return [sys.executable, "-m", "mocap_studio", "average", str(archive), "--out", str(out), "--quiet", *MODES[mode]]
 
 
@@ -168,6 +169,7 @@ def main() -> int:
     parser.add_argument("--copies", type=int, default=10)
     parser.add_argument("--repeats", type=int, default=2)
     parser.add_argument("--before", metavar="CHECKOUT", help="also time this checkout's `average` (no --jobs)")
+    parser.add_argument("--large-only", action="store_true", help="time the large archive alone")
     parser.add_argument("--drive", nargs=2, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.drive:
@@ -181,6 +183,7 @@ def main() -> int:
         archives = {}
         for name, copies in (("small", 1), ("large", args.copies)):
             archives[name] = (tmp / name, *build_archive(tmp / name, copies))
+        timed_archives = {"large": archives["large"]} if args.large_only else archives
         modes = [*MODES, OVERSUBSCRIBED]
         for mode in modes:  # warm-up: imports and numba's cache from disk into the page cache
             timed(average_command(archives["small"][0], tmp / "warm", mode), env)
@@ -189,7 +192,7 @@ def main() -> int:
               f"kernels compiled {compiled}, loaded from numba's cache {loaded}")
         runs: dict[tuple[str, str], list[dict]] = {}
         for repeat in range(args.repeats):
-            for name, (archive, _, _) in archives.items():
+            for name, (archive, _, _) in timed_archives.items():
                 for mode in modes if name == "large" else list(MODES):
                     result = timed(average_command(archive, tmp / f"out{repeat}-{name}-{len(runs)}", mode), env)
                     runs.setdefault((name, mode), []).append(result)
@@ -228,7 +231,7 @@ def print_table(archives: dict, runs: dict) -> None:
         print(f"| {name}: {recordings} recordings, {groups} groups | {mode} | {statistics.median(walls):.1f}{rounds} | "
               f"{max(r['parent'] for r in results):.0f} | {max(r['worker'] for r in results):.0f} | "
               f"{max(r['total'] for r in results):.0f} | {statistics.mean(r['load'] for r in results):.1f} |")
-    for name in archives:
+    for name in [n for n in archives if (n, "--jobs 1") in runs]:
         one, two = runs.get((name, "--jobs 1")), runs.get((name, "--jobs 2"))
         local = runs.get((name, "--scheduler local"))
         ratios = [a["wall"] / b["wall"] for a, b in zip(one, two)]
