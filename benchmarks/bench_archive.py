@@ -185,7 +185,7 @@ def main() -> int:
             archives[name] = (tmp / name, *build_archive(tmp / name, copies))
         timed_archives = {"large": archives["large"]} if args.large_only else archives
         modes = [*MODES, OVERSUBSCRIBED]
-        for mode in modes:  # warm-up: imports and numba's cache from disk into the page cache
+        for mode in modes if args.repeats else []:  # warm-up: imports, numba's cache into the page cache
             timed(average_command(archives["small"][0], tmp / "warm", mode), env)
         seconds, compiled, loaded = compiled_in_a_fresh_worker(DATA / "shorin_ryu" / "session1" / "empi_left")
         print(f"a fresh worker process: first group averaged after {seconds:.1f} s; "
@@ -231,7 +231,7 @@ def print_table(archives: dict, runs: dict) -> None:
         print(f"| {name}: {recordings} recordings, {groups} groups | {mode} | {statistics.median(walls):.1f}{rounds} | "
               f"{max(r['parent'] for r in results):.0f} | {max(r['worker'] for r in results):.0f} | "
               f"{max(r['total'] for r in results):.0f} | {statistics.mean(r['load'] for r in results):.1f} |")
-    for name in [n for n in archives if (n, "--jobs 1") in runs]:
+    for name in [n for n in archives if (n, "--jobs 1") in runs and (n, "--jobs 2") in runs]:
         one, two = runs.get((name, "--jobs 1")), runs.get((name, "--jobs 2"))
         local = runs.get((name, "--scheduler local"))
         ratios = [a["wall"] / b["wall"] for a, b in zip(one, two)]
@@ -241,7 +241,7 @@ def print_table(archives: dict, runs: dict) -> None:
     over = runs.get(("large", OVERSUBSCRIBED))
     if over:
         ratios = [a["wall"] / b["wall"] for a, b in zip(over, runs[("large", "--jobs 2")])]
-        print(f"large: two threads per worker / one = {', '.join(f'{r:.2f}×' for r in ratios)} (wall time)")
+        print(f"large: --jobs 2 with one thread per worker is {', '.join(f'{r:.2f}×' for r in ratios)} as fast as with two")
 
 
 if __name__ == "__main__":
