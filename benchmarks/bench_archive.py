@@ -16,9 +16,9 @@ is its own high-water mark (VmHWM, exact), "all processes" the largest sum of th
 sizes seen at once. The load average is printed with every run: the machine is shared, and
 a busy machine changes wall times far more than memory.
 
-Also measured: the same --jobs 2 with two kernel and BLAS threads per worker (what the workers
-would use without their share of the cores), and what a fresh worker process compiles (nothing
-when numba's cache is warm: every kernel is loaded from it).
+Also measured: the same --jobs 2 with two kernel threads per worker (what the workers would use
+without their share of the cores; BLAS has one thread per process either way), and what a fresh
+worker process compiles (nothing when numba's cache is warm: every kernel is loaded from it).
 """
 
 from __future__ import annotations
@@ -129,7 +129,7 @@ def average_command(archive: Path, out: Path, mode: str) -> list[str]:
 
 
 def drive_oversubscribed(archive: str, out: str) -> int:
-    """--jobs 2 through the same runner, each worker with two kernel and BLAS threads."""
+    """--jobs 2 through the same runner, each worker with two kernel threads."""
     from mocap_studio.archive.executors import ProcessExecutor
     from mocap_studio.archive.runner import ArchiveOptions, average_archive
     from mocap_studio.core.parameters import AveragingParameters

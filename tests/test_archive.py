@@ -12,6 +12,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from mocap_studio.archive.fingerprint import group_fingerprint
@@ -21,7 +22,7 @@ from mocap_studio.archive.report_parts import ReportParts
 from mocap_studio.archive.runner import OrderedLines
 from mocap_studio.core.bvh import read_bvh, write_bvh
 from mocap_studio.core.parameters import AveragingParameters
-from mocap_studio.core.report import summary
+from mocap_studio.core.report import FIGURES_3D, summary, summary_3d
 
 from archive_support import (
     ALL, assert_same_outputs, average, average_command, averaged_groups, copy_dataset, kept_groups, read_report,
@@ -194,32 +195,81 @@ def test_the_streamed_report_is_the_json_of_the_whole_report(demo_average, tmp_p
     for index in reversed(range(len(report["groups"]))):  # in any order: written in group order
         parts.add(index, report["groups"][index])
     assert parts.summary() == summary(report["groups"])
-    frame = {k: None if k in ("groups", "summary") else v for k, v in report.items()}  # as report_frame
+    assert report["summary_3d"] and parts.joint_cells.summary() == summary_3d(report["groups"])
+    frame = {k: None if k in ("groups", "summary", "summary_3d") else v for k, v in report.items()}  # as report_frame
     parts.write_report(tmp_path / "report.json", frame)
     parts.close()
     expected = json.dumps(report, indent=2, allow_nan=False) + "\n"
     assert (tmp_path / "report.json").read_text(encoding="utf-8") == expected
 
 
+def joints_part(path: str, joints: list[str], templates: dict[str, float | None], failed=False) -> dict:
+    """A group's report part with what the 3D summary reads: its templates and per-joint figures."""
+    if failed:
+        return {"path": path, "channels": [], "errors": [{"message": "bad"}]}
+    rng = np.random.default_rng(len(path) * 7 + len(joints))
+    entries = [{"name": j, **{t: {f: (None if v is None else float(rng.uniform(0, 10))) for f in FIGURES_3D}
+                               for t, v in templates.items()}} for j in joints]
+    return {"path": path, "channels": [{"name": "c", "rmsd_la": 1.0}], "errors": [],
+            "errors_3d": {t: {} for t in templates}, "joints": entries}
+
+
+def test_the_3d_summary_from_parts_is_core_reports_over_mixed_skeletons():
+    groups = [  # two producers' joints in other orders, a template missing in one, a value missing, a failure
+        joints_part("suit/a", ["Hips", "Spine", "Head"], {"la": 1, "na": 1, "medoid": 1}),
+        joints_part("bandai/b", ["Head", "Hips", "Toe"], {"la": 1, "la-rot": 1, "medoid": None}),
+        joints_part("bad/c", [], {}, failed=True),
+        joints_part("suit/d", ["Spine", "Hips", "Head", "Neck"], {"na": 1, "na-rot": 1}),
+    ]
+    parts = ReportParts()
+    for index in (3, 1, 0, 2):
+        parts.add(index, groups[index])
+    measured = parts.joint_cells.summary()
+    parts.close()
+    assert list(measured) == ["la", "na", "la-rot", "na-rot", "medoid"]
+    assert measured == summary_3d(groups)
+
+
 def test_lines_of_groups_finishing_in_any_order_come_out_in_group_order():
     seen = []
-    lines = OrderedLines(seen.append)
+    lines = OrderedLines(seen.append, lambda group, text: seen.append(f"{group}: {text}"))
     for index in (2, 0, 3, 1, 5, 4):
-        lines.add(index, f"group {index}")
-    assert seen == [f"group {i}" for i in range(6)]
+        lines.add(index, f"group {index}", [(f"g{index}", "duplicate")] if index == 3 else [])
+    assert seen == [*(f"group {i}" for i in range(3)), "g3: duplicate", *(f"group {i}" for i in range(3, 6))]
 
 
-def test_a_worker_uses_its_share_of_the_cores_in_kernel_and_blas_threads():
-    code = (
-        "from mocap_studio.archive.worker_setup import use_threads\n"
-        "from mocap_studio.kernels import parallel\n"
-        "from threadpoolctl import threadpool_info\n"
-        "use_threads(1)\n"
-        "print(parallel.thread_count(), parallel.shared_pool()._max_workers,"
-        " sorted({i['num_threads'] for i in threadpool_info() if i['user_api'] == 'blas'}))\n"
-    )
-    proc = subprocess.run([sys.executable, "-c", code], env=run_env(), capture_output=True, text=True, check=True)
-    assert proc.stdout.split(maxsplit=2) == ["1", "1", "[1]\n"]
+def threads_here() -> tuple[int, list[int], list[int]]:
+    """(kernel threads, BLAS threads seen from the main thread, from another thread) of this process."""
+    import threading
+
+    import scipy.linalg.cython_blas  # noqa: F401 -- the BLAS numba calls
+    from threadpoolctl import threadpool_info
+
+    from mocap_studio.kernels import parallel
+
+    def blas():
+        return sorted({i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"})
+
+    seen = []
+    other = threading.Thread(target=lambda: seen.append(blas()))
+    other.start()
+    other.join()
+    return parallel.thread_count(), blas(), seen[0]
+
+
+def test_a_pool_worker_gets_its_share_of_the_cores_and_one_blas_thread():
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    from mocap_studio.archive.worker_setup import start_pool_worker
+
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(1, mp_context=context) as pool:  # without the initializer: BLAS as it comes
+        untouched = pool.submit(threads_here).result()
+    with ProcessPoolExecutor(1, mp_context=context, initializer=start_pool_worker, initargs=(1,)) as pool:
+        assert pool.submit(threads_here).result() == (1, [1], [1])
+    if (os.cpu_count() or 1) > 1:  # one core: BLAS has one thread anyway, and the check could not fail
+        assert untouched[1] != [1]
 
 
 def test_scheduler_without_dask_says_how_to_install_it(monkeypatch, capsys, broken_dataset, tmp_path):
@@ -261,3 +311,33 @@ def test_a_fresh_worker_loads_every_kernel_from_numbas_cache(tmp_path):
         with ProcessPoolExecutor(1, mp_context=context, initializer=start_pool_worker, initargs=(1,)) as pool:
             compiled, loaded = pool.submit(_average_and_count_compiles, str(group)).result()
     assert compiled == 0 and loaded > 0
+
+
+def test_every_method_and_lcac_auto_on_workers_give_the_engines_own_templates_and_report(demo_dataset, tmp_path):
+    """The yardstick is the engine called here, not the archive: each group's report part and
+    template files as `core.engine` and `core.report` make them in this process."""
+    from mocap_studio.core.dataset import load_group
+    from mocap_studio.core.engine import average_group
+    from mocap_studio.core.group_input import GroupInput
+    from mocap_studio.core.methods import TEMPLATE_DECIMALS, template_file_name
+    from mocap_studio.core.report import group_report
+
+    data = tmp_path / "data"
+    for group in ("kicks/yoko_geri_left", "punches/tsuki_right", "stances/kiba_dachi"):
+        shutil.copytree(demo_dataset / group, data / group)
+    out = tmp_path / "out"
+    options = ("--methods", "all", "--lcac", "auto", "--jobs", "2")
+    average(data, out, *options)
+    parameters = AveragingParameters(methods=("la", "na", "la-rot", "na-rot"), lcac="auto", channel_set="paper16")
+    report = read_report(out)
+    assert report["method"] == "all" and report["summary_3d"]
+    for part in report["groups"]:
+        result = average_group(GroupInput.from_group(load_group(data / part["path"], data)), parameters)
+        expected = {k: v for k, v in group_report(result).items() if k != "timing"}
+        assert part == json.loads(json.dumps(expected)), part["path"]
+        for method in result.methods:
+            written = out / part["path"] / template_file_name(method, "bvh")
+            write_bvh(result.template(method), tmp_path / "expected.bvh", precision=TEMPLATE_DECIMALS)
+            assert written.read_bytes() == (tmp_path / "expected.bvh").read_bytes(), written
+    assert {p.name for p in (out / "kicks" / "yoko_geri_left").iterdir()} >= {
+        "template_la.bvh", "template_na.bvh", "template_la_rot.bvh", "template_na_rot.bvh", "template_la.csv"}

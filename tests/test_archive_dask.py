@@ -5,12 +5,26 @@ report of `--jobs 1`; a bad file fails its group on a worker and the others fini
 from __future__ import annotations
 
 import logging
+import os
 
 import pytest
 
 from archive_support import ALL, assert_same_outputs, average, averaged_groups, read_report, write_broken_dataset
 
 distributed = pytest.importorskip("distributed", reason="dask.distributed is not installed (the cluster extra)")
+
+
+BLAS_VARIABLES = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS")
+
+
+@pytest.fixture(scope="module", autouse=True)
+def environment_kept():
+    """A LocalCluster's nannies put their workers' variables (OPENBLAS_NUM_THREADS=1, ...) into
+    this process's environment: taken back, so that no later test's subprocess inherits them."""
+    saved = dict(os.environ)
+    yield
+    os.environ.clear()
+    os.environ.update(saved)
 
 
 @pytest.fixture(scope="module")
@@ -47,3 +61,28 @@ def test_a_bad_file_fails_its_group_on_a_worker_and_the_others_finish(scheduler,
     assert groups["kicks/broken"]["errors"][0]["file"] == "kicks/broken/sample2.bvh"
     assert groups["kicks/clean"]["channels"]
     assert sorted(clustered.stderr.splitlines()) == sorted(serial.stderr.splitlines())
+
+
+def test_every_worker_of_a_cluster_gets_one_blas_thread(tmp_path, monkeypatch):
+    """Nannies give their workers OPENBLAS_NUM_THREADS=1 by default; a cluster configured
+    otherwise (or workers started without a nanny) get one BLAS thread from our plugin."""
+    import dask
+
+    from mocap_studio.archive.dask_executor import DaskExecutor
+
+    from test_archive import threads_here
+
+    environ = {"MALLOC_TRIM_THRESHOLD_": 65536}  # the default without the BLAS variables
+    for name in BLAS_VARIABLES:  # nor from this process (an earlier cluster's nannies set them)
+        monkeypatch.delenv(name, raising=False)
+    with dask.config.set({"distributed.nanny.pre-spawn-environ": environ}), \
+            distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None,
+                                     silence_logs=logging.ERROR) as cluster:  # fmt: skip
+        with distributed.Client(cluster.scheduler_address) as client:
+            before = client.submit(threads_here, pure=False).result()
+            executor = DaskExecutor(cluster.scheduler_address)
+            after = client.submit(threads_here, pure=False).result()
+            executor.close()
+    assert after[1:] == ([1], [1])  # seen from the worker's main thread and from the task's thread
+    if (os.cpu_count() or 1) > 1:  # one core: one BLAS thread anyway
+        assert before[1] != [1]

@@ -15,7 +15,8 @@ from pathlib import Path
 
 import pytest
 
-from mocap_studio.cli import average as average_cli
+from mocap_studio.archive import record as archive_record
+from mocap_studio.archive.report_parts import ReportParts
 from mocap_studio.cli.main import main
 from mocap_studio.core.bvh import read_bvh
 
@@ -74,17 +75,17 @@ def test_an_unwritable_report_is_one_line_before_any_averaging(tmp_path, dataset
 
 
 def test_a_disk_full_after_the_first_group_keeps_it_and_lists_it(tmp_path, dataset, capsys, monkeypatch):
-    real, writes = average_cli.write_bvh, []
+    real, writes = archive_record.atomic_write_bytes, []
 
-    def write_bvh(recording, path, *args, **kwargs):
+    def write_template(path, data):  # the archive runner writes a group's files from their bytes
         if GROUPS[1] in str(path):
             raise OSError(errno.ENOSPC, "No space left on device", str(path))
         writes.append(path)
-        return real(recording, path, *args, **kwargs)
+        return real(path, data)
 
-    monkeypatch.setattr(average_cli, "write_bvh", write_bvh)
+    monkeypatch.setattr(archive_record, "atomic_write_bytes", write_template)
     out = tmp_path / "out"
-    assert average(dataset, out) == 2
+    assert average(dataset, out, "--jobs", "1") == 2  # groups in order: the first is written before the full disk
     line = one_error_line(capsys)
     assert str(out / GROUPS[1] / "template_la.bvh") in line and "No space left on device" in line
     assert f"the templates of {GROUPS[0]} were written and are kept" in line
@@ -92,10 +93,10 @@ def test_a_disk_full_after_the_first_group_keeps_it_and_lists_it(tmp_path, datas
 
 
 def test_a_report_that_fails_at_the_end_keeps_and_lists_the_templates(tmp_path, dataset, capsys, monkeypatch):
-    def full(report, path):
+    def full(parts, path, frame):
         raise OSError(errno.ENOSPC, "No space left on device", str(path))
 
-    monkeypatch.setattr(average_cli, "write_report", full)
+    monkeypatch.setattr(ReportParts, "write_report", full)
     assert average(dataset, tmp_path / "out", "--report", str(tmp_path / "r.json")) == 2
     line = one_error_line(capsys)
     assert str(tmp_path / "r.json") in line and all(g in line for g in GROUPS)

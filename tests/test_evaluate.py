@@ -7,6 +7,7 @@ import json
 
 import pytest
 
+from mocap_studio.archive.record import RECORD_NAME  # beside every group's templates (issue 15)
 from mocap_studio.core.figures import HEATMAPS_3D, heatmap_3d_png
 from mocap_studio.core.report import format_summary_3d, summary_3d
 
@@ -23,7 +24,7 @@ def report(dataset, tmp_path):  # noqa: F811
 
 def test_all_methods_write_four_templates_each_and_the_report_measures_them(report, tmp_path):
     for group in ("kicks/clean", "kicks/flipped"):
-        names = sorted(p.name for p in (tmp_path / "o" / group).iterdir())
+        names = sorted(p.name for p in (tmp_path / "o" / group).iterdir() if p.name != RECORD_NAME)
         assert names == sorted(f"template_{m}.{x}" for m in ("la", "na", "la_rot", "na_rot") for x in ("bvh", "csv"))
     data = json.loads(report.read_text())
     assert data["method"] == "all" and data["parameters"]["methods"] == ["la", "na", "la-rot", "na-rot"]
@@ -64,4 +65,5 @@ def test_average_lcac_auto_and_a_rotation_method_alone(dataset, tmp_path):  # no
     assert edit["channel"] == "Arm.Rz" and edit["automatic"] and edit["targets"] == ["la", "na"]
     assert edit["errors_3d_after"]["la"]["geodesic"] < edit["errors_3d_before"]["la"]["geodesic"]
     assert cli("average", dataset, "--methods", "na-rot", "--out", tmp_path / "n").returncode == 0
-    assert sorted(p.name for p in (tmp_path / "n" / "kicks" / "clean").iterdir()) == ["template_na_rot.bvh"]
+    assert sorted(p.name for p in (tmp_path / "n" / "kicks" / "clean").iterdir() if p.name != RECORD_NAME) == \
+        ["template_na_rot.bvh"]

@@ -13,6 +13,7 @@ from collections.abc import Iterable
 from ..core.errors import MocapInputError
 from .executors import IN_FLIGHT_PER_WORKER, OutcomeCallback, threads_per_worker, with_threads
 from .group_task import GroupTask, run_group_task
+from .worker_setup import dask_worker_plugin
 
 INSTALL_HINT = 'pip install "mocap-studio[cluster]"'
 CONNECT_TIMEOUT = "20s"
@@ -50,6 +51,7 @@ class DaskExecutor:
                 raise MocapInputError(f"cannot reach the dask scheduler at {address}: {exc}") from None
             self.workers = max(1, sum(self._client.nthreads().values()))
             self.description = f"the dask scheduler at {address} ({self.workers} worker threads)"
+        self._client.register_plugin(dask_worker_plugin())  # workers joining later get it too
         self._distributed = distributed
 
     def run(self, tasks: Iterable[GroupTask], on_outcome: OutcomeCallback, progress=None) -> None:

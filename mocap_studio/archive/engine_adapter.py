@@ -8,10 +8,11 @@ the report's top level without its groups. When the engine's API changes, only t
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 
 from ..core.dataset import TechniqueGroup
 from ..core.engine import average_group
-from ..core.errors import MocapInputError
+from ..core.errors import MocapInputError, printable
 from ..core.group_input import GroupInput
 from ..core.parameters import AveragingParameters
 from ..core.recording import Recording
@@ -44,9 +45,11 @@ def average_one(group: TechniqueGroup, parameters: AveragingParameters, *, skip_
         message = exc.message if exc.file in (None, group.path) else exc.describe()
         errors = [] if skip_bad_files else [e.to_json() for e in group.errors]
         return GroupProduct(failed_group_report(group, [*errors, {"file": None, "line": None, "message": message}]))
-    return GroupProduct(group_report(result), {method: result.template(method) for method in result.methods})
+    part = group_report(result)
+    part["warnings"] = [*group.warnings, *part["warnings"]]  # the scan's (a duplicate), as a failed group has them
+    return GroupProduct(part, {method: result.template(method) for method in result.methods})
 
 
-def report_frame(root: str, parameters: AveragingParameters, timing: dict) -> dict:
+def report_frame(root: Path, parameters: AveragingParameters, timing: dict) -> dict:
     """The report without its groups: every top-level key in order, "groups" empty."""
-    return build_report(root, parameters, [], timing)
+    return build_report(printable(root), parameters, [], timing)

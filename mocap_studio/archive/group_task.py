@@ -17,6 +17,7 @@ import numpy as np
 from ..core.bvh import format_bvh
 from ..core.csvio import format_csv
 from ..core.dataset import TechniqueGroup, load_group
+from ..core.methods import TEMPLATE_DECIMALS, template_file_name
 from ..core.recording import Recording
 from ..core.parameters import AveragingParameters
 from .engine_adapter import average_one
@@ -48,6 +49,7 @@ class GroupOutcome:
     inputs: list[dict]  # fingerprints of the recordings, taken before they were read
     files: dict[str, bytes] = field(default_factory=dict)  # output file name -> content
     seconds: float = 0.0
+    scan_warnings: list[str] = field(default_factory=list)  # what reading the folder found (a duplicate)
 
     @property
     def failed(self) -> bool:
@@ -68,14 +70,15 @@ def run_group_task(task: GroupTask, progress=None) -> GroupOutcome:
     files = {}
     for method, template in product.templates.items():
         files.update(template_files(method, template, task.csv))
-    return GroupOutcome(task.index, group.path, product.part, inputs, files, time.perf_counter() - started)
+    seconds = time.perf_counter() - started
+    return GroupOutcome(task.index, group.path, product.part, inputs, files, seconds, list(group.warnings))
 
 
 def template_files(method: str, template: Recording, csv: bool) -> dict[str, bytes]:
-    """The bytes `write_bvh` and `write_csv` would write for one method's template."""
+    """The bytes `write_bvh` and `write_csv` would write for one method's template file."""
     if not np.isfinite(template.motion).all():
         raise ValueError("cannot write a recording with NaN or infinite values")
-    files = {f"template_{method}.bvh": format_bvh(template).encode("utf-8")}
+    files = {template_file_name(method, "bvh"): format_bvh(template, TEMPLATE_DECIMALS).encode("utf-8")}
     if csv:
-        files[f"template_{method}.csv"] = format_csv(template).encode("utf-8")
+        files[template_file_name(method, "csv")] = format_csv(template, TEMPLATE_DECIMALS).encode("utf-8")
     return files

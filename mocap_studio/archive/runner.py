@@ -18,6 +18,7 @@ from .record import kept_part, output_settings, write_group
 from .report_parts import ReportParts
 
 LineCallback = Callable[[str], None]
+WarningCallback = Callable[[str, str], None]  # (group path, warning)
 ProgressCallback = Callable[[float, int, str], None]
 
 
@@ -65,14 +66,15 @@ def find_groups(root: Path) -> list[Path]:
 
 
 def average_archive(root: Path, options: ArchiveOptions, make_executor, *, on_line: LineCallback | None = None,
-                    progress: ProgressCallback | None = None, run: ArchiveRun | None = None) -> ArchiveRun:
+                    on_warning: WarningCallback | None = None, progress: ProgressCallback | None = None,
+                    run: ArchiveRun | None = None) -> ArchiveRun:
     """Average every group under ``root``; ``make_executor(number of groups to average)`` gives
     where they run. ``run`` (made here if not given) holds the parts, what was written and
-    kept, and the timing."""
+    kept, and the timing. A template or record that cannot be written raises the OSError."""
     started = time.perf_counter()
     run = run or ArchiveRun(root, options)
     settings = options.settings()
-    lines = OrderedLines(on_line)
+    lines = OrderedLines(on_line, on_warning)
     tasks = _keep_or_queue(root, options, settings, run, lines)
     done = len(run.kept)
     if progress is not None:
@@ -89,7 +91,7 @@ def average_archive(root: Path, options: ArchiveOptions, make_executor, *, on_li
         run.parts.add(outcome.index, outcome.part)
         if not outcome.failed:
             run.written.append(outcome.path)
-        lines.add(outcome.index, group_line(outcome))
+        lines.add(outcome.index, group_line(outcome), [(outcome.path, w) for w in outcome.scan_warnings])
         done += 1
         if progress is not None:
             progress(done, run.groups, outcome.path)
@@ -143,17 +145,21 @@ def group_line(outcome: GroupOutcome) -> str:
 
 
 class OrderedLines:
-    """Lines of groups that finish in any order, passed on in group order."""
+    """Lines of groups that finish in any order, passed on in group order, each group's
+    warnings (group path, text) before its line."""
 
-    def __init__(self, sink: LineCallback | None):
+    def __init__(self, sink: LineCallback | None, warning_sink: WarningCallback | None = None):
         self.sink = sink
+        self.warning_sink = warning_sink
         self.next = 0
-        self.waiting: dict[int, str] = {}
+        self.waiting: dict[int, tuple[str, list]] = {}
 
-    def add(self, index: int, line: str) -> None:
-        self.waiting[index] = line
+    def add(self, index: int, line: str, warnings: list[tuple[str, str]] = ()) -> None:
+        self.waiting[index] = (line, list(warnings))
         while self.next in self.waiting:
-            text = self.waiting.pop(self.next)
+            text, group_warnings = self.waiting.pop(self.next)
+            for path, warning in group_warnings if self.warning_sink is not None else ():
+                self.warning_sink(path, warning)
             if self.sink is not None:
                 self.sink(text)
             self.next += 1

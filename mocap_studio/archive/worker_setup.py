@@ -1,9 +1,12 @@
 """A worker process's threads, and its end when the process that started it is gone.
 
-N worker processes on N cores, each with one kernel thread per core and a BLAS that splits its
-products over every core, would run N² busy threads on N cores: a worker gets its share of the
-cores instead (the kernel pool and BLAS both). A pool worker ignores Ctrl-C (the parent stops
-it) and exits when its parent dies, even by SIGKILL, rather than wait forever for work.
+N worker processes on N cores, each with one kernel thread per core, would run N² busy threads
+on N cores: a worker's kernel pool gets its share of the cores instead. BLAS gets one thread per
+process, as in the command's own process (``kernels/blas_threads.py``: the pool is the
+parallelism, and OpenBLAS takes the limit from the main thread only), so it is taken where a
+worker runs its main thread: a pool worker's initializer, a dask worker's plugin ``setup``.
+A pool worker ignores Ctrl-C (the parent stops it) and exits when its parent dies, even by
+SIGKILL, rather than wait forever for work.
 """
 
 from __future__ import annotations
@@ -14,29 +17,23 @@ import sys
 import threading
 import time
 
+from ..kernels.blas_threads import one_blas_thread_for_the_process
 from ..kernels.parallel import core_count, set_thread_count
 
 _applied: int | None = None
-_blas_limit = None  # kept: threadpoolctl's limit object
 
 
 def use_threads(threads: int | None) -> None:
-    """Limit this process's kernel and BLAS threads; None: in a dask worker, cores ÷ its threads,
+    """Limit this process's kernel threads; None: in a dask worker, cores ÷ its threads,
     elsewhere leave them as they are (one per core)."""
-    global _applied, _blas_limit
+    global _applied
     if threads is None:
         threads = _dask_worker_share()
         if threads is None:
             return
-    if threads == _applied:
-        return
-    set_thread_count(threads)
-    from threadpoolctl import threadpool_limits
-
-    import scipy.linalg.cython_blas  # noqa: F401 -- the BLAS numba calls, loaded before the limit is set
-
-    _blas_limit = threadpool_limits(limits=threads, user_api="blas")
-    _applied = threads
+    if threads != _applied:
+        set_thread_count(threads)
+        _applied = threads
 
 
 def _dask_worker_share() -> int | None:
@@ -56,7 +53,21 @@ def start_pool_worker(threads: int) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     parent = os.getppid()
     threading.Thread(target=_exit_when_orphaned, args=(parent,), daemon=True, name="parent-watch").start()
+    one_blas_thread_for_the_process()  # the initializer runs on the worker's main thread
     use_threads(threads)
+
+
+def dask_worker_plugin():
+    """A plugin that gives every worker of a dask cluster, present and future, one BLAS thread."""
+    from distributed.diagnostics.plugin import WorkerPlugin
+
+    class OneBlasThread(WorkerPlugin):
+        name = "mocap-studio-one-blas-thread"
+
+        def setup(self, worker):  # called on the worker process's main thread
+            one_blas_thread_for_the_process()
+
+    return OneBlasThread()
 
 
 def _exit_when_orphaned(parent: int, every: float = 0.5) -> None:

@@ -8,13 +8,17 @@ as it finishes, and ``--resume`` keeps the groups whose record still matches.
 from __future__ import annotations
 
 import argparse
+import json
 import sys
+import tempfile
 from pathlib import Path
 
 from ..archive.engine_adapter import report_frame
 from ..archive.executors import SerialExecutor, choose_executor
 from ..archive.runner import ArchiveOptions, ArchiveRun, average_archive
-from ..core.errors import MocapInputError
+from ..core.atomic import atomic_write_text
+from ..core.dataset import OUTPUT_MARKER
+from ..core.errors import MocapInputError, printable
 from ..core.metrics import format_table1
 from ..core.parameters import AveragingParameters
 from .parameter_options import add_parameter_options, parameters_from_args
@@ -24,7 +28,8 @@ from .progress import ProgressBar
 def add_arguments(parser):
     parser.add_argument("path", help="a technique group folder, or any folder above groups")
     parser.add_argument("--out", default="templates", metavar="DIR",
-                        help="where OUT/<group path>/template_la.bvh and template_na.bvh go (default: ./templates)")
+                        help="where OUT/<group path>/template_la.bvh, template_na.bvh (template_la_rot.bvh, "
+                        "template_na_rot.bvh) go (default: ./templates)")
     parser.add_argument("--report", metavar="FILE", help="write the JSON report here")
     parser.add_argument("--csv", action="store_true", help="also write the templates as CSV")
     parser.add_argument("--skip-bad-files", action="store_true",
@@ -70,12 +75,13 @@ def average_dataset(path: Path, parameters: AveragingParameters, *, skip_bad_fil
 
 def run(args) -> int:
     path = Path(args.path)
-    if not path.exists():
-        raise MocapInputError("no such folder", path)
+    if not path.is_dir():
+        raise MocapInputError("not a folder" if path.exists() else "no such folder", path)
     if args.scheduler not in (None, "local") and args.jobs is not None:
         raise MocapInputError("--jobs is for this machine; with --scheduler ADDRESS the cluster's workers decide")
     parameters = parameters_from_args(args)
     out = Path(args.out)
+    prepare_outputs(out, args.report, path)
     options = ArchiveOptions(parameters, out, csv=args.csv, skip_bad_files=args.skip_bad_files, resume=args.resume)
     run = ArchiveRun(path, options)
     bar = ProgressBar("averaging")
@@ -85,16 +91,25 @@ def run(args) -> int:
             bar.close()
             print(line, flush=True)
 
+    def warn(group, text):
+        if not args.quiet:
+            bar.close()
+            print(f"mocap-studio average: warning: {group}: {text}", file=sys.stderr)
+
     try:
         average_archive(path, options, lambda tasks: choose_executor(tasks, jobs=args.jobs, scheduler=args.scheduler),
-                        on_line=show, progress=bar.update, run=run)
+                        on_line=show, on_warning=warn, progress=bar.update, run=run)
     except KeyboardInterrupt:
         bar.close()
         done = ", ".join(run.written) if run.written else "none"
         print(f"mocap-studio average: interrupted; groups finished and written: {done}", file=sys.stderr)
         run.close()
         return 130
-    bar.close()
+    except OSError as exc:  # a group's template or record (the disk is full, read-only, ...)
+        run.close()
+        raise output_error(exc, out, run.written) from None
+    finally:
+        bar.close()
     try:
         return _finish(args, path, out, run)
     finally:
@@ -104,14 +119,51 @@ def run(args) -> int:
 def _finish(args, path: Path, out: Path, run: ArchiveRun) -> int:
     timing, failed = run.timing, run.failed
     if args.report:
-        run.parts.write_report(args.report, report_frame(str(path), run.options.parameters, timing))
+        try:
+            run.parts.write_report(args.report, report_frame(path, run.options.parameters, timing))
+        except OSError as exc:
+            raise output_error(exc, Path(args.report), run.written) from None
     if not args.quiet:
         kept = f", {len(run.kept)} kept from the last run" if run.kept else ""
         print(f"averaged {run.groups - len(failed)} of {run.groups} groups in {timing['total_seconds']:.2f} s "
-              f"({run.executor}{kept}); templates in {out}" + (f"; report {args.report}" if args.report else ""))
+              f"({run.executor}{kept}); templates in {printable(out)}"
+              + (f"; report {printable(args.report)}" if args.report else ""))
         print(format_table1(run.parts.summary(), with_paper=False))
     for g in failed:
         for e in g["errors"]:
             where = e["file"] + (f":{e['line']}" if e.get("line") else "") + ": " if e.get("file") else ""
             print(f"mocap-studio average: {g['path']}: {where}{e['message']}", file=sys.stderr)
     return 1 if failed else 0
+
+
+# ---- the outputs: checked before averaging, one clear line when a write fails ----------------------
+
+
+def prepare_outputs(out: Path, report: str | None, source: Path) -> None:
+    """Fail at once, naming the path, when ``--out`` or ``--report`` cannot be written; and mark
+    ``--out`` as templates, so that no later scan of a dataset holding it averages them again."""
+    if out.resolve() == source.resolve() or out.resolve() in source.resolve().parents:
+        raise MocapInputError("is the dataset folder or above it: the templates would land among the recordings; "
+                              "give --out another folder", out)  # fmt: skip
+    marker = {"format": "mocap-studio-templates", "source": printable(source.resolve())}
+    try:
+        atomic_write_text(out / OUTPUT_MARKER, json.dumps(marker) + "\n")
+    except OSError as exc:
+        raise output_error(exc, out, []) from None
+    if report is None:
+        return
+    target = Path(report)
+    if target.is_dir():
+        raise MocapInputError("is a folder: give a file name for the report", target)
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        tempfile.TemporaryFile(dir=target.parent).close()
+    except OSError as exc:
+        raise output_error(exc, target, []) from None
+
+
+def output_error(exc: OSError, path: Path, finished: list[str]) -> MocapInputError:
+    """One line: the path that could not be written, why, and the groups written before (kept)."""
+    where = exc.filename if isinstance(exc.filename, str) else path
+    kept = f"; the templates of {', '.join(finished)} were written and are kept" if finished else ""
+    return MocapInputError(f"cannot write: {exc.strerror or exc}{kept}", where)
