@@ -2,7 +2,7 @@
 --scheduler local (two workers), side by side, on an archive of 1,000+ recordings and on one ten
 times smaller.
 
-    python benchmarks/bench_archive.py [--copies 10] [--repeats 2] [--before /work/main]
+    python benchmarks/bench_archive.py [--copies 10] [--repeats 2] [--before /work/main] [--short]
 
 The archives are built in a temporary folder from ../shared/data: each copy is six Shorin-Ryu
 technique groups (sessions 1 and 2 in turn, 10 takes each) and five groups of the other producer
@@ -11,7 +11,8 @@ technique groups (sessions 1 and 2 in turn, 10 takes each) and five groups of th
 
 Each run is a fresh `python -m mocap_studio average ARCHIVE --quiet` (default parameters: both
 methods, every channel), after one warm-up run per mode (numba's cache is warm, as on a user's
-second run). While it runs, every process of its tree is sampled each 0.1 s: a process's peak
+second run); ``--short`` warms up once (``--scheduler local``: the pool's and dask's imports) and
+leaves out the oversubscribed run. While it runs, every process of its tree is sampled each 0.1 s: a process's peak
 is its own high-water mark (VmHWM, exact), "all processes" the largest sum of their resident
 sizes seen at once. The load average is printed with every run: the machine is shared, and
 a busy machine changes wall times far more than memory.
@@ -170,6 +171,7 @@ def main() -> int:
     parser.add_argument("--repeats", type=int, default=2)
     parser.add_argument("--before", metavar="CHECKOUT", help="also time this checkout's `average` (no --jobs)")
     parser.add_argument("--large-only", action="store_true", help="time the large archive alone")
+    parser.add_argument("--short", action="store_true", help="one warm-up run, no oversubscribed run")
     parser.add_argument("--drive", nargs=2, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.drive:
@@ -184,8 +186,9 @@ def main() -> int:
         for name, copies in (("small", 1), ("large", args.copies)):
             archives[name] = (tmp / name, *build_archive(tmp / name, copies))
         timed_archives = {"large": archives["large"]} if args.large_only else archives
-        modes = [*MODES, OVERSUBSCRIBED]
-        for mode in modes if args.repeats else []:  # warm-up: imports, numba's cache into the page cache
+        modes = list(MODES) if args.short else [*MODES, OVERSUBSCRIBED]
+        for mode in (["--scheduler local"] if args.short else modes) if args.repeats else []:
+            # warm-up: imports, numba's cache into the page cache
             timed(average_command(archives["small"][0], tmp / "warm", mode), env)
         seconds, compiled, loaded = compiled_in_a_fresh_worker(DATA / "shorin_ryu" / "session1" / "empi_left")
         print(f"a fresh worker process: first group averaged after {seconds:.1f} s; "

@@ -93,7 +93,7 @@ def _folds(root: str, method: str, classes: str, indices: list[int]) -> dict[str
     """leave_one_out's loop for some of the recordings (its own code, a subset of the folds)."""
     from mocap_studio.recognition.classifier import load_labelled_set
     from mocap_studio.recognition.evaluation import Evaluation
-    from mocap_studio.recognition.protocols import _Builder, _classify, _Steps, usable_items
+    from mocap_studio.recognition.protocols import _Builder, _classify, _Steps, templates_without, usable_items
     from mocap_studio.recognition.templates import template_units
 
     options = _options(method)
@@ -103,13 +103,7 @@ def _folds(root: str, method: str, classes: str, indices: list[int]) -> dict[str
     full = {unit: builder.template(unit) for unit in units}
     evaluation = Evaluation("loo", options, [], [])
     for item in (items[i] for i in indices):
-        templates = []
-        for unit in units:
-            if item not in unit.members:
-                templates.append(full[unit])
-            elif (rest := unit.without(item)) is not None:
-                templates.append(builder.template(rest))
-        _classify(item, templates, builder, evaluation, steps)
+        _classify(item, templates_without(item, units, full, builder), builder, evaluation, steps)
     return _decisions(evaluation)
 
 
@@ -136,7 +130,10 @@ def main() -> int:
         print(f"skipped: {args.train} not found (the shared/ data folder is absent)")
         return 0
     global DECIDE
+    from mocap_studio.kernels.blas_threads import one_blas_thread_for_the_process
     from mocap_studio.recognition import protocols
+
+    one_blas_thread_for_the_process()  # as `mocap-studio classify` takes it (cli.main); workers take theirs
 
     DECIDE = protocols.decide
     serial(args.train, args.method, args.classes)  # warm: numba's cache, the files in the page cache

@@ -111,15 +111,20 @@ def leave_one_out(
     classes = sorted({unit.label for unit in units})
     evaluation = Evaluation("loo", options, classes, [], train=str(data.root), skipped=data.skipped + reasons)
     for item in items:
-        templates = []
-        for unit in units:
-            if item not in unit.members:
-                templates.append(full[unit])
-            elif (rest := unit.without(item)) is not None:
-                templates.append(builder.template(rest))
-        _classify(item, templates, builder, evaluation, steps)
+        _classify(item, templates_without(item, units, full, builder), builder, evaluation, steps)
     evaluation.notes = list(builder.notes)
     return evaluation
+
+
+def templates_without(item, units, full: dict, builder) -> list:
+    """Every template of ``full``, those ``item`` was part of rebuilt without it (one fold)."""
+    templates = []
+    for unit in units:
+        if item not in unit.members:
+            templates.append(full[unit])
+        elif (rest := unit.without(item)) is not None:
+            templates.append(builder.template(rest))
+    return templates
 
 
 def cross_set(
