@@ -1,82 +1,86 @@
-"""SPEC §3 preprocessing against literal transcriptions of the paper's Alg. 1–3."""
+"""core/preprocessing.py (SPEC §3) against the naive resampling and Alg. 2–3 of tests/support/naive.py."""
+
+from __future__ import annotations
 
 import numpy as np
-from hypothesis import given, settings
+from hypothesis import given
 from hypothesis import strategies as st
-from hypothesis.extra.numpy import arrays
 
-from mocap_studio.core.angles import angular_difference, correct, rescale, wrap
-from mocap_studio.core.preprocessing import resample_indices, resample_motion
+from mocap_studio.core.angles import wrap
+from mocap_studio.core.preprocessing import ChannelStages, preprocess_channel, resample_indices, resample_motion
+from support import fixed_examples, naive
+from support.real_data import BANDAI_CROSSING, SHORIN_CROSSING, group_channels
+from support.strategies import grid_groups
 
-
-def wrap_literal(a):
-    while a >= 180:
-        a -= 360
-    while a < -180:
-        a += 360
-    return a
+# ---- step 1: nearest-neighbour resampling --------------------------------------------------------
 
 
-def correct_literal(x, tolerance=120.0):
-    out = list(map(float, x))
-    corr = 0.0
-    for t in range(1, len(out)):
-        p, a = wrap_literal(out[t - 1]), wrap_literal(out[t])
-        if p > tolerance and a < -tolerance:
-            corr += 360
-        elif p < -tolerance and a > tolerance:
-            corr -= 360
-        out[t] = x[t] + corr
-    return np.array(out)
+@fixed_examples(200)
+@given(st.integers(1, 400), st.integers(1, 400))
+def test_resample_indices_equal_the_rule(source, target):
+    ours = resample_indices(source, target)
+    assert ours.dtype == np.int64 and ours.shape == (target,)
+    assert ours.tolist() == naive.resample_indices(source, target)
 
 
-def rescale_literal(signals, reference=0, tolerance=300.0):
-    s = [list(map(float, r)) for r in signals]
-    ref = s[reference]
-    for k in range(len(s)):
-        if k == reference:
-            continue
-        for t in range(len(ref)):
-            d = ref[t] - s[k][t]
-            if d > tolerance:
-                s[k][t] += 360
-            elif d < -tolerance:
-                s[k][t] -= 360
-    return np.array(s)
+def test_resampling_edges():
+    assert resample_indices(7, 1).tolist() == [0]  # a one-frame target: the first frame
+    assert resample_indices(1, 4).tolist() == [0, 0, 0, 0]  # a one-frame source, repeated
+    assert resample_indices(9, 2).tolist() == [0, 8]  # two frames: the ends
+    assert resample_indices(5, 9).tolist() == [0, 0, 1, 2, 2, 2, 3, 4, 4]  # halves round to even
+    assert resample_indices(227, 227).tolist() == list(range(227))
+    assert resample_indices(10, 4).tolist() == [0, 3, 6, 9]  # fewer frames: every third
 
 
-angles = arrays(np.float64, st.integers(2, 60), elements=st.floats(-540, 540, allow_nan=False))
+def test_resample_motion_takes_whole_frames():
+    motion = np.arange(30.0).reshape(10, 3)
+    out = resample_motion(motion, 17)
+    assert out.shape == (17, 3)
+    np.testing.assert_array_equal(out, motion[naive.resample_indices(10, 17)])
+    np.testing.assert_array_equal(resample_motion(motion, 1), motion[:1])
+    np.testing.assert_array_equal(resample_motion(list(motion), 10), motion)
 
 
-@settings(max_examples=200, deadline=None)
-@given(angles)
-def test_wrap_and_correct_equal_the_literal_algorithms(x):
-    np.testing.assert_allclose(wrap(x), [wrap_literal(v) for v in x], atol=1e-9)
-    np.testing.assert_allclose(correct(x), correct_literal(x), atol=1e-9)
+# ---- steps 2–4: the stages of one channel --------------------------------------------------------
 
 
-@settings(max_examples=100, deadline=None)
-@given(st.integers(2, 6), st.integers(2, 40), st.integers(0, 10_000), st.integers(0, 5))
-def test_rescale_equals_the_literal_algorithm(k, length, seed, ref):
-    rng = np.random.default_rng(seed)
-    signals = rng.uniform(-700, 700, size=(k, length))
-    ref = ref % k
-    np.testing.assert_allclose(rescale(signals, ref), rescale_literal(signals, ref))
+def _naive_stages(raw, correction_tolerance=120.0, rescaling_tolerance=300.0, reference=0):
+    corrected = [naive.correct(row, correction_tolerance) for row in raw]
+    return corrected, naive.rescale(corrected, reference, rescaling_tolerance)
+
+
+@fixed_examples(120)
+@given(grid_groups(), st.sampled_from([(120.0, 300.0), (90.0, 250.0)]))
+def test_stages_equal_alg2_then_alg3(group, tolerances):
+    raw, reference = group
+    stages = preprocess_channel(raw, *tolerances, reference=reference)
+    corrected, rescaled = _naive_stages(raw, *tolerances, reference=reference)
+    assert isinstance(stages, ChannelStages)
+    np.testing.assert_array_equal(stages.raw, raw)
+    np.testing.assert_array_equal(stages.corrected, corrected)
+    np.testing.assert_array_equal(stages.rescaled, rescaled)
+
+
+def test_default_tolerances_and_reference_are_the_papers():
+    # the defaults are visible: a 130° → −130° wrap (τc = 120) and a 310° gap (τr = 300)
+    raw = np.array([[0.0, 0.0, 175.0, -175.0], [-310.0, 20.0, 160.0, -160.0], [5.0, 10.0, 130.0, -130.0]])
+    stages = preprocess_channel(raw)
+    corrected, rescaled = _naive_stages(raw)
+    np.testing.assert_array_equal(stages.corrected, corrected)
+    np.testing.assert_array_equal(stages.rescaled, rescaled)
+    np.testing.assert_array_equal(stages.rescaled[1:], [[50.0, 20.0, 160.0, 200.0], [5.0, 10.0, 130.0, 230.0]])
+
+
+def test_stages_of_real_crossings():
+    for group, channel, _ in (SHORIN_CROSSING, BANDAI_CROSSING):
+        (raw,) = group_channels(group, [channel])
+        stages = preprocess_channel(raw, reference=2)
+        corrected, rescaled = _naive_stages(raw, reference=2)
+        np.testing.assert_allclose(stages.corrected, corrected, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(stages.rescaled, rescaled, rtol=0, atol=1e-9)
 
 
 def test_correction_unwraps_a_yaw_crossing_180():
     truth = np.linspace(150, 230, 50)
-    np.testing.assert_allclose(correct(wrap(truth)), truth, atol=1e-9)
-
-
-def test_angular_difference():
-    np.testing.assert_allclose(angular_difference([170, -170, 10, 720], [-170, 170, 350, 0]), [20, 20, 20, 0])
-
-
-def test_resampling_is_nearest_neighbour_and_keeps_values():
-    assert resample_indices(5, 9).tolist() == [round(i * 4 / 8) for i in range(9)]
-    assert resample_indices(227, 227).tolist() == list(range(227))
-    motion = np.arange(30.0).reshape(10, 3)
-    out = resample_motion(motion, 17)
-    assert out.shape == (17, 3) and set(out[:, 0]) <= set(motion[:, 0])
-    assert out[0, 0] == 0 and out[-1, 0] == 27
+    stages = preprocess_channel(np.stack([wrap(truth), wrap(truth + 5)]))
+    np.testing.assert_allclose(stages.rescaled, [truth, truth + 5], atol=1e-9)

@@ -1,8 +1,8 @@
-"""The demo dataset: deterministic, shaped like the suit's recordings, and its manifest tells the truth.
+"""What the demo generator writes: deterministic files shaped like the suit's recordings, a
+manifest that tells the truth about them, and the techniques looking like themselves in 3D.
 
-The truth is checked with the project's own preprocessing (SPEC §3) and LA (SPEC §4): every channel
-group averages to its canonical curve except the ones the manifest says were made to fail, which
-fail the way the paper's 7 wrongly corrected channel groups did.
+How the engine does on this data (accuracy against the truth, flagging, LCAC) is
+tests/test_demo_accuracy.py.
 """
 
 from __future__ import annotations
@@ -18,9 +18,9 @@ import pytest
 
 from mocap_studio.cli.main import main
 from mocap_studio.core import demo_data
-from mocap_studio.core.angles import CORRECTION_TOLERANCE, angular_difference, circular_mean
+from mocap_studio.core.angles import angular_difference, circular_mean
 from mocap_studio.core.bvh import read_bvh
-from mocap_studio.core.dataset import load_group, scan_dataset
+from mocap_studio.core.dataset import scan_dataset
 from mocap_studio.core.demo_data import (
     DEMO_VERSION,
     GENERATOR,
@@ -32,19 +32,10 @@ from mocap_studio.core.demo_data import (
 )
 from mocap_studio.core.errors import MocapInputError
 from mocap_studio.core.kinematics import forward_kinematics
-from mocap_studio.core.la import fit_local_level
-from mocap_studio.core.preprocessing import preprocess_channel, resample_motion
+from support import naive
+from support.demo import manifest_of, rmsd
 
 FEW_DEGREES = 5.0  # "within a few degrees" of the truth
-FAR_OFF = 20.0  # a failed channel group's LA is at least this far from the truth (RMSD, eq. 6)
-
-
-def manifest_of(root: Path) -> dict:
-    return json.loads((root / MANIFEST_NAME).read_text(encoding="utf-8"))
-
-
-def rmsd(template: np.ndarray, truth: np.ndarray) -> float:
-    return float(np.sqrt(np.mean(angular_difference(template, truth) ** 2)))
 
 
 def all_files(root: Path) -> dict[str, bytes]:
@@ -61,18 +52,13 @@ def demo_any(request, demo_dataset, demo_seed1) -> Path:
     return demo_dataset if request.param == "seed0" else demo_seed1
 
 
-def group_channels(root: Path):
-    """Per technique group: (manifest entry, {channel: ChannelStages}) on the common L-frame axis."""
-    manifest = manifest_of(root)
-    for entry in manifest["groups"]:
-        group = load_group(root / entry["path"], root)
-        assert not group.errors and not group.warnings
-        skeleton = group.recordings[0].skeleton
-        resampled = np.stack([resample_motion(r.motion, entry["frames"]) for r in group.recordings])
-        stages = {
-            channel: preprocess_channel(resampled[:, :, skeleton.channel_index(channel)]) for channel in entry["truth"]
-        }
-        yield entry, stages
+def raw_channel(root: Path, entry: dict, channel: str) -> np.ndarray:
+    """(K, L) values of one channel as the files hold them, on the group's common L-frame axis."""
+    rows = []
+    for info in entry["recordings"]:
+        recording = read_bvh(root / entry["path"] / info["file"])
+        rows.append(naive.resample(list(recording.channel(channel)), entry["frames"]))
+    return np.array(rows)
 
 
 # --- determinism and layout -------------------------------------------------------------------
@@ -165,44 +151,27 @@ def test_time_warp_is_smooth_monotone_and_fixes_the_ends():
 # --- the angle-correction behaviour the manifest promises -------------------------------------
 
 
-def test_hips_yaw_crosses_180_and_correction_repairs_it(demo_any):
-    crossing = [(entry, stages) for entry, stages in group_channels(demo_any) if "Hips.Rz" in entry["channels_crossing_180"]]
-    assert crossing, "no group whose Hips.Rz crosses ±180"
-    for entry, stages in crossing:
-        hips = stages["Hips.Rz"]
-        wraps = np.abs(np.diff(hips.raw, axis=1)).max(axis=1)
-        assert np.all(wraps > 300), "every repetition's file jumps across ±180"
-        assert np.abs(np.diff(hips.rescaled, axis=1)).max() < CORRECTION_TOLERANCE
-        truth = np.array(entry["truth"]["Hips.Rz"])
-        assert rmsd(hips.rescaled.mean(axis=0), truth) < FEW_DEGREES
-        assert rmsd(fit_local_level(hips.rescaled.T).mean, truth) < FEW_DEGREES
-
-
-def test_injected_failures_fail_and_every_other_channel_group_passes(demo_any):
+def test_hips_yaw_crosses_180_in_the_truth_and_wraps_in_the_files(demo_any):
     manifest = manifest_of(demo_any)
-    failures = {(f["group"], f["channel"]): f for f in manifest["correction_failures"]}
-    assert len(failures) >= 2
-    passed = failed = 0
-    for entry, stages in group_channels(demo_any):
-        for channel, stage in stages.items():
-            truth = np.array(entry["truth"][channel])
-            la = fit_local_level(stage.rescaled.T).mean
-            plain = stage.rescaled.mean(axis=0)
-            where = f"{entry['path']} {channel}"
-            if (entry["path"], channel) in failures:
-                assert rmsd(la, truth) > FAR_OFF, where
-                assert rmsd(plain, truth) > FAR_OFF, where
-                # LCAC's input: the circular mean of sin/cos of the raw angles finds the majority branch
-                assert rmsd(circular_mean(stage.raw, axis=0), truth) < FEW_DEGREES, where
-                failed += 1
-            else:
-                assert rmsd(la, truth) < FEW_DEGREES, where
-                assert rmsd(plain, truth) < FEW_DEGREES, where
-                assert np.abs(np.diff(stage.rescaled, axis=1)).max() <= CORRECTION_TOLERANCE, where
-                assert np.abs(stage.rescaled - np.median(stage.rescaled, axis=0)).max() <= 180.0, where
-                passed += 1
-    assert failed == len(failures)
-    assert passed >= 5 * 57
+    crossing = [entry for entry in manifest["groups"] if "Hips.Rz" in entry["channels_crossing_180"]]
+    assert crossing, "no group whose Hips.Rz crosses ±180"
+    for entry in crossing:
+        truth = np.array(entry["truth"]["Hips.Rz"])
+        assert truth.min() < 180.0 < truth.max() and np.abs(np.diff(truth)).max() < 30  # continuous
+        raw = raw_channel(demo_any, entry, "Hips.Rz")
+        assert np.all((raw >= -180.0) & (raw < 180.0))
+        assert np.all(np.abs(np.diff(raw, axis=1)).max(axis=1) > 300), "every repetition's file jumps across ±180"
+
+
+def test_injected_failures_are_a_minority_branch(demo_any):
+    """Where a gimbal flip was injected, the recordings still agree on the rotation: the circular
+    mean of the raw angles (LCAC's sin/cos view) lies on the truth."""
+    manifest = manifest_of(demo_any)
+    assert len(manifest["correction_failures"]) >= 2
+    for failure in manifest["correction_failures"]:
+        entry = next(g for g in manifest["groups"] if g["path"] == failure["group"])
+        raw = raw_channel(demo_any, entry, failure["channel"])
+        assert rmsd(circular_mean(raw, axis=0), entry["truth"][failure["channel"]]) < FEW_DEGREES
 
 
 def test_failures_are_a_minority_never_the_reference(demo_any):
@@ -245,27 +214,6 @@ def test_gimbal_flip_keeps_the_pose_and_is_undone_by_the_other_branch(demo_any):
                     assert written > 150 and restored < 30
             checked += 1
     assert checked >= 3
-
-
-def test_engine_flags_exactly_the_injected_failures_and_lcac_repairs_them(demo_dataset):
-    from mocap_studio.core.edits import LcacEdit, apply_edit
-    from mocap_studio.core.engine import average_group
-
-    manifest = manifest_of(demo_dataset)
-    injected = {(f["group"], f["channel"]) for f in manifest["correction_failures"]}
-    truths = {g["path"]: g["truth"] for g in manifest["groups"]}
-    flagged = set()
-    for group in scan_dataset(demo_dataset).groups:
-        result = average_group(group)
-        flagged |= {(group.path, flag.channel) for flag in result.flags}
-        for path, channel in sorted(injected):
-            if path != group.path:
-                continue
-            truth = np.array(truths[path][channel])
-            assert rmsd(result.curves["la"][channel], truth) > FAR_OFF
-            apply_edit(result, LcacEdit.on(result, channel))
-            assert rmsd(result.curves["la"][channel], truth) < FEW_DEGREES, (path, channel)
-    assert flagged == injected
 
 
 # --- the technique looks like itself in 3D ------------------------------------------------------
