@@ -98,6 +98,13 @@ def test_correct_accumulates_several_turns_and_keeps_the_input():
     assert correct(np.array([42.0])).tolist() == [42.0]
 
 
+def test_plain_lists_of_integers_are_angles_too():
+    np.testing.assert_array_equal(correct([170, -170, -10]), [170.0, 190.0, 350.0])
+    np.testing.assert_array_equal(rescale([[0, 0], [350, -320]]), [[0.0, 0.0], [-10.0, 40.0]])
+    np.testing.assert_array_equal(wrap([180, -181]), [-180.0, 179.0])
+    np.testing.assert_array_equal(angular_difference([350], [10]), [20.0])
+
+
 def test_correct_unwraps_real_crossings():
     for group, channel, _ in (SHORIN_CROSSING, BANDAI_CROSSING):
         (raw,) = group_channels(group, [channel])

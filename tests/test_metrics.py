@@ -165,6 +165,23 @@ def test_table1_has_every_metric():
     assert out["dtwn_na"]["median"] == 0.5 and out["rmsd_na"] is None and out["dtwn_la"] is None
 
 
+def test_format_table1_lines_up_its_columns():
+    ours = table1({"rmsd_la": [1.0, 2.0, 4.5], "dtwn_la": [10.25, 0.125]})
+    la, dtwn = naive.table1_statistics([1.0, 2.0, 4.5]), naive.table1_statistics([10.25, 0.125])
+    rows = [["", "RMSD LA", "RMSD NA", "DTWN LA", "DTWN NA"]]
+    for stat, label in (("max", "max"), ("min", "min"), ("mean", "mean ± SD"), ("median", "median")):
+        cell = (lambda s: f"{s['mean']:.2f} ± {s['sd']:.2f}") if stat == "mean" else (lambda s, k=stat: f"{s[k]:.2f}")
+        rows.append([label, cell(la), "—", cell(dtwn), "—"])
+    widths = [max(len(r[j]) for r in rows) for j in range(5)]
+    lines = format_table1(ours, with_paper=False).splitlines()
+    assert lines[1] == "  ".join("-" * w for w in widths)
+    starts = [sum(widths[:j]) + 2 * j for j in range(5)]
+    for line, row in zip([lines[0], *lines[2:]], rows):
+        assert len(line) == len(lines[1])
+        for start, width, text in zip(starts, widths, row):
+            assert line[start : start + width] == text.ljust(width)
+
+
 def test_format_table1_prints_ours_beside_the_papers():
     ours = table1({"rmsd_la": [1.0, 2.0, 4.5], "rmsd_na": [2.0, 2.0], "dtwn_la": [0.125]})
     text = format_table1(ours)

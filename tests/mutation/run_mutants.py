@@ -1,0 +1,255 @@
+"""Mutation run over mocap_studio/core and mocap_studio/kernels: which single changes to the code
+do the tests catch? Not part of the test suite and not run in CI (see README.md here).
+
+    nice -n 15 python tests/mutation/run_mutants.py --work /tmp/mutation-run
+
+The run works on a copy of the repository in ``--work`` (never on your checkout): one mutant at a
+time is written into the copy, the module's fast tests run (stopping at the first failure), and
+the original file goes back, also on Ctrl-C or a crash. Results are appended to
+``WORK/results.jsonl`` as they come, so a second call with the same ``--work`` resumes. The
+report (``WORK/report.md``) classifies survivors with ``triage.json`` beside this file.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import random
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from operators import Mutant, mutants_of  # noqa: E402
+from report import write_report  # noqa: E402
+
+REPO = Path(__file__).resolve().parents[2]
+TRIAGE = Path(__file__).resolve().parent / "triage.json"
+
+# module → the fast tests that exercise it, the module's own mirror first (-x stops at the first failure)
+TESTS = {
+    "core/angles.py": ["test_angles", "test_preprocessing", "test_metrics", "test_flagging", "test_lcac", "test_engine", "test_demo_accuracy"],
+    "core/preprocessing.py": ["test_preprocessing", "test_engine", "test_demo_accuracy"],
+    "core/lcac.py": ["test_lcac", "test_engine", "test_demo_accuracy"],
+    "core/flagging.py": ["test_flagging", "test_engine", "test_demo_accuracy"],
+    "core/metrics.py": ["test_metrics", "test_engine", "test_cli_average"],
+    "core/na.py": ["test_na", "test_dba", "test_engine"],
+    "core/la.py": ["test_la", "test_lcac", "test_kalman", "test_engine"],
+    "core/engine.py": ["test_engine", "test_demo_accuracy", "test_workspace", "test_session", "test_cli_average"],
+    "core/results.py": ["test_engine", "test_session", "test_workspace", "test_cli_average"],
+    "core/channels.py": ["test_engine", "test_cli_average", "test_workspace"],
+    "core/report.py": ["test_cli_average"],
+    "core/figures.py": ["test_cli_average"],
+    "core/bvh.py": ["test_bvh", "test_dataset", "test_csvio"],
+    "core/csvio.py": ["test_csvio"],
+    "core/dataset.py": ["test_dataset", "test_bvh", "test_cli_average"],
+    "core/demo_data.py": ["test_demo_generator", "test_demo_accuracy"],
+    "core/kinematics.py": ["test_kinematics", "test_features"],
+    "core/skeleton.py": ["test_bvh", "test_kinematics", "test_dataset"],
+    "core/recording.py": ["test_bvh", "test_csvio"],
+    "core/atomic.py": ["test_session", "test_csvio", "test_bvh", "test_demo_generator"],
+    "core/errors.py": ["test_bvh", "test_dataset"],
+    "kernels/dtw.py": ["test_dtw", "test_dba", "test_metrics", "test_lcac", "test_na"],
+    "kernels/dba.py": ["test_dba", "test_na"],
+    "kernels/kalman.py": ["test_kalman", "test_la", "test_lcac"],
+    "kernels/parallel.py": ["test_parallel", "test_dba", "test_metrics", "test_engine"],
+}
+# the run is niced, so the caller of this test is already below the workers' priority
+DESELECT = ["tests/test_parallel.py::test_workers_in_background_run_at_a_lower_priority_than_the_caller"]
+# SPEC algorithms (issue 10, item 9): every mutant runs; elsewhere a seeded sample
+FULL = {"core/angles.py", "core/preprocessing.py", "core/lcac.py", "core/flagging.py", "core/metrics.py", "core/na.py"}
+# numba caches a kernel with the kernels it calls compiled in: a mutant of dtw.py also stales dba's
+NUMBA_DEPENDENTS = {"kernels/dtw.py": ("dtw", "dba"), "kernels/dba.py": ("dba",), "kernels/kalman.py": ("kalman",)}
+COPIED = ("mocap_studio", "tests", "pyproject.toml", "README.md")
+
+
+def sync_tree(tree: Path) -> None:
+    """Make the copy's sources equal the checkout's (changed files only, times kept, so the
+    copy's bytecode and numba caches stay valid); a file left mutated by a killed run goes back."""
+    tree.mkdir(parents=True, exist_ok=True)
+    shared = REPO.parent / "shared"
+    link = tree.parent / "shared"
+    if shared.exists() and not link.exists():
+        link.symlink_to(shared.resolve())  # the tests read ../shared/data
+    for name in COPIED:
+        source = REPO / name
+        files = [source] if source.is_file() else [p for p in source.rglob("*") if p.is_file() and "__pycache__" not in p.parts]
+        for path in files:
+            target = tree / path.relative_to(REPO)
+            if not target.exists() or target.read_bytes() != path.read_bytes():
+                target.parent.mkdir(parents=True, exist_ok=True)
+                shutil.copy2(path, target)
+
+
+def pytest_command(module: str) -> list[str]:
+    files = [f"tests/{name}.py" for name in TESTS[module]]
+    deselect = [a for d in DESELECT for a in ("--deselect", d)]
+    return [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *deselect, *files]
+
+
+def run_tests(tree: Path, module: str, timeout: float, write_bytecode: bool = False) -> tuple[str, float, str]:
+    """('passed' | 'failed' | 'timeout', seconds, first failing test or the output's tail)."""
+    env = dict(os.environ, PYTHONPATH=str(tree))
+    if not write_bytecode:
+        env["PYTHONDONTWRITEBYTECODE"] = "1"
+    started = time.perf_counter()
+    process = subprocess.Popen(pytest_command(module), cwd=tree, env=env, stdout=subprocess.PIPE,
+                               stderr=subprocess.STDOUT, start_new_session=True)
+    try:
+        output, _ = process.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        os.killpg(process.pid, signal.SIGKILL)
+        process.communicate()
+        return "timeout", time.perf_counter() - started, ""
+    except BaseException:
+        os.killpg(process.pid, signal.SIGKILL)
+        process.communicate()
+        raise
+    text = output.decode(errors="replace")
+    failures = [line for line in text.splitlines() if line.startswith(("FAILED ", "ERROR "))]
+    detail = failures[0] if failures else text.strip().splitlines()[-1] if text.strip() else ""
+    return ("passed" if process.returncode == 0 else "failed"), time.perf_counter() - started, detail
+
+
+class NumbaCaches:
+    """The copy's kernel caches as compiled from the unmutated sources, put back after each
+    kernel mutant (whose own compilation must not be reused, nor stale caches of its callers)."""
+
+    def __init__(self, tree: Path, work: Path):
+        self.live = tree / "mocap_studio" / "kernels" / "__pycache__"
+        self.pristine = work / "numba-pristine"
+
+    def snapshot(self) -> None:
+        shutil.rmtree(self.pristine, ignore_errors=True)
+        self.pristine.mkdir(parents=True)
+        for path in self.live.glob("*.nb[ic]"):
+            shutil.copy2(path, self.pristine / path.name)
+
+    def drop(self, prefixes) -> None:
+        for prefix in prefixes:
+            for path in self.live.glob(f"{prefix}.*.nb[ic]"):
+                path.unlink()
+
+    def restore(self, prefixes) -> None:
+        self.drop(prefixes)
+        for prefix in prefixes:
+            for path in self.pristine.glob(f"{prefix}.*.nb[ic]"):
+                shutil.copy2(path, self.live / path.name)
+
+
+def run_mutant(tree: Path, mutant: Mutant, caches: NumbaCaches, timeout: float) -> dict:
+    path = tree / "mocap_studio" / mutant.module
+    original = path.read_bytes()
+    stat = path.stat()
+    dependents = NUMBA_DEPENDENTS.get(mutant.module, ())
+    try:
+        path.write_bytes(mutant.apply(original))
+        # a different time, so no bytecode or numba cache of the original passes for the mutant
+        os.utime(path, ns=(stat.st_atime_ns, stat.st_mtime_ns + 100_000_000_000))
+        caches.drop(dependents)
+        outcome, seconds, detail = run_tests(tree, mutant.module, timeout)
+    finally:
+        path.write_bytes(original)
+        os.utime(path, ns=(stat.st_atime_ns, stat.st_mtime_ns))
+        caches.restore(dependents)
+    status = {"passed": "survived", "failed": "killed", "timeout": "timeout"}[outcome]
+    return {"id": mutant.id, "module": mutant.module, "status": status, "seconds": round(seconds, 1),
+            "mutant": mutant.describe(), "detail": detail}
+
+
+def chosen_mutants(modules, sample: int, kernel_sample: int, seed: int) -> tuple[dict[str, list[Mutant]], dict[str, int]]:
+    """Per module: the mutants to run (all of a SPEC algorithm's, else a seeded sample) and how
+    many the module has."""
+    chosen, generated = {}, {}
+    for module in modules:
+        every = mutants_of(module, (REPO / "mocap_studio" / module).read_bytes())
+        size = len(every) if module in FULL else kernel_sample if module.startswith("kernels/") else sample
+        picked = every if size >= len(every) else random.Random(f"{seed}:{module}").sample(every, size)
+        chosen[module] = sorted(picked, key=lambda m: m.start)
+        generated[module] = len(every)
+    return chosen, generated
+
+
+def baseline(tree: Path, modules, work: Path) -> dict[str, float]:
+    """Each module's tests on the unmutated copy: they must pass, and their time sets the timeout."""
+    seconds_file = work / "baseline.json"
+    known = json.loads(seconds_file.read_text()) if seconds_file.exists() else {}
+    for module in modules:
+        if module in known:
+            continue
+        outcome, seconds, detail = run_tests(tree, module, timeout=3600, write_bytecode=True)
+        if outcome != "passed":
+            raise SystemExit(f"the tests of {module} fail without any mutant ({detail}); fix that first")
+        known[module] = round(seconds, 1)
+        seconds_file.write_text(json.dumps(known, indent=1))
+        print(f"baseline {module}: {seconds:.0f} s", flush=True)
+    return known
+
+
+def parse_arguments(argv):
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--work", type=Path, default=Path("/tmp/mocap-mutation"), help="copy, results and report go here")
+    parser.add_argument("--modules", nargs="*", default=sorted(TESTS), help="paths inside mocap_studio/")
+    parser.add_argument("--sample", type=int, default=30, help="mutants per module outside the SPEC algorithms")
+    parser.add_argument("--kernel-sample", type=int, default=30, help="mutants per numba kernel module (10–60 s each)")
+    parser.add_argument("--seed", type=int, default=10)
+    parser.add_argument("--budget-minutes", type=float, default=None, help="stop (resumably) after this long")
+    parser.add_argument("--rerun-survivors", action="store_true", help="run the survivors again (after new tests)")
+    parser.add_argument("--list", action="store_true", help="print the chosen mutants and stop")
+    parser.add_argument("--report-only", action="store_true", help="rewrite the report from the results so far")
+    return parser.parse_args(argv)
+
+
+def main(argv=None) -> int:
+    args = parse_arguments(argv)
+    chosen, generated = chosen_mutants(args.modules, args.sample, args.kernel_sample, args.seed)
+    if args.list:
+        for mutants in chosen.values():
+            print("\n".join(f"{m.id}  {m.describe()}" for m in mutants))
+        return 0
+    work, tree = args.work, args.work / "tree"
+    results_file = work / "results.jsonl"
+    if not args.report_only:
+        work.mkdir(parents=True, exist_ok=True)
+        sync_tree(tree)
+        run_all(tree, work, chosen, results_file, args.budget_minutes, args.rerun_survivors)
+    results = [json.loads(line) for line in results_file.read_text().splitlines()] if results_file.exists() else []
+    triage = json.loads(TRIAGE.read_text()) if TRIAGE.exists() else {}
+    write_report(work / "report.md", chosen, generated, results, triage, args)
+    print(f"report: {work / 'report.md'}")
+    return 0
+
+
+def run_all(tree: Path, work: Path, chosen, results_file: Path, budget_minutes, rerun_survivors=False) -> None:
+    caches = NumbaCaches(tree, work)
+    times = baseline(tree, list(chosen), work)
+    if caches.pristine.exists():
+        caches.restore({p for prefixes in NUMBA_DEPENDENTS.values() for p in prefixes})  # after a killed run
+    else:
+        caches.snapshot()
+    latest = {}
+    if results_file.exists():
+        latest = {r["id"]: r["status"] for r in map(json.loads, results_file.read_text().splitlines())}
+    done = {i for i, status in latest.items() if not (rerun_survivors and status == "survived")}
+    deadline = time.monotonic() + 60 * budget_minutes if budget_minutes else None
+    pending = [m for mutants in chosen.values() for m in mutants if m.id not in done]
+    print(f"{len(pending)} mutants to run ({len(done)} done before)", flush=True)
+    for number, mutant in enumerate(pending, 1):
+        if deadline is not None and time.monotonic() > deadline:
+            print("budget used up; run again with the same --work to go on")
+            break
+        compile_time = 240 if mutant.module in NUMBA_DEPENDENTS else 0
+        timeout = 3 * times[mutant.module] + 60 + compile_time
+        result = run_mutant(tree, mutant, caches, timeout)
+        with results_file.open("a") as out:
+            out.write(json.dumps(result, ensure_ascii=False) + "\n")
+        print(f"[{number}/{len(pending)}] {result['status']:8} {result['seconds']:6.1f}s {mutant.describe()}", flush=True)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
