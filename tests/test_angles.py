@@ -81,12 +81,13 @@ def test_correct_works_along_the_last_axis_of_a_stack(group):
     np.testing.assert_array_equal(correct(signals), [naive.correct(row) for row in signals])
 
 
-def test_correct_at_the_tolerance_itself_does_nothing():
-    # p > τc and a < −τc are strict: 120 → −120 is no wrap-around, 120.125 → −120.125 is one
-    np.testing.assert_array_equal(correct([120.0, -120.0]), [120.0, -120.0])
-    np.testing.assert_array_equal(correct([120.125, -120.125]), [120.125, 239.875])
-    np.testing.assert_array_equal(correct([-120.125, 120.125]), [-120.125, -239.875])
-    np.testing.assert_array_equal(correct([-120.0, 120.0]), [-120.0, 120.0])
+@pytest.mark.parametrize("p", [-120.125, -120.0, 120.0, 120.125])
+@pytest.mark.parametrize("a", [-120.125, -120.0, 120.0, 120.125])
+def test_correct_at_the_tolerance_itself_does_nothing(p, a):
+    # p > τc and a < −τc are strict on both sides: only 120.125 → −120.125 (and back) wraps
+    expected = {(120.125, -120.125): a + 360.0, (-120.125, 120.125): a - 360.0}.get((p, a), a)
+    np.testing.assert_array_equal(correct([p, a]), [p, expected])
+    np.testing.assert_array_equal(correct([p, a]), naive.correct([p, a]))
 
 
 def test_correct_accumulates_several_turns_and_keeps_the_input():
@@ -130,6 +131,13 @@ def test_rescale_moves_by_one_turn_at_most_and_exactly_beyond_the_tolerance():
     out = rescale(np.array([reference, other]))
     np.testing.assert_array_equal(out[0], reference)
     np.testing.assert_array_equal(out[1], [300.0, -59.875, -300.0, 59.875, 340.0, -340.0])
+
+
+def test_rescale_with_a_zero_tolerance_moves_everything_but_the_reference():
+    signals = np.array([[10.0, -20.0, 30.0], [0.0, 5.0, 400.0], [10.0, -20.0, 30.0]])
+    out = rescale(signals, reference=2, tolerance=0.0)
+    np.testing.assert_array_equal(out, naive.rescale(signals, 2, 0.0))
+    np.testing.assert_array_equal(out, [[10.0, -20.0, 30.0], [360.0, -355.0, 40.0], [10.0, -20.0, 30.0]])
 
 
 def test_rescale_toward_another_reference_and_leaves_the_input():

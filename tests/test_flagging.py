@@ -156,8 +156,10 @@ def test_outlier_floor_keeps_tiny_deviations_quiet():
     assert outlier_flags(CHANNEL, metrics, 3.0, 10.0) == []
     (flag,) = outlier_flags(CHANNEL, metrics, 3.0, 0.5)
     assert flag.recordings == (3,) and flag.kind == "outlier" and flag.method == "la"
-    # strictly more than factor × median: 0.75 = 3 × 0.25 is not an outlier
+    # strictly more than factor × median, and than the floor: 0.75 = 3 × 0.25 and 10 = floor are no outliers
     assert outlier_flags(CHANNEL, {"la": metrics_of([0.25, 0.25, 0.75])}, 3.0, 0.0) == []
+    assert outlier_flags(CHANNEL, {"la": metrics_of([1.0, 1.0, 10.0])}, 3.0, 10.0) == []
+    assert len(outlier_flags(CHANNEL, {"la": metrics_of([1.0, 1.0, 10.125])}, 3.0, 10.0)) == 1
 
 
 def test_outliers_of_both_templates_are_reported_each():

@@ -101,6 +101,14 @@ def test_channel_metrics_are_the_means_over_recordings(pair):
     assert m.dtwn == pytest.approx(sum(dtwn) / len(dtwn), rel=1e-14)
 
 
+def test_metrics_take_plain_lists():
+    template, recordings = [0, 90, 180], [[10, 80, -170], [0, 0, 0, 0]][:1]
+    m = channel_metrics(template, recordings)
+    assert m.rmsd_per_recording.tolist() == [naive.rmsd(template, recordings[0])]
+    assert m.dtwn_per_recording.tolist() == [naive.dtwn(template, recordings[0])]
+    assert dtwn_per_recording([5, 6], [[5, 6, 7]]).tolist() == [naive.dtwn([5, 6], [5, 6, 7])]
+
+
 def test_channel_metrics_many_keeps_the_order():
     rng = np.random.default_rng(4)
     pairs = [(rng.uniform(-180, 180, 12), rng.uniform(-180, 180, (k, 12))) for k in (2, 5, 3, 4, 2)]

@@ -8,6 +8,8 @@ DTW cost of that average, and no worse than either naive run's result.
 
 from __future__ import annotations
 
+import inspect
+
 import numpy as np
 import pytest
 from hypothesis import given
@@ -49,10 +51,23 @@ def check_against_naive(series: np.ndarray, result: NaResult, window=None, max_i
 
 
 @fixed_examples(30)
-@given(st.integers(0, 10_000), st.integers(2, 6), st.integers(2, 20), st.sampled_from([None, None, 4]))
+@given(st.integers(0, 10_000), st.integers(2, 6), st.integers(2, 20), st.sampled_from([None, None, 1, 4]))
 def test_na_average_is_one_of_the_naive_dba_averages(seed, k, length, window):
     series = repetitions(seed, k, length)
     check_against_naive(series, na_average(series, window=window), window)
+
+
+def test_a_window_changes_the_medoid_and_the_average():
+    # four shifted sine bursts: with a Sakoe–Chiba band of 1 the shifts cost more, and another
+    # recording becomes the medoid
+    rng = np.random.default_rng(3)
+    t = np.arange(12)
+    series = np.array([10 * np.sin((t - rng.integers(0, 5)) / 2.0) + rng.normal(0, 0.5, 12) for _ in range(4)])
+    banded, free = na_average(series, window=1), na_average(series)
+    assert (banded.medoid, free.medoid) == (naive_dba.medoid([list(r) for r in series], 1), naive_dba.medoid([list(r) for r in series]))
+    assert banded.medoid != free.medoid
+    check_against_naive(series, banded, window=1)
+    check_against_naive(series, free)
 
 
 def test_no_update_leaves_the_medoid():
@@ -62,6 +77,14 @@ def test_no_update_leaves_the_medoid():
     np.testing.assert_array_equal(result.average, series[medoid])
     assert result.iterations == 0 and result.medoid == medoid
     assert result.cost == pytest.approx(naive_dba.total_cost([list(r) for r in series], list(series[medoid])), rel=1e-12)
+
+
+def test_stopping_rule_defaults_are_the_specs():
+    # SPEC §5: stop when the total cost falls by less than 1e-5 relative, or after 50 iterations
+    for function in (na_average, na_average_many):
+        parameters = inspect.signature(function).parameters
+        assert parameters["max_iter"].default == 50 and parameters["tol"].default == 1e-5
+        assert parameters["window"].default is None
 
 
 def test_iteration_limit_and_tolerance_are_passed_on():
@@ -86,9 +109,21 @@ def test_many_channels_equal_one_at_a_time(shape):
         check_against_naive(series, many)
 
 
+@pytest.mark.parametrize("options", [{"window": 1}, {"max_iter": 1}, {"tol": 0.5}], ids=str)
+def test_many_channels_pass_the_options_on(options):
+    stack = np.array([repetitions(60 + c, 4, 12) for c in range(3)])
+    for series, many in zip(stack, na_average_many(stack, **options)):
+        one = na_average(series, **options)
+        np.testing.assert_array_equal(many.average, one.average)
+        assert (many.cost, many.iterations, many.medoid) == (one.cost, one.iterations, one.medoid)
+        check_against_naive(series, many, **options)
+
+
 def test_shapes_are_checked():
-    with pytest.raises(ValueError, match=r"\(K, L\)"):
-        na_average(np.zeros(5))
+    # one channel at a time: neither a single series nor a multivariate (K, L, d) stack
+    for wrong in (np.zeros(5), np.zeros((3, 4, 2))):
+        with pytest.raises(ValueError, match=r"series must be \(K, L\); got shape"):
+            na_average(wrong)
     with pytest.raises(ValueError, match=r"\(C, K, L\)"):
         na_average_many(np.zeros((3, 5)))
 

@@ -61,6 +61,13 @@ def test_stages_equal_alg2_then_alg3(group, tolerances):
     np.testing.assert_array_equal(stages.rescaled, rescaled)
 
 
+def test_stages_are_float_arrays_whatever_the_input():
+    stages = preprocess_channel([[170, -170, 10], [0, 5, 10]])
+    for stage in (stages.raw, stages.corrected, stages.rescaled):
+        assert isinstance(stage, np.ndarray) and stage.dtype == np.float64 and stage.shape == (2, 3)
+    np.testing.assert_array_equal(stages.rescaled, [[170.0, 190.0, 370.0], [0.0, 5.0, 370.0]])  # 370 − 10 > τr
+
+
 def test_default_tolerances_and_reference_are_the_papers():
     # the defaults are visible: a 130° → −130° wrap (τc = 120) and a 310° gap (τr = 300)
     raw = np.array([[0.0, 0.0, 175.0, -175.0], [-310.0, 20.0, 160.0, -160.0], [5.0, 10.0, 130.0, -130.0]])

@@ -124,6 +124,7 @@ class _Collector(ast.NodeVisitor):
         self.lines = source.decode().splitlines()
         self.offsets = _offsets(source)
         self.scope: list[str] = []
+        self.in_function = 0
         self.found: list[Mutant] = []
         self.seen: dict[tuple, int] = {}
 
@@ -132,16 +133,20 @@ class _Collector(ast.NodeVisitor):
         self.scope.append(node.name)
         for default in node.args.defaults + [d for d in node.args.kw_defaults if d is not None]:
             self.visit(default)
+        self.in_function += 1
         for statement in node.body:
             self.visit(statement)
+        self.in_function -= 1
         self.scope.pop()
 
     visit_AsyncFunctionDef = visit_FunctionDef
 
     def visit_ClassDef(self, node):
         self.scope.append(node.name)
+        outer, self.in_function = self.in_function, 0  # a class body declares; its methods run
         for statement in node.body:
             self.visit(statement)
+        self.in_function = outer
         self.scope.pop()
 
     def visit_JoinedStr(self, node):  # f-strings: messages
@@ -176,7 +181,7 @@ class _Collector(ast.NodeVisitor):
 
     # -- recording
     def _statement(self, node):
-        if self.scope and isinstance(node, DELETABLE) and not self._is_elif(node):
+        if self.in_function and isinstance(node, DELETABLE) and not self._is_elif(node):
             self._add(node, "delete", "pass")
 
     def _is_elif(self, node) -> bool:

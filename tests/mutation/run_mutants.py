@@ -205,7 +205,12 @@ def parse_arguments(argv):
     return parser.parse_args(argv)
 
 
+def _interrupt(signum, frame):
+    raise KeyboardInterrupt  # so that `kill PID` also puts the mutated file back
+
+
 def main(argv=None) -> int:
+    signal.signal(signal.SIGTERM, _interrupt)
     args = parse_arguments(argv)
     chosen, generated = chosen_mutants(args.modules, args.sample, args.kernel_sample, args.seed)
     if args.list:
