@@ -33,6 +33,14 @@ def repetitions(seed: int, k: int, length: int) -> np.ndarray:
     return np.array(rows)
 
 
+def bursts(seed: int, k: int, length: int, noise: float, shift: int) -> np.ndarray:
+    """K noisy sine bursts, each delayed by fewer than ``shift`` samples: here a band, or a few
+    more DBA updates, change the result."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(length)
+    return np.array([10 * np.sin((t - rng.integers(0, shift)) / 2.0) + rng.normal(0, noise, length) for _ in range(k)])
+
+
 def check_against_naive(series: np.ndarray, result: NaResult, window=None, max_iter=50, tol=1e-5):
     rows = [list(r) for r in series]
     medoid = naive_dba.medoid(rows, window)
@@ -60,9 +68,7 @@ def test_na_average_is_one_of_the_naive_dba_averages(seed, k, length, window):
 def test_a_window_changes_the_medoid_and_the_average():
     # four shifted sine bursts: with a Sakoe–Chiba band of 1 the shifts cost more, and another
     # recording becomes the medoid
-    rng = np.random.default_rng(3)
-    t = np.arange(12)
-    series = np.array([10 * np.sin((t - rng.integers(0, 5)) / 2.0) + rng.normal(0, 0.5, 12) for _ in range(4)])
+    series = bursts(3, 4, 12, noise=0.5, shift=5)
     banded, free = na_average(series, window=1), na_average(series)
     assert (banded.medoid, free.medoid) == (naive_dba.medoid([list(r) for r in series], 1), naive_dba.medoid([list(r) for r in series]))
     assert banded.medoid != free.medoid
@@ -109,10 +115,13 @@ def test_many_channels_equal_one_at_a_time(shape):
         check_against_naive(series, many)
 
 
-@pytest.mark.parametrize("options", [{"window": 1}, {"max_iter": 1}, {"tol": 0.5}], ids=str)
+@pytest.mark.parametrize("options", [{"window": 1}, {"max_iter": 1}, {"tol": 0.05}], ids=str)
 def test_many_channels_pass_the_options_on(options):
-    stack = np.array([repetitions(60 + c, 4, 12) for c in range(3)])
-    for series, many in zip(stack, na_average_many(stack, **options)):
+    stack = np.array([bursts(seed, 5, 16, noise=1.0, shift=6) for seed in (1, 3, 6)])
+    plain = na_average_many(stack)
+    results = na_average_many(stack, **options)
+    assert any(not np.array_equal(a.average, b.average) for a, b in zip(results, plain)), "the option must matter here"
+    for series, many in zip(stack, results):
         one = na_average(series, **options)
         np.testing.assert_array_equal(many.average, one.average)
         assert (many.cost, many.iterations, many.medoid) == (one.cost, one.iterations, one.medoid)
