@@ -10,11 +10,14 @@ from pathlib import Path
 KILLED = ("killed", "timeout")
 
 
-def _commit(repo: Path) -> str:
+def source_description(repo: Path) -> str:
+    """The commit the copy was made from, and whether the checkout had uncommitted changes."""
     try:
-        return subprocess.run(["git", "-C", str(repo), "log", "-1", "--format=%h %s"], capture_output=True, text=True).stdout.strip()
+        head = subprocess.run(["git", "-C", str(repo), "log", "-1", "--format=%h %s"], capture_output=True, text=True).stdout.strip()
+        dirty = subprocess.run(["git", "-C", str(repo), "status", "--porcelain"], capture_output=True, text=True).stdout.strip()
     except OSError:
         return "?"
+    return head + (" (with uncommitted changes)" if dirty else "")
 
 
 def tally(results, triage) -> Counter:
@@ -44,6 +47,8 @@ def _module_table(chosen, generated, by_module, triage) -> list[str]:
 
 
 def write_report(path: Path, chosen, generated, results, triage, args) -> None:
+    source_file = path.parent / "source.txt"
+    source = source_file.read_text().strip() if source_file.exists() else "?"
     latest = {r["id"]: r for r in results}  # a rerun's line replaces an older one
     wanted = {m.id for mutants in chosen.values() for m in mutants}
     results = [r for r in latest.values() if r["id"] in wanted]
@@ -51,11 +56,12 @@ def write_report(path: Path, chosen, generated, results, triage, args) -> None:
     for r in results:
         by_module.setdefault(r["module"], []).append(r)
     total = tally(results, triage)
+    kernels = f"{args.kernel_sample} per kernel module" if args.kernel_total is None else f"{args.kernel_total} over the kernel modules"
     lines = [
         "# Mutation run",
         "",
-        f"Code: `{_commit(Path(__file__).resolve().parents[2])}`; seed {args.seed}; every mutant of the SPEC algorithm "
-        f"modules, a sample of {args.sample} per other core module and {args.kernel_sample} per kernel module.",
+        f"Code: `{source}`; seed {args.seed}; every mutant of the SPEC algorithm "
+        f"modules, a sample of {args.sample} per other core module and {kernels}.",
         "",
         f"**{total['run']} run of {sum(len(m) for m in chosen.values())} chosen ({sum(generated.values())} generated); "
         f"killed {total['killed']} + {total['timeout']} by timeout; survived {total['survived']} "

@@ -26,7 +26,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from operators import Mutant, mutants_of  # noqa: E402
-from report import write_report  # noqa: E402
+from report import source_description, write_report  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[2]
 TRIAGE = Path(__file__).resolve().parent / "triage.json"
@@ -118,35 +118,49 @@ def run_tests(tree: Path, module: str, timeout: float, write_bytecode: bool = Fa
 
 class NumbaCaches:
     """The copy's kernel caches as compiled from the unmutated sources, put back after each
-    kernel mutant (whose own compilation must not be reused, nor stale caches of its callers)."""
+    kernel mutant (whose own compilation must not be reused, nor stale caches of its callers).
+
+    Where the package drops its whole cache when any kernel source changes (``kernels/cache.py``
+    and its stamp file), a kernel mutant recompiles everything and the whole folder comes back
+    after it; otherwise only the mutated module's caches and its dependents' are dropped."""
 
     def __init__(self, tree: Path, work: Path):
         self.live = tree / "mocap_studio" / "kernels" / "__pycache__"
         self.pristine = work / "numba-pristine"
+        self.whole = (tree / "mocap_studio" / "kernels" / "cache.py").exists()
+
+    def _files(self, folder: Path, prefixes=None):
+        if prefixes is None:
+            return [p for p in folder.glob("*") if p.suffix in (".nbi", ".nbc", ".sha256")]
+        return [p for prefix in prefixes for p in folder.glob(f"{prefix}.*.nb[ic]")]
 
     def snapshot(self) -> None:
         shutil.rmtree(self.pristine, ignore_errors=True)
         self.pristine.mkdir(parents=True)
-        for path in self.live.glob("*.nb[ic]"):
+        for path in self._files(self.live):
             shutil.copy2(path, self.pristine / path.name)
 
+    def dependents(self, module: str):
+        """None: every cache file; else the module-name prefixes of the cache files to drop."""
+        if not module.startswith("kernels/") or module == "kernels/parallel.py":
+            return ()
+        return None if self.whole else NUMBA_DEPENDENTS.get(module, ())
+
     def drop(self, prefixes) -> None:
-        for prefix in prefixes:
-            for path in self.live.glob(f"{prefix}.*.nb[ic]"):
-                path.unlink()
+        for path in self._files(self.live, prefixes):
+            path.unlink()
 
     def restore(self, prefixes) -> None:
         self.drop(prefixes)
-        for prefix in prefixes:
-            for path in self.pristine.glob(f"{prefix}.*.nb[ic]"):
-                shutil.copy2(path, self.live / path.name)
+        for path in self._files(self.pristine, prefixes):
+            shutil.copy2(path, self.live / path.name)
 
 
 def run_mutant(tree: Path, mutant: Mutant, caches: NumbaCaches, timeout: float) -> dict:
     path = tree / "mocap_studio" / mutant.module
     original = path.read_bytes()
     stat = path.stat()
-    dependents = NUMBA_DEPENDENTS.get(mutant.module, ())
+    dependents = caches.dependents(mutant.module)
     try:
         path.write_bytes(mutant.apply(original))
         # a different time, so no bytecode or numba cache of the original passes for the mutant
@@ -162,17 +176,24 @@ def run_mutant(tree: Path, mutant: Mutant, caches: NumbaCaches, timeout: float) 
             "mutant": mutant.describe(), "detail": detail}
 
 
-def chosen_mutants(modules, sample: int, kernel_sample: int, seed: int) -> tuple[dict[str, list[Mutant]], dict[str, int]]:
-    """Per module: the mutants to run (all of a SPEC algorithm's, else a seeded sample) and how
-    many the module has."""
-    chosen, generated = {}, {}
-    for module in modules:
-        every = mutants_of(module, (REPO / "mocap_studio" / module).read_bytes())
-        size = len(every) if module in FULL else kernel_sample if module.startswith("kernels/") else sample
-        picked = every if size >= len(every) else random.Random(f"{seed}:{module}").sample(every, size)
+def chosen_mutants(modules, sample: int, kernel_sample: int, seed: int, kernel_total=None):
+    """Per module: the mutants to run, and how many the module has. Every mutant of a SPEC
+    algorithm; ``sample`` from each other core module; ``kernel_sample`` from each kernel module,
+    or ``kernel_total`` over all of them shared in proportion to their mutants (at least 3
+    each), since each costs a compile."""
+    every = {m: mutants_of(m, (REPO / "mocap_studio" / m).read_bytes()) for m in modules}
+    kernel_count = sum(len(v) for m, v in every.items() if m.startswith("kernels/")) or 1
+    chosen = {}
+    for module, mutants in every.items():
+        if module in FULL:
+            size = len(mutants)
+        elif module.startswith("kernels/"):
+            size = kernel_sample if kernel_total is None else max(3, round(kernel_total * len(mutants) / kernel_count))
+        else:
+            size = sample
+        picked = mutants if size >= len(mutants) else random.Random(f"{seed}:{module}").sample(mutants, size)
         chosen[module] = sorted(picked, key=lambda m: m.start)
-        generated[module] = len(every)
-    return chosen, generated
+    return chosen, {m: len(v) for m, v in every.items()}
 
 
 def baseline(tree: Path, modules, work: Path) -> dict[str, float]:
@@ -196,10 +217,11 @@ def parse_arguments(argv):
     parser.add_argument("--work", type=Path, default=Path("/tmp/mocap-mutation"), help="copy, results and report go here")
     parser.add_argument("--modules", nargs="*", default=sorted(TESTS), help="paths inside mocap_studio/")
     parser.add_argument("--sample", type=int, default=30, help="mutants per module outside the SPEC algorithms")
-    parser.add_argument("--kernel-sample", type=int, default=30, help="mutants per numba kernel module (10–60 s each)")
+    parser.add_argument("--kernel-sample", type=int, default=30, help="mutants per numba kernel module (20–90 s each)")
+    parser.add_argument("--kernel-total", type=int, default=None, help="instead: mutants over all kernel modules together")
     parser.add_argument("--seed", type=int, default=10)
     parser.add_argument("--budget-minutes", type=float, default=None, help="stop (resumably) after this long")
-    parser.add_argument("--rerun-survivors", action="store_true", help="run the survivors again (after new tests)")
+    parser.add_argument("--rerun-survivors", action="store_true", help="run the survivors not triaged as equivalent again (after new tests)")
     parser.add_argument("--list", action="store_true", help="print the chosen mutants and stop")
     parser.add_argument("--report-only", action="store_true", help="rewrite the report from the results so far")
     return parser.parse_args(argv)
@@ -212,7 +234,7 @@ def _interrupt(signum, frame):
 def main(argv=None) -> int:
     signal.signal(signal.SIGTERM, _interrupt)
     args = parse_arguments(argv)
-    chosen, generated = chosen_mutants(args.modules, args.sample, args.kernel_sample, args.seed)
+    chosen, generated = chosen_mutants(args.modules, args.sample, args.kernel_sample, args.seed, args.kernel_total)
     if args.list:
         for mutants in chosen.values():
             print("\n".join(f"{m.id}  {m.describe()}" for m in mutants))
@@ -222,6 +244,7 @@ def main(argv=None) -> int:
     if not args.report_only:
         work.mkdir(parents=True, exist_ok=True)
         sync_tree(tree)
+        (work / "source.txt").write_text(source_description(REPO) + "\n")
         run_all(tree, work, chosen, results_file, args.budget_minutes, args.rerun_survivors)
     results = [json.loads(line) for line in results_file.read_text().splitlines()] if results_file.exists() else []
     triage = json.loads(TRIAGE.read_text()) if TRIAGE.exists() else {}
@@ -234,13 +257,14 @@ def run_all(tree: Path, work: Path, chosen, results_file: Path, budget_minutes, 
     caches = NumbaCaches(tree, work)
     times = baseline(tree, list(chosen), work)
     if caches.pristine.exists():
-        caches.restore({p for prefixes in NUMBA_DEPENDENTS.values() for p in prefixes})  # after a killed run
+        caches.restore(None)  # after a killed run
     else:
         caches.snapshot()
     latest = {}
     if results_file.exists():
         latest = {r["id"]: r["status"] for r in map(json.loads, results_file.read_text().splitlines())}
-    done = {i for i, status in latest.items() if not (rerun_survivors and status == "survived")}
+    equivalent = {i for i, v in (json.loads(TRIAGE.read_text()) if TRIAGE.exists() else {}).items() if v["class"] == "equivalent"}
+    done = {i for i, status in latest.items() if not (rerun_survivors and status == "survived" and i not in equivalent)}
     deadline = time.monotonic() + 60 * budget_minutes if budget_minutes else None
     pending = [m for mutants in chosen.values() for m in mutants if m.id not in done]
     print(f"{len(pending)} mutants to run ({len(done)} done before)", flush=True)
@@ -248,7 +272,7 @@ def run_all(tree: Path, work: Path, chosen, results_file: Path, budget_minutes, 
         if deadline is not None and time.monotonic() > deadline:
             print("budget used up; run again with the same --work to go on")
             break
-        compile_time = 240 if mutant.module in NUMBA_DEPENDENTS else 0
+        compile_time = 0 if caches.dependents(mutant.module) == () else 300
         timeout = 3 * times[mutant.module] + 60 + compile_time
         result = run_mutant(tree, mutant, caches, timeout)
         with results_file.open("a") as out:
