@@ -22,16 +22,19 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from xml.etree import ElementTree
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+from module_tests import import_graph, tests_for  # noqa: E402
 from operators import Mutant, mutants_of  # noqa: E402
 from report import source_description, write_report  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[2]
 TRIAGE = Path(__file__).resolve().parent / "triage.json"
 
-# module → the fast tests that exercise it, the module's own mirror first (-x stops at the first failure)
+# module → the fast tests that exercise it, the module's own mirror first (-x stops at the first
+# failure); a module not named here gets its tests from the import graph (module_tests.py)
 TESTS = {
     "core/angles.py": ["test_angles", "test_preprocessing", "test_metrics", "test_flagging", "test_lcac", "test_engine", "test_demo_accuracy"],
     "core/preprocessing.py": ["test_preprocessing", "test_engine", "test_demo_accuracy"],
@@ -58,6 +61,7 @@ TESTS = {
     "kernels/dba.py": ["test_dba", "test_na"],
     "kernels/kalman.py": ["test_kalman", "test_la", "test_lcac"],
     "kernels/parallel.py": ["test_parallel", "test_dba", "test_metrics", "test_engine"],
+    "core/methods/rotation.py": ["test_methods_rotation", "test_la_rot", "test_na_rot", "test_engine"],
 }
 # the run is niced, so the caller of this test is already below the workers' priority
 DESELECT = ["tests/test_parallel.py::test_workers_in_background_run_at_a_lower_priority_than_the_caller"]
@@ -65,6 +69,7 @@ DESELECT = ["tests/test_parallel.py::test_workers_in_background_run_at_a_lower_p
 FULL = {"core/angles.py", "core/preprocessing.py", "core/lcac.py", "core/flagging.py", "core/metrics.py", "core/na.py"}
 # numba caches a kernel with the kernels it calls compiled in: a mutant of dtw.py also stales dba's
 NUMBA_DEPENDENTS = {"kernels/dtw.py": ("dtw", "dba"), "kernels/dba.py": ("dba",), "kernels/kalman.py": ("kalman",)}
+STARTUP_SECONDS = 10  # pytest, numpy, scipy and numba imported, caches loaded
 COPIED = ("mocap_studio", "tests", "pyproject.toml", "README.md")
 
 
@@ -86,8 +91,27 @@ def sync_tree(tree: Path) -> None:
                 shutil.copy2(path, target)
 
 
+def all_modules() -> list[str]:
+    """Every module of core/ and kernels/ (sub-packages included), as paths inside the package."""
+    package = REPO / "mocap_studio"
+    paths = [p for folder in ("core", "kernels") for p in (package / folder).rglob("*.py") if "__pycache__" not in p.parts]
+    return sorted(str(p.relative_to(package)) for p in paths)
+
+
+_DERIVED: dict[str, list[str]] = {}
+
+
+def tests_of(module: str) -> list[str]:
+    if module in TESTS:
+        return TESTS[module]
+    if module not in _DERIVED:
+        graph = _DERIVED.setdefault("<graph>", import_graph(REPO))  # type: ignore[arg-type]
+        _DERIVED[module] = tests_for(module, REPO, graph)
+    return _DERIVED[module]
+
+
 def pytest_command(module: str) -> list[str]:
-    files = [f"tests/{name}.py" for name in TESTS[module]]
+    files = [f"tests/{name}.py" for name in tests_of(module)]
     deselect = [a for d in DESELECT for a in ("--deselect", d)]
     return [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *deselect, *files]
 
@@ -176,49 +200,68 @@ def run_mutant(tree: Path, mutant: Mutant, caches: NumbaCaches, timeout: float) 
             "mutant": mutant.describe(), "detail": detail}
 
 
-def chosen_mutants(modules, sample: int, kernel_sample: int, seed: int, kernel_total=None):
+def _share(total, count: int, of: int, least: int) -> int:
+    return max(least, round(total * count / (of or 1)))
+
+
+def chosen_mutants(modules, sample: int, kernel_sample: int, seed: int, kernel_total=None, core_total=None, least=3):
     """Per module: the mutants to run, and how many the module has. Every mutant of a SPEC
-    algorithm; ``sample`` from each other core module; ``kernel_sample`` from each kernel module,
-    or ``kernel_total`` over all of them shared in proportion to their mutants (at least 3
-    each), since each costs a compile."""
+    algorithm; ``sample`` from each other core module and ``kernel_sample`` from each kernel
+    module, or ``core_total`` / ``kernel_total`` shared in proportion to the modules' mutants
+    (at least ``least`` each). Modules without tests (none import them) are left out."""
     every = {m: mutants_of(m, (REPO / "mocap_studio" / m).read_bytes()) for m in modules}
-    kernel_count = sum(len(v) for m, v in every.items() if m.startswith("kernels/")) or 1
+    every = {m: v for m, v in every.items() if v and tests_of(m)}
+    kernel_count = sum(len(v) for m, v in every.items() if m.startswith("kernels/"))
+    core_count = sum(len(v) for m, v in every.items() if not m.startswith("kernels/") and m not in FULL)
     chosen = {}
     for module, mutants in every.items():
         if module in FULL:
             size = len(mutants)
         elif module.startswith("kernels/"):
-            size = kernel_sample if kernel_total is None else max(3, round(kernel_total * len(mutants) / kernel_count))
+            size = kernel_sample if kernel_total is None else _share(kernel_total, len(mutants), kernel_count, least)
         else:
-            size = sample
+            size = sample if core_total is None else _share(core_total, len(mutants), core_count, least)
         picked = mutants if size >= len(mutants) else random.Random(f"{seed}:{module}").sample(mutants, size)
         chosen[module] = sorted(picked, key=lambda m: m.start)
     return chosen, {m: len(v) for m, v in every.items()}
 
 
 def baseline(tree: Path, modules, work: Path) -> dict[str, float]:
-    """Each module's tests on the unmutated copy: they must pass, and their time sets the timeout."""
+    """The tests of every module, run once together on the unmutated copy: they must pass, and
+    each test file's time, summed over a module's files (+ the start-up), sets its timeout."""
     seconds_file = work / "baseline.json"
     known = json.loads(seconds_file.read_text()) if seconds_file.exists() else {}
-    for module in modules:
-        if module in known:
-            continue
-        outcome, seconds, detail = run_tests(tree, module, timeout=3600, write_bytecode=True)
-        if outcome != "passed":
-            raise SystemExit(f"the tests of {module} fail without any mutant ({detail}); fix that first")
-        known[module] = round(seconds, 1)
-        seconds_file.write_text(json.dumps(known, indent=1))
-        print(f"baseline {module}: {seconds:.0f} s", flush=True)
+    missing = [m for m in modules if m not in known]
+    if not missing:
+        return known
+    files = sorted({f"tests/{name}.py" for m in missing for name in tests_of(m)})
+    xml = work / "baseline.xml"
+    deselect = [a for d in DESELECT for a in ("--deselect", d)]
+    command = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", f"--junitxml={xml}", *deselect, *files]
+    print(f"baseline: {len(files)} test files for {len(missing)} modules", flush=True)
+    done = subprocess.run(command, cwd=tree, env=dict(os.environ, PYTHONPATH=str(tree)), capture_output=True, text=True)
+    if done.returncode != 0:
+        failures = [line for line in done.stdout.splitlines() if line.startswith(("FAILED ", "ERROR "))]
+        raise SystemExit(f"the tests fail without any mutant ({failures[:3] or done.stdout[-800:]}); fix that first")
+    per_file: dict[str, float] = {}
+    for case in ElementTree.parse(xml).iter("testcase"):
+        name = next(part for part in case.get("classname", "").split(".") if part.startswith("test_"))
+        per_file[name] = per_file.get(name, 0.0) + float(case.get("time", 0))
+    for module in missing:
+        known[module] = round(STARTUP_SECONDS + sum(per_file.get(n, 0.0) for n in tests_of(module)), 1)
+    seconds_file.write_text(json.dumps(known, indent=1))
     return known
 
 
 def parse_arguments(argv):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--work", type=Path, default=Path("/tmp/mocap-mutation"), help="copy, results and report go here")
-    parser.add_argument("--modules", nargs="*", default=sorted(TESTS), help="paths inside mocap_studio/")
+    parser.add_argument("--modules", nargs="*", default=None, help="paths inside mocap_studio/ (default: all of core/ and kernels/)")
     parser.add_argument("--sample", type=int, default=30, help="mutants per module outside the SPEC algorithms")
     parser.add_argument("--kernel-sample", type=int, default=30, help="mutants per numba kernel module (20–90 s each)")
     parser.add_argument("--kernel-total", type=int, default=None, help="instead: mutants over all kernel modules together")
+    parser.add_argument("--core-total", type=int, default=None, help="instead of --sample: mutants over all other core modules together")
+    parser.add_argument("--least", type=int, default=3, help="with a total: at least this many per module")
     parser.add_argument("--seed", type=int, default=10)
     parser.add_argument("--budget-minutes", type=float, default=None, help="stop (resumably) after this long")
     parser.add_argument("--rerun-survivors", action="store_true", help="run the survivors not triaged as equivalent again (after new tests)")
@@ -234,7 +277,9 @@ def _interrupt(signum, frame):
 def main(argv=None) -> int:
     signal.signal(signal.SIGTERM, _interrupt)
     args = parse_arguments(argv)
-    chosen, generated = chosen_mutants(args.modules, args.sample, args.kernel_sample, args.seed, args.kernel_total)
+    args.modules = args.modules or all_modules()
+    chosen, generated = chosen_mutants(args.modules, args.sample, args.kernel_sample, args.seed, args.kernel_total,
+                                       args.core_total, args.least)
     if args.list:
         for mutants in chosen.values():
             print("\n".join(f"{m.id}  {m.describe()}" for m in mutants))
@@ -245,7 +290,7 @@ def main(argv=None) -> int:
         work.mkdir(parents=True, exist_ok=True)
         sync_tree(tree)
         (work / "source.txt").write_text(source_description(REPO) + "\n")
-        run_all(tree, work, chosen, results_file, args.budget_minutes, args.rerun_survivors)
+        run_all(tree, work, chosen, results_file, args.budget_minutes, args.rerun_survivors, args.seed)
     results = [json.loads(line) for line in results_file.read_text().splitlines()] if results_file.exists() else []
     triage = json.loads(TRIAGE.read_text()) if TRIAGE.exists() else {}
     write_report(work / "report.md", chosen, generated, results, triage, args)
@@ -253,7 +298,7 @@ def main(argv=None) -> int:
     return 0
 
 
-def run_all(tree: Path, work: Path, chosen, results_file: Path, budget_minutes, rerun_survivors=False) -> None:
+def run_all(tree: Path, work: Path, chosen, results_file: Path, budget_minutes, rerun_survivors=False, seed=10) -> None:
     caches = NumbaCaches(tree, work)
     times = baseline(tree, list(chosen), work)
     if caches.pristine.exists():
@@ -267,6 +312,7 @@ def run_all(tree: Path, work: Path, chosen, results_file: Path, budget_minutes, 
     done = {i for i, status in latest.items() if not (rerun_survivors and status == "survived" and i not in equivalent)}
     deadline = time.monotonic() + 60 * budget_minutes if budget_minutes else None
     pending = [m for mutants in chosen.values() for m in mutants if m.id not in done]
+    random.Random(seed).shuffle(pending)  # a run cut short by its budget is still a sample of every module
     print(f"{len(pending)} mutants to run ({len(done)} done before)", flush=True)
     for number, mutant in enumerate(pending, 1):
         if deadline is not None and time.monotonic() > deadline:
