@@ -156,6 +156,27 @@ def test_two_recordings_far_out_of_step_are_aligned_before_averaging():
     assert circle_distance(ours, expected) < ROUNDING
 
 
+@pytest.mark.parametrize("reference", [0, 2])
+def test_only_the_other_recordings_are_aligned_to_the_reference(monkeypatch, reference):
+    # Alg. 4 step 3 aligns every k ≠ r: K − 1 alignments, each of a recording to the reference
+    # (aligning the reference to itself would give the identity path, so only the count shows it)
+    import mocap_studio.core.lcac as lcac
+
+    channel, companion = repetitions(seed=8, k=4, length=16)
+    reference_signal = np.column_stack([np.sin(np.radians(channel[reference])), np.sin(np.radians(companion[reference]))])
+    queries = []
+
+    def recording_dtw_path(x, y, *args, **kwargs):
+        assert np.array_equal(x, reference_signal)
+        queries.append(next(k for k in range(4) if np.array_equal(y[:, 0], np.sin(np.radians(channel[k])))))
+        return dtw_path(x, y, *args, **kwargs)
+
+    dtw_path = lcac.dtw_path
+    monkeypatch.setattr(lcac, "dtw_path", recording_dtw_path)
+    last_chance_correction(channel, companion, reference=reference)
+    assert sorted(queries) == [k for k in range(4) if k != reference]
+
+
 def test_shape_errors():
     with pytest.raises(ValueError, match=r"\(K, L\)"):
         last_chance_correction(np.zeros((3, 10)), np.zeros((3, 9)))
