@@ -14,15 +14,20 @@ from hypothesis import strategies as st
 
 from mocap_studio.core.flagging import (
     flag_channel,
+    geodesic_3d_flags,
     outlier_flags,
     period_disagreement_flags,
     recording_label,
     residual_jump_flags,
 )
+from mocap_studio.core.metrics3d import PoseErrors
+from mocap_studio.core.pose_measures import TemplateErrors
 from mocap_studio.core.preprocessing import ChannelStages
 from mocap_studio.core.results import ChannelMetrics
 from support import fixed_examples, naive
 from support.strategies import grid_angle, grid_groups
+
+from rotation_support import random_skeleton
 
 CHANNEL = "LeftArm.Rz"
 
@@ -185,3 +190,58 @@ def test_flag_channel_runs_every_rule_with_its_own_parameter():
     quiet = flag_channel(CHANNEL, stages_of(rescaled[:2]), curves, {"la": metrics_of([1.0, 1.0])},
                          correction_tolerance=120.0, outlier_factor=3.0, outlier_floor=10.0)
     assert quiet == []
+
+
+# ---- the fourth rule (SPEC §13): a joint's paper template far from the recordings in 3D --------
+
+
+def template_errors(plain, aligned) -> TemplateErrors:
+    """Geodesic errors (K, J) by the two measures; the rule reads nothing else."""
+    def errors(geodesic):
+        k, j = geodesic.shape
+        return PoseErrors(np.zeros((k, j)), geodesic, np.zeros((3, j)), np.zeros((3, j)))
+
+    return TemplateErrors(aligned=errors(aligned), plain=errors(plain))
+
+
+def naive_geodesic_3d_flags(pose_errors, skeleton, channels, threshold):
+    """SPEC §13 read literally: LA by the plain measure, NA by the aligned one, each against its
+    rotation-space twin; a joint whose mean gap exceeds the threshold names its averaged
+    rotation channels, with the recordings whose own gap exceeds it."""
+    found = []
+    for method, twin, measure in (("la", "la-rot", "plain"), ("na", "na-rot", "aligned")):
+        if method not in pose_errors or twin not in pose_errors:
+            continue
+        paper = getattr(pose_errors[method], measure).geodesic_per_joint
+        rotation = getattr(pose_errors[twin], measure).geodesic_per_joint
+        for j, joint in enumerate(skeleton.joints):
+            gaps = [paper[k][j] - rotation[k][j] for k in range(len(paper))]
+            named = [f"{joint.name}.{c}" for c in joint.channels if c.startswith("R") and f"{joint.name}.{c}" in channels]
+            if sum(gaps) / len(gaps) > threshold and named:
+                over = tuple(k for k, g in enumerate(gaps) if g > threshold)
+                found += [(c, method, over) for c in named]
+    return found
+
+
+@fixed_examples(30)
+@given(st.integers(0, 10_000), st.sets(st.sampled_from(["la", "la-rot", "na", "na-rot"])))
+def test_the_fourth_rule_equals_spec_13(seed, methods):
+    rng = np.random.default_rng(seed)
+    skeleton = random_skeleton(rng, joints=5)
+    every = [f"{j.name}.{c}" for j in skeleton.joints for c in j.channels if c.startswith("R")]
+    channels = [c for c in every if rng.random() < 0.7]
+    # the two measures disagree on purpose: a rule reading the wrong one flags other joints
+    pose_errors = {m: template_errors(rng.uniform(0, 40, (4, 5)), rng.uniform(0, 40, (4, 5))) for m in sorted(methods)}
+    flags = geodesic_3d_flags(pose_errors, skeleton, channels, threshold=8.0)
+    assert [(f.channel, f.method, f.recordings) for f in flags] == naive_geodesic_3d_flags(pose_errors, skeleton, channels, 8.0)
+    assert all(f.kind == "geodesic_3d" for f in flags)
+
+
+def test_the_fourth_rule_needs_the_paper_template_and_its_twin():
+    skeleton = random_skeleton(np.random.default_rng(3), joints=2)
+    channels = [f"{j.name}.{c}" for j in skeleton.joints for c in j.channels if c.startswith("R")]
+    far, near = np.full((3, 2), 30.0), np.zeros((3, 2))
+    complete = {"la": template_errors(far, far), "la-rot": template_errors(near, near)}
+    assert {f.channel for f in geodesic_3d_flags(complete, skeleton, channels, 8.0)} == set(channels)
+    for alone in ({"la": complete["la"]}, {"la-rot": complete["la-rot"]}, {"na": complete["la"]}):
+        assert geodesic_3d_flags(alone, skeleton, channels, 8.0) == []
