@@ -48,6 +48,19 @@ def demo_dataset(tmp_path_factory) -> Path:
     return out
 
 
+@pytest.fixture(scope="session")
+def demo_seed1(tmp_path_factory) -> Path:
+    """The demo dataset of another seed (the generator's randomness must not decide a result)."""
+    from mocap_studio.core.demo_data import write_demo_dataset
+
+    return write_demo_dataset(tmp_path_factory.mktemp("demo1") / "demo", seed=1)
+
+
+@pytest.fixture(params=["seed0", "seed1"])
+def demo_any(request, demo_dataset, demo_seed1) -> Path:
+    return demo_dataset if request.param == "seed0" else demo_seed1
+
+
 def has_display() -> bool:
     return bool(os.environ.get("DISPLAY")) or os.environ.get("QT_QPA_PLATFORM") == "offscreen"
 

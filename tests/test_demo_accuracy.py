@@ -14,7 +14,6 @@ import pytest
 
 from mocap_studio.core.angles import CORRECTION_TOLERANCE
 from mocap_studio.core.dataset import load_group, scan_dataset
-from mocap_studio.core.demo_data import write_demo_dataset
 from mocap_studio.core.edits import LcacEdit, apply_edit
 from mocap_studio.core.engine import average_group
 from mocap_studio.core.la import fit_local_level
@@ -23,16 +22,6 @@ from support.demo import injected_failures, manifest_of, rmsd, truths
 
 FEW_DEGREES = 5.0  # "within a few degrees" of the truth
 FAR_OFF = 20.0  # a failed channel group's LA is at least this far from the truth
-
-
-@pytest.fixture(scope="module")
-def demo_seed1(tmp_path_factory) -> Path:
-    return write_demo_dataset(tmp_path_factory.mktemp("demo1") / "demo", seed=1)
-
-
-@pytest.fixture(params=["seed0", "seed1"])
-def demo_any(request, demo_dataset, demo_seed1) -> Path:
-    return demo_dataset if request.param == "seed0" else demo_seed1
 
 
 @pytest.fixture(scope="module")

@@ -42,16 +42,6 @@ def all_files(root: Path) -> dict[str, bytes]:
     return {p.relative_to(root).as_posix(): p.read_bytes() for p in sorted(root.rglob("*")) if p.is_file()}
 
 
-@pytest.fixture(scope="module")
-def demo_seed1(tmp_path_factory) -> Path:
-    return write_demo_dataset(tmp_path_factory.mktemp("demo1") / "demo", seed=1)
-
-
-@pytest.fixture(params=["seed0", "seed1"])
-def demo_any(request, demo_dataset, demo_seed1) -> Path:
-    return demo_dataset if request.param == "seed0" else demo_seed1
-
-
 def raw_channel(root: Path, entry: dict, channel: str) -> np.ndarray:
     """(K, L) values of one channel as the files hold them, on the group's common L-frame axis."""
     rows = []

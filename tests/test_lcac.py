@@ -160,7 +160,7 @@ def test_two_recordings_far_out_of_step_are_aligned_before_averaging():
 def test_only_the_other_recordings_are_aligned_to_the_reference(monkeypatch, reference):
     # Alg. 4 step 3 aligns every k ≠ r: K − 1 alignments, each of a recording to the reference
     # (aligning the reference to itself would give the identity path, so only the count shows it)
-    import mocap_studio.core.lcac as lcac
+    from mocap_studio.core import lcac
 
     channel, companion = repetitions(seed=8, k=4, length=16)
     reference_signal = np.column_stack([np.sin(np.radians(channel[reference])), np.sin(np.radians(companion[reference]))])

@@ -8,6 +8,25 @@ from collections import Counter
 from pathlib import Path
 
 KILLED = ("killed", "timeout")
+# the mutants issue 10 (item 9) found the old suite letting through, by id
+NAMED = [
+    ("LCAC: its DTW alignment loop deleted", ["core/lcac.py:last_chance_correction:delete:428bebea"]),
+    ("LCAC: its median filter deleted (sine, cosine)",
+     ["core/lcac.py:last_chance_correction:delete:a4c89bd9", "core/lcac.py:last_chance_correction:delete:88704aed"]),
+    ("LCAC: the `k == reference` test deleted (the test, its `continue`)",
+     ["core/lcac.py:last_chance_correction:delete:e5998918", "core/lcac.py:last_chance_correction:delete:71db80a8"]),
+    ("outlier rule: its loop deleted", ["core/flagging.py:outlier_flags:delete:3820b61b"]),
+    ("template-jump rule deleted", ["core/flagging.py:residual_jump_flags:delete:3f49e0a5"]),
+    ("`angular_difference` folds at 216° instead of 180°", ["core/angles.py:angular_difference:constant:e65506ec"]),
+    ("Table 1's SD with `ddof=2`", ["core/metrics.py:summarize:constant:d7c174ee"]),
+    ("a one-frame resampling target (`== 2`, `!= 1`, the branch deleted, `or` → `and`)",
+     ["core/preprocessing.py:resample_indices:constant:36181dea", "core/preprocessing.py:resample_indices:compare:ea3d6da2",
+      "core/preprocessing.py:resample_indices:delete:9ba47e7b", "core/preprocessing.py:resample_indices:boolop:ec0145a9"]),
+    ("NA's loop over the wrong axis (`range(arr.shape[1])`)", ["core/na.py:na_average_many:constant:e7844dfa"]),
+    ("the session's fallback write (the primary branch deleted, its `try` deleted, the fallback call's arguments swapped)",
+     ["review/session_store.py:SessionStore.save:delete:b23ca00d", "review/session_store.py:SessionStore.save:delete:996d3914",
+      "review/session_store.py:SessionStore.save:swap_args:b3ae70ad"]),
+]  # fmt: skip
 
 
 def source_description(repo: Path) -> str:
@@ -46,6 +65,27 @@ def _module_table(chosen, generated, by_module, triage) -> list[str]:
     return lines
 
 
+def _carried(results) -> list[str]:
+    """Results taken over from an earlier run (the same mutant id, so the same change)."""
+    carried = Counter(r["carried"] for r in results if r.get("carried"))
+    return ["", *(f"{n} of these results come from the earlier run at `{commit}` (the same mutant ids)." for commit, n in carried.items())]
+
+
+def _killing_test(result: dict) -> str:
+    detail = result["detail"].removeprefix("FAILED ").removeprefix("ERROR ")
+    return detail.split(" - ")[0] if result["status"] == "killed" else result["status"]
+
+
+def _named_table(latest: dict) -> list[str]:
+    lines = ["| named in issue 10 | mutant | status | first failing test |", "|---|---|---|---|"]
+    for label, ids in NAMED:
+        for number, mutant_id in enumerate(ids):
+            r = latest.get(mutant_id)
+            status, test = (r["status"], _killing_test(r)) if r else ("not run", "")
+            lines.append(f"| {label if number == 0 else ''} | `{mutant_id}` | {status} | `{test}` |")
+    return lines
+
+
 def write_report(path: Path, chosen, generated, results, triage, args) -> None:
     source_file = path.parent / "source.txt"
     source = source_file.read_text().strip() if source_file.exists() else "?"
@@ -67,8 +107,13 @@ def write_report(path: Path, chosen, generated, results, triage, args) -> None:
         f"killed {total['killed']} + {total['timeout']} by timeout; survived {total['survived']} "
         f"({total['equivalent']} equivalent, {total['tolerance']} tolerance-level, {total['untriaged']} untriaged); "
         f"behaviour-changing {total['behaviour_changing']}, of which killed {rate(total)}.**",
+        *_carried(results),
         "",
         *_module_table(chosen, generated, by_module, triage),
+        "",
+        "## The mutants issue 10 named",
+        "",
+        *_named_table(latest),
         "",
         "## Survivors",
         "",

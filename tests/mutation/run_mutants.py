@@ -239,7 +239,7 @@ def baseline(tree: Path, modules, work: Path) -> dict[str, float]:
     deselect = [a for d in DESELECT for a in ("--deselect", d)]
     command = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", f"--junitxml={xml}", *deselect, *files]
     print(f"baseline: {len(files)} test files for {len(missing)} modules", flush=True)
-    done = subprocess.run(command, cwd=tree, env=dict(os.environ, PYTHONPATH=str(tree)), capture_output=True, text=True)
+    done = subprocess.run(command, cwd=tree, env=dict(os.environ, PYTHONPATH=str(tree)), capture_output=True, text=True, check=False)
     if done.returncode != 0:
         failures = [line for line in done.stdout.splitlines() if line.startswith(("FAILED ", "ERROR "))]
         raise SystemExit(f"the tests fail without any mutant ({failures[:3] or done.stdout[-800:]}); fix that first")

@@ -119,11 +119,16 @@ def dtw(x, y, cost=abs_cost, window: int | None = None) -> tuple[float, list[tup
                     best, origin = value, where
             g[i][j] = best
             came_from[i][j] = origin
-    path = [(n - 1, m - 1)]
+    return g[n - 1][m - 1], backtrack(came_from)
+
+
+def backtrack(came_from) -> list[tuple[int, int]]:
+    """The warping path from (0, 0) to the last cell, following each cell's chosen predecessor."""
+    path = [(len(came_from) - 1, len(came_from[0]) - 1)]
     while path[-1] != (0, 0):
         i, j = path[-1]
         path.append(came_from[i][j])
-    return g[n - 1][m - 1], path[::-1]
+    return path[::-1]
 
 
 # ---- §6 LCAC pieces -----------------------------------------------------------------------------

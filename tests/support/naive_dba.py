@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 
-from .naive import abs_cost, dtw
+from .naive import abs_cost, backtrack, dtw
 
 
 def total_cost(series, average, window=None) -> float:
@@ -81,11 +81,7 @@ def _squared_symmetric1(x, y, window=None) -> tuple[float, list[tuple[int, int]]
                     best, origin = value, where
             g[i][j] = best + d
             came_from[i][j] = origin
-    path = [(n - 1, m - 1)]
-    while path[-1] != (0, 0):
-        i, j = path[-1]
-        path.append(came_from[i][j])
-    return g[n - 1][m - 1], path[::-1]
+    return g[n - 1][m - 1], backtrack(came_from)
 
 
 def squared_dba(series, initial, max_iter: int = 50, tol: float = 1e-5, window=None) -> list[list[float]]:
