@@ -164,6 +164,11 @@ def test_bad_groups_raise_group_error():
         average_group([recs[0], broken])
     with pytest.raises(GroupError, match="reference"):
         average_group(recs, AveragingParameters(reference=7))
+    # the channel set's own message, and the group it is about
+    with pytest.raises(GroupError) as error:
+        preprocess_group(GroupInput.from_recordings(recs, path="kicks/mae_geri"), AveragingParameters(channel_set="paper16"))
+    assert error.value.message.startswith("channel set paper16 needs joints missing here")
+    assert str(error.value).startswith("kicks/mae_geri: channel set paper16")
 
 
 @pytest.mark.real_data
