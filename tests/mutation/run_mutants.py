@@ -266,6 +266,7 @@ def parse_arguments(argv):
     parser.add_argument("--seed", type=int, default=10)
     parser.add_argument("--budget-minutes", type=float, default=None, help="stop (resumably) after this long")
     parser.add_argument("--rerun-survivors", action="store_true", help="run the survivors not triaged as equivalent again (after new tests)")
+    parser.add_argument("--reverse", action="store_true", help="run the pending mutants last first (a second worker on another --work)")
     parser.add_argument("--list", action="store_true", help="print the chosen mutants and stop")
     parser.add_argument("--report-only", action="store_true", help="rewrite the report from the results so far")
     return parser.parse_args(argv)
@@ -294,7 +295,7 @@ def main(argv=None) -> int:
         work.mkdir(parents=True, exist_ok=True)
         sync_tree(tree)
         (work / "source.txt").write_text(source_description(REPO) + "\n")
-        run_all(tree, work, chosen, results_file, args.budget_minutes, args.rerun_survivors, args.seed)
+        run_all(tree, work, chosen, results_file, args.budget_minutes, args.rerun_survivors, args.seed, args.reverse)
     results = [json.loads(line) for line in results_file.read_text().splitlines()] if results_file.exists() else []
     triage = json.loads(TRIAGE.read_text()) if TRIAGE.exists() else {}
     write_report(work / "report.md", chosen, generated, results, triage, args)
@@ -302,7 +303,7 @@ def main(argv=None) -> int:
     return 0
 
 
-def run_all(tree: Path, work: Path, chosen, results_file: Path, budget_minutes, rerun_survivors=False, seed=10) -> None:
+def run_all(tree: Path, work: Path, chosen, results_file: Path, budget_minutes, rerun_survivors=False, seed=10, reverse=False) -> None:
     caches = NumbaCaches(tree, work)
     times = baseline(tree, list(chosen), work)
     if caches.pristine.exists():
@@ -317,6 +318,8 @@ def run_all(tree: Path, work: Path, chosen, results_file: Path, budget_minutes, 
     deadline = time.monotonic() + 60 * budget_minutes if budget_minutes else None
     pending = [m for mutants in chosen.values() for m in mutants if m.id not in done]
     random.Random(seed).shuffle(pending)  # a run cut short by its budget is still a sample of every module
+    if reverse:
+        pending.reverse()
     print(f"{len(pending)} mutants to run ({len(done)} done before)", flush=True)
     for number, mutant in enumerate(pending, 1):
         if deadline is not None and time.monotonic() > deadline:
