@@ -61,7 +61,13 @@ TESTS = {
     "kernels/dba.py": ["test_dba", "test_na"],
     "kernels/kalman.py": ["test_kalman", "test_la", "test_lcac"],
     "kernels/parallel.py": ["test_parallel", "test_dba", "test_metrics", "test_engine"],
+    # the methods register themselves and core/methods/__init__.py imports them by name (importlib),
+    # which the import graph cannot see
     "core/methods/rotation.py": ["test_methods_rotation", "test_la_rot", "test_na_rot", "test_engine"],
+    "core/methods/la.py": ["test_la", "test_engine", "test_cli_average"],
+    "core/methods/na.py": ["test_na", "test_engine", "test_cli_average"],
+    "core/methods/la_rot.py": ["test_la_rot", "test_methods_rotation", "test_engine"],
+    "core/methods/na_rot.py": ["test_na_rot", "test_methods_rotation", "test_engine"],
 }
 # the run is niced, so the caller of this test is already below the workers' priority
 DESELECT = ["tests/test_parallel.py::test_workers_in_background_run_at_a_lower_priority_than_the_caller"]
