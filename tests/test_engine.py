@@ -164,7 +164,10 @@ def test_bad_groups_raise_group_error():
         average_group([recs[0], broken])
     with pytest.raises(GroupError, match="reference"):
         average_group(recs, AveragingParameters(reference=7))
-    # the channel set's own message, and the group it is about
+    # each message, and the group it is about
+    with pytest.raises(GroupError) as error:
+        preprocess_group(GroupInput.from_recordings(recs, path="kicks/mae_geri"), AveragingParameters(reference=7))
+    assert str(error.value) == "kicks/mae_geri: reference recording 8 is not among the 3"
     with pytest.raises(GroupError) as error:
         preprocess_group(GroupInput.from_recordings(recs, path="kicks/mae_geri"), AveragingParameters(channel_set="paper16"))
     assert error.value.message.startswith("channel set paper16 needs joints missing here")
