@@ -185,6 +185,21 @@ def test_unwrapping_agrees_with_alg2_on_ordinary_tracks():
     assert np.allclose(unwrapped, angles - 360.0 * np.round((angles[0] - wrap(angles[0])) / 360.0), atol=1e-9)
 
 
+@pytest.mark.parametrize("order", ["XYZ", "ZYX", "YZX", "XZY"])
+@pytest.mark.parametrize("lock", [90.0, -90.0])
+def test_exact_lock_of_either_sign_splits_near_the_previous_frame(order, lock):
+    """At b = ±90° only a ± c is known: each locked frame's split moves from the previous one's,
+    without a jump, and gives the same rotation (even and odd orders, both locks)."""
+    t = np.linspace(0.0, 1.0, 120)
+    angles = np.column_stack([40 * t, np.full(120, lock), 100 * t])
+    angles[:30, 1] = np.sign(lock) * (60 + 30 * t[:30] / t[30])  # arrive at the lock from inside
+    q = scipy_quaternions(angles, order)
+    ours = quaternion_to_euler(q, order)
+    assert np.allclose(ours[31:, 1], lock, atol=1e-6)
+    assert np.max(np.abs(np.diff(ours, axis=0))) < 2.0
+    assert np.max(geodesic_angle(scipy_quaternions(ours, order), q)) < 1e-9
+
+
 def test_exact_lock_split_keeps_the_known_sum_and_stays_near_the_previous_frame():
     """XYZ at b = +90°: R = Rx(a)·Ry(90)·Rz(c) depends on a + c only."""
     t = np.linspace(0.0, 1.0, 200)
