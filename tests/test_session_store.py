@@ -149,8 +149,13 @@ def test_after_a_fallback_the_newest_copy_wins_and_the_stale_one_is_told(dataset
         failing_writes_to(patch, dataset.resolve(), error)
         session.review("g").note = "new, in the config folder"
         saved = store.save(session)
+        session.review("g").note = "newer, in the config folder"
+        assert store.save(session) == saved
+        session.review("g").note = "new, in the config folder"
+        assert store.save(session) == saved
     assert saved == config_session_path(dataset)
-    assert any("cannot save beside the dataset" in m and str(saved) in m for m in messages(store))
+    told = [m for m in messages(store) if "cannot save beside the dataset" in m]
+    assert len(told) == 1 and str(saved) in told[0]  # once, not at every save
     store.close()
     # item 4: the next start restores the newer copy, wherever it is, and never overwrites it with the old
     store, session = opened(dataset)
