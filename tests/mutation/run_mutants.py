@@ -269,6 +269,7 @@ def parse_arguments(argv):
     parser.add_argument("--core-total", type=int, default=None, help="instead of --sample: mutants over all other core modules together")
     parser.add_argument("--least", type=int, default=3, help="with a total: at least this many per module")
     parser.add_argument("--functions", nargs="*", default=None, help="only the mutants inside these functions (qualified names)")
+    parser.add_argument("--ids", nargs="*", default=None, help="only these mutants (ids as --list prints them)")
     parser.add_argument("--seed", type=int, default=10)
     parser.add_argument("--budget-minutes", type=float, default=None, help="stop (resumably) after this long")
     parser.add_argument("--rerun-survivors", action="store_true", help="run the survivors not triaged as equivalent again (after new tests)")
@@ -288,9 +289,10 @@ def main(argv=None) -> int:
     args.modules = args.modules or all_modules()
     chosen, generated = chosen_mutants(args.modules, args.sample, args.kernel_sample, args.seed, args.kernel_total,
                                        args.core_total, args.least)
-    if args.functions:
-        chosen = {m: [x for x in mutants_of(m, (REPO / "mocap_studio" / m).read_bytes()) if x.function in args.functions]
-                  for m in chosen}  # every mutant of these functions, no sample
+    if args.functions or args.ids:
+        wanted = lambda x: x.function in (args.functions or ()) or x.id in (args.ids or ())  # noqa: E731
+        chosen = {m: [x for x in mutants_of(m, (REPO / "mocap_studio" / m).read_bytes()) if wanted(x)]
+                  for m in chosen}  # every mutant asked for, no sample
     if args.list:
         for mutants in chosen.values():
             print("\n".join(f"{m.id}  {m.describe()}" for m in mutants))
