@@ -15,6 +15,7 @@ from pathlib import Path
 
 import pytest
 
+from mocap_studio.core.errors import MocapInputError
 from mocap_studio.review import session_store
 from mocap_studio.review.session import SESSION_FILENAME, Session
 from mocap_studio.review.session_places import BACKUPS, backup_paths, config_session_path, stale_note_path
@@ -300,3 +301,33 @@ def test_a_disk_that_fills_up_mid_session_loses_nothing(tmp_path):
         assert (back.note, back.status) == ("while the disk is full", "approved")
         assert stale_note_path(config_session_path(dataset)).is_file()
         again.close_session()
+
+
+# ---- a second window ----------------------------------------------------------------------------
+
+
+def test_a_second_window_on_the_dataset_shows_the_session_and_saves_nothing(dataset):
+    write_note(dataset, "from the first window")
+    first, session = opened(dataset)
+    try:
+        second, shown = opened(dataset)
+        assert shown.review("g").note == "from the first window" and second.read_only
+        shown.review("g").note = "from the second window"
+        with pytest.raises(MocapInputError, match="read-only"):
+            second.save(shown)
+        second.close()
+        assert load_session(dataset / SESSION_FILENAME).review("g").note == "from the first window"
+    finally:
+        first.close()
+
+
+def test_a_session_pinned_to_a_file_of_its_own_is_saved_there(dataset, tmp_path):
+    store, session = opened(dataset)
+    try:
+        session.path = tmp_path / "pinned.json"
+        session.review("g").note = "pinned"
+        assert store.save(session) == tmp_path / "pinned.json"
+        assert load_session(tmp_path / "pinned.json").review("g").note == "pinned"
+        assert not (dataset / SESSION_FILENAME).exists() and not config_session_path(dataset).exists()
+    finally:
+        store.close()

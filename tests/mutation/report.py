@@ -96,12 +96,16 @@ def write_report(path: Path, chosen, generated, results, triage, args) -> None:
     for r in results:
         by_module.setdefault(r["module"], []).append(r)
     total = tally(results, triage)
+    least = f" (at least {args.least} each, the rest in proportion to a module's mutants)"
     kernels = f"{args.kernel_sample} per kernel module" if args.kernel_total is None else f"{args.kernel_total} over the kernel modules"
+    core = f"{args.sample} per other core module" if args.core_total is None else f"{args.core_total} over the other core modules"
+    if args.core_total is not None or args.kernel_total is not None:
+        kernels += least
     lines = [
         "# Mutation run",
         "",
         f"Code: `{source}`; seed {args.seed}; every mutant of the SPEC algorithm "
-        f"modules, a sample of {args.sample} per other core module and {kernels}.",
+        f"modules, a sample of {core} and {kernels}.",
         "",
         f"**{total['run']} run of {sum(len(m) for m in chosen.values())} chosen ({sum(generated.values())} generated); "
         f"killed {total['killed']} + {total['timeout']} by timeout; survived {total['survived']} "
