@@ -55,7 +55,7 @@ TESTS = {
     "core/kinematics.py": ["test_kinematics", "test_features"],
     "core/skeleton.py": ["test_bvh", "test_kinematics", "test_dataset"],
     "core/recording.py": ["test_bvh", "test_csvio"],
-    "core/atomic.py": ["test_session", "test_csvio", "test_bvh", "test_demo_generator"],
+    "core/atomic.py": ["test_atomic", "test_session", "test_csvio", "test_bvh", "test_demo_generator"],
     "core/errors.py": ["test_errors", "test_bvh", "test_dataset"],
     "kernels/dtw.py": ["test_dtw", "test_dba", "test_metrics", "test_lcac", "test_na"],
     "kernels/dba.py": ["test_dba", "test_na"],
