@@ -109,7 +109,8 @@ def write_report(path: Path, chosen, generated, results, triage, args) -> None:
         "",
         f"**{total['run']} run of {sum(len(m) for m in chosen.values())} chosen ({sum(generated.values())} generated); "
         f"killed {total['killed']} + {total['timeout']} by timeout; survived {total['survived']} "
-        f"({total['equivalent']} equivalent, {total['tolerance']} tolerance-level, {total['untriaged']} untriaged); "
+        f"({total['equivalent']} equivalent, {total['tolerance']} tolerance-level, {total['untriaged']} untriaged, "
+        f"{total['survived'] - total['equivalent'] - total['tolerance'] - total['untriaged']} known gaps); "
         f"behaviour-changing {total['behaviour_changing']}, of which killed {rate(total)}.**",
         *_carried(results),
         "",
