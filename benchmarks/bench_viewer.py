@@ -32,7 +32,7 @@ def load_recordings():
 
         return load_group(REAL_GROUP).recordings, f"real group {REAL_GROUP.name}"
     sys.path.insert(0, str(REPO / "tests"))
-    from review_synthetic import synthetic_recordings
+    from support.review_synthetic import synthetic_recordings
 
     return synthetic_recordings(10, 150), "synthetic group"
 

@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 from mocap_studio.core.bvh import format_bvh, parse_bvh, read_bvh, write_bvh
 from mocap_studio.core.errors import BvhError
 
-from bvh_samples import MALFORMED, VALID, nested_chain
+from support.bvh_samples import MALFORMED, VALID, nested_chain
 
 
 def test_valid_file_structure():

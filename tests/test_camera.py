@@ -9,7 +9,7 @@ import pytest
 
 from mocap_studio.review.camera import MARGIN, frame_scene, framing_points
 from mocap_studio.review.scene import UP, ReviewScene
-from review_synthetic import synthetic_result
+from support.review_synthetic import synthetic_result
 
 
 def project(pose, points, view_angle, aspect):

@@ -28,7 +28,7 @@ from mocap_studio.recognition.classifier import (
     sequence_features,
 )
 from mocap_studio.recognition.report import confusion_table
-from recognition_sets import BODY_MOVES, LEG_MOVES, body_set, legs_set, write_bandai_like
+from support.recognition_sets import BODY_MOVES, LEG_MOVES, body_set, legs_set, write_bandai_like
 
 MOVES = LEG_MOVES
 

@@ -20,8 +20,8 @@ from mocap_studio.archive.report_parts import ReportParts
 from mocap_studio.cli.main import main
 from mocap_studio.core.bvh import read_bvh
 
-from mount_support import fill, tmpfs
-from review_datasets import write_small_dataset
+from support.mount_support import fill, tmpfs
+from support.review_datasets import write_small_dataset
 
 REPO = Path(__file__).resolve().parents[1]
 GROUPS = ["session1/kick_left", "session1/kick_right", "session2/punch"]

@@ -7,7 +7,7 @@ from mocap_studio.core.bvh import parse_bvh
 from mocap_studio.core.csvio import format_csv, read_csv, write_csv
 from mocap_studio.core.errors import CsvError
 
-from bvh_samples import VALID
+from support.bvh_samples import VALID
 
 
 def test_round_trip(tmp_path):

@@ -12,7 +12,7 @@ import pytest
 
 from mocap_studio.core.dataset import dataset_summary, load_group, scan_dataset
 
-from bvh_samples import MALFORMED, VALID
+from support.bvh_samples import MALFORMED, VALID
 
 
 def write(path, text):
@@ -197,7 +197,7 @@ def test_average_a_skeleton_nested_a_thousand_joints_deep(tmp_path, capsys):
     from mocap_studio.cli.main import main
     from mocap_studio.core.bvh import read_bvh
 
-    from bvh_samples import nested_chain
+    from support.bvh_samples import nested_chain
 
     text = nested_chain(1000, frames=4)
     write(tmp_path / "deep" / "s0.bvh", text)

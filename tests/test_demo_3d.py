@@ -17,7 +17,7 @@ from mocap_studio.core.parameters import AveragingParameters
 from mocap_studio.core.rotations import other_euler_branch
 from scipy.spatial.transform import Rotation
 
-from rotation_support import motion_quaternions
+from support.rotation_support import motion_quaternions
 
 ALL = AveragingParameters(methods=("la", "na", "la-rot", "na-rot"))  # no LCAC
 

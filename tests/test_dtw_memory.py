@@ -19,7 +19,7 @@ from mocap_studio.core.errors import GroupError
 from mocap_studio.core.parameters import AveragingParameters
 from mocap_studio.kernels.parallel import core_count
 
-from review_datasets import write_group
+from support.review_datasets import write_group
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -308,7 +308,7 @@ def test_the_rotation_space_repair_round_trips_through_json_and_the_session(tmp_
 
 
 def test_the_workspace_makes_undoes_and_restores_the_rotation_space_repair(tmp_path, monkeypatch):
-    from review_datasets import write_small_dataset
+    from support.review_datasets import write_small_dataset
 
     from mocap_studio.review.workspace import Workspace
 

@@ -27,7 +27,7 @@ from mocap_studio.core.results import ChannelMetrics
 from support import fixed_examples, naive
 from support.strategies import grid_angle, grid_groups
 
-from rotation_support import random_skeleton
+from support.rotation_support import random_skeleton
 
 CHANNEL = "LeftArm.Rz"
 

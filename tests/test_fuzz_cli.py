@@ -20,7 +20,7 @@ from mocap_studio.core.bvh import read_bvh
 from mocap_studio.core.csvio import read_csv
 from mocap_studio.core.dataset import OUTPUT_MARKER
 
-from fuzz_support import (  # noqa: F401
+from support.fuzz_support import (  # noqa: F401
     SHARED_DATA, apply_mutations, count, fuzz_counts, fuzz_examples, mutation_lists, trimmed,
 )
 

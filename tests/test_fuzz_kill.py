@@ -23,7 +23,7 @@ from mocap_studio.core.dataset import OUTPUT_MARKER
 
 from archive_support import RECORD, record_without_timing
 from conftest import REAL_SESSION1
-from fuzz_support import count, fuzz_counts, fuzz_examples  # noqa: F401
+from support.fuzz_support import count, fuzz_counts, fuzz_examples  # noqa: F401
 
 pytestmark = pytest.mark.usefixtures("fuzz_counts")
 SUITE = "kill -9 of average"

@@ -22,8 +22,8 @@ from mocap_studio.review.session_places import backup_paths
 from mocap_studio.review.session_reader import read_session_file
 from mocap_studio.review.session_store import SessionStore
 
-from fuzz_support import count, fuzz_counts, fuzz_examples  # noqa: F401
-from review_datasets import write_small_dataset
+from support.fuzz_support import count, fuzz_counts, fuzz_examples  # noqa: F401
+from support.review_datasets import write_small_dataset
 
 pytestmark = pytest.mark.usefixtures("fuzz_counts")
 SUITE = "kill -9 of the autosave"

@@ -10,7 +10,7 @@ from hypothesis.extra.numpy import arrays
 
 from mocap_studio.core.na import na_average
 
-from fuzz_support import count, fuzz_counts, fuzz_examples  # noqa: F401
+from support.fuzz_support import count, fuzz_counts, fuzz_examples  # noqa: F401
 
 pytestmark = pytest.mark.usefixtures("fuzz_counts")
 

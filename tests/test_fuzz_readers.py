@@ -16,8 +16,8 @@ from mocap_studio.core.csvio import format_csv, read_csv
 from mocap_studio.core.errors import BvhError, CsvError, printable
 from mocap_studio.core.recording import VALUE_LIMIT
 
-from bvh_samples import VALID
-from fuzz_support import apply_mutations, count, fuzz_counts, fuzz_examples, mutation_lists, real_bases  # noqa: F401
+from support.bvh_samples import VALID
+from support.fuzz_support import apply_mutations, count, fuzz_counts, fuzz_examples, mutation_lists, real_bases  # noqa: F401
 
 pytestmark = pytest.mark.usefixtures("fuzz_counts")
 FUZZ = settings(max_examples=fuzz_examples(150), deadline=None,

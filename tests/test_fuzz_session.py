@@ -18,7 +18,7 @@ from mocap_studio.review.session import SESSION_FILENAME, Session
 from mocap_studio.review.session_reader import parse_session, parse_session_bytes, read_session_file
 from mocap_studio.review.session_store import SessionStore
 
-from fuzz_support import apply_mutations, count, fuzz_counts, fuzz_examples, mutation_lists  # noqa: F401
+from support.fuzz_support import apply_mutations, count, fuzz_counts, fuzz_examples, mutation_lists  # noqa: F401
 
 pytestmark = pytest.mark.usefixtures("fuzz_counts")
 FUZZ = settings(max_examples=fuzz_examples(150), deadline=None,

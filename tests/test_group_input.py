@@ -9,7 +9,7 @@ from mocap_studio.core.dataset import scan_dataset
 from mocap_studio.core.errors import BvhError, GroupError
 from mocap_studio.core.group_input import GroupInput
 
-from bvh_samples import VALID
+from support.bvh_samples import VALID
 
 
 def test_a_left_out_file_is_named_with_the_line_of_its_problem(tmp_path):

@@ -10,7 +10,7 @@ import time
 
 import numpy as np
 import pytest
-from gui_support import average, make_window, open_privately, require_display
+from support.gui_support import average, make_window, open_privately, require_display
 
 from mocap_studio.core.angles import angular_difference, wrap
 

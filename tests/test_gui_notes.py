@@ -12,12 +12,12 @@ import textwrap
 from pathlib import Path
 
 import pytest
-from gui_support import dataset, make_window, private_window_config, wait_idle  # noqa: F401 - fixtures
+from support.gui_support import dataset, make_window, private_window_config, wait_idle  # noqa: F401 - fixtures
 
 from mocap_studio.review.session import SESSION_FILENAME
 from mocap_studio.review.session_reader import load_session
 
-from fuzz_support import count, fuzz_counts, fuzz_examples  # noqa: F401
+from support.fuzz_support import count, fuzz_counts, fuzz_examples  # noqa: F401
 
 pytestmark = [pytest.mark.gui, pytest.mark.usefixtures("private_window_config", "fuzz_counts")]
 

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from conftest import has_display
-from gui_support import private_window_config  # noqa: F401 - a fixture
+from support.gui_support import private_window_config  # noqa: F401 - a fixture
 
 pytestmark = [
     pytest.mark.gui,
@@ -37,7 +37,7 @@ def view(qtbot):
 
 @pytest.fixture
 def window(qtbot, tmp_path, private_window_config):
-    from gui_support import make_window
+    from support.gui_support import make_window
 
     window = make_window(qtbot, tmp_path, views=("recognition_view", "compare_view"))
     yield window

@@ -6,9 +6,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from gui_support import average, dataset, make_window, private_window_config, wait_idle  # noqa: F401 - fixtures
+from support.gui_support import average, dataset, make_window, private_window_config, wait_idle  # noqa: F401 - fixtures
 from PySide6.QtCore import QPointF, Qt
-from review_datasets import write_group
+from support.review_datasets import write_group
 
 pytestmark = [pytest.mark.gui, pytest.mark.usefixtures("private_window_config")]
 

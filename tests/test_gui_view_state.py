@@ -5,7 +5,7 @@ typing that is saved late lands on the group it was typed for."""
 from __future__ import annotations
 
 import pytest
-from gui_support import average, dataset, make_window, private_window_config  # noqa: F401 - fixtures
+from support.gui_support import average, dataset, make_window, private_window_config  # noqa: F401 - fixtures
 
 pytestmark = [pytest.mark.gui, pytest.mark.usefixtures("private_window_config")]
 

@@ -7,7 +7,7 @@ import os
 import threading
 
 import pytest
-from gui_support import require_display
+from support.gui_support import require_display
 
 from mocap_studio.core.errors import MocapInputError
 

@@ -12,7 +12,7 @@ from mocap_studio.recognition.feature_sets import BASES
 from mocap_studio.recognition.features import role_points
 from mocap_studio.recognition.heading import BODY_SEGMENTS, heading_frames, pelvis_motion, segment_directions, up_axis
 from mocap_studio.recognition.roles import resolve_roles
-from producer_skeletons import POINTS, PRODUCERS, producer_recording
+from support.producer_skeletons import POINTS, PRODUCERS, producer_recording
 
 
 def naive_directions(p: dict) -> np.ndarray:

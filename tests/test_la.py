@@ -14,7 +14,7 @@ from hypothesis.extra.numpy import arrays
 from mocap_studio.core.la import LocalLevelFit, fit_local_level, la_average, la_average_many
 from mocap_studio.kernels.kalman import local_level_loglik, local_level_smooth
 
-from fuzz_support import count, fuzz_counts, fuzz_examples  # noqa: F401
+from support.fuzz_support import count, fuzz_counts, fuzz_examples  # noqa: F401
 from test_kalman import LocalLevelSM  # noqa: E402  (same oracle model)
 
 DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data"

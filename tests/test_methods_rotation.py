@@ -23,7 +23,7 @@ from mocap_studio.core.rotations import other_euler_branch
 from mocap_studio.core.skeleton import Joint, Skeleton
 from mocap_studio.review.export import export_templates
 
-from rotation_support import motion_quaternions
+from support.rotation_support import motion_quaternions
 from test_engine import synthetic_group
 
 SHARED_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"

@@ -19,8 +19,8 @@ from mocap_studio.core.pose_positions import root_relative_positions, skeleton_a
 from mocap_studio.core.results import Flag
 from mocap_studio.core.rotations import slerp_resample
 
-from naive_pose import naive_alignment, scipy_positions
-from rotation_support import (
+from support.naive_pose import naive_alignment, scipy_positions
+from support.rotation_support import (
     motion_quaternions,
     random_motion,
     random_skeleton,
@@ -206,7 +206,7 @@ def test_a_joint_turned_away_is_flagged_and_named(shared_data):
     good = na_rot_average(stack, None, parents, offsets).quaternions
     arm = skeleton.joint_index("LeftArm")
     bad = good.copy()  # the paper-like template: LeftArm turned 40° about its bone's normal
-    from rotation_support import scipy_to_wxyz
+    from support.rotation_support import scipy_to_wxyz
     from scipy.spatial.transform import Rotation
 
     bad[:, arm] = scipy_to_wxyz(wxyz_to_scipy(good[:, arm]) * Rotation.from_euler("x", 40, degrees=True))

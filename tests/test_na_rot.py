@@ -11,8 +11,8 @@ from mocap_studio.core.pose_positions import root_relative_positions, skeleton_a
 from mocap_studio.core.rotations import linear_resample, slerp_resample, translation_columns
 from mocap_studio.kernels.pose_dtw import pose_dtw_distance
 
-from naive_pose import naive_alignment, naive_medoid, naive_na_rot, scipy_positions
-from rotation_support import motion_quaternions, random_motion, random_skeleton, recording_quaternions
+from support.naive_pose import naive_alignment, naive_medoid, naive_na_rot, scipy_positions
+from support.rotation_support import motion_quaternions, random_motion, random_skeleton, recording_quaternions
 
 
 def warped_group(seed, k=5, length=16, joints=5, noise=12.0):

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from gui_support import require_display
+from support.gui_support import require_display
 
 from mocap_studio.core.parameters import AveragingParameters, parameter_fields
 

@@ -8,7 +8,7 @@ from scipy.spatial.distance import cdist
 
 from mocap_studio.kernels.pose_dtw import pairwise_pose_dtw, pose_cost_matrix, pose_dtw, pose_dtw_distance
 
-from naive_pose import naive_symmetric1
+from support.naive_pose import naive_symmetric1
 
 dtw_ref = pytest.importorskip("dtw")
 

@@ -11,7 +11,7 @@ from mocap_studio.core.la_rot import la_rot_inputs
 from mocap_studio.core.pose_inputs import pose_inputs
 from mocap_studio.core.recording import Recording
 
-from rotation_support import random_motion, random_skeleton
+from support.rotation_support import random_motion, random_skeleton
 
 
 def recordings_of(seed: int, count: int, joints: int = 4, frames: int = 6) -> list[Recording]:

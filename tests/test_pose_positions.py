@@ -8,7 +8,7 @@ import pytest
 from mocap_studio.core.bvh import read_bvh
 from mocap_studio.core.pose_positions import root_relative_positions, skeleton_arrays
 
-from rotation_support import motion_quaternions, oracle_positions, random_motion, random_skeleton
+from support.rotation_support import motion_quaternions, oracle_positions, random_motion, random_skeleton
 
 
 @pytest.mark.parametrize("six_channels", [False, True])

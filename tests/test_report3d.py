@@ -110,7 +110,7 @@ def test_lcac_auto_rejections_are_reported():
 
 
 def test_the_workspace_gives_the_window_the_3d_matrices(tmp_path, monkeypatch):
-    from review_datasets import write_small_dataset
+    from support.review_datasets import write_small_dataset
 
     from mocap_studio.review.workspace import Workspace
 

@@ -8,7 +8,7 @@ import os
 
 import numpy as np
 import pytest
-from review_datasets import write_small_dataset
+from support.review_datasets import write_small_dataset
 
 from mocap_studio.core.edits import ExcludeRecordingEdit
 from mocap_studio.review import workspace as events

@@ -19,7 +19,7 @@ from mocap_studio.recognition.roles import (
     resolve_roles,
     write_roles_file,
 )
-from producer_skeletons import EXPECTED_NAMING, POINTS, PRODUCERS, producer_recording
+from support.producer_skeletons import EXPECTED_NAMING, POINTS, PRODUCERS, producer_recording
 
 
 @pytest.mark.parametrize("producer", sorted(PRODUCERS))

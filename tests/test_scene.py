@@ -11,7 +11,7 @@ import pytest
 from mocap_studio.core.kinematics import forward_kinematics
 from mocap_studio.render.palette import NO_VALUE_COLOR, deviation_colors, rgb
 from mocap_studio.review.scene import ReviewScene, estimate_facing
-from review_synthetic import footprints_overlap, overlapping_pairs, synthetic_recordings, synthetic_result
+from support.review_synthetic import footprints_overlap, overlapping_pairs, synthetic_recordings, synthetic_result
 
 
 @pytest.fixture(scope="module")

@@ -4,7 +4,7 @@ chosen fold by fold on the other sets, and distances shared by the runs that cho
 from __future__ import annotations
 
 import pytest
-from recognition_sets import body_set
+from support.recognition_sets import body_set
 
 from mocap_studio.cli.main import main
 from mocap_studio.recognition import evaluation as evaluation_module

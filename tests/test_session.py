@@ -223,7 +223,7 @@ def test_a_dataset_path_that_is_not_utf8_has_a_config_place_and_saves(tmp_path):
 def test_a_group_folder_that_is_not_utf8_autosaves(tmp_path):
     from mocap_studio.review.workspace import Workspace
 
-    from review_datasets import write_small_dataset
+    from support.review_datasets import write_small_dataset
 
     dataset = write_small_dataset(non_utf8_folder(tmp_path))
     os.rename(dataset / "session2", Path(os.fsdecode(os.fsencode(dataset) + b"/sess\xff2")))

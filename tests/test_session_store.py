@@ -243,7 +243,7 @@ def test_the_fingerprint_follows_names_and_sizes_not_the_folder(tmp_path):
     from mocap_studio.core.dataset import scan_dataset
     from mocap_studio.review.session_places import dataset_fingerprint
 
-    from review_datasets import write_small_dataset
+    from support.review_datasets import write_small_dataset
 
     first = dataset_fingerprint(scan_dataset(write_small_dataset(tmp_path / "a")))
     assert first == dataset_fingerprint(scan_dataset(write_small_dataset(tmp_path / "b")))
@@ -258,8 +258,8 @@ def test_the_fingerprint_follows_names_and_sizes_not_the_folder(tmp_path):
 def test_a_dataset_on_a_read_only_mount_keeps_its_session_in_the_config_folder(tmp_path):
     from mocap_studio.review.workspace import Workspace
 
-    from mount_support import tmpfs
-    from review_datasets import write_small_dataset
+    from support.mount_support import tmpfs
+    from support.review_datasets import write_small_dataset
 
     with tmpfs(tmp_path / "mount", size_kb=1024) as read_only:
         dataset = write_small_dataset(tmp_path / "mount" / "ds")
@@ -275,8 +275,8 @@ def test_a_dataset_on_a_read_only_mount_keeps_its_session_in_the_config_folder(t
 def test_a_disk_that_fills_up_mid_session_loses_nothing(tmp_path):
     from mocap_studio.review.workspace import Workspace
 
-    from mount_support import fill, tmpfs
-    from review_datasets import write_small_dataset
+    from support.mount_support import fill, tmpfs
+    from support.review_datasets import write_small_dataset
 
     group = "session1/kick_left"
     with tmpfs(tmp_path / "mount", size_kb=1024):

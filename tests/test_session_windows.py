@@ -20,7 +20,7 @@ from mocap_studio.review.session_merge import NOTE_SEPARATOR
 from mocap_studio.review.session_reader import load_session
 from mocap_studio.review.workspace import Workspace
 
-from review_datasets import write_small_dataset
+from support.review_datasets import write_small_dataset
 
 GROUP, OTHER = "session1/kick_left", "session2/punch"
 REPO = Path(__file__).resolve().parents[1]

@@ -11,7 +11,7 @@ from mocap_studio.render.meshes import LineSkeletonMesh, SkeletonMesh  # noqa: E
 from mocap_studio.render.scene_renderer import SceneRenderer  # noqa: E402
 from mocap_studio.render.stage import RendererStage  # noqa: E402
 from mocap_studio.review.scene import ReviewScene  # noqa: E402
-from review_synthetic import drawn_centres, synthetic_result  # noqa: E402
+from support.review_synthetic import drawn_centres, synthetic_result  # noqa: E402
 
 
 def random_pose(rng, points=6):

@@ -11,7 +11,7 @@ import pytest
 from mocap_studio.cli.main import main
 from mocap_studio.core.errors import MocapInputError
 from mocap_studio.render.video import parse_size
-from review_synthetic import synthetic_recordings, write_group
+from support.review_synthetic import synthetic_recordings, write_group
 
 FRAMES, FRAME_TIME = 30, 0.01
 

@@ -8,7 +8,7 @@ import subprocess
 import sys
 
 import pytest
-from review_datasets import write_small_dataset
+from support.review_datasets import write_small_dataset
 
 from mocap_studio.review.playback import DEFAULT_SPEED, MAX_SPEED, Playback
 from mocap_studio.review.session import SESSION_FILENAME

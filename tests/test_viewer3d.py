@@ -17,8 +17,8 @@ import pytest
 
 from conftest import has_display
 from mocap_studio.core.kinematics import forward_kinematics
-from review_synthetic import drawn_centres, overlapping_pairs
-from viewer_support import NOISY, needs_gl, other_result, result, viewer  # noqa: F401 - fixtures
+from support.review_synthetic import drawn_centres, overlapping_pairs
+from support.viewer_support import NOISY, needs_gl, other_result, result, viewer  # noqa: F401 - fixtures
 
 pytestmark = pytest.mark.gui
 
@@ -377,7 +377,7 @@ def test_no_opengl_says_so_and_keeps_working(tmp_path):
         from PySide6.QtWidgets import QApplication
         app = QApplication([])
         from mocap_studio.gui.viewer3d import SkeletonViewer
-        from review_synthetic import synthetic_result
+        from support.review_synthetic import synthetic_result
         viewer = SkeletonViewer()
         viewer.show()
         seen = []

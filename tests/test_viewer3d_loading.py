@@ -8,8 +8,8 @@ import pytest
 
 from conftest import has_display
 from mocap_studio.core.kinematics import forward_kinematics
-from review_synthetic import drawn_centres
-from viewer_support import needs_gl, other_result, result, viewer  # noqa: F401 - fixtures
+from support.review_synthetic import drawn_centres
+from support.viewer_support import needs_gl, other_result, result, viewer  # noqa: F401 - fixtures
 
 pytestmark = pytest.mark.gui
 if not has_display():
@@ -59,7 +59,7 @@ def test_show_result_loads_in_steps_and_keeps_the_old_scene_until_done(viewer, q
 
 @needs_gl
 def test_a_group_with_the_same_skeletons_takes_the_actors_over(viewer, qtbot):
-    from review_synthetic import synthetic_result
+    from support.review_synthetic import synthetic_result
 
     meshes = {k: a.mesh for k, a in viewer.renderer.skeletons.items()}
     actors = viewer.renderer.plotter.renderer.GetActors().GetNumberOfItems()

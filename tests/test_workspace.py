@@ -7,7 +7,7 @@ import sys
 
 import numpy as np
 import pytest
-from review_datasets import write_broken_dataset, write_small_dataset
+from support.review_datasets import write_broken_dataset, write_small_dataset
 
 from mocap_studio.core import engine
 from mocap_studio.core.edits import FlagEdit, LcacEdit, apply_edit, default_companion
@@ -106,7 +106,7 @@ def test_group_state_label_counts_flags(workspace):
 
 def test_failures_become_an_error_state(tmp_path):
     root = tmp_path / "one"
-    from review_datasets import write_group
+    from support.review_datasets import write_group
 
     write_group(root / "lonely", count=1)
     ws = Workspace()

@@ -16,7 +16,7 @@ def private_window_config(tmp_path, monkeypatch):
 @pytest.fixture
 def dataset(tmp_path):
     """Three small synthetic groups (``review_datasets.write_small_dataset``)."""
-    from review_datasets import write_small_dataset
+    from support.review_datasets import write_small_dataset
 
     return write_small_dataset(tmp_path / "ds")
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.distance import cdist
 
-from rotation_support import wxyz_to_scipy
+from support.rotation_support import wxyz_to_scipy
 
 
 def naive_symmetric1(cost, window=None):

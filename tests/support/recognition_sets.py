@@ -16,7 +16,7 @@ import numpy as np
 from mocap_studio.core.bvh import write_bvh
 from mocap_studio.core.recording import Recording
 from mocap_studio.core.skeleton import Joint, Skeleton
-from producer_skeletons import producer_recording
+from support.producer_skeletons import producer_recording
 from test_features import legs_skeleton
 
 LEG_MOVES = {

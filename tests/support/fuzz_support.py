@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 from hypothesis import strategies as st
 
-SHARED_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
+SHARED_DATA = Path(__file__).resolve().parents[2].parent / "shared" / "data"
 
 
 def fuzz_examples(default: int) -> int:

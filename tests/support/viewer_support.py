@@ -7,7 +7,7 @@ import os
 import pytest
 
 from conftest import has_display
-from review_synthetic import synthetic_result
+from support.review_synthetic import synthetic_result
 
 needs_gl = pytest.mark.skipif(
     not os.environ.get("DISPLAY") or os.environ.get("QT_QPA_PLATFORM") == "offscreen",
