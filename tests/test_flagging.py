@@ -76,11 +76,11 @@ def test_residual_jump_finds_the_recordings_and_templates_that_still_jump(group,
         size, t = naive.largest_step(rescaled[k])
         reason = recording_flags[0].reason
         assert all(recording_label(i) in reason for i in jumping)
-        assert f"{recording_label(k)}: {size:.0f}° between frames {t} and {t + 1}" in reason
+        assert f"{recording_label(k)}: {size:.0f}° between frames {t + 1} and {t + 2}" in reason  # counted from 1, as the 3D view
         assert f"{tolerance:g}°" in reason
     for flag in template_flags:
         size, t = naive.largest_step(curves[flag.method])
-        assert numbers(flag.reason) == [round(size), t, t + 1]
+        assert numbers(flag.reason) == [round(size), t + 1, t + 2]
 
 
 def test_residual_jump_is_strictly_more_than_the_tolerance():
@@ -88,15 +88,15 @@ def test_residual_jump_is_strictly_more_than_the_tolerance():
     curves = {"la": np.array([0.0, -120.0, 0.0]), "na": np.array([0.0, 0.0, -121.0])}
     flags = residual_jump_flags(CHANNEL, stages_of(rescaled), curves, 120.0)
     assert [(f.recordings, f.method) for f in flags] == [((1,), None), ((), "na")]
-    assert "X2 still jumps after correction (X2: 120° between frames 0 and 1; τc = 120°)" == flags[0].reason
-    assert "the NA template jumps by 121° between frames 1 and 2" == flags[1].reason
+    assert "X2 still jumps after correction (X2: 120° between frames 1 and 2; τc = 120°)" == flags[0].reason
+    assert "the NA template jumps by 121° between frames 2 and 3" == flags[1].reason
 
 
 def test_residual_jump_names_every_jumping_recording_and_the_first_ones_worst_step():
     rescaled = [[0.0, 1.0, 2.0, 3.0], [0.0, 10.0, 200.0, 0.0], [0.0, 0.0, 0.0, 300.0]]
     (flag,) = residual_jump_flags(CHANNEL, stages_of(rescaled), {}, 120.0)
     assert flag.recordings == (1, 2)
-    assert flag.reason.startswith("X2, X3 still jump after correction (X2: 200° between frames 2 and 3")
+    assert flag.reason.startswith("X2, X3 still jump after correction (X2: 200° between frames 3 and 4")
 
 
 def test_residual_jump_of_a_single_frame_group_finds_nothing():
