@@ -69,7 +69,7 @@ def has_display() -> bool:
 def demo_average(demo_dataset, tmp_path_factory):
     """`average --jobs 1` of the demo dataset, the yardstick of the archive tests:
     (dataset, output folder, stdout). Tests change copies, never these."""
-    from archive_support import average
+    from support.archive_support import average
 
     out = tmp_path_factory.mktemp("jobs1") / "out"
     proc = average(demo_dataset, out, "--jobs", "1")

@@ -24,7 +24,7 @@ from mocap_studio.core.bvh import read_bvh, write_bvh
 from mocap_studio.core.parameters import AveragingParameters
 from mocap_studio.core.report import FIGURES_3D, summary, summary_3d
 
-from archive_support import (
+from support.archive_support import (
     ALL, assert_same_outputs, average, average_command, averaged_groups, copy_dataset, kept_groups, read_report,
     run_env, write_broken_dataset,
 )  # fmt: skip

@@ -9,7 +9,7 @@ import os
 
 import pytest
 
-from archive_support import ALL, assert_same_outputs, average, averaged_groups, read_report, write_broken_dataset
+from support.archive_support import ALL, assert_same_outputs, average, averaged_groups, read_report, write_broken_dataset
 
 distributed = pytest.importorskip("distributed", reason="dask.distributed is not installed (the cluster extra)")
 

@@ -21,7 +21,7 @@ from mocap_studio.core.bvh import read_bvh
 from mocap_studio.core.csvio import read_csv
 from mocap_studio.core.dataset import OUTPUT_MARKER
 
-from archive_support import RECORD, record_without_timing
+from support.archive_support import RECORD, record_without_timing
 from conftest import REAL_SESSION1
 from support.fuzz_support import count, fuzz_counts, fuzz_examples  # noqa: F401
 

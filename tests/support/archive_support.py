@@ -9,7 +9,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 RECORD = "group_record.json"
 FAST = ("--channel-set", "paper16")  # both methods, the paper's channels: a few seconds on the demo
 ALL = ("--channel-set", "all")  # for synthetic groups: their skeleton has none of the paper's channels
