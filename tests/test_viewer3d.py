@@ -228,10 +228,11 @@ def test_views_that_observe_the_frame_and_write_it_back_settle(viewer):
 
 
 @needs_gl
-def test_camera_keeps_its_place_across_groups_and_frames(viewer, other_result, result):
+def test_an_orbited_camera_keeps_its_place_across_groups_and_frames(viewer, other_result, result):
     viewer.options.camera_buttons.buttons()[1].click()  # Side
     assert viewer.view.camera == "side"
-    viewer.renderer.plotter.camera.Azimuth(17.0)  # the user orbits a little
+    viewer.renderer.plotter.camera.Azimuth(17.0)  # the user orbits a little ...
+    viewer.view.set_camera("free")  # ... which lights Free (the interactor's start event does this)
     before = camera_vector(viewer)
     viewer.playback.step(4)
     viewer.set_result(other_result)
@@ -242,6 +243,36 @@ def test_camera_keeps_its_place_across_groups_and_frames(viewer, other_result, r
     np.testing.assert_allclose(camera_vector(viewer), before)
     viewer.view.set_camera("top")
     assert not np.allclose(camera_vector(viewer), before)
+
+
+def in_view_fraction(viewer) -> float:
+    """The share of the scene's points (every skeleton, every few frames) the camera shows."""
+    from mocap_studio.review.camera import framing_points
+
+    width, height = viewer.renderer.plotter.window_size
+    xy = project_to_display(viewer.renderer.plotter, framing_points(viewer.scene))
+    inside = (xy[:, 0] >= 0) & (xy[:, 0] < width) & (xy[:, 1] >= 0) & (xy[:, 1] < height)
+    return float(inside.mean())
+
+
+@needs_gl
+@pytest.mark.parametrize("preset", ["Front", "Side", "Top"])
+def test_a_pressed_preset_frames_every_new_group(viewer, preset):
+    """Issue 13: "Front" stayed pressed but kept the last group's framing; a wider group fell off."""
+    from review_synthetic import synthetic_result
+
+    button = next(b for b in viewer.options.camera_buttons.buttons() if b.text() == preset)
+    button.click()
+    assert in_view_fraction(viewer) == 1.0
+    viewer.set_result(synthetic_result(count=14, frames=30, seed=3))  # a row three times as wide
+    assert button.isChecked()
+    assert in_view_fraction(viewer) == 1.0
+    viewer.set_result(synthetic_result(count=2, frames=30, seed=4))  # and a narrow one is not lost in the distance
+    from mocap_studio.review.camera import frame_scene
+
+    pose = frame_scene(viewer.scene, preset.lower(), view_angle=viewer.renderer.plotter.renderer.camera.view_angle,
+                       aspect=viewer.renderer.plotter.window_size[0] / viewer.renderer.plotter.window_size[1])  # fmt: skip
+    np.testing.assert_allclose(viewer.renderer.camera_state().position, pose.position, atol=1e-6)
 
 
 @needs_gl

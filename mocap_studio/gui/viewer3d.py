@@ -176,10 +176,10 @@ class SkeletonViewer(QWidget):
         renderer.set_split(self.view.split and len(self._scene.templates) > 1)
         renderer.set_deviation_mode(self.view.colour_mode if self._scene.templates else "off")
         camera = self.stage.last_camera
-        if self._camera_placed and camera is not None:
-            renderer.restore_camera(camera)  # the camera keeps its place from group to group
+        if self.view.camera == "free" and self._camera_placed and camera is not None:
+            renderer.restore_camera(camera)  # where the user orbited to stays from group to group
         else:
-            renderer.apply_camera(self.view.camera if self.view.camera != "free" else "front")
+            renderer.apply_camera(self.view.camera if self.view.camera != "free" else "front")  # a preset frames every new scene
             self._camera_placed = True
 
     # ----- following the model ----------------------------------------------------------------
