@@ -15,13 +15,13 @@ import traceback
 from pathlib import Path
 
 from PySide6.QtCore import QSettings, Qt, QTimer
-from PySide6.QtWidgets import (QApplication, QDockWidget, QLabel, QMainWindow, QMessageBox, QSplitter, QStackedWidget,
-                               QTabWidget, QVBoxLayout, QWidget)
+from PySide6.QtWidgets import (QDockWidget, QLabel, QMainWindow, QMessageBox, QSplitter, QStackedWidget, QTabWidget,
+                               QVBoxLayout, QWidget)
 
 from ..core.errors import MocapInputError
 from ..review import workspace as events
 from ..review.workspace import GroupState, Workspace, describe_exception
-from . import runtime
+from . import runtime, window_layout
 from .averaging_queue import AveragingController
 from .averaging_status import AveragingStatus, EngineWarmUp
 from .channel_plots import ChannelPlots
@@ -62,9 +62,7 @@ class MainWindow(QMainWindow):
         self._shown_result = None
         self.setWindowTitle(WINDOW_TITLE)
         self.setAcceptDrops(True)
-        screen = QApplication.primaryScreen()
-        room = screen.availableGeometry() if screen is not None else None
-        self.resize(min(1800, room.width() if room else 1800), min(1100, room.height() - 40 if room else 1100))
+        self.resize(*window_layout.initial_size(self))
 
         self.log_pane = LogPane()
         self.controller = AveragingController(self.workspace, self)
@@ -107,12 +105,15 @@ class MainWindow(QMainWindow):
         self.tabs = QTabWidget()
         self.tabs.addTab(self.stack, "Review")
         self.tabs.addTab(self.metrics_pane, "Metrics")
+        self._tab_pages = {"review": self.stack, "metrics": self.metrics_pane}
         self.recognition_view, _ = self._optional(optional_views, "recognition_view", "recognition_view.RecognitionView")
         self.compare_view, _ = self._optional(optional_views, "compare_view", "compare_view.CompareView")
         for view, title in ((self.recognition_view, "Recognition"), (self.compare_view, "Compare")):
             if view is not None:
                 keep_opengl_to_itself(view)
-                self.tabs.addTab(view, title)
+                page = window_layout.scrolling(view)  # taller than a laptop's window: it scrolls
+                self._tab_pages[title.lower()] = page
+                self.tabs.addTab(page, title)
         self.recognition_view and self.recognition_view.show_comparisons_in(self.compare_view, self.view)  # None: said so
         self.session_banner = SessionBanner(self.workspace)
         central = QWidget()
@@ -135,10 +136,10 @@ class MainWindow(QMainWindow):
             self.log(f"{name} could not be created: {describe_exception(exc)}", "warning")
             return None, describe_exception(exc)
 
-    def _dock(self, title: str, widget: QWidget, area, name: str) -> QDockWidget:
+    def _dock(self, title: str, widget: QWidget, area, name: str, scroll: bool = False) -> QDockWidget:
         dock = QDockWidget(title, self)
         dock.setObjectName(name)
-        dock.setWidget(widget)
+        dock.setWidget(window_layout.scrolling(widget) if scroll else widget)  # a form taller than the dock scrolls
         self.addDockWidget(area, dock)
         return dock
 
@@ -153,24 +154,17 @@ class MainWindow(QMainWindow):
         # parameters as tabs); the log is a strip at the bottom, so the plots and the 3D view below
         # them get the whole width of the window
         self.tree_dock = self._dock("Techniques", self.tree, Qt.LeftDockWidgetArea, "techniques")
-        self.flags_dock = self._dock("Flagged channels", self.flags_pane, Qt.LeftDockWidgetArea, "flags")
-        self.notes_dock = self._dock("Review", self.notes_pane, Qt.LeftDockWidgetArea, "review")
-        self.parameters_dock = self._dock("Parameters", self.parameters_pane, Qt.LeftDockWidgetArea, "parameters")
+        self.flags_dock = self._dock("Flagged channels", self.flags_pane, Qt.LeftDockWidgetArea, "flags", scroll=True)
+        self.notes_dock = self._dock("Review", self.notes_pane, Qt.LeftDockWidgetArea, "review", scroll=True)
+        self.parameters_dock = self._dock("Parameters", self.parameters_pane, Qt.LeftDockWidgetArea, "parameters", scroll=True)
         self.tabifyDockWidget(self.flags_dock, self.notes_dock)
         self.tabifyDockWidget(self.notes_dock, self.parameters_dock)
         self.flags_dock.raise_()
         self.log_dock = self._dock("Log", self.log_pane, Qt.BottomDockWidgetArea, "log")
-        self.tree.setMinimumWidth(220)
-        self.flags_pane.setMinimumWidth(280)
+        self.tree.setMinimumWidth(window_layout.LEFT_COLUMN_MINIMUM)
 
     def _default_dock_sizes(self) -> None:
-        """First start (no saved layout): room for the tree and the flags, the rest for the plots."""
-        self.resizeDocks([self.tree_dock], [380], Qt.Horizontal)
-        self.resizeDocks([self.tree_dock, self.flags_dock], [300, 600], Qt.Vertical)
-        self.resizeDocks([self.log_dock], [90], Qt.Vertical)
-        if self.viewer is not None:
-            height = self.review_splitter.height() or 900
-            self.review_splitter.setSizes([int(height * 0.62), int(height * 0.38)])
+        window_layout.arrange_docks(self)
 
     def showEvent(self, event):
         super().showEvent(event)
@@ -225,8 +219,8 @@ class MainWindow(QMainWindow):
             self.tabs.setCurrentWidget(widget)
 
     def _pages(self) -> dict:
-        pages = {"review": self.stack, "metrics": self.metrics_pane, "recognition": self.recognition_view, "compare": self.compare_view}
-        return {name: widget for name, widget in pages.items() if widget is not None}
+        """Page name -> the tab's widget (the recognition and compare views sit in scroll areas)."""
+        return dict(self._tab_pages)
 
     def _page_of(self, widget) -> str:
         return next(name for name, page in self._pages().items() if page is widget)
@@ -342,11 +336,25 @@ class MainWindow(QMainWindow):
         self.workspace.redo()
 
     def toggle_play(self) -> None:
-        if self.viewer is not None and self.viewer.available() and self.viewer.result is not None:
-            self.view.playback.toggle()
+        playback = self._visible_playback()
+        if playback is self.view.playback and not (self.viewer is not None and self.viewer.available() and self.viewer.result is not None):
+            return  # nothing plays on the review page without a 3D scene
+        if playback is not None:
+            playback.toggle()
 
     def step(self, frames: int) -> None:
-        self.view.playback.step(frames)
+        playback = self._visible_playback()
+        if playback is not None:
+            playback.step(frames)
+
+    def _visible_playback(self):
+        """The playback of the page on top (the keys act on what the user sees): the review's, the
+        compare view's or the one under the recognition results; None on the metrics page."""
+        compare_of_page = {"compare": self.compare_view, "recognition": getattr(self.recognition_view, "compare_view", None)}
+        if self.view.page == "review":
+            return self.view.playback
+        view = compare_of_page.get(self.view.page)
+        return view.playback if view is not None else None
 
     # ================================================================== model events
     def _on_event(self, event: str, **data) -> None:

@@ -26,7 +26,7 @@ def require_display() -> None:
         pytest.skip("no display: run under xvfb-run (or QT_QPA_PLATFORM=offscreen)")
 
 
-def make_window(qtbot, tmp_path, *, auto_average: bool = False, name: str = "settings.ini", views=None):
+def make_window(qtbot, tmp_path, *, auto_average: bool = False, name: str = "settings.ini", views=None, size=None):
     from PySide6.QtCore import QSettings
 
     from mocap_studio.gui.main_window import MainWindow
@@ -39,6 +39,8 @@ def make_window(qtbot, tmp_path, *, auto_average: bool = False, name: str = "set
     window = MainWindow(settings=settings, auto_average=auto_average, optional_views=views)
     window.quiet = True  # messages go to the log and last_message, not to a dialog nobody closes
     qtbot.addWidget(window, before_close_func=lambda w: None)
+    if size is not None:
+        window.resize(*size)  # the first window's size (it fills the screen it opens on)
     window.show()
     window.activateWindow()  # keyboard shortcuts need the active window (Xvfb has no window manager)
     qtbot.waitExposed(window)
