@@ -55,7 +55,7 @@ def test_commands_refuse_what_the_views_cannot_show():
             view.show_templates(bad)
     with pytest.raises(ValueError):
         view.show_templates(("la", "na"), "stacked")
-    for command, value in ((view.set_camera, "below"), (view.set_arrangement, "grid"), (view.set_colour_mode, "hue"),
+    for command, value in ((view.set_camera, "below"), (view.set_arrangement, "circle"), (view.set_colour_mode, "hue"),
                            (view.set_page, "help"), (view.focus_recording, -1)):  # fmt: skip
         with pytest.raises(ValueError):
             command(value)
@@ -163,11 +163,11 @@ def test_changes_are_written_to_the_ui_dict_and_saved_except_the_frame():
 
 def test_values_that_are_no_longer_valid_fall_back_to_the_defaults():
     ui = {"group": "gone", "channel": 7, "camera": "below", "templates": ["la", "zz"], "template_layout": "stacked",
-          "arrangement": "grid", "colour_mode": None, "speed": "fast", "frame": -4.5}  # fmt: skip
+          "arrangement": "circle", "colour_mode": None, "speed": "fast", "frame": -4.5}  # fmt: skip
     view = opened(ui)
     assert view.group == GROUPS[0] and view.channel is None and view.camera == "front"
     assert view.templates == ("la", "na") and view.template_layout == "side"
-    assert (view.arrangement, view.colour_mode, view.playback.speed, view.playback.frame) == ("row", "off", DEFAULT_SPEED, 0)
+    assert (view.arrangement, view.colour_mode, view.playback.speed, view.playback.frame) == ("auto", "off", DEFAULT_SPEED, 0)
 
 
 def test_close_forgets_the_dataset_and_writes_nothing_more():

@@ -12,23 +12,40 @@ from ..review.view_state import ReviewView
 from .observe import observe, quietly
 
 CAMERA_CHOICES = (("Front", "front"), ("Side", "side"), ("Top", "top"), ("Free", "free"))
-TEMPLATE_CHOICES = (  # text, (templates shown, layout)
-    ("LA and NA side by side", (("la", "na"), "side")),
-    ("LA and NA overlaid", (("la", "na"), "overlaid")),
-    ("LA | NA in two views", (("la", "na"), "split")),
-    ("LA only", (("la",), "side")),
-    ("NA only", (("na",), "side")),
-)
-ARRANGEMENT_CHOICES = (("Sources in a row", "row"), ("Sources in an arc", "arc"))
+LABELS = {"la": "LA", "na": "NA", "la-rot": "LA-rot", "na-rot": "NA-rot"}
+
+
+def _template_choices():
+    """Every pair of the four templates side by side, the two natural pairs (LA and NA, LA-rot and
+    NA-rot) also overlaid and in two views, and each template alone: (text, (shown, layout))."""
+    choices = []
+    for a, b in (("la", "na"), ("la-rot", "na-rot")):
+        choices += [
+            (f"{LABELS[a]} and {LABELS[b]} side by side", ((a, b), "side")),
+            (f"{LABELS[a]} and {LABELS[b]} overlaid", ((a, b), "overlaid")),
+            (f"{LABELS[a]} | {LABELS[b]} in two views", ((a, b), "split")),
+        ]
+    for a, b in (("la", "la-rot"), ("na", "na-rot"), ("la", "na-rot"), ("na", "la-rot")):
+        choices.append((f"{LABELS[a]} and {LABELS[b]} side by side", ((a, b), "side")))
+    return tuple(choices) + tuple((f"{LABELS[m]} only", ((m,), "side")) for m in LABELS)
+
+
+TEMPLATE_CHOICES = _template_choices()  # text, (templates shown, layout)
+ARRANGEMENT_CHOICES = (
+    ("Sources: automatic", "auto"), ("Sources in a row", "row"), ("Sources in an arc", "arc"), ("Sources in a grid", "grid"),
+)  # fmt: skip
 COLOUR_CHOICES = (("Skeleton colours", "off"), ("Deviation at this frame", "frame"), ("Deviation over all frames", "overall"))
 
 
 class ModelChoiceBox(QComboBox):
-    """A combo box showing ``current()`` of the model, choosing with ``command(data)``."""
+    """A combo box showing ``current()`` of the model, choosing with ``command(data)``; it shows
+    the first ``letters`` of its text when room is short (the list shows them whole)."""
 
-    def __init__(self, choices, current: Callable[[], object], command: Callable, events, tooltip: str):
+    def __init__(self, choices, current: Callable[[], object], command: Callable, events, tooltip: str, letters: int = 14):
         super().__init__(toolTip=tooltip)
         self._current = current
+        self.setSizeAdjustPolicy(QComboBox.AdjustToMinimumContentsLengthWithIcon)
+        self.setMinimumContentsLength(letters)
         for text, data in choices:
             self.addItem(text, data)
         self.currentIndexChanged.connect(lambda i: command(self.itemData(i)))
@@ -43,6 +60,12 @@ class ModelChoiceBox(QComboBox):
                 quietly(self, lambda i=i: self.setCurrentIndex(i))
                 return
 
+    def enable_where(self, usable: Callable[[object], bool]) -> None:
+        """Grey out the entries whose data ``usable`` refuses (a template the group lacks)."""
+        model = self.model()
+        for i in range(self.count()):
+            model.item(i).setEnabled(bool(usable(self.itemData(i))))
+
 
 class CameraButtons(QWidget):
     """Front, side, top and free, one lit: the model's camera preset (orbiting lights Free)."""
@@ -56,7 +79,7 @@ class CameraButtons(QWidget):
         for text, preset in CAMERA_CHOICES:
             button = QPushButton(text, checkable=True)
             button.setProperty("preset", preset)
-            button.setMaximumWidth(64)
+            button.setMaximumWidth(56)
             button.setToolTip("Orbit with the mouse" if preset == "free" else f"{text} view of the whole scene")
             self.group.addButton(button)
             row.addWidget(button)
@@ -105,7 +128,8 @@ class SourcesButton(QToolButton):
 
 
 class ViewOptionsBar(QWidget):
-    """Camera, templates, arrangement, colouring, sources, and the video export button."""
+    """Camera, templates, arrangement, colouring, sources, and the video export button: one row
+    that fits beside the docks on a 1366-pixel laptop screen."""
 
     def __init__(self, view: ReviewView, set_source_visible: Callable[[int, bool], None], export: Callable[[], None]):
         super().__init__()
@@ -114,7 +138,7 @@ class ViewOptionsBar(QWidget):
         row.addWidget(QLabel("Camera"))
         self.camera_buttons = CameraButtons(view)
         row.addWidget(self.camera_buttons)
-        row.addSpacing(12)
+        row.addSpacing(6)
         events = view.events
         self.template_box = ModelChoiceBox(
             TEMPLATE_CHOICES, lambda: (view.templates, view.template_layout), lambda data: view.show_templates(*data),
@@ -122,19 +146,25 @@ class ViewOptionsBar(QWidget):
         )  # fmt: skip
         self.arrangement_box = ModelChoiceBox(
             ARRANGEMENT_CHOICES, lambda: view.arrangement, view.set_arrangement, (events.arrangement,),
-            "How the source recordings stand behind the templates",
+            "How the source recordings stand behind the templates (automatic: a row, a grid from 20 recordings)",
         )  # fmt: skip
         self.colour_box = ModelChoiceBox(
             COLOUR_CHOICES, lambda: view.colour_mode, view.set_colour_mode, (events.colour_mode,),
-            "Colour template joints by mean angular deviation from the sources",
+            "Colour template joints by their error from the recordings", letters=12,
         )  # fmt: skip
         self.sources_button = SourcesButton(set_source_visible)
         for widget in (self.template_box, self.arrangement_box, self.colour_box, self.sources_button):
             row.addWidget(widget)
         row.addStretch(1)
         self.export_button = QPushButton("Export video…", toolTip="Render the scene to MP4 or GIF at the current speed")
+        self.export_button.setMinimumWidth(self.export_button.fontMetrics().horizontalAdvance("Export video…") + 16)
         self.export_button.clicked.connect(export)
         row.addWidget(self.export_button)
+
+    def show_methods(self, methods) -> None:
+        """Only the template choices the group on screen has can be picked."""
+        methods = set(methods)
+        self.template_box.enable_where(lambda data: not methods or set(data[0]) <= methods)
 
     def set_enabled(self, has_scene: bool, drawing: bool) -> None:
         self.sources_button.setEnabled(has_scene)

@@ -1,10 +1,14 @@
 """The 3D review pane: sources and templates as animated skeletons, with playback and options.
 
 It observes the ``ReviewView`` model (templates, layout, arrangement, colouring, camera, the
-playback frame) and draws the group it is given with ``render`` (scene renderer, renderer stage).
-A new group's scene comes through the ``SceneLoader`` without holding the GUI thread. Where no
-OpenGL context can exist the pane says so and its clock and controls keep working, so frame
-synchronisation with the channel plots still holds.
+recording in focus and solo, the playback position) and draws the group it is given with
+``render`` (scene renderer, renderer stage). It draws the playback's fractional position, so
+below 1× the poses move between frames at every tick. A pressed camera preset frames every new
+scene; the side preset stands the skeletons along the performers' facing so it sees each one in
+profile. Pointing at a source skeleton focuses its recording in every view, a click keeps the
+focus (``SkeletonPointer``). A new group's scene comes through the ``SceneLoader`` without
+holding the GUI thread. Where no OpenGL context can exist the pane says so and its clock and
+controls keep working, so frame synchronisation with the channel plots still holds.
 """
 
 from __future__ import annotations
@@ -21,6 +25,7 @@ from ..review.view_state import ReviewView
 from .gl_canvas import make_canvas
 from .observe import observe
 from .scene_loader import SceneLoader, templates_of
+from .skeleton_pointer import SkeletonPointer
 from .transport import TransportBar
 from .video_export import VideoExport, VideoRequest
 from .view_controls import ViewOptionsBar
@@ -37,6 +42,7 @@ class SkeletonViewer(QWidget):
         self._result: GroupResult | None = None
         self._scene: ReviewScene | None = None
         self._camera_placed = False
+        self._profile = self.view.camera == "side"  # the last preset's placement stays while the camera is free
         self._drawing_prepared = False
         self._installing = False  # the switch to a new scene renders once, after it
         canvas, self._plotter, self.unavailable_reason, self.gl_renderer = make_canvas(self)  # reason: why no 3D
@@ -54,12 +60,15 @@ class SkeletonViewer(QWidget):
         if self._plotter is not None:
             # orbiting with the mouse leaves the preset: the Free button lights up
             self._plotter.iren.add_observer("StartInteractionEvent", lambda *_: self.view.set_camera("free"))
+            self.pointer = SkeletonPointer(self._plotter, lambda: self.renderer, self.view, self)
         events = self.view.events
-        observe(self, self.playback.events.frame, self._show_frame)
+        observe(self, self.playback.events.position, self._show_position)
         for event in (events.templates, events.template_layout, events.arrangement):
             observe(self, event, lambda _value: self._relayout())
         observe(self, events.colour_mode, self._colour_mode_changed)
         observe(self, events.camera, self._camera_changed)
+        for event in (events.focus, events.solo):
+            observe(self, event, lambda _value: self._focus_changed())
         self._update_controls()
 
     # ----- what is shown --------------------------------------------------------------------
@@ -131,7 +140,9 @@ class SkeletonViewer(QWidget):
     def _layout_wanted(self, result: GroupResult) -> dict:
         """The scene's placement options (``compose_scene``'s) for what the model asks for."""
         view = self.view
-        return dict(arrangement=view.arrangement, overlay_templates=view.overlaid, shown=view.templates_to_show(result.methods))
+        return dict(
+            arrangement=view.arrangement, overlay_templates=view.overlaid, shown=view.templates_to_show(result.methods), profile=self._profile,
+        )  # fmt: skip
 
     def _install(self, result, scene, renderer, layout, render_now: bool = False) -> None:
         """Put ``scene`` drawn by ``renderer`` on screen in one go and render once, now or at the
@@ -155,6 +166,8 @@ class SkeletonViewer(QWidget):
             self._result = self._scene = None
             self.playback.set_time_axis(0, 0.01)
         else:
+            if result is not self._result and self._plotter is not None:
+                self.pointer.forget()
             self._result, self._scene = result, scene
             wanted = self._layout_wanted(result)
             if layout != wanted:  # the template or arrangement choice changed meanwhile
@@ -167,12 +180,14 @@ class SkeletonViewer(QWidget):
                 self._show_renderer(renderer)
             self.playback.set_time_axis(result.frames, result.frame_time)
         self.options.sources_button.rebuild(self._scene.sources if self._scene else [], list(result.recording_names) if result else [])
+        self.options.show_methods(result.methods if result else ())
         self._update_controls()
         if self.renderer is not None:
-            self.renderer.set_frame(self.playback.frame)
+            self.renderer.set_position(self.playback.position)
 
     def _show_renderer(self, renderer) -> None:
         self.stage.show(renderer)
+        renderer.set_focus(self.view.focus, self.view.solo)
         renderer.set_split(self.view.split and len(self._scene.templates) > 1)
         renderer.set_deviation_mode(self.view.colour_mode if self._scene.templates else "off")
         camera = self.stage.last_camera
@@ -183,9 +198,14 @@ class SkeletonViewer(QWidget):
             self._camera_placed = True
 
     # ----- following the model ----------------------------------------------------------------
-    def _show_frame(self, frame: int) -> None:
+    def _show_position(self, position: float) -> None:
         if self.renderer is not None and not self._installing:
-            self.renderer.set_frame(frame)
+            self.renderer.set_position(position)
+            self._render()
+
+    def _focus_changed(self) -> None:
+        if self.renderer is not None:
+            self.renderer.set_focus(self.view.focus, self.view.solo)
             self._render()
 
     def _relayout(self) -> None:
@@ -208,7 +228,14 @@ class SkeletonViewer(QWidget):
             self._render()
 
     def _camera_changed(self, preset: str) -> None:
-        if self.renderer is not None and preset != "free":
+        if preset == "free":
+            return
+        profile = preset == "side"
+        if profile != self._profile:
+            self._profile = profile
+            self._relayout()  # frames the new places too
+            return
+        if self.renderer is not None:
             self.renderer.apply_camera(preset)
             self._camera_placed = True
             self._render()

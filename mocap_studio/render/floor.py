@@ -1,5 +1,5 @@
-"""The floor of the review scene: a plane with a grid on the scene's own axes (across the rows,
-along the performers' facing), at a round spacing that gives about fourteen lines."""
+"""The floor of the review scene: a plane with a grid on the scene's own placement axes (along the
+rows and toward the camera), at a round spacing that gives about fourteen lines."""
 
 from __future__ import annotations
 
@@ -42,8 +42,10 @@ def floor_meshes(scene: ReviewScene, size: float) -> tuple[pv.PolyData, pv.PolyD
     a0, a1 = _floor_to(a0 - margin, spacing), _ceil_to(a1 + margin, spacing)
     f0, f1 = _floor_to(f0 - margin, spacing), _ceil_to(f1 + margin, spacing)
 
+    row, toward = scene.placement_axes
+
     def world(a, f, lift=0.0):
-        return a * scene.across + f * scene.facing + lift * UP
+        return a * row + f * toward + lift * UP
 
     below = -0.003 * size  # the plane sits a hair under the grid lines so they never flicker
     corners = np.array([world(a0, f0, below), world(a1, f0, below), world(a1, f1, below), world(a0, f1, below)])

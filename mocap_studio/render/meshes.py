@@ -136,15 +136,20 @@ class SkeletonMesh:
 
 
 class LineSkeletonMesh:
-    """A skeleton as one polydata of points and bone lines, drawn by the GPU as tubes and spheres."""
+    """A skeleton as one polydata of points and bone lines, drawn by the GPU as tubes and spheres
+    (``points``: the ones drawn as dots, every point by default)."""
 
-    def __init__(self, bones: np.ndarray, point_count: int):
+    def __init__(self, bones: np.ndarray, point_count: int, points=None):
         bones = np.asarray(bones, dtype=np.int64).reshape(-1, 2)
         self.point_count = int(point_count)
         self.mesh = pv.PolyData(np.zeros((self.point_count, 3)))
-        self.mesh.verts = np.column_stack([np.ones(self.point_count, dtype=np.int64), np.arange(self.point_count)]).ravel()
+        self.set_points(points)
         if len(bones):
             self.mesh.lines = np.column_stack([np.full(len(bones), 2), bones]).ravel()
+
+    def set_points(self, points=None) -> None:
+        points = np.arange(self.point_count) if points is None else np.asarray(points, dtype=np.int64)
+        self.mesh.verts = np.column_stack([np.ones(len(points), dtype=np.int64), points]).ravel()
 
     def update(self, positions: np.ndarray) -> None:
         self.mesh.points[:] = np.asarray(positions, dtype=np.float64)

@@ -11,12 +11,15 @@ renderer serves the Qt viewer (a pyvistaqt QtInteractor is a Plotter) and the of
 
 from __future__ import annotations
 
+import numpy as np
 import pyvista as pv
 
 from ..review.camera import frame_scene
 from ..review.scene import DEVIATION_MODES, ReviewScene
 from ..review.view_state import CAMERA_PRESETS
 from .floor import add_floor
+from .labels import LabelPlacer
+from .picking import nearest_skeleton
 from .palette import BACKGROUND_BOTTOM, BACKGROUND_TOP, SOURCE_3D_COLOR, TEXT_COLOR, rgb
 from .skeleton_actors import SkeletonActors, skeleton_color
 from .split_view import close_split, open_split
@@ -43,6 +46,9 @@ class SceneRenderer:
         self.plotter = plotter
         self.scene = scene
         self.frame = 0
+        self.position = 0.0  # fractional frame: between two frames the poses are slerped (slow motion)
+        self.focus: int | None = None  # the source recording in focus (X1 = 0)
+        self.solo = False  # only the source in focus is drawn
         self.deviation_mode = "off"
         self.size = _performer_size(scene)  # sets tube and sphere sizes
         self.floor_actors = []
@@ -55,6 +61,8 @@ class SceneRenderer:
         self.built = False
         self.shown = True
         self._overlay = overlay  # the frame and time written in the corner (the video's; the viewer has a label)
+        self.labels = LabelPlacer(self)  # before each picture: the labels that would overlap wait
+        self._label_observer = None
         if build:
             for _ in self.build_steps():
                 pass
@@ -81,6 +89,7 @@ class SceneRenderer:
         if self._overlay:
             self.overlay_actor = plotter.add_text(" ", position=(0.012, 0.955), viewport=True, font_size=10, color=TEXT_COLOR, render=False)
         self.built = True
+        self._label_observer = plotter.ren_win.AddObserver("StartEvent", lambda *_: self.labels.update())
         self.set_shown(True)
         self.set_frame(0)
 
@@ -106,9 +115,11 @@ class SceneRenderer:
         for skeleton in scene.skeletons:
             self.skeletons[skeleton.key].rebind(skeleton, self.size)
         self.frame = min(self.frame, scene.frames - 1)
+        self.position = float(self.frame)
         self.move_to_places()  # the scene comes placed
+        self.set_focus(None)  # a focus names a recording of the group before
         for key, actors in self.skeletons.items():
-            actors.set_visible(self.shown and scene.skeleton(key).visible)
+            actors.set_visible(self.shown and self._drawn(scene.skeleton(key)))
         self._apply_deviation()
         self._update_overlay()
 
@@ -117,7 +128,7 @@ class SceneRenderer:
         the next group); a shown scene shows only the skeletons the scene has visible."""
         self.shown = bool(shown)
         for key, actors in self.skeletons.items():
-            actors.set_visible(self.shown and self.scene.skeleton(key).visible)
+            actors.set_visible(self.shown and self._drawn(self.scene.skeleton(key)))
         for actor in self.floor_actors + self.extra_actors:
             actor.SetVisibility(self.shown)
         if self.scalar_bar is not None:
@@ -126,17 +137,47 @@ class SceneRenderer:
             self._update_visible_poses()
 
     def _update_visible_poses(self) -> None:
-        for actors in self.skeletons.values():
-            if actors.skeleton.visible:  # hidden skeletons are not kept up to date
+        shown = [a for a in self.skeletons.values() if self._drawn(a.skeleton)]  # hidden ones are not kept up to date
+        if self.position == self.frame:
+            for actors in shown:
                 actors.show_pose(self.frame)
+            return
+        points = self.scene.positions_at(self.position, [a.skeleton.key for a in shown])
+        for actors in shown:
+            actors.show_points(points[actors.skeleton.key])
+
+    def _drawn(self, skeleton) -> bool:
+        """Shown in the scene and not left out by solo."""
+        return skeleton.visible and not (self.solo and not skeleton.is_template and skeleton.index != self.focus)
 
     # ----- frame, layout, visibility ----------------------------------------------------------
     def set_frame(self, frame: int) -> None:
-        self.frame = min(max(int(frame), 0), self.scene.frames - 1)
-        self._update_visible_poses()
-        if self.deviation_mode == "frame":
-            self._apply_deviation()
+        self.set_position(float(int(frame)))
+
+    def set_position(self, position: float) -> None:
+        """Show the fractional frame ``position`` (whole frames as recorded, poses between two
+        frames slerped per joint)."""
+        position = min(max(float(position), 0.0), float(self.scene.frames - 1))
+        frame = int(np.floor(position + 1e-9))
+        changed = frame != self.frame
+        self.frame, self.position = frame, (float(frame) if position - frame < 1e-9 else position)
+        if self.deviation_mode == "frame" and changed:
+            self._apply_deviation()  # new colours, and the poses
+        else:
+            self._update_visible_poses()
         self._update_overlay()
+
+    def set_focus(self, index: int | None, solo: bool = False) -> None:
+        """Bring source X(index + 1) forward and fade the others (None: all alike); ``solo``
+        draws only it among the sources."""
+        self.focus, self.solo = index, bool(solo) and index is not None
+        for actors in self.skeletons.values():
+            skeleton = actors.skeleton
+            if skeleton.is_template:
+                continue
+            actors.set_emphasis("normal" if index is None else "focused" if skeleton.index == index else "dimmed")
+            actors.set_visible(self.shown and self._drawn(skeleton))
+        self._update_visible_poses()
 
     def set_speed_label(self, speed: float | None) -> None:
         self.speed = speed
@@ -179,13 +220,14 @@ class SceneRenderer:
     def set_visible(self, key: str, visible: bool) -> None:
         self.scene.set_visible(key, visible)
         actors = self.skeletons[key]
-        if visible:
-            actors.show_pose(self.frame)
-        actors.set_visible(visible and self.shown)
+        drawn = self._drawn(actors.skeleton)
+        if drawn:
+            self._update_visible_poses()
+        actors.set_visible(drawn and self.shown)
 
     def refresh_template(self, method: str) -> None:
         """Re-read a template skeleton's pose from the scene (after ReviewScene.replace_template)."""
-        self.skeletons[method].show_pose(self.frame)
+        self._update_visible_poses()
         if self.deviation_mode != "off":
             self._apply_deviation()
 
@@ -201,15 +243,15 @@ class SceneRenderer:
         if self.deviation_mode == "off":
             for actors in templates:
                 actors.set_deviation(None)
-                actors.show_pose(self.frame)
             if self.scalar_bar is not None:
                 self.scalar_bar.SetVisibility(False)
+            self._update_visible_poses()  # the spheres take their new size with the next pose
             return
         limits = self.scene.deviation_range(self.deviation_mode)
         frame = self.frame if self.deviation_mode == "frame" else None
         for actors in templates:
             actors.set_deviation(self.scene.joint_deviation(actors.skeleton.key, frame), limits)
-            actors.show_pose(self.frame)
+        self._update_visible_poses()
         if templates:
             self._show_scalar_bar(templates[0].joints_actor.mapper)
 
@@ -224,6 +266,22 @@ class SceneRenderer:
         else:
             self.scalar_bar.SetTitle(title)
         self.scalar_bar.SetVisibility(self.shown)
+
+    # ----- pointing ---------------------------------------------------------------------------
+    def source_at(self, x: float, y: float) -> int | None:
+        """The recording index of the source skeleton drawn nearest display pixel (x, y, origin
+        bottom left), or None when no source is near."""
+        candidates = []
+        for actors in self.skeletons.values():
+            skeleton = actors.skeleton
+            if skeleton.is_template or not (self.shown and self._drawn(skeleton)):
+                continue
+            points = np.asarray(actors.mesh.mesh.points)
+            bones = actors.bones
+            middles = 0.5 * (points[bones[:, 0]] + points[bones[:, 1]]) if len(bones) else points[:0]
+            candidates.append((skeleton.index, np.concatenate([points[skeleton.body], middles, [skeleton.label_position()]])))
+        renderers = [self.plotter.renderer] + ([self.split_renderer] if self.split_renderer is not None else [])
+        return nearest_skeleton(renderers, self.plotter.window_size, candidates, x, y)
 
     # ----- cameras ---------------------------------------------------------------------------
     def apply_camera(self, preset: str) -> None:
@@ -271,7 +329,16 @@ class SceneRenderer:
         self.relayout()
         self.plotter.renderer.ResetCameraClippingRange()
 
+    def label_viewport(self, actors):
+        """The VTK renderer that draws a skeleton's label (the right half's for the second template in two views)."""
+        if self.split_renderer is not None and actors.skeleton.is_template and actors.skeleton.key != self.scene.templates[0].key:
+            return self.split_renderer
+        return self.plotter.renderer
+
     def remove(self) -> None:
+        if self._label_observer is not None:
+            self.plotter.ren_win.RemoveObserver(self._label_observer)
+            self._label_observer = None
         self.set_split(False)
         for actors in self.skeletons.values():
             for actor in actors.actors:

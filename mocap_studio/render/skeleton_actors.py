@@ -1,7 +1,9 @@
 """One scene skeleton on a plotter: its meshes, their actors and its label.
 
 Templates are bold real geometry in their method's colour, their joints colourable by
-deviation; sources are thin, half-transparent impostor lines and points. Nothing here renders.
+deviation; sources are thin, half-transparent impostor lines and points, and the one in focus
+stands out in its recording colour while the others fade. Only the skeleton's body is drawn
+(``SceneSkeleton.bones``; points no bone reaches get no sphere). Nothing here renders.
 """
 
 from __future__ import annotations
@@ -18,13 +20,17 @@ from .palette import (
     SOURCE_3D_COLOR,
     TEXT_COLOR,
     method_color,
+    recording_color,
     rgb,
 )
 from .text import align_label, world_label
 
 SOURCE_OPACITY = 0.5
+DIMMED_OPACITY = 0.14  # the sources out of focus
 SOURCE_LINE_WIDTH = 3.0  # pixels: impostor tubes keep their screen width
 SOURCE_POINT_SIZE = 6.5
+FOCUS_WIDTH_SCALE = 1.7  # the source in focus: thicker, opaque, in its recording colour
+EMPHASES = ("normal", "focused", "dimmed")
 TEMPLATE_BONE_RADIUS = 0.016  # of the performers' height
 TEMPLATE_JOINT_RADIUS = 0.026
 DEVIATION_JOINT_SCALE = 1.45
@@ -36,6 +42,13 @@ TEMPLATE_STYLE = dict(smooth_shading=False, reset_camera=False, pickable=False, 
 
 def skeleton_color(skeleton: SceneSkeleton) -> tuple[float, float, float]:
     return rgb(method_color(skeleton.key) if skeleton.is_template else SOURCE_3D_COLOR)
+
+
+def _drawn(skeleton: SceneSkeleton) -> np.ndarray:
+    """Sphere scale per point: 1 on the body, 0 (no sphere) on points no bone reaches."""
+    scales = np.zeros(skeleton.pose.positions.shape[1])
+    scales[skeleton.body] = 1.0
+    return scales
 
 
 def _deviation_lookup(mapper) -> None:
@@ -54,13 +67,16 @@ class SkeletonActors:
     def __init__(self, plotter: pv.Plotter, skeleton: SceneSkeleton, size: float):
         self.skeleton = skeleton
         pose = skeleton.pose
-        self.bones = np.array(pose.bones, dtype=np.int64).reshape(-1, 2)
+        self.bones = np.asarray(skeleton.bones, dtype=np.int64).reshape(-1, 2)
+        self.emphasis = "normal"
+        self.label_waits = False
         color = skeleton_color(skeleton)
         if skeleton.is_template:
             self.mesh = SkeletonMesh(
-                pose.bones, pose.positions.shape[1], bone_radius=size * TEMPLATE_BONE_RADIUS,
+                self.bones, pose.positions.shape[1], bone_radius=size * TEMPLATE_BONE_RADIUS,
                 joint_radius=size * TEMPLATE_JOINT_RADIUS, end_site_from=pose.joint_count, sides=12, sphere_resolution=12,
             )  # fmt: skip
+            self.mesh.set_point_scales(_drawn(skeleton))
             self.mesh.update(skeleton.positions(0))
             self.bones_actor = plotter.add_mesh(self.mesh.bones_mesh, color=color, **TEMPLATE_STYLE)
             self.joints_actor = plotter.add_mesh(self.mesh.joints_mesh, color=color, show_scalar_bar=False, **TEMPLATE_STYLE)
@@ -70,7 +86,7 @@ class SkeletonActors:
             self.end_site_from = pose.joint_count
             drawn = [self.bones_actor, self.joints_actor]
         else:
-            self.mesh = LineSkeletonMesh(pose.bones, pose.positions.shape[1])
+            self.mesh = LineSkeletonMesh(self.bones, pose.positions.shape[1], points=skeleton.body)
             self.mesh.update(skeleton.positions(0))
             self.bones_actor = self.joints_actor = plotter.add_mesh(
                 self.mesh.mesh, color=color, opacity=SOURCE_OPACITY, render_lines_as_tubes=True,
@@ -93,7 +109,7 @@ class SkeletonActors:
             return False
         if skeleton.is_template and pose.joint_count != self.end_site_from:
             return False
-        return np.array_equal(np.asarray(pose.bones, dtype=np.int64).reshape(-1, 2), self.bones)
+        return np.array_equal(np.asarray(skeleton.bones, dtype=np.int64).reshape(-1, 2), self.bones)
 
     def rebind(self, skeleton: SceneSkeleton, size: float) -> None:
         """Draw ``skeleton`` (another group's, which ``fits``) with these meshes and actors; the
@@ -101,15 +117,45 @@ class SkeletonActors:
         self.skeleton = skeleton
         if skeleton.is_template:
             self.mesh.set_radii(size * TEMPLATE_BONE_RADIUS, size * TEMPLATE_JOINT_RADIUS)
-        for actor in {id(a): a for a in (self.bones_actor, self.joints_actor)}.values():
-            actor.prop.color = skeleton_color(skeleton)
+            self.mesh.set_point_scales(_drawn(skeleton))
+        else:
+            self.mesh.set_points(skeleton.body)
+        self.set_emphasis(self.emphasis)
 
     def show_pose(self, frame: int) -> None:
         self.mesh.update(self.skeleton.positions(frame))
 
+    def show_points(self, points: np.ndarray) -> None:
+        """Placed (P, 3) points (a pose between two frames)."""
+        self.mesh.update(points)
+
+    def set_emphasis(self, emphasis: str) -> None:
+        """A source "focused" (its recording colour, opaque, thicker, its label bold), "dimmed"
+        (faded, while another is in focus) or "normal"; templates stay as they are."""
+        if emphasis not in EMPHASES:
+            raise ValueError(f"emphasis must be one of {', '.join(EMPHASES)}, got {emphasis!r}")
+        self.emphasis = emphasis
+        if self.skeleton.is_template:
+            return
+        focused = emphasis == "focused"
+        prop = self.bones_actor.prop
+        prop.color = rgb(recording_color(self.skeleton.index or 0)) if focused else skeleton_color(self.skeleton)
+        prop.opacity = {"normal": SOURCE_OPACITY, "focused": 1.0, "dimmed": DIMMED_OPACITY}[emphasis]
+        prop.line_width = SOURCE_LINE_WIDTH * (FOCUS_WIDTH_SCALE if focused else 1.0)
+        prop.point_size = SOURCE_POINT_SIZE * (FOCUS_WIDTH_SCALE if focused else 1.0)
+        text = self.label_actor.GetTextProperty()
+        text.SetBold(focused)
+        text.SetColor(*(rgb(recording_color(self.skeleton.index or 0)) if focused else rgb(TEXT_COLOR)))
+        text.SetOpacity(0.45 if emphasis == "dimmed" else 1.0)
+
     def set_visible(self, visible: bool) -> None:
         for actor in self.actors:
-            actor.SetVisibility(bool(visible))
+            actor.SetVisibility(bool(visible) and not (actor is self.label_actor and self.label_waits))
+
+    def set_label_waits(self, waits: bool) -> None:
+        """Hide the label while it would overlap a more important one (``render.labels``)."""
+        self.label_waits = bool(waits)
+        self.label_actor.SetVisibility(self.bones_actor.GetVisibility() and not self.label_waits)
 
     def set_deviation(self, values: np.ndarray | None, limits: tuple[float, float] | None = None) -> None:
         """Colour the joints by ``values`` on ``limits`` (None: the skeleton's own colour)."""

@@ -1,9 +1,17 @@
 """What the 3D review shows, without drawing it: skeletons, their places and deviations.
 
-The K source recordings stand in a row (or an arc) behind, the LA and NA templates in front,
-every skeleton moved by a constant offset so that no two footprints overlap over the whole
-time axis. Per-joint deviation of a template from the sources (SPEC §8 circular difference,
-mean over the joint's rotation channels and the K recordings) tells the expert where to look.
+The K source recordings stand behind (``scene_layout``: a row, an arc or a grid), the shown
+templates in front, every skeleton moved by a constant offset so that no two footprints overlap
+over the whole time axis. Per-joint deviation of a template from the sources (SPEC §8 circular
+difference, mean over the joint's rotation channels and the K recordings) tells the expert where
+to look. Between frames the poses are slerped per joint (``pose_interpolation``), so slow motion
+moves at every picture.
+
+What is drawn of a skeleton is its body: a "bone" to a joint whose translation channels move it
+away from its OFFSET is no bone (Bandai Namco's files hang the walking body on a reference root
+that stays on the floor at the origin), and a point no drawn bone reaches is not drawn. Takes that
+travel further than the performer is tall are shown in place (each skeleton's body keeps its
+first horizontal position), or every skeleton would be a speck on a long floor.
 
 Qt- and VTK-free: the renderer (``mocap_studio.render``, which also picks the colours from its
 palette) and the widget read this model.
@@ -11,7 +19,6 @@ palette) and the widget read this model.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -22,18 +29,21 @@ from ..core.kinematics import Pose, forward_kinematics
 from ..core.recording import Recording
 from ..core.results import METHOD_LABELS, METHODS, GroupResult
 from ..core.skeleton import ROTATION_SUFFIXES
+from . import scene_layout as layout
+from .pose_interpolation import PoseTracks, split_position
+from .scene_layout import ARRANGEMENTS, UP, Footprint, estimate_facing  # noqa: F401 - the scene's vocabulary
 
-UP = np.array([0.0, 1.0, 0.0])  # BVH convention: Y up
-ARRANGEMENTS = ("row", "arc")
 DEVIATION_MODES = ("off", "frame", "overall")
 FRAME_SCALE_PERCENTILE = 99.0
+TRAVEL_IN_PLACE = 1.0  # a take whose body travels further than the performer is tall is shown in place
+ATTACHED_TOLERANCE = 0.01  # of the performer's height: translation channels this close to OFFSET hold a bone
 
 
 @dataclass
 class SceneSkeleton:
     """One drawn skeleton: a recording's forward kinematics plus a constant placement offset."""
 
-    key: str  # "X1".."XK" for sources, the method ("la", "na") for templates
+    key: str  # "X1".."XK" for sources, the method ("la", "na", ...) for templates
     label: str
     role: str  # "source" | "template"
     recording: Recording
@@ -42,67 +52,75 @@ class SceneSkeleton:
     visible: bool = True
     label_align: str = "center"  # "left" | "center" | "right" of the label point: overlaid templates' labels sit side by side
     legend_label: str = ""  # longer name for the legend ("LA (Kalman)"); the label stays short above the head
+    index: int | None = None  # a source's recording index (X1 = 0), the view model's focus
+    bones: np.ndarray = field(default=None)  # (B, 2) the drawn bones (``body_bones``)
+    shift: np.ndarray | None = None  # (L, 3) taken off every point per frame when the take is shown in place
+
+    def __post_init__(self):
+        if self.bones is None:
+            self.bones = body_bones(self.recording, self.pose)
 
     @property
     def is_template(self) -> bool:
         return self.role == "template"
 
+    @property
+    def body(self) -> np.ndarray:
+        """Indices of the drawn points: those a drawn bone reaches (every point without bones)."""
+        if not len(self.bones):
+            return np.arange(self.pose.positions.shape[1])
+        return np.unique(self.bones)
+
+    def shift_at(self, position: float) -> np.ndarray:
+        if self.shift is None:
+            return np.zeros(3)
+        before, after, fraction = split_position(position, self.shift.shape[0])
+        return (1.0 - fraction) * self.shift[before] + fraction * self.shift[after]
+
     def positions(self, frame: int) -> np.ndarray:
         """(P, 3) placed world positions of every joint and End Site at ``frame``."""
         frame = min(max(int(frame), 0), self.pose.positions.shape[0] - 1)
-        return self.pose.positions[frame] + self.offset
+        return self.pose.positions[frame] + self.offset - self.shift_at(frame)
+
+    def track(self, placed: bool = True, step: int = 1) -> np.ndarray:
+        """(frames, drawn points, 3) the body over the take, every ``step`` frames."""
+        points = self.pose.positions[::step][:, self.body]
+        if self.shift is not None:
+            points = points - self.shift[::step, None, :]
+        return points + self.offset if placed else points
 
     def label_position(self) -> np.ndarray:
         """Above the head at its highest over the whole take, so the label never moves."""
-        placed = self.pose.positions + self.offset
+        placed = self.track()
         centre = 0.5 * (placed.min(axis=(0, 1)) + placed.max(axis=(0, 1)))
         top = placed[..., 1].max()
         height = top - placed[..., 1].min()
         return np.array([centre[0], top + 0.08 * max(height, 1e-6), centre[2]])
 
 
-@dataclass(frozen=True)
-class Footprint:
-    """Floor rectangle a skeleton sweeps over all frames, in the scene's (across, forward) axes."""
-
-    across: tuple[float, float]
-    forward: tuple[float, float]
-
-    @property
-    def width(self) -> float:
-        return self.across[1] - self.across[0]
-
-    @property
-    def depth(self) -> float:
-        return self.forward[1] - self.forward[0]
-
-    @property
-    def centre(self) -> np.ndarray:
-        return np.array([sum(self.across) / 2, sum(self.forward) / 2])
-
-    @property
-    def radius(self) -> float:
-        return 0.5 * math.hypot(self.width, self.depth)
+def body_bones(recording: Recording, pose: Pose) -> np.ndarray:
+    """(B, 2) the bones of ``pose`` that are bones: not those to a joint whose translation
+    channels take it away from its OFFSET (by more than ATTACHED_TOLERANCE of the body's size)."""
+    bones = pose.bones
+    skeleton = recording.skeleton
+    size = max(float(np.ptp(pose.positions[..., 1])), 1e-6)
+    loose = set()
+    for j, (joint, columns) in enumerate(zip(skeleton.joints, skeleton.joint_channel_slices())):
+        moves = [k for k, c in enumerate(joint.channels) if c[0] == "D"]
+        if joint.parent >= 0 and moves:
+            values = recording.motion[:, [columns.start + k for k in moves]]
+            offset = np.asarray(joint.offset)[["xyz".index(joint.channels[k][1]) for k in moves]]
+            if np.abs(values - offset).max() > ATTACHED_TOLERANCE * size:
+                loose.add(j)
+    return np.array([b for b in bones if b[1] not in loose], dtype=np.int64).reshape(-1, 2)
 
 
-def estimate_facing(poses: list[Pose]) -> np.ndarray:
-    """Horizontal unit vector the performers face, from the left-minus-right hip vector.
-
-    Uses the root's children named left/right (the suit's LeftThigh/RightThigh, or LeftUpLeg…);
-    falls back to +Z when the skeleton has no such pair.
-    """
-    lateral = np.zeros(3)
-    for pose in poses:
-        roots = [i for i in range(pose.joint_count) if pose.parents[i] == 0]
-        left = [i for i in roots if "left" in pose.names[i].lower()]
-        right = [i for i in roots if "right" in pose.names[i].lower()]
-        if left and right:
-            lateral += (pose.positions[:, left[0]] - pose.positions[:, right[0]]).mean(axis=0)
-    lateral[1] = 0.0
-    if np.linalg.norm(lateral) < 1e-9:
-        return np.array([0.0, 0.0, 1.0])
-    lateral /= np.linalg.norm(lateral)
-    return np.cross(lateral, UP)  # right-handed, Y up: left × up = forward
+def in_place_shift(skeleton: SceneSkeleton) -> np.ndarray:
+    """(L, 3) the horizontal way the body's first point (the hips) travels from where it starts."""
+    hips = skeleton.pose.positions[:, skeleton.body[0]]
+    shift = hips - hips[0]
+    shift[:, 1] = 0.0
+    return shift
 
 
 class ReviewScene:
@@ -113,13 +131,13 @@ class ReviewScene:
         sources: list[Recording],
         templates: dict[str, Recording],
         *,
-        arrangement: str = "row",
+        arrangement: str = "auto",
         gap_ratio: float = 0.15,
         row_gap_ratio: float = 0.6,
         overlay_templates: bool = False,
+        profile: bool = False,
     ):
-        if arrangement not in ARRANGEMENTS:
-            raise ValueError(f"arrangement must be one of {ARRANGEMENTS}, got {arrangement!r}")
+        layout.resolve_arrangement(arrangement, len(sources))
         if not sources and not templates:
             raise ValueError("a scene needs at least one skeleton")
         lengths = {r.frames for r in sources} | {r.frames for r in templates.values()}
@@ -130,32 +148,38 @@ class ReviewScene:
         self.frame_time = first.frame_time
         self.arrangement = arrangement
         self.overlay_templates = overlay_templates  # LA and NA on one spot, to see where they part
+        self.profile = profile  # rows along the performers' facing, for a camera at their side
         self.gap_ratio = gap_ratio
         self.row_gap_ratio = row_gap_ratio  # templates stand well in front so they do not hide sources
         self.skeletons: list[SceneSkeleton] = [
-            SceneSkeleton(key=recording_label(i), label=recording_label(i), role="source", recording=r, pose=_pose(r))
+            SceneSkeleton(key=recording_label(i), label=recording_label(i), role="source", recording=r, pose=_pose(r), index=i)
             for i, r in enumerate(sources)
         ]
         for method, recording in templates.items():
             self.skeletons.append(
                 SceneSkeleton(
-                    key=method,
-                    label=method.upper(),
-                    legend_label=METHOD_LABELS.get(method, method.upper()),
-                    role="template",
-                    recording=recording,
-                    pose=_pose(recording),
-                )
+                    key=method, label=template_label(method), legend_label=METHOD_LABELS.get(method, template_label(method)),
+                    role="template", recording=recording, pose=_pose(recording),
+                )  # fmt: skip
             )
         self.facing = estimate_facing([s.pose for s in self.skeletons])
         self.across = np.cross(UP, self.facing)  # performer's left = the front camera's right
+        self.travel = max(float(np.linalg.norm(in_place_shift(s), axis=1).max()) for s in self.skeletons)
+        self.in_place = self.travel > TRAVEL_IN_PLACE * self._height()
+        if self.in_place:
+            for skeleton in self.skeletons:
+                skeleton.shift = in_place_shift(skeleton)
         self._deviation_cache: dict[str, np.ndarray] = {}
+        self._tracks: list[tuple[list[SceneSkeleton], PoseTracks]] | None = None
         self.place()
 
     @classmethod
     def from_result(cls, result: GroupResult, methods=METHODS, **options) -> "ReviewScene":
         templates = {m: result.template(m) for m in methods if m in result.methods}
         return cls(list(result.sources), templates, **options)
+
+    def _height(self) -> float:
+        return max(float(np.ptp(s.track(placed=False)[..., 1])) for s in self.skeletons)
 
     # ----- contents -------------------------------------------------------------------------
     @property
@@ -183,29 +207,64 @@ class ReviewScene:
             raise ValueError(f"template has {recording.frames} frames, the scene {self.frames}")
         skeleton.recording = recording
         skeleton.pose = _pose(recording)
+        if skeleton.shift is not None:
+            skeleton.shift = in_place_shift(skeleton)
         self._deviation_cache.pop(method, None)
+        self._tracks = None
+
+    # ----- between frames -----------------------------------------------------------------------
+    def prepare_interpolation(self) -> None:
+        """The local rotations of every skeleton, one batch per skeleton layout (a worker may pay this)."""
+        batches: dict[tuple, list[SceneSkeleton]] = {}
+        for s in self.skeletons:
+            batches.setdefault(tuple(s.recording.skeleton.channel_names), []).append(s)
+        self._tracks = [(members, PoseTracks([m.recording for m in members])) for members in batches.values()]
+
+    def positions_at(self, position: float, keys=None) -> dict[str, np.ndarray]:
+        """Placed (P, 3) points of the skeletons ``keys`` (all: None) at a fractional frame
+        ``position``, each joint slerped between the two frames around it."""
+        if self._tracks is None:
+            self.prepare_interpolation()
+        wanted = None if keys is None else set(keys)
+        out = {}
+        for members, tracks in self._tracks:
+            if wanted is not None and not any(m.key in wanted for m in members):
+                continue
+            points = tracks.positions(position)
+            for m, p in zip(members, points):
+                if wanted is None or m.key in wanted:
+                    out[m.key] = p + m.offset - m.shift_at(position)
+        return out
 
     # ----- placement ------------------------------------------------------------------------
+    @property
+    def placement_axes(self) -> tuple[np.ndarray, np.ndarray]:
+        """(row, toward) of the floor: across the picture and toward the camera (``scene_layout``)."""
+        return layout.placement_axes(self.facing, self.profile)
+
+    @property
+    def placed_arrangement(self) -> str:
+        """The arrangement in use ("auto" resolved for the number of sources)."""
+        return layout.resolve_arrangement(self.arrangement, len(self.sources))
+
     def footprint(self, skeleton: SceneSkeleton, placed: bool = True) -> Footprint:
-        points = skeleton.pose.positions.reshape(-1, 3)
-        if placed:
-            points = points + skeleton.offset
-        a, f = points @ self.across, points @ self.facing
-        return Footprint((float(a.min()), float(a.max())), (float(f.min()), float(f.max())))
+        return layout.footprint(skeleton.track(placed), *self.placement_axes)
 
     def _typical_size(self) -> float:
         sizes = [max(self.footprint(s, False).width, self.footprint(s, False).depth) for s in self.skeletons]
         return max(max(sizes), 1e-6)
 
-    def set_layout(self, *, arrangement: str | None = None, overlay_templates: bool | None = None, shown=None) -> None:
-        """Change the arrangement, the overlay of the templates or which templates are ``shown``
-        (hidden ones take no room), and re-place everything."""
+    def set_layout(self, *, arrangement: str | None = None, overlay_templates: bool | None = None, shown=None,
+                   profile: bool | None = None) -> None:  # fmt: skip
+        """Change the arrangement, the overlay of the templates, which templates are ``shown``
+        (hidden ones take no room) or the profile placement, and re-place everything."""
         if arrangement is not None:
-            if arrangement not in ARRANGEMENTS:
-                raise ValueError(f"arrangement must be one of {ARRANGEMENTS}, got {arrangement!r}")
+            layout.resolve_arrangement(arrangement, len(self.sources))
             self.arrangement = arrangement
         if overlay_templates is not None:
             self.overlay_templates = bool(overlay_templates)
+        if profile is not None:
+            self.profile = bool(profile)
         if shown is not None:
             for template in self.templates:
                 template.visible = template.key in shown
@@ -220,80 +279,31 @@ class ReviewScene:
         gap = self.gap_ratio * self._typical_size()
         row_gap = max(gap, self.row_gap_ratio * self._typical_size())
         raw = {s.key: self.footprint(s, placed=False) for s in self.skeletons}
-        targets: dict[str, tuple[float, float]] = {}  # key -> (across centre, forward centre)
         front = [t for t in self.templates if t.visible] or self.templates
         for s in self.templates:
             s.label_align = "center"
         overlaid = self.overlay_templates and len(front) > 1
-        if overlaid:
-            # one offset for all: the templates share the recordings' frame, so where they part is real
-            union = [min(raw[s.key].across[0] for s in front), max(raw[s.key].across[1] for s in front)]
-            depth = [min(raw[s.key].forward[0] for s in front), max(raw[s.key].forward[1] for s in front)]
-            front_width, front_depth = union[1] - union[0], depth[1] - depth[0]
-            shift = (-(union[0] + union[1]) / 2, -front_depth / 2 - (depth[0] + depth[1]) / 2)
-            for i, s in enumerate(front):
-                centre = raw[s.key].centre
-                targets[s.key] = (centre[0] + shift[0], centre[1] + shift[1])
-            if len(front) == 2:
-                front[0].label_align, front[1].label_align = "right", "left"
-        else:
-            # side by side, centred on the origin, their front edge at forward 0
-            front_width = sum(raw[s.key].width for s in front) + gap * max(len(front) - 1, 0)
-            front_depth = max((raw[s.key].depth for s in front), default=0.0)
-            cursor = -front_width / 2
-            for s in front:
-                fp = raw[s.key]
-                targets[s.key] = (cursor + fp.width / 2, -fp.depth / 2)
-                cursor += fp.width + gap
+        targets, front_width, front_depth = layout.place_front(front, raw, gap, overlaid) if front else ({}, 0.0, 0.0)
+        if overlaid and len(front) == 2:
+            front[0].label_align, front[1].label_align = "right", "left"
         for s in self.templates:
             targets.setdefault(s.key, (0.0, -front_depth / 2))  # hidden: parked in the middle
-        back = self.sources
-        if back:
-            if self.arrangement == "row" or not front:
-                self._place_row(back, raw, gap, -front_depth - row_gap, targets)
-            else:
-                self._place_arc(back, raw, gap, row_gap, front_width, front_depth, targets)
-        lowest = min(s.pose.positions[..., 1].min() for s in self.skeletons)
+        back, arrangement = self.sources, self.placed_arrangement
+        if back and (arrangement == "arc" and front):
+            targets.update(layout.place_arc(back, raw, gap, row_gap, front_width, front_depth))
+        elif back:
+            place = layout.place_grid if arrangement == "grid" else layout.place_row
+            targets.update(place(back, raw, gap, -front_depth - row_gap))
+        lowest = min(float(s.track(placed=False)[..., 1].min()) for s in self.skeletons)
+        row, toward = self.placement_axes
         for s in self.skeletons:
             centre = raw[s.key].centre
-            da = targets[s.key][0] - centre[0]
-            df = targets[s.key][1] - centre[1]
-            s.offset = da * self.across + df * self.facing - lowest * UP  # feet on the floor at y = 0
-
-    def _place_row(self, back, raw, gap, front_edge, targets) -> None:
-        width = sum(raw[s.key].width for s in back) + gap * (len(back) - 1)
-        depth = max(raw[s.key].depth for s in back)
-        cursor = -width / 2
-        for s in back:
-            fp = raw[s.key]
-            targets[s.key] = (cursor + fp.width / 2, front_edge - depth / 2)
-            cursor += fp.width + gap
-
-    def _place_arc(self, back, raw, gap, row_gap, front_width, front_depth, targets) -> None:
-        """An audience around the templates: centres on a circle about the front row's centre."""
-        radii = [raw[s.key].radius for s in back]
-        centre_forward = -front_depth / 2
-        clearance = math.hypot(front_width / 2, front_depth / 2) + max(radii) + row_gap
-        max_span = math.radians(150.0)
-
-        def span(radius: float) -> list[float]:
-            steps = []
-            for a, b in zip(radii, radii[1:]):
-                chord = min((a + b + gap) / (2 * radius), 1.0)
-                steps.append(2 * math.asin(chord))
-            return steps
-
-        radius = clearance
-        while sum(span(radius)) > max_span or any(x >= math.pi * 0.999 for x in span(radius)):
-            radius *= 1.08
-        steps = span(radius)
-        angles = np.concatenate([[0.0], np.cumsum(steps)]) - sum(steps) / 2
-        for s, angle in zip(back, angles):
-            targets[s.key] = (radius * math.sin(angle), centre_forward - radius * math.cos(angle))
+            da, df = targets[s.key][0] - centre[0], targets[s.key][1] - centre[1]
+            s.offset = da * row + df * toward - lowest * UP  # feet on the floor at y = 0
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """World (min, max) corners over all skeletons and frames, hidden ones included."""
-        points = np.concatenate([(s.pose.positions + s.offset).reshape(-1, 3) for s in self.skeletons])
+        """World (min, max) corners of every skeleton's body over all frames, hidden ones included."""
+        points = np.concatenate([s.track().reshape(-1, 3) for s in self.skeletons])
         return points.min(axis=0), points.max(axis=0)
 
     # ----- deviation ------------------------------------------------------------------------
@@ -345,12 +355,19 @@ class ReviewScene:
         return 0.0, max(top, 1e-6)
 
 
-def compose_scene(sources, templates, *, arrangement: str, overlay_templates: bool, shown) -> ReviewScene:
-    """A group's scene placed for the templates ``shown`` (safe on a worker thread: it reads only
-    the recordings it is given)."""
-    scene = ReviewScene(list(sources), dict(templates), arrangement=arrangement, overlay_templates=overlay_templates)
+def compose_scene(sources, templates, *, arrangement: str, overlay_templates: bool, shown, profile: bool = False) -> ReviewScene:
+    """A group's scene placed for the templates ``shown``, ready to play between frames (safe on a
+    worker thread: it reads only the recordings it is given)."""
+    scene = ReviewScene(list(sources), dict(templates), arrangement=arrangement, overlay_templates=overlay_templates, profile=profile)
     scene.set_layout(shown=shown)
+    scene.prepare_interpolation()
     return scene
+
+
+def template_label(method: str) -> str:
+    """The short name above a template's head: LA, NA, LA-rot, NA-rot."""
+    return method.upper().replace("-ROT", "-rot")
+
 
 def _pose(recording: Recording) -> Pose:
     return forward_kinematics(recording.skeleton, recording.motion)

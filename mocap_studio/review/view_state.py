@@ -41,7 +41,7 @@ class ReviewView(EventedModel):
         "camera": "front",
         "templates": ("la", "na"),
         "template_layout": "side",
-        "arrangement": "row",
+        "arrangement": "auto",  # row, arc or grid; auto: a grid from scene_layout.GRID_FROM sources on, else a row
         "colour_mode": "off",
         "focus": None,  # index of the recording in focus (X1 = 0), or None
         "solo": False,  # only the recording in focus is drawn
@@ -73,7 +73,7 @@ class ReviewView(EventedModel):
             return ui.get(key) if ui.get(key) in choices else default
 
         self._set("camera", valid("camera", CAMERA_PRESETS, "front"))
-        self._set("arrangement", valid("arrangement", ARRANGEMENTS, "row"))
+        self._set("arrangement", valid("arrangement", ARRANGEMENTS, "auto"))
         self._set("colour_mode", valid("colour_mode", COLOUR_MODES, "off"))
         self.show_templates(_valid_templates(ui.get("templates")) or ("la", "na"), valid("template_layout", TEMPLATE_LAYOUTS, "side"))
         speed, frame = ui.get("speed"), ui.get("frame")
