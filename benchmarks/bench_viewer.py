@@ -1,4 +1,5 @@
-"""3D review rendering: 12 skeletons at 800×600 off screen for 200 frames, ours vs the naive way.
+"""3D review rendering: 12 skeletons at 800×600 off screen for 200 frames, ours vs the naive way;
+and slow-motion playback in the review pane, pictures per second.
 
 Ours: the SceneRenderer builds each skeleton's tube and sphere meshes once and rewrites their
 points per frame. Naive: every frame removes the actors and builds new ones (polyline →
@@ -8,6 +9,14 @@ tube filter, points → sphere glyphs), as a first pyvista script would.
 
 Uses the real mae_geri_left group (10 recordings + LA + NA = 12 skeletons) when ../shared/data
 is there, else a synthetic humanoid group of the same size.
+
+    xvfb-run -a python benchmarks/bench_viewer.py --playback [--seconds 6] [--methods la,na]
+
+Plays Bandai Namco's walk group (30 recordings at 30 fps, and the templates of ``--methods``;
+LA alone averages in seconds, NA takes minutes for 30 takes) at 0.25× in the review pane
+(``SkeletonViewer``, its own timer, on this display's OpenGL) and counts the pictures drawn per
+second, each one a new pose: ours draws the fractional playback position (every joint slerped
+between two frames), beside the same pane drawing only whole frames, as it did before.
 """
 
 from __future__ import annotations
@@ -24,6 +33,7 @@ import pyvista as pv
 
 REPO = Path(__file__).resolve().parents[1]
 REAL_GROUP = REPO.parent / "shared" / "data" / "shorin_ryu" / "session1" / "mae_geri_left"
+WALK_GROUP = REPO.parent / "shared" / "data" / "bandai_namco_1" / "walk"
 
 
 def load_recordings():
@@ -134,12 +144,80 @@ def opengl_renderer() -> str:
     return "unknown"
 
 
+def play_in_the_pane(result, size, seconds: float, whole_frames: bool) -> tuple[float, float]:
+    """(pictures per second, distinct poses per second) of the review pane playing ``result`` at 0.25×."""
+    from PySide6.QtWidgets import QApplication
+
+    from mocap_studio.gui.smoke_test import pump
+    from mocap_studio.gui.viewer3d import SkeletonViewer
+
+    viewer = SkeletonViewer()
+    viewer.resize(*size)
+    viewer.show()
+    pump(0.3)
+    viewer.set_result(result)
+    if whole_frames:  # the pane as it was: it drew when the whole frame changed
+        viewer.playback.events.position.disconnect(viewer._show_position)
+        viewer.playback.events.frame.connect(lambda frame: (viewer.renderer.set_frame(frame), viewer._render()))
+    pictures, poses = [0], set()
+    render = viewer._plotter.render
+
+    def counted_render():
+        pictures[0] += 1
+        poses.add(round(viewer.renderer.position, 6))
+        render()
+
+    viewer._plotter.render = counted_render
+    viewer.playback.set_speed(0.25)
+    pump(0.5)
+    pictures[0] = 0
+    poses.clear()
+    viewer.playback.play()
+    start = time.perf_counter()
+    pump(seconds)
+    elapsed = time.perf_counter() - start
+    viewer.playback.pause()
+    viewer.close()
+    QApplication.processEvents()
+    return pictures[0] / elapsed, len(poses) / elapsed
+
+
+def bench_playback(args) -> int:
+    from mocap_studio.core.dataset import load_group
+    from mocap_studio.core.engine import average_group
+    from mocap_studio.core.parameters import AveragingParameters
+    from mocap_studio.gui.app import application
+
+    if not WALK_GROUP.is_dir():
+        print(f"{WALK_GROUP} is not here: no playback benchmark")
+        return 0
+    application()
+    size = tuple(int(v) for v in args.size.split("x"))
+    t0 = time.perf_counter()
+    result = average_group(load_group(WALK_GROUP), AveragingParameters(methods=tuple(args.methods.split(","))))
+    print(f"walk: {len(result.sources)} recordings, {result.frames} frames at {1 / result.frame_time:.0f} fps, "
+          f"templates {', '.join(result.methods)} (averaged in {time.perf_counter() - t0:.1f} s); pane {size[0]}x{size[1]}, 0.25×")  # fmt: skip
+    print(f"OpenGL: {opengl_renderer()}")
+    slerped, slerped_poses = play_in_the_pane(result, size, args.seconds, whole_frames=False)
+    frames, frame_poses = play_in_the_pane(result, size, args.seconds, whole_frames=True)
+    print(f"ours, slerped between frames   {slerped:6.1f} pictures/s, {slerped_poses:6.1f} new poses/s")
+    print(f"whole frames only (before)     {frames:6.1f} pictures/s, {frame_poses:6.1f} new poses/s")
+    print(f"ours / before: {slerped_poses / max(frame_poses, 1e-9):.1f}x new poses per second")
+    print(f"target ≥ 24 pictures/s: {'met' if slerped_poses >= 24 else 'NOT met'} at {slerped_poses:.1f}; load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    return 0
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=200)
     parser.add_argument("--size", default="800x600")
     parser.add_argument("--naive-frames", type=int, default=60, help="the naive way is slow: fewer frames give the same median")
+    parser.add_argument("--playback", action="store_true", help="slow-motion playback of Bandai's walk in the review pane")
+    parser.add_argument("--seconds", type=float, default=6.0, help="how long each playback runs")
+    parser.add_argument("--methods", default="la", help="the walk's templates (la,na: NA of 30 takes takes minutes)")
     args = parser.parse_args(argv)
+    if args.playback:
+        return bench_playback(args)
     size = tuple(int(v) for v in args.size.split("x"))
 
     scene, what = build_scene()

@@ -7,7 +7,7 @@ from PySide6.QtCore import QEvent, QObject, Qt
 from PySide6.QtGui import QGuiApplication
 from PySide6.QtWidgets import QLabel, QSizePolicy, QVBoxLayout, QWidget
 
-from ..render.palette import BACKGROUND_BOTTOM, BACKGROUND_TOP, MESSAGE_BACKGROUND, TEXT_COLOR
+from ..render.palette import BACKGROUND_BOTTOM, BACKGROUND_FLAT, BACKGROUND_TOP, MESSAGE_BACKGROUND, TEXT_COLOR
 
 NO_GL_PLATFORMS = {"offscreen", "minimal", "vnc"}  # Qt platforms that cannot host a VTK render window
 SOFTWARE_RENDERERS = ("llvmpipe", "softpipe", "swiftshader", "software rasterizer", "gdi generic")
@@ -88,7 +88,10 @@ def make_canvas(owner: QWidget, *, multi_samples: int | None = None, native: boo
                 keep_opengl_to_itself(container)
             samples = multi_samples if multi_samples is not None else 0 if is_software_renderer(gl_renderer) else 4
             plotter = QtInteractor(container, auto_update=False, multi_samples=samples)
-            plotter.set_background(BACKGROUND_BOTTOM, top=BACKGROUND_TOP)
+            if is_software_renderer(gl_renderer):
+                plotter.set_background(BACKGROUND_FLAT)
+            else:
+                plotter.set_background(BACKGROUND_BOTTOM, top=BACKGROUND_TOP)
             _KeysToQt(plotter, owner)
             box = QVBoxLayout(container)
             box.setContentsMargins(0, 0, 0, 0)

@@ -22,7 +22,7 @@ from ..core.results import GroupResult
 from ..render.stage import RendererStage
 from ..review.scene import ReviewScene
 from ..review.view_state import ReviewView
-from .gl_canvas import make_canvas
+from .gl_canvas import is_software_renderer, make_canvas
 from .observe import observe
 from .scene_loader import SceneLoader, templates_of
 from .skeleton_pointer import SkeletonPointer
@@ -46,7 +46,9 @@ class SkeletonViewer(QWidget):
         self._drawing_prepared = False
         self._installing = False  # the switch to a new scene renders once, after it
         canvas, self._plotter, self.unavailable_reason, self.gl_renderer = make_canvas(self)  # reason: why no 3D
-        self.stage = RendererStage(self._plotter) if self._plotter is not None else None
+        # a software renderer (Mesa llvmpipe) pays a third of a playback frame for the background's gradient
+        software = is_software_renderer(self.gl_renderer)
+        self.stage = RendererStage(self._plotter, gradient=not software) if self._plotter is not None else None
         self.loader = SceneLoader(self.stage, self._install, self.sceneFailed.emit, self)
         self.exporter = VideoExport(self, self.video_request)
         self.transport = TransportBar(self.playback, self._describe_frame)

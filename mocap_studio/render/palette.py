@@ -61,6 +61,7 @@ OUTLINE_COLOR = "#101214"  # around the compare view's joint dots
 # the 3D scenes' room: a dark gradient, a floor with a grid, light text
 BACKGROUND_BOTTOM = "#1C2026"
 BACKGROUND_TOP = "#3B434D"
+BACKGROUND_FLAT = "#2A3038"  # one colour instead of the gradient where a full-window gradient costs a software renderer a third of a frame
 FLOOR_COLOR = "#262B31"
 GRID_COLOR = "#5B6570"
 TEXT_COLOR = "#E6E9ED"

@@ -20,7 +20,7 @@ from ..review.view_state import CAMERA_PRESETS
 from .floor import add_floor
 from .labels import LabelPlacer
 from .picking import nearest_skeleton
-from .palette import BACKGROUND_BOTTOM, BACKGROUND_TOP, SOURCE_3D_COLOR, TEXT_COLOR, rgb
+from .palette import BACKGROUND_BOTTOM, BACKGROUND_FLAT, BACKGROUND_TOP, SOURCE_3D_COLOR, TEXT_COLOR, rgb
 from .skeleton_actors import SkeletonActors, skeleton_color
 from .split_view import close_split, open_split
 from .text import align_label, corner_lines, move_label
@@ -42,7 +42,7 @@ class SceneRenderer:
     appears at the last step, so the actors of the next group can be built while this one plays.
     """
 
-    def __init__(self, plotter: pv.Plotter, scene: ReviewScene, *, overlay: bool = True, build: bool = True):
+    def __init__(self, plotter: pv.Plotter, scene: ReviewScene, *, overlay: bool = True, build: bool = True, gradient: bool = True):
         self.plotter = plotter
         self.scene = scene
         self.frame = 0
@@ -61,6 +61,7 @@ class SceneRenderer:
         self.built = False
         self.shown = True
         self._overlay = overlay  # the frame and time written in the corner (the video's; the viewer has a label)
+        self._gradient = gradient  # the background's gradient (off: one colour, cheaper on a software renderer)
         self.labels = LabelPlacer(self)  # before each picture: the labels that would overlap wait
         self._label_observer = None
         if build:
@@ -75,7 +76,10 @@ class SceneRenderer:
         """Add the actors a skeleton per step (hidden while they are made); the last step adds
         the floor, legend and overlay and shows the whole scene at frame 0. Nothing renders."""
         plotter = self.plotter
-        plotter.set_background(BACKGROUND_BOTTOM, top=BACKGROUND_TOP)
+        if self._gradient:
+            plotter.set_background(BACKGROUND_BOTTOM, top=BACKGROUND_TOP)
+        else:
+            plotter.set_background(BACKGROUND_FLAT)
         # Only the thin sources are translucent and they rarely cross each other, so plain alpha
         # blending is enough; order-independent transparency costs a third of a software frame.
         plotter.renderer.SetUseOIT(False)

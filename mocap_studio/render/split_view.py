@@ -12,7 +12,7 @@ from vtkmodules.vtkRenderingCore import vtkRenderer
 def _second_renderer(first) -> vtkRenderer:
     second = vtkRenderer()
     second.SetViewport(0.5, 0.0, 1.0, 1.0)
-    second.GradientBackgroundOn()
+    second.SetGradientBackground(first.GetGradientBackground())
     second.SetBackground(*first.GetBackground())
     second.SetBackground2(*first.GetBackground2())
     second.SetUseOIT(False)

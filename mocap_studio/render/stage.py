@@ -11,8 +11,9 @@ from .scene_renderer import SceneRenderer
 
 
 class RendererStage:
-    def __init__(self, plotter):
+    def __init__(self, plotter, *, gradient: bool = True):
         self.plotter = plotter
+        self.gradient = gradient  # the renderers' background (SceneRenderer's ``gradient``)
         self.current: SceneRenderer | None = None
         self.spare: SceneRenderer | None = None  # the last group's actors, hidden
         self.last_camera = None  # where the camera was when the last scene left the screen
@@ -35,11 +36,11 @@ class RendererStage:
 
     def renderer_for(self, scene: ReviewScene) -> SceneRenderer:
         """Taken over when it fits, else new actors all at once (the frame label says the frame)."""
-        return self.take_over(scene) or SceneRenderer(self.plotter, scene, overlay=False)
+        return self.take_over(scene) or SceneRenderer(self.plotter, scene, overlay=False, gradient=self.gradient)
 
     def builder(self, scene: ReviewScene) -> SceneRenderer:
         """A renderer whose actors are still to be added with ``build_steps``."""
-        return SceneRenderer(self.plotter, scene, overlay=False, build=False)
+        return SceneRenderer(self.plotter, scene, overlay=False, build=False, gradient=self.gradient)
 
     def show(self, renderer: SceneRenderer) -> None:
         """``renderer`` on screen; every other renderer's actors go."""
