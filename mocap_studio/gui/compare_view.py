@@ -39,6 +39,7 @@ from ..render.palette import (
     DEVIATION_COLORMAP,
     HIGHLIGHT_COLOR,
     RANKED_JOINT_COLORS,
+    TEXT_COLOR,
     colormap_rgb,
     deviation_colors,
     rgb255,
@@ -55,6 +56,36 @@ def gradient_stylesheet(colormap: str = DEVIATION_COLORMAP, stops: int = 8) -> s
         f"stop:{f:.3f} rgb({int(r * 255)},{int(g * 255)},{int(b * 255)})" for f, (r, g, b) in zip(fractions, colormap_rgb(colormap, fractions))
     ]
     return "QLabel { background: qlineargradient(x1:0, y1:0, x2:1, y2:0, " + ", ".join(parts) + "); }"
+
+
+class CurveLegend(QWidget):
+    """A row of coloured line marks and names, one per curve (an entry with no name is hidden)."""
+
+    def __init__(self, entries: list[tuple[str, str, str]]):
+        super().__init__()
+        self.setObjectName("curveLegend")
+        self.setAttribute(Qt.WA_StyledBackground)  # on the plot's dark background, where the white mean line shows
+        self.setStyleSheet(f"#curveLegend {{ background: {BACKGROUND_BOTTOM}; }} QLabel {{ color: {TEXT_COLOR}; }}")
+        row = QHBoxLayout(self)
+        row.setContentsMargins(8, 3, 8, 3)
+        row.setSpacing(14)
+        self.labels: list[QLabel] = []
+        for name, color, style in entries:
+            label = QLabel()
+            label.setProperty("mark", f'<span style="color:{color}; font-weight:bold">{"╍╍" if style == "dash" else "━━"}</span>')
+            self.labels.append(label)
+            row.addWidget(label)
+            self.set_entry(len(self.labels) - 1, name)
+        row.addStretch(1)
+
+    def set_entry(self, index: int, name: str | None) -> None:
+        label = self.labels[index]
+        label.setVisible(name is not None)
+        if name is not None:
+            label.setText(f"{label.property('mark')} {name}")
+
+    def names(self) -> list[str]:
+        return [label.text().split("</span> ", 1)[1] for label in self.labels if not label.isHidden()]
 
 
 class CompareView(QWidget):
@@ -174,18 +205,26 @@ class CompareView(QWidget):
         self.time_plot = pg.PlotWidget(background=BACKGROUND_BOTTOM)
         self.time_plot.setLabel("bottom", "time in the recording", units="s")
         self.time_plot.setLabel("left", "deviation", units="°")
-        self.time_plot.addLegend(offset=(-10, 10))
         self.time_plot.showGrid(x=True, y=True, alpha=0.2)
-        self.mean_curve = self.time_plot.plot(pen=pg.mkPen("w", width=2.5), name="mean of joint angles")
-        self.joint_curves = [self.time_plot.plot(pen=pg.mkPen(c, width=1.5), name="—") for c in RANKED_JOINT_COLORS]
-        self.selected_curve = self.time_plot.plot(pen=pg.mkPen(HIGHLIGHT_COLOR, width=2, style=Qt.DashLine), name="selected")
+        self.mean_curve = self.time_plot.plot(pen=pg.mkPen("w", width=2.5))
+        self.joint_curves = [self.time_plot.plot(pen=pg.mkPen(c, width=1.5)) for c in RANKED_JOINT_COLORS]
+        self.selected_curve = self.time_plot.plot(pen=pg.mkPen(HIGHLIGHT_COLOR, width=2, style=Qt.DashLine))
         self.moment_points = pg.ScatterPlotItem(size=10, symbol="t", brush=pg.mkBrush(*rgb255(HIGHLIGHT_COLOR)), pen=None)
         self.time_plot.addItem(self.moment_points)
         self.cursor = pg.InfiniteLine(pos=0, angle=90, movable=True, pen=pg.mkPen((255, 255, 255, 160), width=1.5))
         self.cursor.sigPositionChanged.connect(self._on_cursor_moved)
         self.time_plot.addItem(self.cursor)
-        self.time_plot.setMinimumHeight(150)
-        return self.time_plot
+        self.time_plot.setMinimumHeight(120)
+        # the legend is a row above the plot, not a box inside it, so it never covers a curve
+        self.legend = CurveLegend([("mean of joint angles", "#FFFFFF", "solid")] + [(None, c, "solid") for c in RANKED_JOINT_COLORS]
+                                  + [(None, HIGHLIGHT_COLOR, "dash")])  # fmt: skip
+        box = QWidget()
+        col = QVBoxLayout(box)
+        col.setContentsMargins(0, 0, 0, 0)
+        col.setSpacing(2)
+        col.addWidget(self.legend)
+        col.addWidget(self.time_plot, 1)
+        return box
 
     # ----- public API ---------------------------------------------------------------------------
     def set_dataset_root(self, path) -> None:
@@ -258,9 +297,11 @@ class CompareView(QWidget):
         self._highlighted = joint
         if self._scene is None or joint not in self._scene.comparison.joints:
             self.selected_curve.setData([], [])
+            self.legend.set_entry(len(RANKED_JOINT_COLORS) + 1, None)
         else:
             c = self._scene.comparison
             self.selected_curve.setData(self._times(), c.deviation[:, c.joints.index(joint)])
+            self.legend.set_entry(len(RANKED_JOINT_COLORS) + 1, f"{joint} (selected)")
         self._show_frame(self.playback.frame)
 
     def shutdown(self) -> None:
@@ -274,6 +315,14 @@ class CompareView(QWidget):
 
     def closeEvent(self, event) -> None:  # a Compare view on its own (a child is never closed)
         self.shutdown()
+        super().closeEvent(event)
+
+    def closeEvent(self, event) -> None:
+        """The render window goes with the view: one left to die with its widget later breaks the
+        next OpenGL view's first render (a crash under Mesa/Xvfb)."""
+        self.shutdown()
+        if self.figures3d is not None:
+            self.figures3d.plotter.close()
         super().closeEvent(event)
 
     # ----- drawing ------------------------------------------------------------------------------
@@ -324,17 +373,16 @@ class CompareView(QWidget):
         c = self._scene.comparison
         t = self._times()
         self.mean_curve.setData(t, c.over_time)
-        legend = self.time_plot.plotItem.legend
         top = c.ranking()[:3]
-        for curve, (name, _) in zip(self.joint_curves, top):
+        for i, (curve, (name, _)) in enumerate(zip(self.joint_curves, top)):
             curve.setData(t, c.deviation[:, c.joints.index(name)])
-            label = legend.getLabel(curve)
-            if label is not None:
-                label.setText(name)
-        for curve in self.joint_curves[len(top):]:
+            self.legend.set_entry(1 + i, name)
+        for i, curve in enumerate(self.joint_curves[len(top):], start=len(top)):
             curve.setData([], [])
+            self.legend.set_entry(1 + i, None)
         self.moment_points.setData([m.time for m in c.moments], [m.deviation for m in c.moments])
         self.selected_curve.setData([], [])
+        self.legend.set_entry(len(RANKED_JOINT_COLORS) + 1, None)
         self.cursor.setBounds((0, t[-1]))
         self.time_plot.setXRange(0, t[-1], padding=0.02)
         self.time_plot.enableAutoRange(axis="y")
