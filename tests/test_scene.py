@@ -83,8 +83,14 @@ def brute_force_deviation(template, sources, joint_channels, frame):
     return float(np.mean(total))
 
 
+def angles_scene(result) -> ReviewScene:
+    """The scene of a result without 3D measures: its colours are SPEC §8 angles."""
+    return ReviewScene(list(result.sources), {m: result.template(m) for m in result.methods})
+
+
 def test_joint_deviation_matches_an_independent_computation(result):
-    scene = ReviewScene.from_result(result)
+    scene = angles_scene(result)
+    assert not scene.deviation_in_3d
     template = result.template("la")
     skeleton = template.skeleton
     for joint_name in ("LeftForearm", "RightThigh", "Neck"):
@@ -101,9 +107,11 @@ def test_joint_deviation_matches_an_independent_computation(result):
 
 
 @pytest.mark.parametrize("noisy", ["LeftForearm", "RightThigh"])
-def test_worst_joint_is_the_one_the_data_makes_worst(noisy):
+@pytest.mark.parametrize("measures", ["3d", "angles"])
+def test_worst_joint_is_the_one_the_data_makes_worst(noisy, measures):
     result = synthetic_result(count=5, frames=30, noisy_joint=noisy, seed=3)
-    scene = ReviewScene.from_result(result)
+    scene = ReviewScene.from_result(result) if measures == "3d" else angles_scene(result)
+    assert scene.deviation_in_3d == (measures == "3d" and bool(getattr(result, "pose_errors", None)))
     for method in ("la", "na"):
         values = scene.joint_deviation(method)
         assert scene.skeleton(method).pose.names[int(np.nanargmax(values))] == noisy
@@ -113,7 +121,7 @@ def test_worst_joint_is_the_one_the_data_makes_worst(noisy):
 
 
 def test_colour_scale_is_shared_by_both_templates_and_all_frames(result):
-    scene = ReviewScene.from_result(result)
+    scene = angles_scene(result)
     low, high = scene.deviation_range("frame")
     every = np.concatenate([scene.joint_deviation_curves(m).ravel() for m in ("la", "na")])
     every = every[np.isfinite(every)]
@@ -127,7 +135,7 @@ def test_colour_scale_is_shared_by_both_templates_and_all_frames(result):
 
 
 def test_replace_template_keeps_its_place_and_updates_deviation(result):
-    scene = ReviewScene.from_result(result)
+    scene = angles_scene(result)
     before = scene.skeleton("la").offset.copy()
     deviation_before = scene.joint_deviation("la").copy()
     edited = result.template("la")
@@ -140,6 +148,25 @@ def test_replace_template_keeps_its_place_and_updates_deviation(result):
     assert scene.joint_deviation("la")[neck] > deviation_before[neck] + 20
     with pytest.raises(ValueError):
         scene.replace_template("la", edited.with_motion(edited.motion[:10]))
+
+
+def test_3d_colours_are_each_templates_geodesic_error_by_its_natural_measure(result):
+    """SPEC §13 drives the colours where the result measured its templates: per frame and joint,
+    plain for LA, aligned for NA, End Sites without a value; the rotation-space templates too."""
+    if not getattr(result, "pose_errors", None):
+        pytest.skip("this result has no 3D measures")
+    from mocap_studio.review.scene import available_templates
+
+    scene = ReviewScene.from_result(result, methods=available_templates(result))
+    assert [t.key for t in scene.templates] == ["la", "na", "la-rot", "na-rot"] and scene.deviation_in_3d
+    for method, measure in (("la", "plain"), ("na", "aligned"), ("la-rot", "plain"), ("na-rot", "aligned")):
+        expected = getattr(result.pose_errors[method], measure).geodesic_per_frame
+        curves = scene.joint_deviation_curves(method)
+        joints = scene.skeleton(method).pose.joint_count
+        np.testing.assert_array_equal(curves[:, :joints], expected)
+        assert np.isnan(curves[:, joints:]).all()
+    scene.replace_template("la", result.template("la"))  # not measured again: no stale 3D colours
+    assert not scene.deviation_in_3d
 
 
 def test_scene_needs_one_time_axis():

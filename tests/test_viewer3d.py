@@ -184,11 +184,12 @@ def test_deviation_colouring_puts_the_highest_colour_on_the_worst_joint(viewer):
         assert names[int(np.nanargmax(per_point))] == NOISY
         mapper = actors.joints_actor.mapper
         assert mapper.scalar_visibility
-        top = np.array(mapper.lookup_table.map_value(float(np.nanmax(per_point)))[:3])
-        assert float(np.nanmax(per_point)) <= mapper.scalar_range[1] + 1e-9
-        # the table's last entry (256 steps of plasma), i.e. the top of the colour bar
-        np.testing.assert_allclose(top, colormaps["plasma"](1.0)[:3], atol=0.04)
-        maxima.append(float(np.nanmax(per_point)))
+        worst = float(np.nanmax(per_point))
+        top = np.array(mapper.lookup_table.map_value(worst)[:3])
+        assert worst <= mapper.scalar_range[1] + 1e-9
+        # its place on the colour bar (256 steps of plasma over the shared scale)
+        np.testing.assert_allclose(top, colormaps["plasma"](worst / mapper.scalar_range[1])[:3], atol=0.04)
+        maxima.append(worst)
     assert max(maxima) == pytest.approx(mapper.scalar_range[1])  # one scale for both templates
     assert viewer.renderer.scalar_bar is not None and viewer.renderer.scalar_bar.GetVisibility()
     # on screen: the worst joint of LA is drawn in the warm end of the scale

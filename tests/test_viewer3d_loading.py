@@ -8,6 +8,7 @@ import pytest
 
 from conftest import has_display
 from mocap_studio.core.kinematics import forward_kinematics
+from mocap_studio.review.scene import available_templates
 from support.review_synthetic import drawn_centres
 from support.viewer_support import needs_gl, other_result, result, viewer  # noqa: F401 - fixtures
 
@@ -32,7 +33,8 @@ def _renders_during(viewer, action):
 def test_a_new_group_is_drawn_with_one_render(viewer, other_result):
     # pyvista renders the whole scene after every add_mesh unless told not to: 30 renders a group
     assert _renders_during(viewer, lambda: viewer.set_result(other_result)) <= 2
-    assert len(viewer.renderer.skeletons) == len(other_result.sources) + 2
+    assert len(viewer.renderer.skeletons) == len(other_result.sources) + len(available_templates(other_result))
+    assert [t.key for t in viewer.scene.templates if t.visible] == ["la", "na"]
 
 
 @needs_gl
@@ -45,7 +47,7 @@ def test_show_result_loads_in_steps_and_keeps_the_old_scene_until_done(viewer, q
     qtbot.waitUntil(lambda: bool(ready), timeout=10000)
     assert ready == [other_result] and not viewer.loading
     assert viewer.scene is not old_scene and viewer.renderer.scene is viewer.scene
-    assert set(viewer.renderer.skeletons) == {"X1", "X2", "X3", "la", "na"}
+    assert set(viewer.renderer.skeletons) == {"X1", "X2", "X3"} | set(available_templates(other_result))
     viewer.playback.set_frame(9)
     template = other_result.template("na")
     fk = forward_kinematics(template.skeleton, template.motion)
@@ -54,7 +56,8 @@ def test_show_result_loads_in_steps_and_keeps_the_old_scene_until_done(viewer, q
     )
     # one VTK renderer holds this scene's actors only: the old group's are gone
     shown = viewer.renderer.plotter.renderer.GetActors().GetNumberOfItems()
-    assert shown == 3 + 2 * 2 + 2  # three source polylines, tubes and spheres of two templates, floor and grid
+    templates = len(available_templates(other_result))  # LA, NA and the rotation-space ones computed for the 3D flag
+    assert shown == 3 + 2 * templates + 2  # three source polylines, tubes and spheres of each template, floor and grid
 
 
 @needs_gl

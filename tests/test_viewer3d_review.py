@@ -149,7 +149,7 @@ def test_bandai_walk_is_thirty_readable_bodies(viewer, walk):
 def test_the_side_camera_shows_every_source_in_profile_side_by_side(viewer, result):
     next(b for b in viewer.options.camera_buttons.buttons() if b.text() == "Side").click()
     viewer.renderer.plotter.render()
-    keys = [s.key for s in viewer.scene.sources] + [t.key for t in viewer.scene.templates]
+    keys = [s.key for s in viewer.scene.sources] + [t.key for t in viewer.scene.templates if t.visible]
     extents = {k: screen_extent(viewer, k) for k in keys}
     for i, a in enumerate(keys):
         for b in keys[i + 1 :]:
@@ -204,7 +204,7 @@ def test_pointing_at_a_skeleton_focuses_its_recording_and_a_click_keeps_it(viewe
     viewer.view.set_solo(False)
     click(qtbot, plotter, empty_floor_point(viewer))
     assert viewer.view.focus is None
-    assert all(a.bones_actor.GetVisibility() for a in actors.values())
+    assert all(a.bones_actor.GetVisibility() for a in actors.values() if a.skeleton.visible)
 
 
 @needs_gl
@@ -218,3 +218,33 @@ def test_a_focus_set_elsewhere_shows_in_3d_and_survives_a_hover(viewer, qtbot):
     assert viewer.view.focus == 0
     move(qtbot, plotter, empty_floor_point(viewer))
     assert viewer.view.focus == 3  # back to where it was
+
+
+# ----- issue 11: the four templates -------------------------------------------------------------
+@needs_gl
+def test_any_two_of_the_four_templates_one_click_away_with_3d_colours(viewer, result):
+    if "la-rot" not in getattr(result, "rotation_motion", {}):
+        pytest.skip("this result has no rotation-space templates")
+    box = viewer.options.template_box
+    model = box.model()
+    assert all(model.item(i).isEnabled() for i in range(box.count()))  # LA-rot and NA-rot come with every result
+    box.setCurrentIndex(box.findText("LA-rot and NA-rot side by side"))  # one click
+    assert viewer.view.templates == ("la-rot", "na-rot")
+    assert [t.key for t in viewer.scene.templates if t.visible] == ["la-rot", "na-rot"]
+    legend = [a.GetInput() for a in viewer.renderer.legend_actors if a.GetVisibility()]
+    assert legend[:2] == [viewer.scene.skeleton("la-rot").legend_label, viewer.scene.skeleton("na-rot").legend_label]
+    la_rot = viewer.scene.skeleton("la-rot")
+    np.testing.assert_allclose(drawn_centres(viewer.renderer.skeletons["la-rot"].mesh), la_rot.positions(viewer.frame()), atol=1e-9)
+    for text, keys in (("LA and NA-rot side by side", ["la", "na-rot"]), ("NA and LA-rot side by side", ["na", "la-rot"]),
+                       ("LA and LA-rot side by side", ["la", "la-rot"]), ("NA and NA-rot side by side", ["na", "na-rot"])):  # fmt: skip
+        box.setCurrentIndex(box.findText(text))
+        assert [t.key for t in viewer.scene.templates if t.visible] == keys
+    box.setCurrentIndex(box.findText("LA-rot | NA-rot in two views"))
+    assert viewer.renderer.left_template == "la-rot" and viewer.renderer.split_renderer is not None
+    viewer.options.colour_box.setCurrentIndex(viewer.options.colour_box.findData("frame"))
+    assert viewer.scene.deviation_in_3d and "3D" in viewer.renderer.scalar_bar.GetTitle()
+    frame = viewer.frame()
+    values = np.asarray(viewer.renderer.skeletons["na-rot"].mesh.joints_mesh.point_data["deviation"])
+    per_point = values.reshape(viewer.scene.skeleton("na-rot").pose.positions.shape[1], -1)[:, 0]
+    joints = viewer.scene.skeleton("na-rot").pose.joint_count
+    np.testing.assert_allclose(per_point[:joints], result.pose_errors["na-rot"].aligned.geodesic_per_frame[frame])

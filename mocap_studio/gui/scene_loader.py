@@ -20,8 +20,14 @@ from .workers import JobRunner
 
 
 def templates_of(result: GroupResult) -> dict:
-    """The result's templates as recordings (read on the GUI thread: LCAC edits change them there)."""
-    return {m: result.template(m) for m in result.methods}
+    """The result's templates as recordings, every one it can show (read on the GUI thread: LCAC
+    edits change them there)."""
+    return {m: result.template(m) for m in scene_model.available_templates(result)}
+
+
+def errors_of(result: GroupResult) -> dict:
+    """The templates' per-frame 3D errors (the deviation colours), as the edits left them."""
+    return scene_model.template_errors(result, scene_model.available_templates(result))
 
 
 @dataclass
@@ -54,8 +60,8 @@ class SceneLoader(QObject):
 
     def load(self, result: GroupResult, layout: dict) -> None:
         self.stop()
-        sources, templates = list(result.sources), templates_of(result)
-        job = self.jobs.submit(lambda progress, cancel: scene_model.compose_scene(sources, templates, **layout))
+        sources, templates, errors = list(result.sources), templates_of(result), errors_of(result)
+        job = self.jobs.submit(lambda progress, cancel: scene_model.compose_scene(sources, templates, errors=errors, **layout))
         self._loading = _Loading(job, result, dict(layout))
 
     def templates_changed(self) -> None:
@@ -105,6 +111,7 @@ class SceneLoader(QObject):
         loading, self._loading = self._loading, None
         scene = loading.scene
         if loading.templates_changed:
+            errors = errors_of(loading.result)
             for template in scene.templates:
-                scene.replace_template(template.key, loading.result.template(template.key))
+                scene.replace_template(template.key, loading.result.template(template.key), errors.get(template.key))
         self._on_ready(loading.result, scene, loading.renderer, loading.layout)

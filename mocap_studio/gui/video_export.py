@@ -22,7 +22,8 @@ class VideoRequest:
     path: Path
     sources: tuple
     templates: dict
-    layout: dict  # compose_scene options: arrangement, overlay_templates, shown
+    errors: dict  # method -> (L, J) 3D errors: the deviation colours
+    layout: dict  # compose_scene options: arrangement, overlay_templates, shown, profile
     hidden: tuple[str, ...]  # keys of the hidden sources
     camera: object  # a preset, or the orbited camera's position
     deviation: str
@@ -32,7 +33,7 @@ class VideoRequest:
     size: tuple[int, int] = DEFAULT_SIZE
 
     def render(self, progress, cancel) -> int:
-        scene = scene_model.compose_scene(self.sources, self.templates, **self.layout)
+        scene = scene_model.compose_scene(self.sources, self.templates, errors=self.errors, **self.layout)
         for key in self.hidden:
             scene.set_visible(key, False)
         return render_video(

@@ -20,11 +20,11 @@ from PySide6.QtWidgets import QVBoxLayout, QWidget
 
 from ..core.results import GroupResult
 from ..render.stage import RendererStage
-from ..review.scene import ReviewScene
+from ..review.scene import ReviewScene, available_templates
 from ..review.view_state import ReviewView
 from .gl_canvas import is_software_renderer, make_canvas
 from .observe import observe
-from .scene_loader import SceneLoader, templates_of
+from .scene_loader import SceneLoader, errors_of, templates_of
 from .skeleton_pointer import SkeletonPointer
 from .transport import TransportBar
 from .video_export import VideoExport, VideoRequest
@@ -114,7 +114,7 @@ class SkeletonViewer(QWidget):
             self._install(None, None, None, None)
             return
         layout = self._layout_wanted(result)
-        scene = ReviewScene(list(result.sources), templates_of(result))
+        scene = ReviewScene(list(result.sources), templates_of(result), errors=errors_of(result))
         scene.set_layout(**layout)
         renderer = self.stage.renderer_for(scene) if self.stage is not None else None
         self._install(result, scene, renderer, layout, render_now=True)
@@ -133,8 +133,9 @@ class SkeletonViewer(QWidget):
         self.loader.templates_changed()
         if self._result is None or self._scene is None:
             return
+        errors = errors_of(self._result)
         for template in self._scene.templates:
-            self._scene.replace_template(template.key, self._result.template(template.key))
+            self._scene.replace_template(template.key, self._result.template(template.key), errors.get(template.key))
             if self.renderer is not None:
                 self.renderer.refresh_template(template.key)
         self._render()
@@ -143,7 +144,8 @@ class SkeletonViewer(QWidget):
         """The scene's placement options (``compose_scene``'s) for what the model asks for."""
         view = self.view
         return dict(
-            arrangement=view.arrangement, overlay_templates=view.overlaid, shown=view.templates_to_show(result.methods), profile=self._profile,
+            arrangement=view.arrangement, overlay_templates=view.overlaid, shown=view.templates_to_show(available_templates(result)),
+            profile=self._profile,
         )  # fmt: skip
 
     def _install(self, result, scene, renderer, layout, render_now: bool = False) -> None:
@@ -182,7 +184,7 @@ class SkeletonViewer(QWidget):
                 self._show_renderer(renderer)
             self.playback.set_time_axis(result.frames, result.frame_time)
         self.options.sources_button.rebuild(self._scene.sources if self._scene else [], list(result.recording_names) if result else [])
-        self.options.show_methods(result.methods if result else ())
+        self.options.show_methods(available_templates(result) if result else ())
         self._update_controls()
         if self.renderer is not None:
             self.renderer.set_position(self.playback.position)
@@ -190,7 +192,7 @@ class SkeletonViewer(QWidget):
     def _show_renderer(self, renderer) -> None:
         self.stage.show(renderer)
         renderer.set_focus(self.view.focus, self.view.solo)
-        renderer.set_split(self.view.split and len(self._scene.templates) > 1)
+        renderer.set_split(self.view.split and sum(t.visible for t in self._scene.templates) > 1)
         renderer.set_deviation_mode(self.view.colour_mode if self._scene.templates else "off")
         camera = self.stage.last_camera
         if self.view.camera == "free" and self._camera_placed and camera is not None:
@@ -218,7 +220,7 @@ class SkeletonViewer(QWidget):
         if renderer is not None:
             for template in self._scene.templates:
                 renderer.set_visible(template.key, template.visible)
-            renderer.set_split(self.view.split and len(self._scene.templates) > 1)
+            renderer.set_split(self.view.split and sum(t.visible for t in self._scene.templates) > 1)
             renderer.move_to_places()
             if self.view.camera != "free":
                 renderer.apply_camera(self.view.camera)  # a preset frames the new layout
@@ -308,7 +310,8 @@ class SkeletonViewer(QWidget):
             camera = self.renderer.camera_state() if self.renderer is not None else "front"
         hidden = tuple(s.key for s in self._scene.sources if not s.visible)
         return VideoRequest(
-            path=path, sources=tuple(self._result.sources), templates=templates_of(self._result), layout=self._layout_wanted(self._result),
+            path=path, sources=tuple(self._result.sources), templates=templates_of(self._result), errors=errors_of(self._result),
+            layout=self._layout_wanted(self._result),
             hidden=hidden, camera=camera, deviation=self.view.colour_mode, split=self.view.split, speed=self.playback.speed,
             fps=fps, size=size,
         )  # fmt: skip

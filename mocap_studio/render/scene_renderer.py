@@ -23,9 +23,10 @@ from .picking import nearest_skeleton
 from .palette import BACKGROUND_BOTTOM, BACKGROUND_FLAT, BACKGROUND_TOP, SOURCE_3D_COLOR, TEXT_COLOR, rgb
 from .skeleton_actors import SkeletonActors, skeleton_color
 from .split_view import close_split, open_split
-from .text import align_label, corner_lines, move_label
+from .text import align_label, corner_lines, move_label, restack_corner_lines
 
-DEVIATION_TITLE = "Joint deviation from the sources (°)"
+DEVIATION_TITLE = "Joint deviation from the sources (°)"  # SPEC §8 angles, where the result has no 3D measures
+DEVIATION_TITLE_3D = "Joint rotation error from the recordings (3D, °)"  # SPEC §13 geodesic error
 
 
 def _performer_size(scene: ReviewScene) -> float:
@@ -58,6 +59,7 @@ class SceneRenderer:
         self.scalar_bar = None
         self.speed = None
         self.split_renderer = None  # the right-hand viewport when two templates are shown in two views
+        self._split_left: str | None = None  # the template in the left view
         self.built = False
         self.shown = True
         self._overlay = overlay  # the frame and time written in the corner (the video's; the viewer has a label)
@@ -90,6 +92,7 @@ class SceneRenderer:
             yield skeleton.key
         self.floor_actors, _ = add_floor(plotter, self.scene, self.size)
         self.legend_actors = corner_lines(plotter, self._legend_entries())
+        self._update_legend()
         if self._overlay:
             self.overlay_actor = plotter.add_text(" ", position=(0.012, 0.955), viewport=True, font_size=10, color=TEXT_COLOR, render=False)
         self.built = True
@@ -135,6 +138,7 @@ class SceneRenderer:
             actors.set_visible(self.shown and self._drawn(self.scene.skeleton(key)))
         for actor in self.floor_actors + self.extra_actors:
             actor.SetVisibility(self.shown)
+        self._update_legend()
         if self.scalar_bar is not None:
             self.scalar_bar.SetVisibility(self.shown and self.deviation_mode != "off")
         if self.shown:
@@ -219,7 +223,16 @@ class SceneRenderer:
         for actors in self.skeletons.values():
             move_label(actors.label_actor, actors.skeleton.label_position())
             align_label(actors.label_actor, actors.skeleton.label, actors.skeleton.label_align)
-        self._update_visible_poses()
+        self._update_legend()
+        if self.deviation_mode != "off":
+            self._apply_deviation()  # the scale is the shown templates'
+        else:
+            self._update_visible_poses()
+
+    def _update_legend(self) -> None:
+        """The legend names the templates shown (and the sources), one line under the other."""
+        shown = [t.visible for t in self.scene.templates] + [True] * (len(self.legend_actors) - len(self.scene.templates))
+        restack_corner_lines(self.legend_actors, [self.shown and v for v in shown])
 
     def set_visible(self, key: str, visible: bool) -> None:
         self.scene.set_visible(key, visible)
@@ -260,7 +273,8 @@ class SceneRenderer:
             self._show_scalar_bar(templates[0].joints_actor.mapper)
 
     def _show_scalar_bar(self, mapper) -> None:
-        title = DEVIATION_TITLE + (", this frame" if self.deviation_mode == "frame" else ", all frames")
+        title = DEVIATION_TITLE_3D if self.scene.deviation_in_3d else DEVIATION_TITLE
+        title += ", this frame" if self.deviation_mode == "frame" else ", all frames"
         if self.scalar_bar is None:
             self.scalar_bar = self.plotter.add_scalar_bar(
                 title=title, mapper=mapper, n_labels=5, fmt="%.0f", color=TEXT_COLOR, vertical=False,
@@ -315,27 +329,39 @@ class SceneRenderer:
             self.plotter.reset_camera_clipping_range()
 
     # ----- two viewports ----------------------------------------------------------------------
+    @property
+    def left_template(self) -> str | None:
+        """The template drawn in the left view (the first shown), the others on the right."""
+        shown = [t.key for t in self.scene.templates if t.visible] or [t.key for t in self.scene.templates]
+        return shown[0] if shown else None
+
     def set_split(self, split: bool) -> None:
-        """The first template on the left, the others on the right, each with the same sources
-        and floor and one shared camera."""
-        if bool(split) == (self.split_renderer is not None):
+        """The first shown template on the left, the others on the right, each with the same
+        sources and floor and one shared camera (another first template: the views are made again)."""
+        left = self.left_template if split else None
+        if bool(split) == (self.split_renderer is not None) and left == self._split_left:
             return
-        templates = [t.key for t in self.scene.templates]
-        right_only = [a for key in templates[1:] for a in self.skeletons[key].actors]
+        if self.split_renderer is not None:
+            self._close_split()
         if split:
+            templates = [t.key for t in self.scene.templates]
             sources = [a for key, s in self.skeletons.items() if key not in templates for a in s.actors]
-            self.split_renderer = open_split(
-                self.plotter, shared=self.floor_actors + sources, moved=self.legend_actors, right_only=right_only
-            )
-        else:
-            close_split(self.plotter, self.split_renderer, back=right_only + self.legend_actors)
-            self.split_renderer = None
+            self.split_renderer = open_split(self.plotter, shared=self.floor_actors + sources, moved=self.legend_actors,
+                                             right_only=self._right_only(left))  # fmt: skip
+            self._split_left = left
         self.relayout()
         self.plotter.renderer.ResetCameraClippingRange()
 
+    def _right_only(self, left: str | None) -> list:
+        return [a for t in self.scene.templates if t.key != left for a in self.skeletons[t.key].actors]
+
+    def _close_split(self) -> None:
+        close_split(self.plotter, self.split_renderer, back=self._right_only(self._split_left) + self.legend_actors)
+        self.split_renderer, self._split_left = None, None
+
     def label_viewport(self, actors):
         """The VTK renderer that draws a skeleton's label (the right half's for the second template in two views)."""
-        if self.split_renderer is not None and actors.skeleton.is_template and actors.skeleton.key != self.scene.templates[0].key:
+        if self.split_renderer is not None and actors.skeleton.is_template and actors.skeleton.key != self._split_left:
             return self.split_renderer
         return self.plotter.renderer
 

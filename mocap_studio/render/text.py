@@ -62,6 +62,16 @@ def align_label(actor: vtkTextActor, text: str, align: str) -> None:
     actor.SetInput(text)
 
 
+def restack_corner_lines(actors: list[vtkTextActor], shown: list[bool]) -> None:
+    """Show the lines ``shown`` says, one under the other without gaps."""
+    row = 0
+    for actor, visible in zip(actors, shown):
+        actor.SetVisibility(bool(visible))
+        if visible:
+            actor.GetPositionCoordinate().SetValue(-12.0, -12.0 - LEGEND_LINE_PIXELS * (row + 1))
+            row += 1
+
+
 def corner_lines(plotter, entries: list[tuple[str, tuple[float, float, float]]]) -> list[vtkTextActor]:
     """Coloured lines of text at the top right corner, one under the other (the legend: the
     colour is the key, the bundled font has no bullet glyph)."""

@@ -91,7 +91,7 @@ def render_video(
     os.close(fd)
     try:
         renderer = SceneRenderer(plotter, scene)
-        renderer.set_split(split and len(scene.templates) > 1)
+        renderer.set_split(split and sum(t.visible for t in scene.templates) > 1)
         renderer.set_speed_label(speed)
         if isinstance(camera, str):
             renderer.apply_camera(camera)

@@ -39,6 +39,7 @@ def channel_plot_data(result: GroupResult, channel: str) -> ChannelPlotData:
     stages = result.stages[channel]
     time = np.arange(result.frames) * result.frame_time
     templates = {m: np.asarray(result.curves[m][channel]) for m in result.methods}
+    templates.update(rotation_template_curves(result, channel, templates))
     edited = {t for e in result.edits if channel in e.channels for t in e.targets}
     unedited = result.unedited_curves
     before = {m: np.asarray(unedited[m][channel]) for m in edited if m in unedited}
@@ -58,6 +59,22 @@ def channel_plot_data(result: GroupResult, channel: str) -> ChannelPlotData:
         flagged=channel in result.flagged_channels(),
         reasons=[f.reason for f in result.flags_of(channel)],
     )
+
+
+def rotation_template_curves(result: GroupResult, channel: str, shown: dict) -> dict[str, np.ndarray]:
+    """The Euler channel of every rotation-space template the result computed but was not asked
+    for (SPEC §12, for the 3D flag rule), a whole number of turns from the paper template it
+    stands beside (the same angle, drawn where the eye compares it)."""
+    from ..core.metrics3d import ROTATION_METHOD_OF
+
+    out = {}
+    for paper, method in ROTATION_METHOD_OF.items():
+        if method in shown or method not in (getattr(result, "rotation_motion", None) or {}):
+            continue
+        curve = np.asarray(result.template_curve(method, channel), dtype=np.float64)
+        reference = shown.get(paper, np.asarray(result.stages[channel].rescaled).mean(axis=0))
+        out[method] = curve - 360.0 * np.round(np.mean(curve - reference) / 360.0)
+    return out
 
 
 def frame_at_time(seconds: float, frame_time: float, frames: int) -> int:

@@ -27,7 +27,7 @@ from ..core.angles import angular_difference
 from ..core.flagging import recording_label
 from ..core.kinematics import Pose, forward_kinematics
 from ..core.recording import Recording
-from ..core.results import METHOD_LABELS, METHODS, GroupResult
+from ..core.results import METHOD_LABELS, GroupResult
 from ..core.skeleton import ROTATION_SUFFIXES
 from . import scene_layout as layout
 from .pose_interpolation import PoseTracks, split_position
@@ -136,6 +136,7 @@ class ReviewScene:
         row_gap_ratio: float = 0.6,
         overlay_templates: bool = False,
         profile: bool = False,
+        errors: dict[str, np.ndarray] | None = None,
     ):
         layout.resolve_arrangement(arrangement, len(sources))
         if not sources and not templates:
@@ -169,14 +170,21 @@ class ReviewScene:
         if self.in_place:
             for skeleton in self.skeletons:
                 skeleton.shift = in_place_shift(skeleton)
+        self.errors = {m: np.asarray(e, dtype=np.float64) for m, e in (errors or {}).items()}  # method -> (L, J) geodesic °
+        for method, values in self.errors.items():
+            if values.shape != (self.frames, self.skeleton(method).pose.joint_count):
+                raise ValueError(f"the 3D errors of {method} are {values.shape}, the scene has {self.frames} frames")
         self._deviation_cache: dict[str, np.ndarray] = {}
         self._tracks: list[tuple[list[SceneSkeleton], PoseTracks]] | None = None
         self.place()
 
     @classmethod
-    def from_result(cls, result: GroupResult, methods=METHODS, **options) -> "ReviewScene":
-        templates = {m: result.template(m) for m in methods if m in result.methods}
-        return cls(list(result.sources), templates, **options)
+    def from_result(cls, result: GroupResult, methods=None, **options) -> "ReviewScene":
+        """The result's sources and templates (``methods``: which of ``available_templates``
+        stand in the scene; by default the methods it was averaged with), with their 3D errors."""
+        wanted = result.methods if methods is None else methods
+        methods = [m for m in available_templates(result) if m in wanted]
+        return cls(list(result.sources), {m: result.template(m) for m in methods}, errors=template_errors(result, methods), **options)
 
     def _height(self) -> float:
         return max(float(np.ptp(s.track(placed=False)[..., 1])) for s in self.skeletons)
@@ -200,11 +208,17 @@ class ReviewScene:
         """Show or hide one skeleton (call ``place`` after a template's: hidden ones take no room)."""
         self.skeleton(key).visible = bool(visible)
 
-    def replace_template(self, method: str, recording: Recording) -> None:
-        """New template motion (LCAC edit or undo); the skeleton keeps its place so nothing jumps."""
+    def replace_template(self, method: str, recording: Recording, errors: np.ndarray | None = None) -> None:
+        """New template motion (LCAC edit or undo) and its 3D errors; the skeleton keeps its
+        place so nothing jumps."""
         skeleton = self.skeleton(method)
         if recording.frames != self.frames:
             raise ValueError(f"template has {recording.frames} frames, the scene {self.frames}")
+        if errors is not None:
+            self.errors[method] = np.asarray(errors, dtype=np.float64)
+        else:
+            self.errors.pop(method, None)  # not measured again: the colours go back to angles, not stale ones
+        self._deviation_cache.clear()
         skeleton.recording = recording
         skeleton.pose = _pose(recording)
         if skeleton.shift is not None:
@@ -307,15 +321,25 @@ class ReviewScene:
         return points.min(axis=0), points.max(axis=0)
 
     # ----- deviation ------------------------------------------------------------------------
-    def joint_deviation_curves(self, method: str) -> np.ndarray:
-        """(L, P) mean angular deviation of the template's joints from the K sources per frame.
+    @property
+    def deviation_in_3d(self) -> bool:
+        """The deviation colours are the 3D measures (every template has them), not angles."""
+        return bool(self.templates) and all(t.key in self.errors for t in self.templates)
 
-        For a joint: mean over its rotation channels and the sources of the SPEC §8 circular
-        difference; NaN for End Sites, which have no channels.
+    def joint_deviation_curves(self, method: str) -> np.ndarray:
+        """(L, P) deviation of the template's joints from the K recordings per frame, degrees: the
+        geodesic error of SPEC §13 by the method's natural measure where the result measured it
+        (``errors``), else the mean over its rotation channels and the sources of the SPEC §8
+        circular difference; NaN for End Sites, which are no joints.
         """
         if method in self._deviation_cache:
             return self._deviation_cache[method]
         template = self.skeleton(method)
+        if self.deviation_in_3d:
+            out = np.full((self.frames, template.pose.positions.shape[1]), np.nan)
+            out[:, : template.pose.joint_count] = self.errors[method]
+            self._deviation_cache[method] = out
+            return out
         skeleton = template.recording.skeleton
         sources = np.stack([s.recording.motion for s in self.sources]) if self.sources else None
         out = np.full((self.frames, template.pose.positions.shape[1]), np.nan)
@@ -336,17 +360,15 @@ class ReviewScene:
         return curves[min(max(int(frame), 0), self.frames - 1)]
 
     def deviation_range(self, mode: str) -> tuple[float, float]:
-        """One colour scale for both templates and every frame, so colours compare across them.
+        """One colour scale for the templates shown and every frame, so colours compare across them.
 
         Per frame the top is the 99th percentile of all joints × frames: one glitching frame
         saturates (still the brightest) instead of turning every other frame dark.
         """
         if mode not in ("frame", "overall"):
             raise ValueError(f"deviation mode must be 'frame' or 'overall', got {mode!r}")
-        values = [
-            self.joint_deviation_curves(t.key) if mode == "frame" else self.joint_deviation(t.key)
-            for t in self.templates
-        ]
+        shown = [t for t in self.templates if t.visible] or self.templates
+        values = [self.joint_deviation_curves(t.key) if mode == "frame" else self.joint_deviation(t.key) for t in shown]
         finite = np.concatenate([v.ravel() for v in values]) if values else np.array([])
         finite = finite[np.isfinite(finite)]
         if not finite.size:
@@ -355,13 +377,33 @@ class ReviewScene:
         return 0.0, max(top, 1e-6)
 
 
-def compose_scene(sources, templates, *, arrangement: str, overlay_templates: bool, shown, profile: bool = False) -> ReviewScene:
+def compose_scene(sources, templates, *, arrangement: str, overlay_templates: bool, shown, profile: bool = False, errors=None) -> ReviewScene:
     """A group's scene placed for the templates ``shown``, ready to play between frames (safe on a
-    worker thread: it reads only the recordings it is given)."""
-    scene = ReviewScene(list(sources), dict(templates), arrangement=arrangement, overlay_templates=overlay_templates, profile=profile)
+    worker thread: it reads only the recordings and arrays it is given)."""
+    scene = ReviewScene(list(sources), dict(templates), arrangement=arrangement, overlay_templates=overlay_templates,
+                        profile=profile, errors=errors)  # fmt: skip
     scene.set_layout(shown=shown)
     scene.prepare_interpolation()
     return scene
+
+
+TEMPLATE_ORDER = ("la", "na", "la-rot", "na-rot")
+
+
+def available_templates(result: GroupResult) -> tuple[str, ...]:
+    """The templates a result can show: its methods, and the rotation-space templates it computed
+    beside LA and NA for the 3D flag rule (SPEC §13) though they were not asked for."""
+    have = set(result.methods) | set(getattr(result, "rotation_motion", None) or {})
+    return tuple(m for m in TEMPLATE_ORDER if m in have) + tuple(m for m in result.methods if m not in TEMPLATE_ORDER)
+
+
+def template_errors(result: GroupResult, methods) -> dict[str, np.ndarray]:
+    """Method -> (L, J) per-frame geodesic error of its template's joints (degrees, SPEC §13), by
+    the method's natural measure (plain for LA and LA-rot, aligned for NA and NA-rot), where the
+    result measured it. A joint's own rotation error lights that joint, where its position error
+    would light the joints below it."""
+    measured = getattr(result, "pose_errors", None) or {}
+    return {m: measured[m].natural(m).geodesic_per_frame for m in methods if m in measured}
 
 
 def template_label(method: str) -> str:
