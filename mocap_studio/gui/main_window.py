@@ -20,6 +20,7 @@ from PySide6.QtWidgets import (QDockWidget, QLabel, QMainWindow, QMessageBox, QS
 
 from ..core.errors import MocapInputError
 from ..review import workspace as events
+from ..review.plot_data import channel_of_joint
 from ..review.workspace import GroupState, Workspace, describe_exception
 from . import runtime, window_layout
 from .averaging_queue import AveragingController
@@ -149,7 +150,8 @@ class MainWindow(QMainWindow):
         self.flags_pane.set_default_companion(lambda channel: self.workspace.default_companion(channel))
         self.parameters_pane = ParametersPane()
         self.notes_pane = ReviewNotesPane()
-        self.metrics_pane.set_sources(self.workspace.metric_matrix, self.workspace.table1)
+        workspace = self.workspace
+        self.metrics_pane.set_sources(workspace.metric_matrix, workspace.table1, workspace.joint_matrix, workspace.summary_3d)
         # left column: what to look at (tree) above what to fix (flags, with the review note and the
         # parameters as tabs); the log is a strip at the bottom, so the plots and the 3D view below
         # them get the whole width of the window
@@ -198,6 +200,7 @@ class MainWindow(QMainWindow):
         self.session_banner.takeOverRequested.connect(lambda: g(self.take_over_session))
         self.session_banner.readOnlyChanged.connect(self.notes_pane.set_read_only)
         self.metrics_pane.cellActivated.connect(lambda group, channel: g(lambda: self.open_cell(group, channel)))
+        self.metrics_pane.jointActivated.connect(lambda group, joint: g(lambda: self.open_joint(group, joint)))
         self.metrics_pane.averageAllRequested.connect(lambda: g(self.average_all))
         self.controller.busy_changed.connect(lambda _busy: self._update_actions())
         self.controller.group_failed.connect(lambda group, message: self.show_message(f"{group}: {message}"))
@@ -296,6 +299,12 @@ class MainWindow(QMainWindow):
         self.view.set_page("review")
         self.view.select_group(group)
         self.view.select_channel(channel)
+
+    def open_joint(self, group: str, joint: str) -> None:
+        """A 3D metrics cell: that group on the review page, on the joint's first channel."""
+        result = self.workspace.latest_result(group)
+        channel = channel_of_joint(result, joint) if result is not None else None
+        self.open_cell(group, channel if channel is not None else self.view.channel)
 
     def average_current(self) -> None:
         group = self.view.group

@@ -1,9 +1,10 @@
-"""Metrics: the selected group's RMSD and DTWn per channel, and Table 1 with the heatmaps of the
-whole dataset (Figs. 11–14). Clicking a cell opens that group and channel."""
+"""Metrics: the selected group's RMSD and DTWn per channel and its 3D errors per joint (SPEC §13),
+and Table 1, the 3D summary and the heatmaps of the whole dataset (Figs. 11–14: techniques ×
+channels; in 3D techniques × joints, per template). Clicking a cell opens that group and channel,
+or that group and joint."""
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 import pyqtgraph as pg
@@ -27,59 +28,18 @@ from PySide6.QtWidgets import (
 from ..core.metrics import PAPER_TABLE1
 from ..core.results import GroupResult
 from ..render.palette import FLAGGED_COLOR, METRIC_COLORMAP
+from .metrics_3d import FIGURE_CHOICES, TEMPLATE_TITLES, Joints3DTable, Summary3DTable
+from .table_items import NumberItem, VerticalHeader
 
 METRIC_COLUMNS = (("rmsd", "la"), ("rmsd", "na"), ("dtwn", "la"), ("dtwn", "na"))
-HEATMAP_CHOICES = {f"{m.upper()} {a.upper()}": (m, a) for m, a in METRIC_COLUMNS}
+HEATMAP_METRICS = (("RMSD", "rmsd"), ("DTWn", "dtwn")) + FIGURE_CHOICES  # channels for the first two, joints in 3D
+PAPER_TEMPLATES = ("la", "na")  # what RMSD and DTWn judge (SPEC §8)
 STATISTICS = (("max", "max"), ("min", "min"), ("mean", "mean ± SD"), ("median", "median"))
-
-
-class VerticalHeader(QHeaderView):
-    """Column titles written bottom-up, so 60 channel columns fit side by side."""
-
-    def __init__(self, parent=None):
-        super().__init__(Qt.Horizontal, parent)
-        self.setSectionsClickable(False)
-
-    def sizeHint(self):
-        hint = super().sizeHint()
-        model = self.model()
-        if model is not None and model.columnCount():
-            metrics = self.fontMetrics()
-            longest = max(metrics.horizontalAdvance(str(model.headerData(c, Qt.Horizontal) or ""))
-                          for c in range(model.columnCount()))  # fmt: skip
-            hint.setHeight(longest + 12)
-        return hint
-
-    def paintSection(self, painter, rect, index):
-        text = str(self.model().headerData(index, Qt.Horizontal) or "")
-        painter.save()
-        painter.fillRect(rect, self.palette().button())
-        painter.setPen(self.palette().mid().color())
-        painter.drawLine(rect.topRight(), rect.bottomRight())
-        painter.setPen(self.palette().buttonText().color())
-        metrics = self.fontMetrics()
-        painter.translate(rect.center().x() + metrics.ascent() / 2 - 1, rect.bottom() - 6)
-        painter.rotate(-90)
-        painter.drawText(0, 0, text)
-        painter.restore()
-
-
-class NumberItem(QTableWidgetItem):
-    """Sorts by value, not by text."""
-
-    def __init__(self, value: float | None, digits: int = 2):
-        super().__init__("—" if value is None or not math.isfinite(value) else f"{value:.{digits}f}")
-        self.value = value if value is not None and math.isfinite(value) else -math.inf
-        self.setTextAlignment(Qt.AlignRight | Qt.AlignVCenter)
-
-    def __lt__(self, other):
-        if isinstance(other, NumberItem):
-            return self.value < other.value
-        return super().__lt__(other)
 
 
 class MetricsPane(QWidget):
     cellActivated = Signal(str, str)  # group, channel
+    jointActivated = Signal(str, str)  # group, joint (a 3D figure's cell)
     averageAllRequested = Signal()
 
     def __init__(self, parent: QWidget | None = None):
@@ -87,6 +47,9 @@ class MetricsPane(QWidget):
         self._rows: list[str] = []
         self._columns: list[str] = []
         self._matrix_source = None  # callable(metric, method) -> rows, columns, matrix
+        self._joint_source = None  # callable(template, figure) -> rows, joints, matrix
+        self._summary_3d_source = None  # callable() -> template -> figure -> statistics
+        self._heatmap_joints = False  # the heatmap's columns are joints (a 3D figure)
         self.tabs = QTabWidget()
         self.tabs.addTab(self._build_group_page(), "This group")
         self.tabs.addTab(self._build_dataset_page(), "Dataset: Table 1 and heatmaps")
@@ -95,8 +58,10 @@ class MetricsPane(QWidget):
         layout.addWidget(self.tabs)
 
         self.group_table.cellClicked.connect(self._group_cell_clicked)
+        self.joints_3d.jointActivated.connect(self.jointActivated)
         self.heatmap.cellClicked.connect(self._heatmap_clicked)
-        self.heatmap_choice.currentTextChanged.connect(lambda _t: self.refresh_dataset())
+        self.heatmap_choice.currentIndexChanged.connect(lambda _i: self._heatmap_metric_changed())
+        self.heatmap_template.currentIndexChanged.connect(lambda _i: self.refresh_dataset())
         self.average_all_button.clicked.connect(self.averageAllRequested)
         self._group_path: str | None = None
         self._table1_source = None
@@ -112,11 +77,19 @@ class MetricsPane(QWidget):
         self.group_table.verticalHeader().setDefaultSectionSize(20)
         self.group_table.horizontalHeader().setSectionResizeMode(QHeaderView.ResizeToContents)
         self.group_table.horizontalHeader().setStretchLastSection(True)
+        channels = QWidget()
+        channels_layout = QVBoxLayout(channels)
+        channels_layout.setContentsMargins(0, 0, 0, 0)
+        channels_layout.addWidget(self.group_label)
+        channels_layout.addWidget(self.group_table)
+        self.joints_3d = Joints3DTable()
+        split = QSplitter(Qt.Vertical)
+        split.addWidget(channels)
+        split.addWidget(self.joints_3d)
         group_page = QWidget()
         group_layout = QVBoxLayout(group_page)
         group_layout.setContentsMargins(2, 2, 2, 2)
-        group_layout.addWidget(self.group_label)
-        group_layout.addWidget(self.group_table)
+        group_layout.addWidget(split)
         return group_page
 
     def _build_dataset_page(self) -> QWidget:
@@ -129,8 +102,14 @@ class MetricsPane(QWidget):
         self.table1.setMaximumHeight(150)
         self.table1.verticalHeader().setSectionResizeMode(QHeaderView.Stretch)
         self.dataset_label = QLabel("Average groups to fill Table 1 and the heatmaps")
-        self.heatmap_choice = QComboBox()
-        self.heatmap_choice.addItems(list(HEATMAP_CHOICES))
+        self.heatmap_choice = QComboBox(toolTip="RMSD and DTWn per channel (the paper's), or a 3D error per joint")
+        for text, key in HEATMAP_METRICS:
+            self.heatmap_choice.addItem(text, key)
+        self.heatmap_template = QComboBox(toolTip="The template judged")
+        for key, text in TEMPLATE_TITLES.items():
+            self.heatmap_template.addItem(text, key)
+        self.summary_3d = Summary3DTable()
+        self.summary_3d.setMaximumHeight(150)
         self.average_all_button = QPushButton("Average all")
         self.heatmap = QTableWidget(0, 0)
         self.heatmap.setEditTriggers(QAbstractItemView.NoEditTriggers)
@@ -143,25 +122,45 @@ class MetricsPane(QWidget):
         top.addWidget(self.dataset_label, 1)
         top.addWidget(QLabel("Heatmap"))
         top.addWidget(self.heatmap_choice)
+        top.addWidget(self.heatmap_template)
         top.addWidget(self.average_all_button)
         dataset_page = QWidget()
         dataset_layout = QVBoxLayout(dataset_page)
         dataset_layout.setContentsMargins(2, 2, 2, 2)
         dataset_layout.addLayout(top)
+        tables = QSplitter(Qt.Horizontal)
+        tables.addWidget(self.table1)
+        tables.addWidget(self.summary_3d)
         splitter = QSplitter(Qt.Vertical)
-        splitter.addWidget(self.table1)
+        splitter.addWidget(tables)
         splitter.addWidget(self.heatmap)
         dataset_layout.addWidget(splitter)
         return dataset_page
 
-    def set_sources(self, matrix_source, table1_source) -> None:
+    def set_sources(self, matrix_source, table1_source, joint_source=None, summary_3d_source=None) -> None:
+        """Where the dataset's figures come from (the workspace's ``metric_matrix``, ``table1``,
+        ``joint_matrix`` and ``summary_3d``)."""
         self._matrix_source = matrix_source
         self._table1_source = table1_source
+        self._joint_source = joint_source
+        self._summary_3d_source = summary_3d_source
+
+    def _heatmap_metric_changed(self) -> None:
+        """RMSD and DTWn judge the paper's templates only."""
+        in_3d = self.heatmap_choice.currentData() not in ("rmsd", "dtwn")
+        model = self.heatmap_template.model()
+        for i in range(self.heatmap_template.count()):
+            model.item(i).setEnabled(in_3d or self.heatmap_template.itemData(i) in PAPER_TEMPLATES)
+        if not in_3d and self.heatmap_template.currentData() not in PAPER_TEMPLATES:
+            self.heatmap_template.setCurrentIndex(0)  # refreshes
+            return
+        self.refresh_dataset()
 
     # ------------------------------------------------------------------ this group
     def set_result(self, result: GroupResult | None) -> None:
         self.group_table.setSortingEnabled(False)
         self.group_table.setRowCount(0)
+        self.joints_3d.set_result(result)
         self._group_path = result.group_path if result else None
         if result is None:
             self.group_label.setText("No group averaged")
@@ -194,7 +193,26 @@ class MetricsPane(QWidget):
     def refresh_dataset(self) -> None:
         if self._matrix_source is None:
             return
-        summary = self._table1_source() if self._table1_source else {}
+        self._fill_table1(self._table1_source() if self._table1_source else {})
+        if self._summary_3d_source is not None:
+            self.summary_3d.fill(self._summary_3d_source())
+        metric, template = self.heatmap_choice.currentData(), self.heatmap_template.currentData()
+        self._heatmap_joints = metric not in ("rmsd", "dtwn")
+        if self._heatmap_joints and self._joint_source is not None:
+            rows, columns, matrix = self._joint_source(template, metric)
+        elif self._heatmap_joints:
+            rows, columns, matrix = [], [], np.zeros((0, 0))
+        else:
+            rows, columns, matrix = self._matrix_source(metric, template)
+        self._rows, self._columns = rows, columns
+        what = "joints" if self._heatmap_joints else "channels"
+        self.dataset_label.setText(
+            f"{len(rows)} averaged group(s) × {len(columns)} {what} (in brackets: the paper)"
+            if rows else "Average groups to fill Table 1 and the heatmaps"
+        )
+        self._fill_heatmap(rows, columns, matrix, self.heatmap_choice.currentText())
+
+    def _fill_table1(self, summary: dict) -> None:
         for column, (metric, method) in enumerate(METRIC_COLUMNS):
             key = f"{metric}_{method}"
             cell = summary.get(key)
@@ -212,14 +230,6 @@ class MetricsPane(QWidget):
                 item = QTableWidgetItem(text)
                 item.setTextAlignment(Qt.AlignCenter)
                 self.table1.setItem(row, column, item)
-        metric, method = HEATMAP_CHOICES[self.heatmap_choice.currentText()]
-        rows, columns, matrix = self._matrix_source(metric, method)
-        self._rows, self._columns = rows, columns
-        self.dataset_label.setText(
-            f"{len(rows)} averaged group(s) × {len(columns)} channels (in brackets: the paper)"
-            if rows else "Average groups to fill Table 1 and the heatmaps"
-        )
-        self._fill_heatmap(rows, columns, matrix, metric)
 
     def _fill_heatmap(self, rows: list[str], columns: list[str], matrix: np.ndarray, metric: str) -> None:
         self.heatmap.clear()
@@ -236,7 +246,7 @@ class MetricsPane(QWidget):
                 value = matrix[i, j]
                 item = QTableWidgetItem("" if not np.isfinite(value) else f"{value:.1f}")
                 item.setTextAlignment(Qt.AlignCenter)
-                item.setToolTip(f"{rows[i]} · {columns[j]}: {metric.upper()} {value:.2f}°")
+                item.setToolTip(f"{rows[i]} · {columns[j]}: {metric} {value:.2f}")
                 if np.isfinite(value):
                     fraction = min(1.0, value / top) if top > 0 else 0.0
                     color = colormap.map(fraction, mode="qcolor")
@@ -250,4 +260,4 @@ class MetricsPane(QWidget):
 
     def _heatmap_clicked(self, row: int, column: int) -> None:
         if row < len(self._rows) and column < len(self._columns):
-            self.cellActivated.emit(self._rows[row], self._columns[column])
+            (self.jointActivated if self._heatmap_joints else self.cellActivated).emit(self._rows[row], self._columns[column])

@@ -56,3 +56,16 @@ def joint_matrix(results: dict[str, GroupResult], template: str, figure: str) ->
 def dataset_summary_3d(results: dict[str, GroupResult]) -> dict[str, dict[str, dict | None]]:
     """Per template and 3D figure, Table 1's statistics over every technique × joint cell."""
     return report.summary_3d(_joint_reports(results))
+
+
+def group_joint_figures(result: GroupResult, figure: str) -> tuple[list[str], list[str], np.ndarray, np.ndarray]:
+    """One 3D figure (``report.FIGURES_3D``) of one group, as its JSON report gives it:
+    (templates measured, the medoid last; joints; (J, T) per joint; (T,) the whole body)."""
+    if figure not in report.FIGURES_3D:
+        raise ValueError(f"a 3D figure is one of {', '.join(report.FIGURES_3D)}, got {figure!r}")
+    measured = report.measured_3d(result)
+    templates = report.templates_3d([{"errors_3d": measured}])
+    joints = report.joints_report(result)
+    per_joint = np.array([[entry[t][figure] for t in templates] for entry in joints], dtype=np.float64).reshape(len(joints), len(templates))
+    whole = np.array([measured[t].group_json()[figure] for t in templates], dtype=np.float64)
+    return templates, [entry["name"] for entry in joints], per_joint, whole

@@ -84,6 +84,11 @@ def frame_at_time(seconds: float, frame_time: float, frames: int) -> int:
     return int(min(frames - 1, max(0, round(seconds / frame_time))))
 
 
+def channel_of_joint(result: GroupResult, joint: str) -> str | None:
+    """The first averaged channel of ``joint`` (a 3D figure's joint opens on it), or None."""
+    return next((c for c in result.channels if c.rsplit(".", 1)[0] == joint), None)
+
+
 def channel_to_show(result: GroupResult, wanted: str | None) -> str:
     """The channel a group's plots open on: the one chosen before if the group has it, else its
     first flagged channel, else its first channel."""
