@@ -31,6 +31,7 @@ def data_area(widget) -> QRect:
 
 def test_the_legend_is_beside_the_curves_not_over_them(qtbot):
     from mocap_studio.gui.compare_view import CompareView
+    from mocap_studio.recognition.compare_scene import CompareScene
     from test_compare import kick
 
     view = CompareView()
@@ -38,11 +39,10 @@ def test_the_legend_is_beside_the_curves_not_over_them(qtbot):
     view.resize(1000, 700)
     view.show()
     qtbot.waitExposed(view)
-    template = kick(100)
-    student = template.motion.copy()
-    student[30:60, template.skeleton.channel_index("RightLeg.Rx")] += 40.0
-    with qtbot.waitSignal(view.comparisonShown, timeout=30000):
-        view.compare(template, template.with_motion(student), template_name="master", recording_name="student")
+    master = kick(100)
+    bent = master.motion.copy()
+    bent[20:70, master.skeleton.channel_index("LeftLeg.Rx")] -= 35.0  # the student bends the other knee
+    view.show_scene(CompareScene.build(master, master.with_motion(bent)), template_name="master", recording_name="student")
     qtbot.wait(50)
     assert view.time_plot.plotItem.legend is None  # no legend box inside the plot
     inside = [item for item in view.time_plot.plotItem.vb.scene().items() if type(item).__name__ == "LegendItem"]

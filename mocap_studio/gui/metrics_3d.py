@@ -6,11 +6,13 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from PySide6.QtCore import Qt, Signal
-from PySide6.QtGui import QFont
+from PySide6.QtGui import QBrush, QColor, QFont
 from PySide6.QtWidgets import QAbstractItemView, QComboBox, QHBoxLayout, QHeaderView, QLabel, QTableWidget, QTableWidgetItem, QVBoxLayout, QWidget
 
 from ..core.results import GroupResult
+from ..render.palette import BEST_CELL_BACKGROUND
 from ..review import dataset_metrics
 from .table_items import NumberItem
 
@@ -87,8 +89,12 @@ class Joints3DTable(QWidget):
             item = QTableWidgetItem(name)
             item.setData(Qt.UserRole, None if row == 0 else name)
             self.table.setItem(row, 0, item)
+            best = int(np.nanargmin(values)) if np.isfinite(values).any() else -1
             for column, value in enumerate(values, start=1):
-                self.table.setItem(row, column, number_item(float(value)))
+                item = number_item(float(value))
+                if column - 1 == best:
+                    item.setBackground(QBrush(QColor(BEST_CELL_BACKGROUND)))  # the template nearest the recordings here
+                self.table.setItem(row, column, item)
             if row == 0:
                 for column in range(self.table.columnCount()):
                     self.table.item(row, column).setFont(bold)

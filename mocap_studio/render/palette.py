@@ -53,6 +53,7 @@ REPORT_NOTE_BACKGROUND = "#F6F6F0"
 CURSOR_COLOR = "#282828"  # the channel plots' time cursor
 CURSOR_HOVER_COLOR = "#FF8C00"
 DARK_TEXT = "#1B1F24"  # on light cells of a heatmap
+BEST_CELL_BACKGROUND = "#CFE8D4"  # the lowest error of a row of the 3D metrics table
 HINT_TEXT = "#6C757D"
 TIMESTAMP_TEXT = "#808080"
 MESSAGE_BACKGROUND = "#2B3036"  # where a 3D view cannot start

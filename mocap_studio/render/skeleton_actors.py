@@ -142,7 +142,7 @@ class SkeletonActors:
         prop.color = rgb(recording_color(self.skeleton.index or 0)) if focused else skeleton_color(self.skeleton)
         prop.opacity = {"normal": SOURCE_OPACITY, "focused": 1.0, "dimmed": DIMMED_OPACITY}[emphasis]
         prop.line_width = SOURCE_LINE_WIDTH * (FOCUS_WIDTH_SCALE if focused else 1.0)
-        prop.point_size = SOURCE_POINT_SIZE * (FOCUS_WIDTH_SCALE if focused else 1.0)
+        prop.point_size = SOURCE_POINT_SIZE  # dots that grow run into one blob on a small skeleton
         text = self.label_actor.GetTextProperty()
         text.SetBold(focused)
         text.SetColor(*(rgb(recording_color(self.skeleton.index or 0)) if focused else rgb(TEXT_COLOR)))
