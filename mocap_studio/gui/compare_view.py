@@ -38,6 +38,7 @@ from ..render.palette import (
     BACKGROUND_BOTTOM,
     DEVIATION_COLORMAP,
     HIGHLIGHT_COLOR,
+    MEAN_CURVE_COLOR,
     RANKED_JOINT_COLORS,
     TEXT_COLOR,
     colormap_rgb,
@@ -206,7 +207,7 @@ class CompareView(QWidget):
         self.time_plot.setLabel("bottom", "time in the recording", units="s")
         self.time_plot.setLabel("left", "deviation", units="°")
         self.time_plot.showGrid(x=True, y=True, alpha=0.2)
-        self.mean_curve = self.time_plot.plot(pen=pg.mkPen("w", width=2.5))
+        self.mean_curve = self.time_plot.plot(pen=pg.mkPen(MEAN_CURVE_COLOR, width=2.5))
         self.joint_curves = [self.time_plot.plot(pen=pg.mkPen(c, width=1.5)) for c in RANKED_JOINT_COLORS]
         self.selected_curve = self.time_plot.plot(pen=pg.mkPen(HIGHLIGHT_COLOR, width=2, style=Qt.DashLine))
         self.moment_points = pg.ScatterPlotItem(size=10, symbol="t", brush=pg.mkBrush(*rgb255(HIGHLIGHT_COLOR)), pen=None)
@@ -216,7 +217,7 @@ class CompareView(QWidget):
         self.time_plot.addItem(self.cursor)
         self.time_plot.setMinimumHeight(120)
         # the legend is a row above the plot, not a box inside it, so it never covers a curve
-        self.legend = CurveLegend([("mean of joint angles", "#FFFFFF", "solid")] + [(None, c, "solid") for c in RANKED_JOINT_COLORS]
+        self.legend = CurveLegend([("mean of joint angles", MEAN_CURVE_COLOR, "solid")] + [(None, c, "solid") for c in RANKED_JOINT_COLORS]
                                   + [(None, HIGHLIGHT_COLOR, "dash")])  # fmt: skip
         box = QWidget()
         col = QVBoxLayout(box)

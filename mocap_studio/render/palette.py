@@ -23,6 +23,7 @@ UNKNOWN_METHOD_COLOR = "#F0E442"  # Okabe–Ito yellow: a method this palette do
 SOURCE_3D_COLOR = "#B8C2CC"  # the 3D view's source skeletons: thin and half transparent behind the templates
 STUDENT_COLOR = "#C8CDD4"  # the compare view's recording, whose joints carry the deviation colours
 RANKED_JOINT_COLORS = ("#56B4E9", "#009E73", "#E69F00")  # compare view: the three joints that deviate most
+MEAN_CURVE_COLOR = "#FFFFFF"  # compare view: the mean deviation of the joint angles
 HIGHLIGHT_COLOR = "#E74C3C"  # a selected joint's curve, the largest deviations
 
 DEVIATION_COLORMAP = "plasma"  # joint deviation in degrees (3D view, compare view)
@@ -82,6 +83,22 @@ def rgb255(color: str) -> tuple[int, int, int]:
     if len(text) != 6:
         raise ValueError(f"a colour is #rrggbb, got {color!r}")
     return int(text[0:2], 16), int(text[2:4], 16), int(text[4:6], 16)
+
+
+def text_on_dark(color: str, luminance: float = 0.3) -> tuple[float, float, float]:
+    """``color`` as VTK text on the 3D views' dark room: mixed with white until its relative
+    luminance (WCAG's) reaches ``luminance``, so NA-rot's deep blue label still reads."""
+    base = rgb(color)
+
+    def lum(c):
+        linear = [v / 12.92 if v <= 0.03928 else ((v + 0.055) / 1.055) ** 2.4 for v in c]
+        return 0.2126 * linear[0] + 0.7152 * linear[1] + 0.0722 * linear[2]
+
+    for step in range(11):
+        mixed = tuple(v + (1.0 - v) * step / 10 for v in base)
+        if lum(mixed) >= luminance:
+            return mixed
+    return (1.0, 1.0, 1.0)
 
 
 def recording_color(index: int) -> str:

@@ -20,8 +20,8 @@ from ..review.view_state import CAMERA_PRESETS
 from .floor import add_floor
 from .labels import LabelPlacer
 from .picking import nearest_skeleton
-from .palette import BACKGROUND_BOTTOM, BACKGROUND_FLAT, BACKGROUND_TOP, SOURCE_3D_COLOR, TEXT_COLOR, rgb
-from .skeleton_actors import SkeletonActors, skeleton_color
+from .palette import BACKGROUND_BOTTOM, BACKGROUND_FLAT, BACKGROUND_TOP, SOURCE_3D_COLOR, TEXT_COLOR, method_color, rgb, text_on_dark
+from .skeleton_actors import SkeletonActors
 from .split_view import close_split, open_split
 from .text import align_label, corner_lines, move_label, restack_corner_lines
 
@@ -101,7 +101,7 @@ class SceneRenderer:
         self.set_frame(0)
 
     def _legend_entries(self) -> list:
-        entries = [(t.legend_label or t.label, skeleton_color(t)) for t in self.scene.templates]
+        entries = [(t.legend_label or t.label, text_on_dark(method_color(t.key))) for t in self.scene.templates]
         if self.scene.sources:
             count = len(self.scene.sources)
             entries.append((f"Sources X1–X{count}" if count > 1 else "Source X1", rgb(SOURCE_3D_COLOR)))

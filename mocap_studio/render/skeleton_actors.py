@@ -22,6 +22,7 @@ from .palette import (
     method_color,
     recording_color,
     rgb,
+    text_on_dark,
 )
 from .text import align_label, world_label
 
@@ -42,6 +43,10 @@ TEMPLATE_STYLE = dict(smooth_shading=False, reset_camera=False, pickable=False, 
 
 def skeleton_color(skeleton: SceneSkeleton) -> tuple[float, float, float]:
     return rgb(method_color(skeleton.key) if skeleton.is_template else SOURCE_3D_COLOR)
+
+
+def _label_color(skeleton: SceneSkeleton) -> tuple[float, float, float]:
+    return text_on_dark(method_color(skeleton.key)) if skeleton.is_template else rgb(TEXT_COLOR)
 
 
 def _drawn(skeleton: SceneSkeleton) -> np.ndarray:
@@ -97,7 +102,7 @@ class SkeletonActors:
             self.end_site_from = None
         self.label_actor = world_label(
             plotter, skeleton.label_position(), skeleton.label, size=18 if skeleton.is_template else 14,
-            bold=skeleton.is_template, color=color if skeleton.is_template else rgb(TEXT_COLOR),
+            bold=skeleton.is_template, color=_label_color(skeleton),
         )  # fmt: skip
         align_label(self.label_actor, skeleton.label, skeleton.label_align)
         self.actors = drawn + [self.label_actor]
@@ -145,7 +150,7 @@ class SkeletonActors:
         prop.point_size = SOURCE_POINT_SIZE  # dots that grow run into one blob on a small skeleton
         text = self.label_actor.GetTextProperty()
         text.SetBold(focused)
-        text.SetColor(*(rgb(recording_color(self.skeleton.index or 0)) if focused else rgb(TEXT_COLOR)))
+        text.SetColor(*(text_on_dark(recording_color(self.skeleton.index or 0)) if focused else rgb(TEXT_COLOR)))
         text.SetOpacity(0.45 if emphasis == "dimmed" else 1.0)
 
     def set_visible(self, visible: bool) -> None:

@@ -15,7 +15,7 @@ from .palette import TEXT_BACKGROUND, rgb
 LABEL_GAP_PIXELS = 4.0
 LEGEND_FONT_SIZE = 15
 LEGEND_LINE_PIXELS = 22
-TEXT_BACKGROUND_OPACITY = 0.6
+TEXT_BACKGROUND_OPACITY = 0.75  # a label stays readable over a skeleton behind it
 
 
 def _text_actor(text: str, size: int, color, bold: bool = False) -> vtkTextActor:
