@@ -65,6 +65,16 @@ def test_whole_frames_are_forward_kinematics(kind):
 
 
 @pytest.mark.parametrize("kind", ["suit-like", "bandai"])
+def test_whole_takes_are_forward_kinematics(kind):
+    recordings = recordings_of(kind)
+    for pose, recording in zip(PoseTracks(recordings).poses(), recordings):
+        expected = forward_kinematics(recording.skeleton, recording.motion)
+        assert pose.names == tuple(expected.names) and pose.joint_count == expected.joint_count
+        np.testing.assert_array_equal(pose.parents, expected.parents)
+        np.testing.assert_allclose(pose.positions, expected.positions, atol=1e-9)
+
+
+@pytest.mark.parametrize("kind", ["suit-like", "bandai"])
 @pytest.mark.parametrize("fraction", [0.25, 0.5, 0.9])
 def test_between_frames_every_joint_is_slerped(kind, fraction):
     recordings = recordings_of(kind)

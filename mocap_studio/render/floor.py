@@ -67,3 +67,12 @@ def add_floor(plotter, scene: ReviewScene, size: float) -> tuple[list, float]:
         plotter.add_mesh(grid, color=GRID_COLOR, line_width=1, **style),
     ]
     return actors, spacing
+
+
+def move_floor(actors: list, scene: ReviewScene, size: float) -> float:
+    """The floor of ``add_floor`` under the scene's new places, in the same actors (a new group,
+    another arrangement: nothing is added to the renderers)."""
+    plane, grid, spacing = floor_meshes(scene, size)
+    for actor, mesh in zip(actors, (plane, grid)):
+        actor.mapper.dataset.copy_from(mesh)
+    return spacing

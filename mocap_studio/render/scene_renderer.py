@@ -17,7 +17,7 @@ import pyvista as pv
 from ..review.camera import frame_scene
 from ..review.scene import DEVIATION_MODES, ReviewScene
 from ..review.view_state import CAMERA_PRESETS
-from .floor import add_floor
+from .floor import add_floor, move_floor
 from .labels import LabelPlacer
 from .picking import nearest_skeleton
 from .palette import BACKGROUND_BOTTOM, BACKGROUND_FLAT, BACKGROUND_TOP, SOURCE_3D_COLOR, TEXT_COLOR, method_color, rgb, text_on_dark
@@ -178,14 +178,19 @@ class SceneRenderer:
     def set_focus(self, index: int | None, solo: bool = False) -> None:
         """Bring source X(index + 1) forward and fade the others (None: all alike); ``solo``
         draws only it among the sources."""
-        self.focus, self.solo = index, bool(solo) and index is not None
+        solo = bool(solo) and index is not None
+        if (index, solo) == (self.focus, self.solo) and self.built:
+            return
+        was_solo = self.solo
+        self.focus, self.solo = index, solo
         for actors in self.skeletons.values():
             skeleton = actors.skeleton
             if skeleton.is_template:
                 continue
             actors.set_emphasis("normal" if index is None else "focused" if skeleton.index == index else "dimmed")
             actors.set_visible(self.shown and self._drawn(skeleton))
-        self._update_visible_poses()
+        if was_solo and not solo:
+            self._update_visible_poses()  # the sources solo left out were not kept up to date
 
     def set_speed_label(self, speed: float | None) -> None:
         self.speed = speed
@@ -211,15 +216,15 @@ class SceneRenderer:
         if self.split_renderer is not None:
             for template in self.scene.templates:
                 template.label_align = "center"  # one template per view: nothing to keep apart
-        for actor in self.floor_actors:
-            self.plotter.remove_actor(actor, render=False)
+        if self.floor_actors:
+            move_floor(self.floor_actors, self.scene, self.size)
+        else:
+            self.floor_actors, _ = add_floor(self.plotter, self.scene, self.size)
             if self.split_renderer is not None:
-                self.split_renderer.RemoveViewProp(actor)
-        self.floor_actors, _ = add_floor(self.plotter, self.scene, self.size)
+                for actor in self.floor_actors:
+                    self.split_renderer.AddViewProp(actor)
         for actor in self.floor_actors:
             actor.SetVisibility(self.shown)
-            if self.split_renderer is not None:
-                self.split_renderer.AddViewProp(actor)
         for actors in self.skeletons.values():
             move_label(actors.label_actor, actors.skeleton.label_position())
             align_label(actors.label_actor, actors.skeleton.label, actors.skeleton.label_align)
@@ -252,6 +257,8 @@ class SceneRenderer:
     def set_deviation_mode(self, mode: str) -> None:
         if mode not in DEVIATION_MODES:
             raise ValueError(f"deviation mode must be one of {DEVIATION_MODES}, got {mode!r}")
+        if mode == self.deviation_mode == "off":
+            return  # nothing coloured, nothing to undo
         self.deviation_mode = mode
         self._apply_deviation()
 

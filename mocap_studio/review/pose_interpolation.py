@@ -5,7 +5,8 @@ frames f and f + 1, at fraction t, each joint's local rotation is the slerp of i
 (``core.rotations.slerp``, the shorter arc) and its translation the linear blend; forward
 kinematics (SPEC §9) of that gives every joint and End Site. At whole frames this is exactly
 ``core.kinematics.forward_kinematics``; between them no bone changes length, as blending the
-positions would make it. Several recordings of one skeleton are done in one vectorised pass.
+positions would make it. Several recordings of one skeleton are done in one vectorised pass, and
+so are their whole takes (``poses``: a scene's forward kinematics at a tenth of the cost).
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import math
 
 import numpy as np
 
+from ..core.kinematics import Pose
 from ..core.quaternions import quaternion_to_matrix
 from ..core.recording import Recording
 from ..core.rotations import joint_quaternions, slerp
@@ -62,7 +64,19 @@ class PoseTracks:
         self.rotations = np.stack([joint_quaternions(r.skeleton, r.motion) for r in recordings])  # (S, L, J, 4)
         self.translations = np.stack([_local_translations(r) for r in recordings])  # (S, L, J, 3)
         self.site_parents = [j for j, joint in enumerate(skeleton.joints) for _ in joint.end_sites]
+        self.names = tuple([j.name for j in skeleton.joints] + [f"{skeleton.joints[j].name}.End" for j in self.site_parents])
+        self.point_parents = np.array(self.parents + self.site_parents, dtype=np.int64)
         self.site_offsets = np.stack([_end_site_offsets(r) for r in recordings])  # (S, E, 3): each file's own
+
+    def poses(self) -> list[Pose]:
+        """Every recording's ``kinematics.Pose`` over the whole time axis: the same points as
+        ``forward_kinematics`` (SPEC §9), for all recordings and frames in one vectorised pass."""
+        count, frames, joints = self.rotations.shape[:3]
+        local = quaternion_to_matrix(self.rotations).reshape(count * frames, joints, 3, 3)
+        translations = self.translations.reshape(count * frames, joints, 3)
+        sites = np.repeat(self.site_offsets, frames, axis=0)
+        points = self._forward_kinematics(local, translations, sites).reshape(count, frames, -1, 3)
+        return [Pose(self.names, self.point_parents, p, joints) for p in points]
 
     def positions(self, position: float) -> np.ndarray:
         """(S, P, 3): every joint, then every End Site (``kinematics.Pose`` order), at ``position``."""
@@ -72,9 +86,11 @@ class PoseTracks:
         if after != before:
             rotations = slerp(rotations, self.rotations[:, after], fraction)
             translations = (1.0 - fraction) * translations + fraction * self.translations[:, after]
-        return self._forward_kinematics(quaternion_to_matrix(rotations), translations)
+        return self._forward_kinematics(quaternion_to_matrix(rotations), translations, self.site_offsets)
 
-    def _forward_kinematics(self, local: np.ndarray, translations: np.ndarray) -> np.ndarray:
+    def _forward_kinematics(self, local: np.ndarray, translations: np.ndarray, site_offsets: np.ndarray) -> np.ndarray:
+        """(N, P, 3) points of N poses: local rotations (N, J, 3, 3), translations (N, J, 3), End
+        Site offsets (N, E, 3)."""
         count, joints = local.shape[0], local.shape[1]
         points = np.empty((count, joints + len(self.site_parents), 3))
         world = np.empty_like(local)
@@ -87,5 +103,5 @@ class PoseTracks:
                 world[:, j] = world[:, parent] @ local[:, j]
         if self.site_parents:
             parents = np.array(self.site_parents)
-            points[:, joints:] = points[:, parents] + np.einsum("spij,spj->spi", world[:, parents], self.site_offsets)
+            points[:, joints:] = points[:, parents] + np.einsum("spij,spj->spi", world[:, parents], site_offsets)
         return points

@@ -55,6 +55,7 @@ class SceneSkeleton:
     index: int | None = None  # a source's recording index (X1 = 0), the view model's focus
     bones: np.ndarray = field(default=None)  # (B, 2) the drawn bones (``body_bones``)
     shift: np.ndarray | None = None  # (L, 3) taken off every point per frame when the take is shown in place
+    _unplaced: dict = field(default_factory=dict, repr=False, compare=False)  # step -> (pose, shift, its track)
 
     def __post_init__(self):
         if self.bones is None:
@@ -84,18 +85,21 @@ class SceneSkeleton:
 
     def track(self, placed: bool = True, step: int = 1) -> np.ndarray:
         """(frames, drawn points, 3) the body over the take, every ``step`` frames."""
-        points = self.pose.positions[::step][:, self.body]
-        if self.shift is not None:
-            points = points - self.shift[::step, None, :]
-        return points + self.offset if placed else points
+        cached = self._unplaced.get(step)
+        if cached is None or cached[0] is not self.pose or cached[1] is not self.shift:  # asked for again and again
+            points = self.pose.positions[::step][:, self.body]
+            if self.shift is not None:
+                points = points - self.shift[::step, None, :]
+            cached = self._unplaced[step] = (self.pose, self.shift, points)
+        return cached[2] + self.offset if placed else cached[2]
 
     def label_position(self) -> np.ndarray:
         """Above the head at its highest over the whole take, so the label never moves."""
-        placed = self.track()
-        centre = 0.5 * (placed.min(axis=(0, 1)) + placed.max(axis=(0, 1)))
-        top = placed[..., 1].max()
-        height = top - placed[..., 1].min()
-        return np.array([centre[0], top + 0.08 * max(height, 1e-6), centre[2]])
+        unplaced = self.track(placed=False)
+        low, high = unplaced.min(axis=(0, 1)), unplaced.max(axis=(0, 1))  # a constant offset moves them alike
+        centre = 0.5 * (low + high) + self.offset
+        top = high[1] + self.offset[1]
+        return np.array([centre[0], top + 0.08 * max(high[1] - low[1], 1e-6), centre[2]])
 
 
 def body_bones(recording: Recording, pose: Pose) -> np.ndarray:
@@ -152,15 +156,18 @@ class ReviewScene:
         self.profile = profile  # rows along the performers' facing, for a camera at their side
         self.gap_ratio = gap_ratio
         self.row_gap_ratio = row_gap_ratio  # templates stand well in front so they do not hide sources
+        recordings = list(sources) + list(templates.values())
+        batches = _batched_tracks(recordings)  # the local rotations, for the poses and for slow motion
+        poses = {i: pose for members, tracks in batches for i, pose in zip(members, tracks.poses())}
         self.skeletons: list[SceneSkeleton] = [
-            SceneSkeleton(key=recording_label(i), label=recording_label(i), role="source", recording=r, pose=_pose(r), index=i)
+            SceneSkeleton(key=recording_label(i), label=recording_label(i), role="source", recording=r, pose=poses[i], index=i)
             for i, r in enumerate(sources)
         ]
-        for method, recording in templates.items():
+        for k, (method, recording) in enumerate(templates.items(), start=len(self.skeletons)):
             self.skeletons.append(
                 SceneSkeleton(
                     key=method, label=template_label(method), legend_label=METHOD_LABELS.get(method, template_label(method)),
-                    role="template", recording=recording, pose=_pose(recording),
+                    role="template", recording=recording, pose=poses[k],
                 )  # fmt: skip
             )
         self.facing = estimate_facing([s.pose for s in self.skeletons])
@@ -175,7 +182,7 @@ class ReviewScene:
             if values.shape != (self.frames, self.skeleton(method).pose.joint_count):
                 raise ValueError(f"the 3D errors of {method} are {values.shape}, the scene has {self.frames} frames")
         self._deviation_cache: dict[str, np.ndarray] = {}
-        self._tracks: list[tuple[list[SceneSkeleton], PoseTracks]] | None = None
+        self._tracks = [([self.skeletons[i] for i in members], tracks) for members, tracks in batches]
         self.place()
 
     @classmethod
@@ -228,11 +235,11 @@ class ReviewScene:
 
     # ----- between frames -----------------------------------------------------------------------
     def prepare_interpolation(self) -> None:
-        """The local rotations of every skeleton, one batch per skeleton layout (a worker may pay this)."""
-        batches: dict[tuple, list[SceneSkeleton]] = {}
-        for s in self.skeletons:
-            batches.setdefault(tuple(s.recording.skeleton.channel_names), []).append(s)
-        self._tracks = [(members, PoseTracks([m.recording for m in members])) for members in batches.values()]
+        """The local rotations of every skeleton, one batch per skeleton layout, again after a
+        template changed (a worker may pay this)."""
+        if self._tracks is None:
+            batches = _batched_tracks([s.recording for s in self.skeletons])
+            self._tracks = [([self.skeletons[i] for i in members], tracks) for members, tracks in batches]
 
     def positions_at(self, position: float, keys=None) -> dict[str, np.ndarray]:
         """Placed (P, 3) points of the skeletons ``keys`` (all: None) at a fractional frame
@@ -409,6 +416,15 @@ def template_errors(result: GroupResult, methods) -> dict[str, np.ndarray]:
 def template_label(method: str) -> str:
     """The short name above a template's head: LA, NA, LA-rot, NA-rot."""
     return method.upper().replace("-ROT", "-rot")
+
+
+def _batched_tracks(recordings: list[Recording]) -> list[tuple[list[int], PoseTracks]]:
+    """The recordings' joint rotations, one ``PoseTracks`` per skeleton layout: (indices, tracks)."""
+    batches: dict[tuple, list[int]] = {}
+    for i, recording in enumerate(recordings):
+        layout_key = tuple((j.name, j.parent, j.channels, len(j.end_sites)) for j in recording.skeleton.joints)
+        batches.setdefault(layout_key, []).append(i)
+    return [(members, PoseTracks([recordings[i] for i in members])) for members in batches.values()]
 
 
 def _pose(recording: Recording) -> Pose:
