@@ -171,3 +171,46 @@ def test_progress_and_cancel_are_on_screen_while_averaging(qtbot, tmp_path, data
             assert window.rect().contains(corner)
     finally:
         window.controller.busy_changed.emit(False)
+
+
+def on_screen_like_itself(window, widget) -> float:
+    """Mean difference (0-255) between what the screen shows where ``widget`` is and the widget
+    painted by itself (its opaque pixels): near 0 when its page is really on screen."""
+    import numpy as np
+    from PySide6.QtGui import QImage
+
+    def pixels(pixmap):
+        image = pixmap.toImage().convertToFormat(QImage.Format_ARGB32)
+        rows = np.frombuffer(image.constBits(), dtype=np.uint8).reshape(image.height(), image.bytesPerLine() // 4, 4)
+        return rows[:, : image.width()].copy()  # BGRA, copied before the image goes
+
+    corner = widget.mapTo(window, widget.rect().topLeft())
+    seen = pixels(window.screen().grabWindow(window.winId(), corner.x(), corner.y(), widget.width(), widget.height()))
+    alone = pixels(widget.grab())
+    rows, columns = min(seen.shape[0], alone.shape[0]), min(seen.shape[1], alone.shape[1])
+    seen, alone = seen[:rows, :columns], alone[:rows, :columns]
+    opaque = alone[..., 3] == 255
+    return float(np.abs(seen[..., :3].astype(int) - alone[..., :3].astype(int))[opaque].mean())
+
+
+@pytest.mark.xfail(reason="known, also on main: the recognition or compare page (a native window of its own, for its "
+                   "OpenGL view) is now and then never painted when its tab is chosen, the screen keeps the review page", strict=False)
+def test_a_clicked_tab_puts_its_page_on_screen(qtbot, tmp_path, dataset, private_window_config):
+    """What the screen shows under a clicked tab is that page (its controls as they paint themselves).
+    Wrapped in a scroll area, the native compare and recognition pages were never painted at all."""
+    from PySide6.QtWidgets import QApplication
+
+    if QApplication.platformName() in ("offscreen", "minimal"):
+        pytest.skip("no screen to grab on this platform")
+    window = laptop_window(qtbot, tmp_path, dataset)
+    pages = [("Metrics", lambda: window.metrics_pane.tabs.tabBar())]
+    if window.recognition_view is not None:
+        pages.append(("Recognition", lambda: window.recognition_view.run_button))
+    if window.compare_view is not None:
+        pages.append(("Compare", lambda: window.compare_view.open_template_button))
+    bar = window.tabs.tabBar()
+    for title, control in pages:
+        index = next(i for i in range(bar.count()) if bar.tabText(i) == title)
+        qtbot.mouseClick(bar, Qt.LeftButton, pos=bar.tabRect(index).center())
+        qtbot.wait(300)
+        assert on_screen_like_itself(window, control()) < 3.0, title

@@ -22,7 +22,7 @@ from ..core.errors import MocapInputError
 from ..review import workspace as events
 from ..review.plot_data import channel_of_joint
 from ..review.workspace import GroupState, Workspace, describe_exception
-from . import runtime, window_layout
+from . import page_playback, runtime, window_layout
 from .averaging_queue import AveragingController
 from .averaging_status import AveragingStatus, EngineWarmUp
 from .channel_plots import ChannelPlots
@@ -106,15 +106,12 @@ class MainWindow(QMainWindow):
         self.tabs = QTabWidget()
         self.tabs.addTab(self.stack, "Review")
         self.tabs.addTab(self.metrics_pane, "Metrics")
-        self._tab_pages = {"review": self.stack, "metrics": self.metrics_pane}
         self.recognition_view, _ = self._optional(optional_views, "recognition_view", "recognition_view.RecognitionView")
         self.compare_view, _ = self._optional(optional_views, "compare_view", "compare_view.CompareView")
         for view, title in ((self.recognition_view, "Recognition"), (self.compare_view, "Compare")):
             if view is not None:
-                keep_opengl_to_itself(view)
-                page = window_layout.scrolling(view)  # taller than a laptop's window: it scrolls
-                self._tab_pages[title.lower()] = page
-                self.tabs.addTab(page, title)
+                keep_opengl_to_itself(view)  # in no scroll area: a native window in one is never painted again
+                self.tabs.addTab(view, title)
         self.recognition_view and self.recognition_view.show_comparisons_in(self.compare_view, self.view)  # None: said so
         self.session_banner = SessionBanner(self.workspace)
         central = QWidget()
@@ -165,15 +162,13 @@ class MainWindow(QMainWindow):
         self.log_dock = self._dock("Log", self.log_pane, Qt.BottomDockWidgetArea, "log")
         self.tree.setMinimumWidth(window_layout.LEFT_COLUMN_MINIMUM)
 
-    def _default_dock_sizes(self) -> None:
-        window_layout.arrange_docks(self)
-
-    def showEvent(self, event):
-        super().showEvent(event)
-        if not self._layout_restored and not getattr(self, "_sized", False):
+    def setVisible(self, visible: bool) -> None:
+        if visible and not self._layout_restored and not getattr(self, "_sized", False):
             self._sized = True
-            QTimer.singleShot(0, self._default_dock_sizes)
-            QTimer.singleShot(200, self._default_dock_sizes)  # again once the window manager has sized it
+            window_layout.place_log(self)
+            QTimer.singleShot(0, lambda: window_layout.arrange_docks(self))
+            QTimer.singleShot(200, lambda: window_layout.arrange_docks(self))  # again once the window manager has sized it
+        super().setVisible(visible)
 
     def _connect_panes(self) -> None:
         """What the panes ask for, as commands to the models."""
@@ -222,8 +217,8 @@ class MainWindow(QMainWindow):
             self.tabs.setCurrentWidget(widget)
 
     def _pages(self) -> dict:
-        """Page name -> the tab's widget (the recognition and compare views sit in scroll areas)."""
-        return dict(self._tab_pages)
+        pages = {"review": self.stack, "metrics": self.metrics_pane, "recognition": self.recognition_view, "compare": self.compare_view}
+        return {name: widget for name, widget in pages.items() if widget is not None}
 
     def _page_of(self, widget) -> str:
         return next(name for name, page in self._pages().items() if page is widget)
@@ -345,25 +340,10 @@ class MainWindow(QMainWindow):
         self.workspace.redo()
 
     def toggle_play(self) -> None:
-        playback = self._visible_playback()
-        if playback is self.view.playback and not (self.viewer is not None and self.viewer.available() and self.viewer.result is not None):
-            return  # nothing plays on the review page without a 3D scene
-        if playback is not None:
-            playback.toggle()
+        page_playback.toggle_play(self)
 
     def step(self, frames: int) -> None:
-        playback = self._visible_playback()
-        if playback is not None:
-            playback.step(frames)
-
-    def _visible_playback(self):
-        """The playback of the page on top (the keys act on what the user sees): the review's, the
-        compare view's or the one under the recognition results; None on the metrics page."""
-        compare_of_page = {"compare": self.compare_view, "recognition": getattr(self.recognition_view, "compare_view", None)}
-        if self.view.page == "review":
-            return self.view.playback
-        view = compare_of_page.get(self.view.page)
-        return view.playback if view is not None else None
+        page_playback.step(self, frames)
 
     # ================================================================== model events
     def _on_event(self, event: str, **data) -> None:

@@ -114,6 +114,7 @@ class Summary3DTable(QTableWidget):
         self.setHorizontalHeaderLabels([text for text, _ in FIGURE_CHOICES])
         self.setEditTriggers(QAbstractItemView.NoEditTriggers)
         self.horizontalHeader().setSectionResizeMode(QHeaderView.Stretch)
+        self.verticalHeader().setSectionResizeMode(QHeaderView.Stretch)  # every template in sight beside Table 1, no scrolling
         self.setToolTip("3D errors over every averaged technique × joint: mean ± SD (the medoid recording is the floor an average must beat)")
 
     def fill(self, summary: dict[str, dict[str, dict | None]]) -> None:

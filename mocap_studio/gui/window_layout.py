@@ -1,8 +1,10 @@
 """The main window on any screen down to a 1366×768 laptop: panes that scroll, docks that collapse.
 
-A pane whose controls need more room than the window has (the parameters, the flags and their
-LCAC form, the recognition page) sits in a scroll area: it keeps its own minimum size inside and
-scrolls, instead of pushing the window past the screen. On a short screen the log joins the
+A docked pane whose controls need more room than the dock has (the parameters, the flags and
+their LCAC form, the review note) sits in a scroll area: it keeps its own minimum size inside and
+scrolls, instead of pushing the window past the screen. The recognition and compare pages are
+native windows (their OpenGL views) and one in a scroll area is never painted again: they are
+kept small enough to fit instead. On a short screen the log joins the
 tabs of the left column instead of taking a strip off the bottom, so the plots and the 3D view
 keep their height; on a tall one it stays the strip under them.
 """
@@ -34,15 +36,21 @@ def initial_size(window: QWidget) -> tuple[int, int]:
     return min(1800, room.width() if room else 1800), min(1100, room.height() - 40 if room else 1100)
 
 
-def arrange_docks(window) -> None:
-    """First start (no saved layout): the tree above the flags, review note and parameters as tabs,
-    the log a strip at the bottom (or, on a short screen, one more tab there); the rest of the
-    width for the plots and the 3D view."""
-    short = window.height() < SHORT_WINDOW
-    if short and window.dockWidgetArea(window.log_dock) != Qt.LeftDockWidgetArea:
+def place_log(window) -> None:
+    """First start (no saved layout), before the window is shown: on a short window the log is
+    one more tab of the left column. Done later, the strip under the plots would already have
+    made the window taller than the screen."""
+    if window.height() < SHORT_WINDOW and window.dockWidgetArea(window.log_dock) != Qt.LeftDockWidgetArea:
         window.addDockWidget(Qt.LeftDockWidgetArea, window.log_dock)
         window.tabifyDockWidget(window.parameters_dock, window.log_dock)
         window.flags_dock.raise_()
+
+
+def arrange_docks(window) -> None:
+    """First start (no saved layout): the tree above the flags, review note and parameters as tabs,
+    the log a strip at the bottom (or one more tab there, ``place_log``); the rest of the width for
+    the plots and the 3D view."""
+    short = window.height() < SHORT_WINDOW
     window.resizeDocks([window.tree_dock], [LEFT_COLUMN_WIDTH], Qt.Horizontal)
     window.resizeDocks([window.tree_dock, window.flags_dock], [2, 5] if short else [300, 600], Qt.Vertical)
     if not short:
