@@ -144,8 +144,9 @@ def opengl_renderer() -> str:
     return "unknown"
 
 
-def play_in_the_pane(result, size, seconds: float, whole_frames: bool) -> tuple[float, float]:
-    """(pictures per second, distinct poses per second) of the review pane playing ``result`` at 0.25×."""
+def play_in_the_pane(result, size, seconds: float, whole_frames: bool) -> tuple[float, float, float]:
+    """(pictures per second, distinct poses per second, CPU ms of this process, all its threads
+    and llvmpipe's included, per picture) of the review pane playing ``result`` at 0.25×."""
     from PySide6.QtWidgets import QApplication
 
     from mocap_studio.gui.smoke_test import pump
@@ -173,13 +174,13 @@ def play_in_the_pane(result, size, seconds: float, whole_frames: bool) -> tuple[
     pictures[0] = 0
     poses.clear()
     viewer.playback.play()
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     pump(seconds)
-    elapsed = time.perf_counter() - start
+    elapsed, cpu = time.perf_counter() - start, time.process_time() - cpu
     viewer.playback.pause()
     viewer.close()
     QApplication.processEvents()
-    return pictures[0] / elapsed, len(poses) / elapsed
+    return pictures[0] / elapsed, len(poses) / elapsed, 1000 * cpu / max(pictures[0], 1)
 
 
 def bench_playback(args) -> int:
@@ -198,10 +199,10 @@ def bench_playback(args) -> int:
     print(f"walk: {len(result.sources)} recordings, {result.frames} frames at {1 / result.frame_time:.0f} fps, "
           f"templates {', '.join(result.methods)} (averaged in {time.perf_counter() - t0:.1f} s); pane {size[0]}x{size[1]}, 0.25×")  # fmt: skip
     print(f"OpenGL: {opengl_renderer()}")
-    slerped, slerped_poses = play_in_the_pane(result, size, args.seconds, whole_frames=False)
-    frames, frame_poses = play_in_the_pane(result, size, args.seconds, whole_frames=True)
-    print(f"ours, slerped between frames   {slerped:6.1f} pictures/s, {slerped_poses:6.1f} new poses/s")
-    print(f"whole frames only (before)     {frames:6.1f} pictures/s, {frame_poses:6.1f} new poses/s")
+    slerped, slerped_poses, slerped_cpu = play_in_the_pane(result, size, args.seconds, whole_frames=False)
+    frames, frame_poses, frame_cpu = play_in_the_pane(result, size, args.seconds, whole_frames=True)
+    print(f"ours, slerped between frames   {slerped:6.1f} pictures/s, {slerped_poses:6.1f} new poses/s, {slerped_cpu:5.1f} ms CPU per picture")
+    print(f"whole frames only (before)     {frames:6.1f} pictures/s, {frame_poses:6.1f} new poses/s, {frame_cpu:5.1f} ms CPU per picture")
     print(f"ours / before: {slerped_poses / max(frame_poses, 1e-9):.1f}x new poses per second")
     print(f"target ≥ 24 pictures/s: {'met' if slerped_poses >= 24 else 'NOT met'} at {slerped_poses:.1f}; load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     return 0
