@@ -6,8 +6,9 @@ welcome.png: the empty window; workspace.png: the demo side kick with a flagged 
 repaired by LCAC (the dashed curve is the template before the edit) and the first recording its
 flag names in focus (outlined, the others dimmed, in the 3D view too); metrics.png: the dataset's
 Table 1 and RMSD heatmap after averaging every group; viewer.png: the 3D review pane on the real
-mae_geri_left group (10 recordings, LA and NA) when ../shared/data is there. Uses a throwaway
-settings file and session.
+mae_geri_left group (10 recordings, LA and NA) when ../shared/data is there; viewer_crowd.png:
+Bandai Namco's 30 walk takes in a grid with their LA template, one recording in focus. Uses a
+throwaway settings file and session.
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ from mocap_studio.gui.window_files import save_window_png
 HERE = Path(__file__).resolve().parent
 GROUP = "kicks/yoko_geri_left"
 REAL_GROUP = HERE.parents[2] / "shared" / "data" / "shorin_ryu" / "session1" / "mae_geri_left"
+WALK_GROUP = HERE.parents[2] / "shared" / "data" / "bandai_namco_1" / "walk"
 
 
 def window_shots(scratch: Path) -> None:
@@ -91,10 +93,32 @@ def viewer_shot() -> None:
     viewer.close()
 
 
+def crowd_shot() -> None:
+    from mocap_studio.core.dataset import load_group
+    from mocap_studio.core.engine import average_group
+    from mocap_studio.core.parameters import AveragingParameters
+    from mocap_studio.gui.viewer3d import SkeletonViewer
+
+    if not WALK_GROUP.is_dir():
+        print(f"viewer_crowd.png left as it is: {WALK_GROUP} is not here")
+        return
+    viewer = SkeletonViewer()
+    viewer.resize(1100, 640)
+    viewer.show()
+    pump(0.5)
+    viewer.set_result(average_group(load_group(WALK_GROUP), AveragingParameters(methods=("la",)), group_path="walk"))
+    viewer.playback.set_frame(60)
+    viewer.view.focus_recording(4)
+    pump(0.5)
+    viewer.screenshot(HERE / "viewer_crowd.png", controls=True)
+    viewer.close()
+
+
 def main() -> int:
     application()
     window_shots(Path(tempfile.mkdtemp(prefix="mocap-studio-shots-")))
     viewer_shot()
+    crowd_shot()
     return 0
 
 
