@@ -74,51 +74,34 @@ def window_shots(scratch: Path) -> None:
     pump(0.2)
 
 
-def viewer_shot() -> None:
-    from mocap_studio.core.dataset import load_group
-    from mocap_studio.core.engine import average_group
-    from mocap_studio.gui.viewer3d import SkeletonViewer
-
-    if not REAL_GROUP.is_dir():
-        print(f"viewer.png left as it is: {REAL_GROUP} is not here")
-        return
-    viewer = SkeletonViewer()
-    viewer.resize(1100, 700)
-    viewer.show()
-    pump(0.5)
-    viewer.set_result(average_group(load_group(REAL_GROUP)))
-    viewer.playback.set_frame(80)
-    pump(0.5)
-    viewer.screenshot(HERE / "viewer.png", controls=True)
-    viewer.close()
-
-
-def crowd_shot() -> None:
+def pane_shot(group: Path, name: str, size: tuple[int, int], frame: int, methods=None, focus=None) -> None:
+    """The 3D review pane alone on a real group, averaged with ``methods`` (the defaults: None)."""
     from mocap_studio.core.dataset import load_group
     from mocap_studio.core.engine import average_group
     from mocap_studio.core.parameters import AveragingParameters
     from mocap_studio.gui.viewer3d import SkeletonViewer
 
-    if not WALK_GROUP.is_dir():
-        print(f"viewer_crowd.png left as it is: {WALK_GROUP} is not here")
+    if not group.is_dir():
+        print(f"{name} left as it is: {group} is not here")
         return
     viewer = SkeletonViewer()
-    viewer.resize(1100, 640)
+    viewer.resize(*size)
     viewer.show()
     pump(0.5)
-    viewer.set_result(average_group(load_group(WALK_GROUP), AveragingParameters(methods=("la",)), group_path="walk"))
-    viewer.playback.set_frame(60)
-    viewer.view.focus_recording(4)
+    parameters = AveragingParameters() if methods is None else AveragingParameters(methods=methods)
+    viewer.set_result(average_group(load_group(group), parameters, group_path=group.name))
+    viewer.playback.set_frame(frame)
+    viewer.view.focus_recording(focus)
     pump(0.5)
-    viewer.screenshot(HERE / "viewer_crowd.png", controls=True)
+    viewer.screenshot(HERE / name, controls=True)
     viewer.close()
 
 
 def main() -> int:
     application()
     window_shots(Path(tempfile.mkdtemp(prefix="mocap-studio-shots-")))
-    viewer_shot()
-    crowd_shot()
+    pane_shot(REAL_GROUP, "viewer.png", (1100, 700), 80)
+    pane_shot(WALK_GROUP, "viewer_crowd.png", (1100, 640), 60, methods=("la",), focus=4)
     return 0
 
 
