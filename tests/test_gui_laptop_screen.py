@@ -11,7 +11,7 @@ progress bar and Cancel were off screen.
 from __future__ import annotations
 
 import pytest
-from PySide6.QtCore import QRect, Qt
+from PySide6.QtCore import QPoint, QRect, Qt
 from PySide6.QtWidgets import (
     QAbstractButton,
     QAbstractScrollArea,
@@ -92,8 +92,10 @@ def bring_into_view(qtbot, window, widget) -> None:
             parent.raise_()  # what clicking the dock's tab does
     qtbot.wait(10)
     for parent in ancestors(widget, window):
-        if isinstance(parent, QScrollArea):
-            parent.ensureWidgetVisible(widget, 4, 4)
+        if isinstance(parent, QScrollArea):  # the whole control (ensureWidgetVisible shows a spin box's text cursor only)
+            corner = widget.mapTo(parent.widget(), QPoint(0, 0))
+            half_width, half_height = widget.width() // 2, widget.height() // 2
+            parent.ensureVisible(corner.x() + half_width, corner.y() + half_height, half_width + 4, half_height + 4)
     qtbot.wait(10)
 
 
