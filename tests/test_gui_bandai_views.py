@@ -15,8 +15,8 @@ import pytest
 from PySide6.QtCore import Qt
 
 from conftest import SHARED_DATA
-from gui_support import average, make_window, private_window_config  # noqa: F401 - fixtures
-from review_synthetic import drawn_centres
+from support.gui_support import average, make_window, private_window_config  # noqa: F401 - fixtures
+from support.review_synthetic import drawn_centres
 
 pytestmark = pytest.mark.gui
 

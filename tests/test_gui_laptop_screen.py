@@ -29,7 +29,7 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
-from gui_support import average, dataset, make_window, private_window_config  # noqa: F401 - fixtures
+from support.gui_support import average, dataset, make_window, private_window_config  # noqa: F401 - fixtures
 
 pytestmark = pytest.mark.gui
 

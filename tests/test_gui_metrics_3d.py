@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from PySide6.QtCore import Qt
 
-from gui_support import average, make_window, private_window_config  # noqa: F401 - fixtures
-from review_synthetic import synthetic_recordings, write_group
+from support.gui_support import average, make_window, private_window_config  # noqa: F401 - fixtures
+from support.review_synthetic import synthetic_recordings, write_group
 
 pytestmark = pytest.mark.gui
 

@@ -9,8 +9,8 @@ from __future__ import annotations
 import pytest
 from PySide6.QtCore import Qt
 
-from gui_support import average, dataset, make_window, private_window_config  # noqa: F401 - fixtures
-from review_synthetic import synthetic_recordings
+from support.gui_support import average, dataset, make_window, private_window_config  # noqa: F401 - fixtures
+from support.review_synthetic import synthetic_recordings
 
 pytestmark = pytest.mark.gui
 

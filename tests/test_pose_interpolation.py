@@ -15,7 +15,7 @@ from scipy.spatial.transform import Rotation, Slerp
 from conftest import SHARED_DATA
 from mocap_studio.core.kinematics import forward_kinematics
 from mocap_studio.review.pose_interpolation import PoseTracks, split_position
-from review_synthetic import synthetic_recordings
+from support.review_synthetic import synthetic_recordings
 
 BANDAI_WALK = SHARED_DATA / "bandai_namco_1" / "walk"
 
@@ -105,7 +105,7 @@ def test_the_loop_seam_holds_the_last_frame():
 
 def test_recordings_of_another_skeleton_are_refused():
     a = synthetic_recordings(1, 20)[0]
-    from review_datasets import small_skeleton, synthetic_recording
+    from support.review_datasets import small_skeleton, synthetic_recording
 
     b = synthetic_recording(small_skeleton(), 20, np.random.default_rng(0))
     with pytest.raises(ValueError, match="one skeleton"):

@@ -17,8 +17,8 @@ from conftest import SHARED_DATA, has_display
 from mocap_studio.render.labels import overlaps
 from mocap_studio.render.palette import recording_color, rgb
 from mocap_studio.render.picking import to_display
-from review_synthetic import drawn_centres, synthetic_result
-from viewer_support import needs_gl, result, viewer  # noqa: F401 - fixtures
+from support.review_synthetic import drawn_centres, synthetic_result
+from support.viewer_support import needs_gl, result, viewer  # noqa: F401 - fixtures
 
 pytestmark = pytest.mark.gui
 
