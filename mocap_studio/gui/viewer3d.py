@@ -322,10 +322,12 @@ class SkeletonViewer(QWidget):
         self.loader.stop()
         self.loader.jobs.shutdown()
         self.exporter.shutdown()
+        if self._plotter is not None:
+            # VTK's GL objects go while this view's context lives: a main window closes its
+            # panes without a closeEvent, and freed later they crashed another window in Mesa
+            self._plotter.close()
 
     def closeEvent(self, event) -> None:
         self.shutdown()
-        if self._plotter is not None:
-            self._plotter.close()
         super().closeEvent(event)
 
