@@ -166,8 +166,8 @@ class MainWindow(QMainWindow):
         if visible and not self._layout_restored and not getattr(self, "_sized", False):
             self._sized = True
             window_layout.place_log(self)
-            QTimer.singleShot(0, lambda: window_layout.arrange_docks(self))
-            QTimer.singleShot(200, lambda: window_layout.arrange_docks(self))  # again once the window manager has sized it
+            QTimer.singleShot(0, self, lambda: window_layout.arrange_docks(self))
+            QTimer.singleShot(200, self, lambda: window_layout.arrange_docks(self))  # again once the window manager has sized it
         super().setVisible(visible)
 
     def _connect_panes(self) -> None:
@@ -420,7 +420,7 @@ class MainWindow(QMainWindow):
             view.playback.set_time_axis(result.frames if result else 0, result.frame_time if result else 0.01)
             if self.viewer is not None:
                 # building the 3D scene takes a while: let the plots appear first
-                QTimer.singleShot(0, lambda r=result: self._show_in_viewer(r))
+                QTimer.singleShot(0, self, lambda r=result: self._show_in_viewer(r))
         else:
             self.plots.refresh()
             if self.viewer is not None and result is not None:

@@ -326,6 +326,7 @@ class SkeletonViewer(QWidget):
             # VTK's GL objects go while this view's context lives: a main window closes its
             # panes without a closeEvent, and freed later they crashed another window in Mesa
             self._plotter.close()
+            self._plotter = self.stage = None  # what is still queued (a warm-up, a tick) draws nothing
 
     def closeEvent(self, event) -> None:
         self.shutdown()
