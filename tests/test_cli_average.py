@@ -147,8 +147,10 @@ def test_interrupted_run_leaves_no_half_written_file_and_says_what_finished(tmp_
     assert "interrupted" in stderr
     # the groups it names are those written whole (their record is written last); with worker
     # processes they finish in any order
-    named = stderr.split("groups finished and written: ")[1].strip().split(", ")
-    assert named and sorted(named) == sorted(p.parent.name for p in out.rglob("group_record.json"))
+    # the signal may come between a group's templates and its record: then none is whole ("none")
+    listed = stderr.split("groups finished and written: ")[1].strip()
+    named = [] if listed == "none" else listed.split(", ")
+    assert sorted(named) == sorted(p.parent.name for p in out.rglob("group_record.json"))
     assert not list(out.rglob("*.part"))
     for template in out.rglob("*.bvh"):
         read_bvh(template)  # every file there is complete
