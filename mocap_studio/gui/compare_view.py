@@ -318,14 +318,6 @@ class CompareView(QWidget):
         self.shutdown()
         super().closeEvent(event)
 
-    def closeEvent(self, event) -> None:
-        """The render window goes with the view: one left to die with its widget later breaks the
-        next OpenGL view's first render (a crash under Mesa/Xvfb)."""
-        self.shutdown()
-        if self.figures3d is not None:
-            self.figures3d.plotter.close()
-        super().closeEvent(event)
-
     # ----- drawing ------------------------------------------------------------------------------
     def _times(self) -> np.ndarray:
         return np.arange(self._scene.frames) * self._scene.recording.frame_time

@@ -3,12 +3,16 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from PySide6.QtCore import QBuffer, QByteArray, QIODevice
 from PySide6.QtWidgets import QWidget
 
 from ..core.atomic import atomic_write_bytes
 from ..core.errors import MocapInputError
+
+if TYPE_CHECKING:
+    from PySide6.QtGui import QImage
 
 
 def widget_png_bytes(widget: QWidget) -> bytes:
