@@ -309,10 +309,9 @@ class CompareView(QWidget):
         self.playback.pause()
         self.jobs.shutdown()
         if self.figures3d is not None:
-            # VTK's GL objects go now, while this view's GL context lives: left to the widget's
-            # deletion they were freed in whatever context was current then, another window's,
-            # whose next render (its gradient background) crashed in Mesa
-            self.figures3d.plotter.close()
+            from .gl_canvas import release_canvas
+
+            release_canvas(self.figures3d.plotter)
 
     def closeEvent(self, event) -> None:  # a Compare view on its own (a child is never closed)
         self.shutdown()

@@ -106,3 +106,11 @@ def make_canvas(owner: QWidget, *, multi_samples: int | None = None, native: boo
     message.setStyleSheet(f"QLabel {{ background: {MESSAGE_BACKGROUND}; color: {TEXT_COLOR}; padding: 24px; font-size: 13px; }}")
     message.setSizePolicy(QSizePolicy.Expanding, QSizePolicy.Expanding)
     return message, None, reason, gl_renderer
+
+
+def release_canvas(plotter) -> None:
+    """Free a canvas's VTK GL objects now, while its own GL context lives. Every owner calls it
+    from its shutdown: a main window closes its panes without their closeEvent, and objects left
+    to the widget's deletion were freed in another window's context, whose next render crashed
+    in Mesa."""
+    plotter.close()

@@ -22,7 +22,7 @@ from ..core.results import GroupResult
 from ..render.stage import RendererStage
 from ..review.scene import ReviewScene, available_templates
 from ..review.view_state import ReviewView
-from .gl_canvas import is_software_renderer, make_canvas
+from .gl_canvas import is_software_renderer, make_canvas, release_canvas
 from .observe import observe
 from .scene_loader import SceneLoader, errors_of, templates_of
 from .skeleton_pointer import SkeletonPointer
@@ -323,9 +323,7 @@ class SkeletonViewer(QWidget):
         self.loader.jobs.shutdown()
         self.exporter.shutdown()
         if self._plotter is not None:
-            # VTK's GL objects go while this view's context lives: a main window closes its
-            # panes without a closeEvent, and freed later they crashed another window in Mesa
-            self._plotter.close()
+            release_canvas(self._plotter)
             self._plotter = self.stage = None  # what is still queued (a warm-up, a tick) draws nothing
 
     def closeEvent(self, event) -> None:
