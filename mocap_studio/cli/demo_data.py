@@ -24,5 +24,8 @@ def run(args) -> int:
         print(f"  {group['path']:<26} {len(frames):>3} recordings  {min(frames)}–{max(frames)} frames  {group['technique']}")
     for failure in manifest["correction_failures"]:
         print(f"  angle correction made to fail: {failure['group']} {failure['channel']} in {', '.join(failure['recordings'])}")
+    takes = manifest.get("takes", [])
+    if takes:
+        print(f"  {len(takes)} continuous takes (one per technique, the cuts in the manifest): {out / 'takes'}")
     print(f"ground truth: {out / MANIFEST_NAME}")
     return 0

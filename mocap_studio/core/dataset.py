@@ -7,6 +7,9 @@ leads back to a folder already scanned (a cycle, or a second way to the same fol
 ``.bvh`` link whose target is missing is an error of its group, like an unreadable file. A
 folder below the root holding ``OUTPUT_MARKER`` is templates written by ``mocap-studio average``
 (``average .`` inside a dataset puts them there): it is listed in ``skipped``, never averaged again.
+A file whose name ends in ``TAKE_SUFFIX`` (``.take.bvh``) is a continuous take of many repetitions,
+waiting to be cut (``core/takes``): it is no recording of its folder's group, so a folder of takes
+of several techniques is no group of mixed techniques.
 
 Names: ``TechniqueGroup.path``, ``TechniqueGroup.relative()`` and every ``FileError.file`` are
 relative to the dataset root, "/"-separated and always valid Unicode: bytes of a name that are not
@@ -28,6 +31,7 @@ from .errors import MocapInputError, printable
 from .recording import Recording
 
 RECORDING_SUFFIXES = (".bvh",)
+TAKE_SUFFIX = ".take.bvh"  # a continuous take to cut, not a repetition of a group
 OUTPUT_MARKER = ".mocap-studio-output"  # in a folder of templates written by `mocap-studio average`
 
 
@@ -125,7 +129,7 @@ def _scan_folders(root: Path) -> tuple[list[Path], list[FileError]]:
                     links.append(Path(entry.path))
                 elif _first_visit(Path(entry.path), seen, skipped, root):
                     queue.append(Path(entry.path))
-            elif entry.name.lower().endswith(RECORDING_SUFFIXES):
+            elif is_recording_name(entry.name):
                 holds_recordings = True
         if holds_recordings:
             groups.append(folder)
@@ -157,15 +161,25 @@ def _first_visit(folder: Path, seen: dict, skipped: list[FileError], root: Path)
     return True
 
 
+def is_take_name(name: str) -> bool:
+    return name.lower().endswith(TAKE_SUFFIX)
+
+
+def is_recording_name(name: str) -> bool:
+    """A repetition of a group by its name: a .bvh file that is not a take."""
+    return name.lower().endswith(RECORDING_SUFFIXES) and not is_take_name(name)
+
+
 def recording_files(directory: Path) -> list[Path]:
-    """Every .bvh entry that is not a folder: files, and links whether or not their target exists."""
+    """Every .bvh entry that is not a folder or a take: files, and links whether or not their
+    target exists."""
     files = []
     try:
         entries = list(os.scandir(directory))
     except OSError as exc:
         raise MocapInputError(f"cannot list the folder: {exc.strerror or exc}", directory) from None
     for entry in entries:
-        if entry.name.lower().endswith(RECORDING_SUFFIXES) and not _is_folder(entry):
+        if is_recording_name(entry.name) and not _is_folder(entry):
             files.append(Path(entry.path))
     return sorted(files, key=lambda p: natural_key(p.name))
 

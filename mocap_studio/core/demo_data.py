@@ -23,6 +23,14 @@ Two things make the files behave like the suit's:
   angles jump by 180, which Alg. 2 (a jump counts only from beyond +τc to beyond −τc) and Alg. 3
   (only differences beyond τr = 300) leave alone, so LA averages two branches, while the circular
   mean of sin/cos (what LCAC relies on) still recovers the majority branch.
+
+Beside the groups, ``takes/<group>.take.bvh`` is each technique's ten repetitions as one continuous
+take, the way a coach records a set: half a second of guard, then every repetition's own frames
+(the group's files, frame for frame) with a short rest in guard between two (the last pose held,
+then a smooth move into the next first pose: ``takes.joining.join_with_blends``), and half a
+second of guard at the end. The manifest's ``takes`` give each repetition's first and last frame:
+the cuts a cutter must find. The ``.take.bvh`` suffix keeps a take out of every group
+(``dataset.TAKE_SUFFIX``).
 """
 
 from __future__ import annotations
@@ -41,8 +49,10 @@ from .angles import wrap
 from .bvh import format_bvh
 from .errors import MocapInputError
 from .recording import Recording
+from .dataset import TAKE_SUFFIX
 from .demo_techniques import GUARD, ROTATION_ORDER, TECHNIQUES, Technique, suit_skeleton
 from .skeleton import Skeleton
+from .takes.joining import join_with_blends
 
 DEMO_VERSION = 1
 GENERATOR = "mocap-studio demo-data"
@@ -55,6 +65,9 @@ HIP_HEIGHT = 93.25843  # Hips.Dy of the real recordings: the root stays put, the
 # about 2.5 % of its duration ahead of or behind the canonical timing
 WARP_AMPLITUDE = np.array([0.06, 0.045])
 ROUND_DIGITS = 6
+TAKE_LEAD_SECONDS = 0.5  # guard before the first and after the last repetition of a take
+TAKE_REST_SECONDS = 0.2  # guard held between two repetitions, before the move into the next
+TAKE_NOISE_DEGREES = 0.5  # sensor noise on the take's frames that are no repetition's
 
 def other_euler_branch(z, y, x):
     """The same Rz·Ry·Rx rotation in the other Euler branch: (z+180, 180−y, x+180)."""
@@ -217,6 +230,31 @@ def _group_files(technique: Technique, seed: int, index: int) -> tuple[dict[str,
     return files, entry, failures
 
 
+def _take_file(technique: Technique, seed: int, index: int) -> tuple[str, bytes, dict]:
+    """The technique's continuous take (module docstring): its path, its bytes, its manifest entry."""
+    skeleton = suit_skeleton()
+    repetitions = _repetitions(technique, CanonicalMotion(technique, skeleton), np.random.default_rng([seed, index]))
+    joined = join_with_blends(
+        [Recording(skeleton, FRAME_TIME, rep.motion) for rep in repetitions],
+        hold_seconds=TAKE_REST_SECONDS,
+        lead_seconds=TAKE_LEAD_SECONDS,
+        noise=(np.random.default_rng([seed, index, 1]), TAKE_NOISE_DEGREES),
+    )
+    path = f"takes/{technique.path}{TAKE_SUFFIX}"
+    entry = {
+        "file": path,
+        "group": technique.path,
+        "frames": joined.recording.frames,
+        "frame_time": FRAME_TIME,
+        "repetitions": [
+            {"file": rep.file, "first_frame": first, "last_frame": last,
+             "start_s": round(first * FRAME_TIME, ROUND_DIGITS), "end_s": round(last * FRAME_TIME, ROUND_DIGITS)}
+            for rep, (first, last) in zip(repetitions, joined.cuts)
+        ],
+    }  # fmt: skip
+    return path, format_bvh(joined.recording).encode("ascii"), entry
+
+
 def _json(value, indent: int = 0) -> str:
     """JSON with one line per key but every list of numbers on one line (a readable manifest)."""
     pad, inner = "  " * indent, "  " * (indent + 1)
@@ -233,12 +271,15 @@ def _json(value, indent: int = 0) -> str:
 def demo_files(seed: int = 0) -> dict[str, bytes]:
     """Every file of the demo dataset, relative path → bytes (manifest.json included)."""
     files: dict[str, bytes] = {}
-    groups, failures = [], []
+    groups, failures, takes = [], [], []
     for index, technique in enumerate(TECHNIQUES):
         group_files, entry, group_failures = _group_files(technique, seed, index)
         files.update({f"{technique.path}/{name}": data for name, data in group_files.items()})
         groups.append(entry)
         failures.extend(group_failures)
+        take_path, take_data, take_entry = _take_file(technique, seed, index)
+        files[take_path] = take_data
+        takes.append(take_entry)
     manifest = {
         "generator": GENERATOR,
         "version": DEMO_VERSION,
@@ -246,6 +287,7 @@ def demo_files(seed: int = 0) -> dict[str, bytes]:
         "frame_time": FRAME_TIME,
         "groups": groups,
         "correction_failures": failures,
+        "takes": takes,
     }
     files[MANIFEST_NAME] = (_json(manifest) + "\n").encode("utf-8")
     return files
@@ -346,5 +388,7 @@ def ensure_demo_dataset(seed: int = 0) -> Path:
             for group in manifest.get("groups", [])
             for recording in group.get("recordings", [])
         )
+        and bool(manifest.get("takes"))
+        and all((folder / take["file"]).is_file() for take in manifest["takes"])
     )
     return folder if complete else write_demo_dataset(folder, seed)
