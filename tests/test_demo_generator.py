@@ -18,7 +18,7 @@ import pytest
 
 from mocap_studio.cli.main import main
 from mocap_studio.core import demo_data
-from mocap_studio.core.angles import angular_difference, circular_mean
+from mocap_studio.core.angles import angular_difference, circular_mean, wrap
 from mocap_studio.core.bvh import read_bvh
 from mocap_studio.core.dataset import scan_dataset
 from mocap_studio.core.demo_data import (
@@ -204,6 +204,79 @@ def test_gimbal_flip_keeps_the_pose_and_is_undone_by_the_other_branch(demo_any):
                     assert written > 150 and restored < 30
             checked += 1
     assert checked >= 3
+
+
+# --- the technique errors the manifest promises ---------------------------------------------------
+
+
+def truth_at(entry: dict, channel: str, u) -> np.ndarray:
+    """The manifest's true curve of a channel at canonical phases u (linear between its samples)."""
+    return np.interp(u, np.linspace(0.0, 1.0, entry["frames"]), entry["truth"][channel])
+
+
+def held_errors(root: Path):
+    """(group entry, error, the file's entry, the recording, its canonical phases) per repetition
+    holding a technique error."""
+    for entry in manifest_of(root)["groups"]:
+        for error in entry["technique_errors"]:
+            for held in error["recordings"]:
+                info = next(r for r in entry["recordings"] if r["file"] == held["file"])
+                recording = read_bvh(root / entry["path"] / held["file"])
+                yield entry, error, held, recording, demo_data.time_warp(recording.frames, tuple(info["time_warp"]))
+
+
+def test_technique_errors_are_in_the_files_where_the_manifest_says(demo_dataset):
+    """A bend is ``amount`` degrees on its channel at the middle of its stretch and nothing before
+    it; a late joint follows the truth delayed by up to ``amount`` seconds, and is off by more
+    than the noise when read on time."""
+    found = [(error["kind"], held["file"]) for _, error, held, _, _ in held_errors(demo_dataset)]
+    assert {kind for kind, _ in found} == {"bend", "late"} and len(found) >= 3
+    assert "sample0.bvh" not in {file for _, file in found}  # never the reference
+    noise = 2.0 + 3 * 0.8  # the largest offset plus three standard deviations of the worst noise
+    for entry, error, held, recording, u in held_errors(demo_dataset):
+        start, stop = held["frames"]
+        assert np.all((u[start:stop] > error["stretch_u"][0]) & (u[start:stop] < error["stretch_u"][1]))
+        assert u[start - 1] <= error["stretch_u"][0] and u[stop] >= error["stretch_u"][1]
+        assert held["seconds"] == pytest.approx([start * 0.01, (stop - 1) * 0.01])
+        if error["kind"] == "bend":
+            channel = error["channel"]
+            written = wrap(recording.channel(channel) - truth_at(entry, channel, u))  # signed
+            middle = int(np.argmin(np.abs(u - np.mean(error["stretch_u"]))))
+            assert abs(written[middle] - error["amount"]) < noise
+            assert np.abs(written[:start]).max() < noise
+            continue
+        t = np.linspace(0.0, 1.0, recording.frames) * (recording.frames - 1) * 0.01
+        profile = np.where((u > error["stretch_u"][0]) & (u < error["stretch_u"][1]),
+                           np.sin(np.pi * (u - error["stretch_u"][0]) / np.ptp(error["stretch_u"])) ** 2, 0.0)  # fmt: skip
+        late_u = np.interp(t - error["amount"] * profile, t, u)  # the phase the on-time body had then
+        for axis in ("Rz", "Ry", "Rx"):
+            channel = f"{error['joint']}.{axis}"
+            assert angular_difference(recording.channel(channel), truth_at(entry, channel, late_u)).max() < noise
+        on_time = angular_difference(recording.channel(f"{error['joint']}.Ry"), truth_at(entry, f"{error['joint']}.Ry", u))
+        assert on_time[start:stop].max() > 2 * noise
+
+
+def test_the_front_kicks_lean_is_further_back(demo_dataset):
+    """The words the manifest gives a bend are the anatomy: the head goes back (−Z: the front
+    kick faces +Z) against the truth at the same phase."""
+    checked = 0
+    for entry, error, _, recording, u in held_errors(demo_dataset):
+        if error["kind"] != "bend":
+            continue
+        assert entry["path"] == "kicks/mae_geri_right" and error["words"] == "further back"
+        middle = int(np.argmin(np.abs(u - np.mean(error["stretch_u"]))))
+        written = recording.motion[middle : middle + 1]
+        truth = written.copy()
+        for channel in entry["truth"]:
+            truth[0, recording.skeleton.channel_index(channel)] = truth_at(entry, channel, u[middle])
+        names = recording.skeleton.joint_names
+        lean = []
+        for motion in (written, truth):
+            p = forward_kinematics(recording.skeleton, motion).positions[0]
+            lean.append(p[names.index("Head"), 2] - p[names.index("Hips"), 2])
+        assert lean[0] < lean[1] - 10.0
+        checked += 1
+    assert checked == 2
 
 
 # --- the technique looks like itself in 3D ------------------------------------------------------

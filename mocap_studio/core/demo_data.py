@@ -31,6 +31,14 @@ then a smooth move into the next first pose: ``takes.joining.join_with_blends``)
 second of guard at the end. The manifest's ``takes`` give each repetition's first and last frame:
 the cuts a cutter must find. The ``.take.bvh`` suffix keeps a take out of every group
 (``dataset.TAKE_SUFFIX``).
+
+A few repetitions also hold a known coaching error (``demo_techniques.TechniqueError``): in
+the front kick two repetitions lean the spine 20° further back during the kick, in the
+roundhouse kick one turns the hips up to 0.1 s late. The manifest's ``technique_errors`` says
+which joint, how much and over which frames of which files: the truth the per-repetition
+feedback is tested against. Its ``truth`` stays the technique done right (the canonical
+motion), which the templates of those two groups therefore miss by a tenth or a fifth of the
+error over its stretch.
 """
 
 from __future__ import annotations
@@ -50,11 +58,11 @@ from .bvh import format_bvh
 from .errors import MocapInputError
 from .recording import Recording
 from .dataset import TAKE_SUFFIX
-from .demo_techniques import GUARD, ROTATION_ORDER, TECHNIQUES, Technique, suit_skeleton
+from .demo_techniques import GUARD, ROTATION_ORDER, TECHNIQUES, Technique, TechniqueError, suit_skeleton
 from .skeleton import Skeleton
 from .takes.joining import join_with_blends
 
-DEMO_VERSION = 1
+DEMO_VERSION = 2  # 2: technique errors in a few repetitions
 GENERATOR = "mocap-studio demo-data"
 MANIFEST_NAME = "manifest.json"
 FRAME_TIME = 0.01  # the suit records at 100 Hz
@@ -116,13 +124,47 @@ class Repetition:
     warp: tuple[float, float]
     noise: float
     flipped_frames: tuple[int, int] | None  # [start, stop) written in the other Euler branch
+    error_frames: tuple[tuple[int, int] | None, ...] = ()  # per technique error: the frames [start, stop) it spans
 
 
 def time_warp(frames: int, warp: tuple[float, float]) -> np.ndarray:
     """u = w(v) at v = frame / (frames − 1): w(0) = 0, w(1) = 1, w' = 1 + Σ a_j cos(jπv) > 0."""
-    v = np.linspace(0.0, 1.0, frames)
+    return warp_at(np.linspace(0.0, 1.0, frames), warp)
+
+
+def warp_at(v: np.ndarray, warp: tuple[float, float]) -> np.ndarray:
     a1, a2 = warp
     return v + a1 * np.sin(np.pi * v) / np.pi + a2 * np.sin(2.0 * np.pi * v) / (2.0 * np.pi)
+
+
+def error_profile(u: np.ndarray, stretch: tuple[float, float]) -> np.ndarray:
+    """sin² over the stretch of the canonical motion, 0 outside: smooth, 1 at its middle."""
+    start, end = stretch
+    u = np.asarray(u, dtype=np.float64)
+    return np.where((u > start) & (u < end), np.sin(np.pi * (u - start) / (end - start)) ** 2, 0.0)
+
+
+def late_phase(u: np.ndarray, error: TechniqueError, warp: tuple[float, float]) -> np.ndarray:
+    """The canonical phase a joint ``error.amount`` seconds late (at most) holds at each frame of
+    a repetition of phases u: its own time minus the delay; delay' < 1, so it keeps moving on."""
+    duration = (len(u) - 1) * FRAME_TIME
+    return warp_at(np.linspace(0.0, 1.0, len(u)) - error.amount * error_profile(u, error.stretch) / duration, warp)
+
+
+def with_technique_error(clean: np.ndarray, error: TechniqueError, canonical: CanonicalMotion, u: np.ndarray,
+                         warp: tuple[float, float]) -> tuple[np.ndarray, tuple[int, int]]:  # fmt: skip
+    """The repetition's canonical motion with the error made, and the frames [start, stop) it spans."""
+    skeleton = canonical.skeleton
+    out = clean.copy()
+    if error.kind == "bend":
+        out[:, skeleton.channel_index(error.channel)] += error.amount * error_profile(u, error.stretch)
+    elif error.kind == "late":
+        columns = [skeleton.channel_index(f"{error.joint}.{axis}") for axis in ROTATION_ORDER]
+        out[:, columns] = canonical(late_phase(u, error, warp))[:, columns]
+    else:
+        raise ValueError(f"unknown technique error kind {error.kind!r}")
+    inside = np.flatnonzero(error_profile(u, error.stretch) > 0)
+    return out, (int(inside[0]), int(inside[-1]) + 1)
 
 
 def _repetitions(technique: Technique, canonical: CanonicalMotion, rng: np.random.Generator) -> list[Repetition]:
@@ -147,7 +189,13 @@ def _repetitions(technique: Technique, canonical: CanonicalMotion, rng: np.rando
         warp = (float(warps[k, 0]), float(warps[k, 1]))
         noise = float(rng.uniform(0.3, 0.8))
         offsets = np.where(rotation, np.clip(rng.normal(0.0, 0.8, rotation.size), -2.0, 2.0), 0.0)
-        clean = canonical(time_warp(frames, warp)) + offsets
+        u = time_warp(frames, warp)
+        clean = canonical(u)
+        error_frames = [None] * len(technique.errors)
+        for e, error in enumerate(technique.errors):
+            if k in error.recordings:
+                clean, error_frames[e] = with_technique_error(clean, error, canonical, u, warp)
+        clean = clean + offsets
         motion = clean + np.where(rotation, rng.normal(0.0, noise, clean.shape), 0.0)
         flipped_frames = None
         if k in flipping:
@@ -162,7 +210,7 @@ def _repetitions(technique: Technique, canonical: CanonicalMotion, rng: np.rando
                     segment[:, c] = values
                 flipped_frames = (start, stop)
         motion[:, rotation] = wrap(motion[:, rotation])
-        out.append(Repetition(f"sample{k}.bvh", motion, warp, noise, flipped_frames))
+        out.append(Repetition(f"sample{k}.bvh", motion, warp, noise, flipped_frames, tuple(error_frames)))
     return out
 
 
@@ -208,6 +256,7 @@ def _group_files(technique: Technique, seed: int, index: int) -> tuple[dict[str,
             name: _rounded(truth_motion[:, skeleton.channel_index(name)]) for name in ("Hips.Dx", "Hips.Dy", "Hips.Dz")
         },
         "truth": truth,
+        "technique_errors": _technique_errors(technique, repetitions),
     }
     failures = []
     flipped = [rep.file for rep in repetitions if rep.flipped_frames]
@@ -253,6 +302,26 @@ def _take_file(technique: Technique, seed: int, index: int) -> tuple[str, bytes,
         ],
     }  # fmt: skip
     return path, format_bvh(joined.recording).encode("ascii"), entry
+
+
+def _technique_errors(technique: Technique, repetitions: list[Repetition]) -> list[dict]:
+    out = []
+    for e, error in enumerate(technique.errors):
+        spans = [(rep.file, rep.error_frames[e]) for rep in repetitions if rep.error_frames[e] is not None]
+        out.append({
+            "kind": error.kind,
+            "joint": error.joint,
+            "channel": error.channel,
+            "amount": error.amount,
+            "unit": "degrees" if error.kind == "bend" else "seconds",
+            "stretch_u": list(error.stretch),
+            "words": error.words,
+            "recordings": [
+                {"file": file, "frames": list(span), "seconds": _rounded([span[0] * FRAME_TIME, (span[1] - 1) * FRAME_TIME])}
+                for file, span in spans
+            ],
+        })  # fmt: skip
+    return out
 
 
 def _json(value, indent: int = 0) -> str:

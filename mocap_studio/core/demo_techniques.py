@@ -89,6 +89,27 @@ class GimbalFlip:
 
 
 @dataclass(frozen=True)
+class TechniqueError:
+    """A coaching error made on purpose in a few repetitions: the truth per-repetition feedback
+    must find. Both kinds act over the stretch u ∈ ``stretch`` of the canonical motion with a
+    sin² profile (0 at its ends, ``amount`` at its middle, smooth):
+
+    - ``bend``: ``amount`` degrees added to ``channel`` (one joint's) — the joint bent further;
+    - ``late``: every rotation channel of ``joint`` follows the repetition's own motion up to
+      ``amount`` seconds late (on the repetition's time axis), the rest of the body on time.
+
+    ``words``: what a coach would say of it (the direction of a bend, in the body's frame)."""
+
+    kind: str  # "bend" | "late"
+    joint: str
+    amount: float  # degrees (bend) or seconds (late), at the middle of the stretch
+    stretch: tuple[float, float]
+    recordings: tuple[int, ...]  # never 0, the reference
+    words: str
+    channel: str | None = None  # the bent channel
+
+
+@dataclass(frozen=True)
 class Technique:
     path: str
     name: str
@@ -96,6 +117,7 @@ class Technique:
     keys: tuple[tuple[float, dict], ...]  # (u in [0, 1], channels that change at this key)
     facing_back: bool = False
     flip: GimbalFlip | None = None
+    errors: tuple[TechniqueError, ...] = ()
 
 
 TECHNIQUES = (
@@ -115,6 +137,10 @@ TECHNIQUES = (
                     "Hips.Rx": -88.0, "LeftLeg.Rx": 12.0, "Chest.Rx": 1.0}),
             (1.0, {}),
         ),
+        # the classic front-kick fault: the upper body leans back as the leg goes up (SpineLow.Rx < 0
+        # tips the spine backwards, −Z, in this skeleton); from the lower spine, so that it moves
+        # most of the body and the repetition's 3D score shows it
+        errors=(TechniqueError("bend", "SpineLow", -20.0, (0.2, 0.7), (3, 7), "further back", channel="SpineLow.Rx"),),
     ),
     Technique(
         path="punches/tsuki_right",
@@ -226,5 +252,7 @@ TECHNIQUES = (
                     "RightFoot.Rx": -4.0, "Hips.Ry": 0.0, "Hips.Rz": 0.0, "LeftThigh.Rz": 8.0, "LeftLeg.Rx": 12.0}),
             (1.0, {}),
         ),
+        # the hips turn late into the kick and back out of it, while the leg keeps its timing
+        errors=(TechniqueError("late", "Hips", 0.1, (0.12, 0.72), (6,), "later"),),
     ),
 )
