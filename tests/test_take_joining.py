@@ -104,3 +104,14 @@ def test_takes_are_no_recordings_of_a_group(demo_dataset, tmp_path):
     (folder / "sample0.bvh").write_bytes(source.read_bytes())
     assert [f.name for f in recording_files(folder)] == ["sample0.bvh"]
     assert [g.path for g in scan_dataset(tmp_path).groups] == ["mixed"]
+
+
+def test_a_blend_join_keeps_shared_boundaries_as_consecutive_cuts():
+    rng = np.random.default_rng(7)
+    a, b, c = _recording(rng, 12), _recording(rng, 9), _recording(rng, 10)
+    b.motion[0] = a.motion[-1]  # a and b share a frame, b and c do not
+    joined = join_with_blends([a, b, c], hold_seconds=0.02)
+    (a0, a1), (b0, b1), (c0, c1) = joined.cuts
+    assert (a0, a1, b0, b1) == (0, 11, 11, 19) and c0 > b1 + 2
+    assert np.array_equal(joined.recording.motion[b0 : b1 + 1], b.motion)
+    assert np.array_equal(joined.recording.motion[c0 : c1 + 1], c.motion)

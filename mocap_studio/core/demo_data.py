@@ -28,8 +28,9 @@ Beside the groups, ``takes/<group>.take.bvh`` is each technique's ten repetition
 take, the way a coach records a set: half a second of guard, then every repetition's own frames
 (the group's files, frame for frame) with a short rest in guard between two (the last pose held,
 then a smooth move into the next first pose: ``takes.joining.join_with_blends``), and half a
-second of guard at the end. The manifest's ``takes`` give each repetition's first and last frame:
-the cuts a cutter must find. The ``.take.bvh`` suffix keeps a take out of every group
+second of guard at the end. The manifest's ``takes`` give each repetition's first and last frame
+(the group's file) and the frames where it moves: a cutter's boundary between two repetitions
+belongs in the rest between one's movement and the next one's. The ``.take.bvh`` suffix keeps a take out of every group
 (``dataset.TAKE_SUFFIX``).
 
 A few repetitions also hold a known coaching error (``demo_techniques.TechniqueError``): in
@@ -279,28 +280,45 @@ def _group_files(technique: Technique, seed: int, index: int) -> tuple[dict[str,
     return files, entry, failures
 
 
+def _moving_span(canonical: CanonicalMotion) -> tuple[float, float]:
+    """The part u0..u1 of the canonical motion where the body moves (before and after it, the guard)."""
+    u = np.linspace(0.0, 1.0, 2001)
+    speed = np.linalg.norm(np.diff(canonical(u), axis=0), axis=1)
+    moving = np.flatnonzero(speed > 0.01 * speed.max())
+    return float(u[moving[0]]), float(u[moving[-1] + 1])
+
+
 def _take_file(technique: Technique, seed: int, index: int) -> tuple[str, bytes, dict]:
-    """The technique's continuous take (module docstring): its path, its bytes, its manifest entry."""
+    """The technique's continuous take (module docstring): its path, its bytes, its manifest entry.
+    Each repetition's entry also gives the frames where the body moves: a cut between two
+    repetitions belongs in the rest from one's ``moving_last`` to the next one's ``moving_first``."""
     skeleton = suit_skeleton()
-    repetitions = _repetitions(technique, CanonicalMotion(technique, skeleton), np.random.default_rng([seed, index]))
+    canonical = CanonicalMotion(technique, skeleton)
+    repetitions = _repetitions(technique, canonical, np.random.default_rng([seed, index]))
     joined = join_with_blends(
         [Recording(skeleton, FRAME_TIME, rep.motion) for rep in repetitions],
         hold_seconds=TAKE_REST_SECONDS,
         lead_seconds=TAKE_LEAD_SECONDS,
         noise=(np.random.default_rng([seed, index, 1]), TAKE_NOISE_DEGREES),
     )
+    u0, u1 = _moving_span(canonical)
+    entries = []
+    for rep, (first, last) in zip(repetitions, joined.cuts):
+        u = time_warp(rep.motion.shape[0], rep.warp)
+        moving = np.flatnonzero((u >= u0) & (u <= u1))
+        entries.append({
+            "file": rep.file, "first_frame": first, "last_frame": last,
+            "moving_first": first + int(moving[0]), "moving_last": first + int(moving[-1]),
+            "start_s": round(first * FRAME_TIME, ROUND_DIGITS), "end_s": round(last * FRAME_TIME, ROUND_DIGITS),
+        })  # fmt: skip
     path = f"takes/{technique.path}{TAKE_SUFFIX}"
     entry = {
         "file": path,
         "group": technique.path,
         "frames": joined.recording.frames,
         "frame_time": FRAME_TIME,
-        "repetitions": [
-            {"file": rep.file, "first_frame": first, "last_frame": last,
-             "start_s": round(first * FRAME_TIME, ROUND_DIGITS), "end_s": round(last * FRAME_TIME, ROUND_DIGITS)}
-            for rep, (first, last) in zip(repetitions, joined.cuts)
-        ],
-    }  # fmt: skip
+        "repetitions": entries,
+    }
     return path, format_bvh(joined.recording).encode("ascii"), entry
 
 

@@ -24,6 +24,8 @@ The kernels, one concept a module:
 - ``kalman_fit``    the analytic score and the BFGS maximum-likelihood fit
 - ``pose_dtw``      DTW of pose sequences (NA-rot, SPEC §12; the 3D measures, §13)
 - ``pose_dba``      NA-rot's alignment sums and chordal mean update
+- ``take_lags``     a take's lag profile (how unlike itself it is ℓ frames later), for its period
+- ``take_segments`` a take cut into occurrences of one template: a one-pass DTW with a filler
 - ``pose_kinematics``, ``pose_errors``, ``euler``  root-relative positions, per-frame 3D
                     errors, quaternions to Tait-Bryan angles (SPEC §9, §12, §13)
 - ``blas_threads``  one BLAS thread while the pose kernels' products run on the pool

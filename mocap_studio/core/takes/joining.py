@@ -12,6 +12,8 @@ A lab cuts a continuous take into one file per repetition in one of two ways, an
   smoothstep timing, so the body slows to rest at both ends as a real return does; the move
   lasts as long as the largest joint turn takes at a steady angular speed (within bounds). The
   repetitions' own frames are kept unchanged; the hold and the move are frames of no repetition.
+  Where two of the files do share their boundary frame (a lab's cuts may mix both ways), they
+  are joined as consecutive cuts.
 
 ``JoinedTake.cuts`` gives every repetition's (first, last) frame in the take, inclusive and
 counted from 0; in a consecutive join the last frame of one is the first of the next.
@@ -110,7 +112,7 @@ def join_with_blends(recordings: Sequence[Recording], *, hold_seconds: float = H
                      return_seconds: tuple[float, float] = RETURN_SECONDS, lead_seconds: float = 0.0,
                      noise: tuple[np.random.Generator, float] | None = None) -> JoinedTake:  # fmt: skip
     """A take of repetitions cut with gaps: between two, a hold of the last pose and a return to
-    the next first pose (module docstring); ``lead_seconds`` of the first and last pose held
+    the next first pose, or nothing where they share their boundary frame (module docstring); ``lead_seconds`` of the first and last pose held
     before the first and after the last repetition. ``noise``: (generator, degrees) of sensor
     noise added to the rotation channels of the frames that are not the repetitions' own."""
     recordings = list(recordings)
@@ -130,10 +132,12 @@ def join_with_blends(recordings: Sequence[Recording], *, hold_seconds: float = H
     parts = [with_noise(np.repeat(first.motion[:1], lead, axis=0))]
     cuts, at = [], lead
     for k, recording in enumerate(recordings):
-        parts.append(recording.motion)
+        shared = k > 0 and shares_boundary(recordings[k - 1], recording)
+        parts.append(recording.motion[1:] if shared else recording.motion)
+        at -= 1 if shared else 0
         cuts.append((at, at + recording.frames - 1))
         at += recording.frames
-        if k + 1 < len(recordings):
+        if k + 1 < len(recordings) and not shares_boundary(recording, recordings[k + 1]):
             before, after = recording.motion[-1], recordings[k + 1].motion[0]
             ends = joint_quaternions(first.skeleton, np.stack([before, after]))
             frames = _return_frames((ends[0], ends[1]), dt, return_speed, return_seconds)
