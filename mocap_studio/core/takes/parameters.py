@@ -22,7 +22,7 @@ class CutParameters:
     filler_level: float = (
         0.5  # a frame further than this (× unrelated frames' distance²) from the template is no repetition's
     )
-    template_level: float = 0.45  # an occurrence of a given template: RMS distance ÷ the template's extent, at most
+    template_level: float = 0.55  # an occurrence of a given template: RMS distance ÷ the template's extent, at most
     passes: int = 3  # refinements of the template found in the take
 
     def to_json(self) -> dict:
