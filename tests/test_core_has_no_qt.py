@@ -16,7 +16,7 @@ CORE_MODULES = [
     "mocap_studio.kernels.blas_threads", "mocap_studio.review.dataset_metrics", "mocap_studio.review.export",
     "mocap_studio.archive.runner", "mocap_studio.archive.executors", "mocap_studio.archive.dask_executor",
     "mocap_studio.core.takes.joining", "mocap_studio.core.takes.cutter", "mocap_studio.kernels.take_segments",
-    "mocap_studio.kernels.take_lags",
+    "mocap_studio.kernels.take_lags", "mocap_studio.core.takes.split", "mocap_studio.cli.split",
 ]  # fmt: skip
 OPTIONAL = ["mocap_studio.core.demo_data", "mocap_studio.recognition.classifier", "mocap_studio.recognition.compare",
             "mocap_studio.review.workspace", "mocap_studio.review.session", "mocap_studio.review.playback",

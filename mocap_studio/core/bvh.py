@@ -15,9 +15,9 @@ from pathlib import Path
 import numpy as np
 
 from .atomic import atomic_write_text
+from .bvh_hierarchy import parse_hierarchy
 from .errors import BvhError
 from .recording import DEFAULT_FRAME_TIME, VALUE_LIMIT, Recording, first_value_beyond_limit
-from .bvh_hierarchy import parse_hierarchy
 from .skeleton import SHORT_TO_BVH, Skeleton
 from .textfile import read_text_file
 
@@ -48,6 +48,16 @@ def parse_bvh(text: str, source: str | Path | None = None) -> Recording:
         raise BvhError("no MOTION section", where, len(lines))
     motion, frame_time, warnings = _parse_motion(lines, motion_line, skeleton, where)
     return Recording(skeleton=skeleton, frame_time=frame_time, motion=motion, source=src, warnings=warnings)
+
+
+def motion_layout(lines: list[str], where="<bvh>") -> tuple[int, int]:
+    """(index of the 'Frames:' line, index of the first frame line) among a BVH file's lines, as
+    the reader finds them; for writing exact slices of a file's own frame lines."""
+    motion_line = next((i for i, line in enumerate(lines) if line.strip().upper() == "MOTION"), None)
+    if motion_line is None:
+        raise BvhError("no MOTION section", where, len(lines))
+    _, frames_line, _, _, first = _parse_motion_header(lines, motion_line, where)
+    return frames_line, first
 
 
 def _parse_motion(lines: list[str], motion_line: int, skeleton: Skeleton, where):
