@@ -119,8 +119,13 @@ def timed(command: list[str], env: dict) -> dict:
     sampler.join()
     if proc.returncode not in (0, 1):  # 1: a group failed (the kick group has one take)
         raise SystemExit(f"{' '.join(command)} failed:\n{stderr}")
-    return {"wall": wall, "parent": sampler.parent_mb(), "worker": sampler.worker_mb(),
-            "total": sampler.total / 1024, "load": (load + os.getloadavg()[0]) / 2}
+    return {
+        "wall": wall,
+        "parent": sampler.parent_mb(),
+        "worker": sampler.worker_mb(),
+        "total": sampler.total / 1024,
+        "load": (load + os.getloadavg()[0]) / 2,
+    }
 
 
 def average_command(archive: Path, out: Path, mode: str) -> list[str]:
@@ -135,8 +140,9 @@ def drive_oversubscribed(archive: str, out: str) -> int:
     from mocap_studio.archive.runner import ArchiveOptions, average_archive
     from mocap_studio.core.parameters import AveragingParameters
 
-    run = average_archive(Path(archive), ArchiveOptions(AveragingParameters(), Path(out)),
-                          lambda tasks: ProcessExecutor(2, threads=2))
+    run = average_archive(
+        Path(archive), ArchiveOptions(AveragingParameters(), Path(out)), lambda tasks: ProcessExecutor(2, threads=2)
+    )
     run.close()
     return 0
 
@@ -149,8 +155,9 @@ def compiled_in_a_fresh_worker(group: Path) -> tuple[float, int, int]:
     from mocap_studio.archive.worker_setup import start_pool_worker
 
     started = time.perf_counter()
-    with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"),
-                             initializer=start_pool_worker, initargs=(1,)) as pool:
+    with ProcessPoolExecutor(
+        1, mp_context=multiprocessing.get_context("spawn"), initializer=start_pool_worker, initargs=(1,)
+    ) as pool:
         compiled, loaded = pool.submit(_average_and_count, str(group)).result()
     return time.perf_counter() - started, compiled, loaded
 
@@ -191,17 +198,22 @@ def main() -> int:
             # warm-up: imports, numba's cache into the page cache
             timed(average_command(archives["small"][0], tmp / "warm", mode), env)
         seconds, compiled, loaded = compiled_in_a_fresh_worker(DATA / "shorin_ryu" / "session1" / "empi_left")
-        print(f"a fresh worker process: first group averaged after {seconds:.1f} s; "
-              f"kernels compiled {compiled}, loaded from numba's cache {loaded}")
+        print(
+            f"a fresh worker process: first group averaged after {seconds:.1f} s; "
+            f"kernels compiled {compiled}, loaded from numba's cache {loaded}"
+        )
         runs: dict[tuple[str, str], list[dict]] = {}
         for repeat in range(args.repeats):
             for name, (archive, _, _) in timed_archives.items():
                 for mode in modes if name == "large" else list(MODES):
                     result = timed(average_command(archive, tmp / f"out{repeat}-{name}-{len(runs)}", mode), env)
                     runs.setdefault((name, mode), []).append(result)
-                    print(f"round {repeat + 1} {name:5} {mode:32} {result['wall']:7.1f} s  parent "
-                          f"{result['parent']:4.0f} MB  worker {result['worker']:4.0f} MB  all {result['total']:4.0f} MB"
-                          f"  load {result['load']:.1f}", flush=True)
+                    print(
+                        f"round {repeat + 1} {name:5} {mode:32} {result['wall']:7.1f} s  parent "
+                        f"{result['parent']:4.0f} MB  worker {result['worker']:4.0f} MB  all {result['total']:4.0f} MB"
+                        f"  load {result['load']:.1f}",
+                        flush=True,
+                    )
         if args.before:
             runs.update(time_before(args.before, archives, tmp))
         print_table(archives, runs)
@@ -211,12 +223,24 @@ def main() -> int:
 def time_before(checkout: str, archives: dict, tmp: Path) -> dict:
     """Another checkout's `average` (one warm-up run): its numba cache and byte code go to a
     temporary folder, so nothing is written into that checkout."""
-    env = {**os.environ, "PYTHONPATH": checkout, "NUMBA_CACHE_DIR": str(tmp / "before-cache"),
-           "PYTHONDONTWRITEBYTECODE": "1"}
+    env = {
+        **os.environ,
+        "PYTHONPATH": checkout,
+        "NUMBA_CACHE_DIR": str(tmp / "before-cache"),
+        "PYTHONDONTWRITEBYTECODE": "1",
+    }
     runs = {}
     for n, (name, (archive, _, _)) in enumerate([next(iter(archives.items())), *archives.items()]):
-        command = [sys.executable, "-m", "mocap_studio", "average", str(archive), "--out",
-                   str(tmp / f"before-{n}"), "--quiet"]
+        command = [
+            sys.executable,
+            "-m",
+            "mocap_studio",
+            "average",
+            str(archive),
+            "--out",
+            str(tmp / f"before-{n}"),
+            "--quiet",
+        ]
         result = timed(command, env)
         if n:
             runs[(name, f"before: {checkout}")] = [result]
@@ -231,20 +255,26 @@ def print_table(archives: dict, runs: dict) -> None:
         _, recordings, groups = archives[name]
         walls = [r["wall"] for r in results]
         rounds = f" ({', '.join(f'{w:.0f}' for w in walls)})" if len(walls) > 1 else ""
-        print(f"| {name}: {recordings} recordings, {groups} groups | {mode} | {statistics.median(walls):.1f}{rounds} | "
-              f"{max(r['parent'] for r in results):.0f} | {max(r['worker'] for r in results):.0f} | "
-              f"{max(r['total'] for r in results):.0f} | {statistics.mean(r['load'] for r in results):.1f} |")
+        print(
+            f"| {name}: {recordings} recordings, {groups} groups | {mode} | {statistics.median(walls):.1f}{rounds} | "
+            f"{max(r['parent'] for r in results):.0f} | {max(r['worker'] for r in results):.0f} | "
+            f"{max(r['total'] for r in results):.0f} | {statistics.mean(r['load'] for r in results):.1f} |"
+        )
     for name in [n for n in archives if (n, "--jobs 1") in runs and (n, "--jobs 2") in runs]:
         one, two = runs.get((name, "--jobs 1")), runs.get((name, "--jobs 2"))
         local = runs.get((name, "--scheduler local"))
         ratios = [a["wall"] / b["wall"] for a, b in zip(one, two)]
         dask = [a["wall"] / b["wall"] for a, b in zip(one, local)]
-        print(f"{name}: --jobs 1 / --jobs 2 = {', '.join(f'{r:.2f}×' for r in ratios)}; "
-              f"--jobs 1 / --scheduler local = {', '.join(f'{r:.2f}×' for r in dask)}")
+        print(
+            f"{name}: --jobs 1 / --jobs 2 = {', '.join(f'{r:.2f}×' for r in ratios)}; "
+            f"--jobs 1 / --scheduler local = {', '.join(f'{r:.2f}×' for r in dask)}"
+        )
     over = runs.get(("large", OVERSUBSCRIBED))
     if over:
         ratios = [a["wall"] / b["wall"] for a, b in zip(over, runs[("large", "--jobs 2")])]
-        print(f"large: --jobs 2 with one thread per worker is {', '.join(f'{r:.2f}×' for r in ratios)} as fast as with two")
+        print(
+            f"large: --jobs 2 with one thread per worker is {', '.join(f'{r:.2f}×' for r in ratios)} as fast as with two"
+        )
 
 
 if __name__ == "__main__":

@@ -31,10 +31,24 @@ def timed_run(session: Path, channels: str, methods: str, cache: str, out: str, 
     env = dict(os.environ, NUMBA_CACHE_DIR=cache, PYTHONPATH=str(checkout))
     t0 = time.perf_counter()
     subprocess.run(
-        [sys.executable, "-m", "mocap_studio", "average", str(session), "--methods", methods,
-         "--channel-set", channels, "--out", out, "--quiet"],
-        check=True, env=env, cwd=str(checkout),
-    )  # fmt: skip
+        [
+            sys.executable,
+            "-m",
+            "mocap_studio",
+            "average",
+            str(session),
+            "--methods",
+            methods,
+            "--channel-set",
+            channels,
+            "--out",
+            out,
+            "--quiet",
+        ],
+        check=True,
+        env=env,
+        cwd=str(checkout),
+    )
     return time.perf_counter() - t0
 
 
@@ -51,8 +65,11 @@ def main() -> int:
         print(f"skipped: {session} not found (the shared/ data folder is absent)")
         return 0
     baseline = Path(args.baseline).resolve() if args.baseline else None
-    with tempfile.TemporaryDirectory() as cache, tempfile.TemporaryDirectory() as base_cache, \
-            tempfile.TemporaryDirectory() as out:  # fmt: skip
+    with (
+        tempfile.TemporaryDirectory() as cache,
+        tempfile.TemporaryDirectory() as base_cache,
+        tempfile.TemporaryDirectory() as out,
+    ):
         cold = timed_run(session, args.channel_set, args.methods, cache, out)
         if baseline:
             timed_run(session, args.channel_set, args.methods, base_cache, out, baseline)  # its compile
@@ -62,11 +79,16 @@ def main() -> int:
             if baseline:
                 base.append(timed_run(session, args.channel_set, args.methods, base_cache, out, baseline))
         t0 = time.perf_counter()
-        subprocess.run([sys.executable, "-c", "import mocap_studio.core.engine"], check=True,
-                       env=dict(os.environ, NUMBA_CACHE_DIR=cache, PYTHONPATH=str(REPO)))
+        subprocess.run(
+            [sys.executable, "-c", "import mocap_studio.core.engine"],
+            check=True,
+            env=dict(os.environ, NUMBA_CACHE_DIR=cache, PYTHONPATH=str(REPO)),
+        )
         imports = time.perf_counter() - t0
-    print(f"mocap-studio average {session.name} --methods {args.methods} --channel-set {args.channel_set} "
-          f"({os.cpu_count()} cores)")
+    print(
+        f"mocap-studio average {session.name} --methods {args.methods} --channel-set {args.channel_set} "
+        f"({os.cpu_count()} cores)"
+    )
     print("| run | wall time (s) |")
     print("|---|---|")
     print(f"| first run (compiles the kernels) | {cold:.2f} |")

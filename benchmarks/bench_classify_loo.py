@@ -111,8 +111,9 @@ def distributed(root: str, method: str, classes: str, items: int, workers: int =
     from mocap_studio.archive.worker_setup import start_pool_worker
 
     started = time.perf_counter()
-    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
-                             initializer=start_pool_worker, initargs=(1,)) as pool:
+    with ProcessPoolExecutor(
+        workers, mp_context=multiprocessing.get_context("spawn"), initializer=start_pool_worker, initargs=(1,)
+    ) as pool:
         shares = [list(range(w, items, workers)) for w in range(workers)]
         futures = [pool.submit(_folds, root, method, classes, share) for share in shares]
         results = {file: decision for future in futures for file, decision in future.result().items()}
@@ -146,22 +147,31 @@ def main() -> int:
         if not items == spread == threaded:
             raise SystemExit("the folds in worker processes or the threaded distances gave other results")
         rows.append((one, two, split, (load + os.getloadavg()[0]) / 2, three))
-        print(f"serial {one:.1f} s, two processes {two:.1f} s ({one / two:.2f}×), distances on the pool {three:.1f} s "
-              f"({one / three:.2f}×); serial CPU: main thread {split['main']:.1f} s, kernel pool {split['pool']:.1f} s; "
-              f"load {rows[-1][3]:.1f}", flush=True)
+        print(
+            f"serial {one:.1f} s, two processes {two:.1f} s ({one / two:.2f}×), distances on the pool {three:.1f} s "
+            f"({one / three:.2f}×); serial CPU: main thread {split['main']:.1f} s, kernel pool {split['pool']:.1f} s; "
+            f"load {rows[-1][3]:.1f}",
+            flush=True,
+        )
     main_cpu = statistics.median(r[2]["main"] for r in rows)
     pool_cpu = statistics.median(r[2]["pool"] for r in rows)
     print(f"\nclassify --loo --method {args.method} on {args.train} ({len(items)} recordings; {os.cpu_count()} cores)")
     print("| way | wall time (s), median | ratio |")
     print("|---|---|---|")
     print(f"| today: this process, kernel pool | {statistics.median(r[0] for r in rows):.1f} | 1 |")
-    print(f"| folds over 2 worker processes | {statistics.median(r[1] for r in rows):.1f} | "
-          f"{statistics.median(r[0] / r[1] for r in rows):.2f}× |")
-    print(f"| this process, the DTW distances on the kernel pool | {statistics.median(r[4] for r in rows):.1f} | "
-          f"{statistics.median(r[0] / r[4] for r in rows):.2f}× |")
-    print(f"serial run's CPU: main thread {main_cpu:.1f} s, kernel pool {pool_cpu:.1f} s: about "
-          f"{1 + main_cpu / (main_cpu + pool_cpu):.2f}× from a second process on an idle 2-core machine; "
-          f"load {statistics.mean(r[3] for r in rows):.1f}")
+    print(
+        f"| folds over 2 worker processes | {statistics.median(r[1] for r in rows):.1f} | "
+        f"{statistics.median(r[0] / r[1] for r in rows):.2f}× |"
+    )
+    print(
+        f"| this process, the DTW distances on the kernel pool | {statistics.median(r[4] for r in rows):.1f} | "
+        f"{statistics.median(r[0] / r[4] for r in rows):.2f}× |"
+    )
+    print(
+        f"serial run's CPU: main thread {main_cpu:.1f} s, kernel pool {pool_cpu:.1f} s: about "
+        f"{1 + main_cpu / (main_cpu + pool_cpu):.2f}× from a second process on an idle 2-core machine; "
+        f"load {statistics.mean(r[3] for r in rows):.1f}"
+    )
     return 0
 
 

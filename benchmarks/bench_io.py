@@ -1,6 +1,6 @@
 """Load every file of ../shared/data with our reader and with the `bvh` package; print times and ratio.
 
-    python benchmarks/bench_io.py [DATA_DIR]
+python benchmarks/bench_io.py [DATA_DIR]
 """
 
 from __future__ import annotations

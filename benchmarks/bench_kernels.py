@@ -1,7 +1,7 @@
 """Kernel benchmark: ours vs the reference libraries, side by side in one run, on real recordings.
 
 (a) DBA over the 48 paper16 rotation channels of every group of shorin_ryu/session1 (576
-    channels, preprocessed as the engine does): ours (``dba_many``: the SPEC's abs-cost DBA plus
+    channels, preprocessed as the engine does): ours (``dba_many``: the method's abs-cost DBA plus
     the replay of tslearn's DBA that guarantees the oracle) vs tslearn's
     ``dtw_barycenter_averaging``; both from the same medoid start (precomputed, not timed),
     max_iter=50, tol=1e-5. tslearn is timed on a subset of groups and scaled per channel.
@@ -47,10 +47,12 @@ def group_stack(folder) -> np.ndarray:
     skeleton = recordings[0].skeleton
     length = max(r.frames for r in recordings)
     motion = np.stack([resample_motion(r.motion, length) for r in recordings])
-    return np.stack([
-        preprocess_channel(motion[:, :, skeleton.channel_index(c)].copy()).rescaled
-        for c in select_channels(skeleton, "paper16")
-    ])  # fmt: skip
+    return np.stack(
+        [
+            preprocess_channel(motion[:, :, skeleton.channel_index(c)].copy()).rescaled
+            for c in select_channels(skeleton, "paper16")
+        ]
+    )
 
 
 def median_time(fn, repeat, clock=time.perf_counter):
@@ -96,9 +98,15 @@ def bench_dba(stacks, quick, repeat):
         for g in subset:
             s = stacks[g]
             for c in range(s.shape[0]):
-                out.append(dtw_barycenter_averaging(
-                    s[c][:, :, None], barycenter_size=s.shape[2], init_barycenter=s[c][starts[g][c]][:, None],
-                    max_iter=50, tol=1e-5)[:, 0])  # fmt: skip
+                out.append(
+                    dtw_barycenter_averaging(
+                        s[c][:, :, None],
+                        barycenter_size=s.shape[2],
+                        init_barycenter=s[c][starts[g][c]][:, None],
+                        max_iter=50,
+                        tol=1e-5,
+                    )[:, 0]
+                )
         return out
 
     peer_averages = peer()  # also warms tslearn's numba
@@ -110,8 +118,10 @@ def bench_dba(stacks, quick, repeat):
             theirs = sum(dtw_distance(peer_averages[i], x) for x in stacks[g][c])
             worse += results[g][1][c] > theirs * (1 + 1e-9)
             i += 1
-    note = (f"{len(stacks)} groups; same medoid start; tslearn timed on {sub_ch} channels and scaled; "
-            f"ours worse than tslearn under our cost on {worse}/{sub_ch}")
+    note = (
+        f"{len(stacks)} groups; same medoid start; tslearn timed on {sub_ch} channels and scaled; "
+        f"ours worse than tslearn under our cost on {worse}/{sub_ch}"
+    )
     return (f"(a) DBA, {n_ch} paper16 channels", t_one, cpu_one, t_all, t_peer, note)
 
 
@@ -136,8 +146,10 @@ def bench_la(stacks, repeat):
         return ("(b) LA fit + smooth", t_one, cpu_one, t_all, float("nan"), "statsmodels missing")
     t_peer = (time.perf_counter() - t0) * n_ch / sub.shape[0]
     diffs = [ours[c].loglik - theirs[c][0] for c in range(sub.shape[0]) if theirs[c] is not None]
-    note = (f"{n_ch} channels, shared h; statsmodels timed on {sub.shape[0]} and scaled; "
-            f"loglik ours - statsmodels: min {min(diffs):+.1e}, max {max(diffs):+.1e}")
+    note = (
+        f"{n_ch} channels, shared h; statsmodels timed on {sub.shape[0]} and scaled; "
+        f"loglik ours - statsmodels: min {min(diffs):+.1e}, max {max(diffs):+.1e}"
+    )
     return ("(b) LA fit + smooth", t_one, cpu_one, t_all, t_peer, note)
 
 
@@ -203,8 +215,16 @@ def bench_dtw(stacks, quick):
     try:
         from dtaidistance import dtw as dtai
 
-        rows.append((f"(c) DTW distance {size} vs dtaidistance", t_ours, cpu_ours, t_ours,
-                     per_call(dtai.distance_fast), "dtaidistance.distance_fast (C; symmetric1, squared cost)"))
+        rows.append(
+            (
+                f"(c) DTW distance {size} vs dtaidistance",
+                t_ours,
+                cpu_ours,
+                t_ours,
+                per_call(dtai.distance_fast),
+                "dtaidistance.distance_fast (C; symmetric1, squared cost)",
+            )
+        )
     except ImportError:
         rows.append(("(c) DTW distance", t_ours, cpu_ours, t_ours, float("nan"), "dtaidistance missing"))
     try:
@@ -213,12 +233,28 @@ def bench_dtw(stacks, quick):
         return rows
     calls = max(20, reps // 20)  # dtw-python is slow: fewer calls
     t_python = per_call(lambda x, y: dtw_python.dtw(x, y, step_pattern="symmetric2", distance_only=True), calls)
-    rows.append((f"(c') DTW distance {size} vs dtw-python", t_ours, cpu_ours, t_ours, t_python,
-                 "dtw-python, symmetric2 (the oracle; identical distance)"))
+    rows.append(
+        (
+            f"(c') DTW distance {size} vs dtw-python",
+            t_ours,
+            cpu_ours,
+            t_ours,
+            t_python,
+            "dtw-python, symmetric2 (the oracle; identical distance)",
+        )
+    )
     rows.append(bench_template_distances(stacks, dtw_python))
     t_python = per_call(lambda x, y: dtw_python.dtw(x, y, step_pattern="symmetric2"), calls)
-    rows.append((f"(e) DTW path {size} vs dtw-python", t_path, cpu_path, t_path, t_python,
-                 "dtw-python with its path (the oracle; identical path)"))
+    rows.append(
+        (
+            f"(e) DTW path {size} vs dtw-python",
+            t_path,
+            cpu_path,
+            t_path,
+            t_python,
+            "dtw-python with its path (the oracle; identical path)",
+        )
+    )
     return rows
 
 
@@ -244,8 +280,10 @@ def bench_template_distances(stacks, dtw_python):
                 dtw_python.dtw(cost, step_pattern="symmetric2", distance_only=True)
 
     t_peer = median_time(peer, 1) * len(channels) / len(subset)
-    note = (f"{len(channels)} channels x {stacks[0].shape[1]} recordings, eq. 6 cost; dtw-python on "
-            f"{len(subset)} channels (cost matrix by numpy) and scaled")
+    note = (
+        f"{len(channels)} channels x {stacks[0].shape[1]} recordings, eq. 6 cost; dtw-python on "
+        f"{len(subset)} channels (cost matrix by numpy) and scaled"
+    )
     return ("(d) DTWn template to recordings", t_ours, cpu_ours, t_ours, t_peer, note)
 
 
@@ -265,12 +303,16 @@ def main(argv=None):
     rows = [bench_dba(stacks, args.quick, repeat), bench_la(stacks, repeat), *bench_dtw(stacks, args.quick)]
     print()
     print(f"({os.cpu_count()} cores, {load_average()} at the end; medians of {repeat})")
-    print("| benchmark | ours, 1 thread [s] | CPU, 1 thread [s] | ours, all cores [s] | peer [s] | "
-          "speed-up 1 thread | speed-up all cores | notes |")
+    print(
+        "| benchmark | ours, 1 thread [s] | CPU, 1 thread [s] | ours, all cores [s] | peer [s] | "
+        "speed-up 1 thread | speed-up all cores | notes |"
+    )
     print("|---|---|---|---|---|---|---|---|")
     for name, t_one, cpu_one, t_all, t_peer, note in rows:
-        print(f"| {name} | {t_one:.4g} | {cpu_one:.4g} | {t_all:.4g} | {t_peer:.4g} | {t_peer / t_one:.1f}x | "
-              f"{t_peer / t_all:.1f}x | {note} |")
+        print(
+            f"| {name} | {t_one:.4g} | {cpu_one:.4g} | {t_all:.4g} | {t_peer:.4g} | {t_peer / t_one:.1f}x | "
+            f"{t_peer / t_all:.1f}x | {note} |"
+        )
     return 0
 
 

@@ -1,4 +1,4 @@
-"""NA-rot (SPEC §12) and the 3D measures (SPEC §13) on the real data: speed, memory, quality.
+"""NA-rot (docs/method.md §12) and the 3D measures (docs/method.md §13) on the real data: speed, memory, quality.
 
 (a) Speed, warm (medians of repeats after a compiling run, ours and the peer in turn), a
     10-recording suit group, every joint: NA-rot (medoid + DBA) on 1 thread and on the pool,
@@ -13,7 +13,7 @@
 (c) Memory: 100 recordings of 500 frames (the suit's resampled by slerp): NA-rot, then aligned
     and plain measures of its template. Peak of numpy's allocations (tracemalloc) and growth of
     the process's peak RSS over the same step (kernel work arrays are not seen by tracemalloc).
-(d) Quality, every group of both datasets with at least two recordings: aligned MPJPE (cm, SPEC
+(d) Quality, every group of both datasets with at least two recordings: aligned MPJPE (cm, docs/method.md
     §13, mean over joints, template frames and recordings, each recording at its own length)
     of the NA-rot template, of the medoid recording taken as the template, and of the paper
     NA template (``engine.average_group(..., methods=("na",)).template("na")``).
@@ -99,16 +99,21 @@ def bench_speed(repeat: int):
             return dtw_barycenter_averaging(flat, init_barycenter=flat[ours.medoid], max_iter=10, tol=0.0)
 
     positions = flat.reshape(k, length, joints, 3)
-    t_peer, t_one, t_all, t_medoid = interleaved_medians([
-        peer,
-        lambda: na_rot_average(q, t, parents, offsets, n_jobs=1, **capped),
-        lambda: na_rot_average(q, t, parents, offsets, **capped),
-        lambda: pose_medoid(positions),
-    ], repeat)  # fmt: skip
-    print(f"10 updates, same start: tslearn {t_peer * 1e3:7.1f} ms | NA-rot (with its medoid search) "
-          f"1 thread {t_one * 1e3:6.1f} ms ({t_peer / t_one:4.1f}×), all cores {t_all * 1e3:6.1f} ms "
-          f"({t_peer / t_all:4.1f}×); NA-rot made {ours.iterations} updates; its medoid search alone "
-          f"{t_medoid * 1e3:.1f} ms (all cores), so the updates from the same start {t_peer / (t_all - t_medoid):4.1f}×")  # fmt: skip
+    t_peer, t_one, t_all, t_medoid = interleaved_medians(
+        [
+            peer,
+            lambda: na_rot_average(q, t, parents, offsets, n_jobs=1, **capped),
+            lambda: na_rot_average(q, t, parents, offsets, **capped),
+            lambda: pose_medoid(positions),
+        ],
+        repeat,
+    )
+    print(
+        f"10 updates, same start: tslearn {t_peer * 1e3:7.1f} ms | NA-rot (with its medoid search) "
+        f"1 thread {t_one * 1e3:6.1f} ms ({t_peer / t_one:4.1f}×), all cores {t_all * 1e3:6.1f} ms "
+        f"({t_peer / t_all:4.1f}×); NA-rot made {ours.iterations} updates; its medoid search alone "
+        f"{t_medoid * 1e3:.1f} ms (all cores), so the updates from the same start {t_peer / (t_all - t_medoid):4.1f}×"
+    )
     full = na_rot_average(q, t, parents, offsets)
     t_full = median_time(lambda: na_rot_average(q, t, parents, offsets), repeat)
     tq = full.quaternions
@@ -116,8 +121,10 @@ def bench_speed(repeat: int):
     pos = root_relative_positions(q, parents, offsets)
     t_aligned = median_time(lambda: aligned_errors(tpos, tq, list(pos), list(q)), repeat)
     t_plain = median_time(lambda: plain_errors(tpos, tq, pos, q), repeat)
-    print(f"default run (max_iter 50, tol 1e-5): {t_full * 1e3:.1f} ms, {full.iterations} updates, medoid X{full.medoid + 1}; "
-          f"3D measures of one template: aligned {t_aligned * 1e3:.1f} ms, plain {t_plain * 1e3:.1f} ms")  # fmt: skip
+    print(
+        f"default run (max_iter 50, tol 1e-5): {t_full * 1e3:.1f} ms, {full.iterations} updates, medoid X{full.medoid + 1}; "
+        f"3D measures of one template: aligned {t_aligned * 1e3:.1f} ms, plain {t_plain * 1e3:.1f} ms"
+    )
 
     def both_methods():  # what the engine will run per group: one time normalisation, two templates
         q, t = tracks(recordings)
@@ -125,8 +132,10 @@ def bench_speed(repeat: int):
         na_rot_average(q, t, parents, offsets)
 
     t_both = median_time(both_methods, repeat)
-    print(f"LA-rot + NA-rot from the recordings (Euler → quaternions and slerp included): {t_both * 1e3:.1f} ms "
-          f"(the issue's aim: under 300 ms)")  # fmt: skip
+    print(
+        f"LA-rot + NA-rot from the recordings (Euler → quaternions and slerp included): {t_both * 1e3:.1f} ms "
+        f"(the issue's aim: under 300 ms)"
+    )
 
 
 def hundred_recordings():
@@ -144,8 +153,10 @@ def bench_size(recordings, repeat: int):
     q, t = tracks(recordings)
     result = na_rot_average(q, t, parents, offsets)
     seconds = median_time(lambda: na_rot_average(q, t, parents, offsets), repeat)
-    print(f"\n(b) {len(recordings)} suit recordings, L = {q.shape[1]}: NA-rot {seconds:.2f} s warm "
-          f"({result.iterations} updates, medoid X{result.medoid + 1} among a sample of 30: {result.medoid_sampled})")  # fmt: skip
+    print(
+        f"\n(b) {len(recordings)} suit recordings, L = {q.shape[1]}: NA-rot {seconds:.2f} s warm "
+        f"({result.iterations} updates, medoid X{result.medoid + 1} among a sample of 30: {result.medoid_sampled})"
+    )
 
 
 def bench_memory(recordings):
@@ -168,9 +179,11 @@ def bench_memory(recordings):
     tracemalloc.stop()
     rss_after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     inputs = (q.nbytes + t.nbytes) / 2**20
-    print(f"\n(c) {q.shape[0]} recordings × {q.shape[1]} frames × {q.shape[2]} joints: inputs {inputs:.0f} MB; "
-          f"during NA-rot + aligned + plain measures: numpy peak {peak / 2**20:.0f} MB (tracemalloc), "
-          f"process peak RSS +{rss_after - rss_before:.0f} MB; aligned MPJPE {aligned.mpjpe:.2f}, plain {plain.mpjpe:.2f}")  # fmt: skip
+    print(
+        f"\n(c) {q.shape[0]} recordings × {q.shape[1]} frames × {q.shape[2]} joints: inputs {inputs:.0f} MB; "
+        f"during NA-rot + aligned + plain measures: numpy peak {peak / 2**20:.0f} MB (tracemalloc), "
+        f"process peak RSS +{rss_after - rss_before:.0f} MB; aligned MPJPE {aligned.mpjpe:.2f}, plain {plain.mpjpe:.2f}"
+    )
 
 
 # --------------------------------------------------------------------------------------------
@@ -233,8 +246,10 @@ def bench_quality(quick: bool):
         e = {k: v.mpjpe for k, v in errors.items()}
         rises = int(np.sum(np.diff(result.costs) > 0))
         label = f"{dataset}/{folder.relative_to(DATA / dataset)}"
-        print(f"{label:44s} {len(recordings):3d} {e['na-rot']:7.2f} {e['medoid']:7.2f} {e['na']:7.2f} "
-              f"{1 - e['na-rot'] / e['na']:6.0%} {result.iterations:4d} {rises:5d}")  # fmt: skip
+        print(
+            f"{label:44s} {len(recordings):3d} {e['na-rot']:7.2f} {e['medoid']:7.2f} {e['na']:7.2f} "
+            f"{1 - e['na-rot'] / e['na']:6.0%} {result.iterations:4d} {rises:5d}"
+        )
         rows.append((dataset, e, errors))
         if quick and len(rows) >= 3:
             break
@@ -245,9 +260,11 @@ def bench_quality(quick: bool):
         mean = {k: float(np.mean([e[k] for e in sub])) for k in sub[0]}
         below = sum(e["na-rot"] < e["medoid"] for e in sub)
         gain = float(np.mean([1 - e["na-rot"] / e["na"] for e in sub]))
-        print(f"{dataset}: {len(sub)} groups, mean NA-rot {mean['na-rot']:.2f} / medoid {mean['medoid']:.2f} / NA "
-              f"{mean['na']:.2f} cm; NA-rot below the medoid on {below}/{len(sub)} groups; "
-              f"{gain:.0%} below NA on average (per group), {1 - mean['na-rot'] / mean['na']:.0%} of the means")  # fmt: skip
+        print(
+            f"{dataset}: {len(sub)} groups, mean NA-rot {mean['na-rot']:.2f} / medoid {mean['medoid']:.2f} / NA "
+            f"{mean['na']:.2f} cm; NA-rot below the medoid on {below}/{len(sub)} groups; "
+            f"{gain:.0%} below NA on average (per group), {1 - mean['na-rot'] / mean['na']:.0%} of the means"
+        )
     return rows
 
 

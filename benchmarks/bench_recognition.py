@@ -35,8 +35,6 @@ import time
 from collections import Counter
 from pathlib import Path
 
-import numpy as np
-
 from mocap_studio.core.bvh import read_bvh
 from mocap_studio.recognition.classifier import (
     Recogniser,
@@ -84,7 +82,9 @@ def shorin(method: str) -> None:
             ("/".join(DEVELOPMENT_CHOICE), "on the demo and Bandai Namco", fixed),
         ):
             e = cross_set(train, test, options, cache=cache)
-            print(f"| {a + 1} → {b + 1} | {label} | {how} | {pct(e.accuracy)} | {e.margin_summary()['median_correct']:.2f} |")
+            print(
+                f"| {a + 1} → {b + 1} | {label} | {how} | {pct(e.accuracy)} | {e.margin_summary()['median_correct']:.2f} |"
+            )
         selections.append(f"session {a + 1}: {selection.describe()}")
     print("\n```\n" + "\n".join(selections) + "\n```")
     print("\nFor reference only (every setting on the test sessions; not a way to choose one):\n")
@@ -105,17 +105,26 @@ def bandai(method: str) -> None:
             t0 = time.perf_counter()
             e = leave_one_set_out(data, feature_set(name, method=method, templates=mode), cache=cache)
             seconds = time.perf_counter() - t0
-            print(f"| {name}/{mode} | {pct(e.accuracy)} | {e.margin_summary()['median_correct']:.2f} | {seconds:.0f} |", flush=True)
+            print(
+                f"| {name}/{mode} | {pct(e.accuracy)} | {e.margin_summary()['median_correct']:.2f} | {seconds:.0f} |",
+                flush=True,
+            )
             if (name, mode) == DEVELOPMENT_CHOICE:
                 best = e
-    print(f"\nConfusion of {'/'.join(DEVELOPMENT_CHOICE)} (rows true, columns assigned):\n\n```\n"
-          f"{confusion_table(best.classes, best.confusion)}\n```")  # fmt: skip
+    print(
+        f"\nConfusion of {'/'.join(DEVELOPMENT_CHOICE)} (rows true, columns assigned):\n\n```\n"
+        f"{confusion_table(best.classes, best.confusion)}\n```"
+    )
     everything = load_labelled_set(BANDAI, sets=BANDAI_STYLE)
-    e = leave_one_set_out(everything, feature_set(*DEVELOPMENT_CHOICE[:1], templates=DEVELOPMENT_CHOICE[1]), cache=cache)
+    e = leave_one_set_out(
+        everything, feature_set(*DEVELOPMENT_CHOICE[:1], templates=DEVELOPMENT_CHOICE[1]), cache=cache
+    )
     small = sorted({i.true for i in e.absent} | {i.true for i in e.items if i.true not in data.classes})
-    print(f"\nAll 16 folders ({len(everything.items)} recordings), same settings: {pct(e.accuracy)}% of the "
-          f"{len(e.items)} counted; {len(e.absent)} recordings of classes absent from their fold's training "
-          f"(the one- and two-take folders {', '.join(small)}) reported apart.")  # fmt: skip
+    print(
+        f"\nAll 16 folders ({len(everything.items)} recordings), same settings: {pct(e.accuracy)}% of the "
+        f"{len(e.items)} counted; {len(e.absent)} recordings of classes absent from their fold's training "
+        f"(the one- and two-take folders {', '.join(small)}) reported apart."
+    )
 
 
 def demo(method: str) -> None:
@@ -142,9 +151,15 @@ def methods(method: str, which: tuple[str, ...] = TEMPLATE_METHODS, with_bandai:
     for m in which:
         for name in FEATURE_SETS:
             t0 = time.perf_counter()
-            across = [cross_set(sessions[a], sessions[1 - a], feature_set(name, method=m), cache=cache).accuracy for a in (0, 1)]
-            bandai_figures = [leave_one_set_out(styles, feature_set(name, method=m, templates=mode), cache=cache).accuracy
-                              for mode in ("set", "class") if with_bandai]  # fmt: skip
+            across = [
+                cross_set(sessions[a], sessions[1 - a], feature_set(name, method=m), cache=cache).accuracy
+                for a in (0, 1)
+            ]
+            bandai_figures = [
+                leave_one_set_out(styles, feature_set(name, method=m, templates=mode), cache=cache).accuracy
+                for mode in ("set", "class")
+                if with_bandai
+            ]
             bandai_figures += [float("nan")] * (2 - len(bandai_figures))  # not run (--sessions-only)
             cells = " | ".join(pct(v) for v in across + bandai_figures)
             print(f"| {m} | {name} | {cells} | {time.perf_counter() - t0:.0f} |", flush=True)
@@ -162,19 +177,26 @@ def chosen(method: str) -> None:
         t0 = time.perf_counter()
         selection = choose_options(sessions[a], candidates, cache=cache)
         e = cross_set(sessions[a], sessions[1 - a], selection.options, cache=cache)
-        print(f"| {a + 1} → {2 - a} | {selection.chosen} | {selection.protocol} on session {a + 1} | {pct(e.accuracy)} | "
-              f"{e.margin_summary()['median_correct']:.2f} | {time.perf_counter() - t0:.0f} |", flush=True)  # fmt: skip
+        print(
+            f"| {a + 1} → {2 - a} | {selection.chosen} | {selection.protocol} on session {a + 1} | {pct(e.accuracy)} | "
+            f"{e.margin_summary()['median_correct']:.2f} | {time.perf_counter() - t0:.0f} |",
+            flush=True,
+        )
         described.append(f"session {a + 1}: {selection.describe()}")
     print("\n```\n" + "\n".join(described) + "\n```")
     t0 = time.perf_counter()
     styles = load_labelled_set(BANDAI, TEN_ACTIONS, sets=BANDAI_STYLE)
     nested = nested_leave_one_set_out(styles, candidates, cache=cache)
-    print(f"\nBandai Namco, each style held out and classified with the settings chosen by leave-one-style-out on "
-          f"the other 14: **{pct(nested.accuracy)}%** ({sum(i.correct for i in nested.items)} of {len(nested.items)}), "
-          f"median margin {nested.margin_summary()['median_correct']:.2f}, {time.perf_counter() - t0:.0f} s")  # fmt: skip
+    print(
+        f"\nBandai Namco, each style held out and classified with the settings chosen by leave-one-style-out on "
+        f"the other 14: **{pct(nested.accuracy)}%** ({sum(i.correct for i in nested.items)} of {len(nested.items)}), "
+        f"median margin {nested.margin_summary()['median_correct']:.2f}, {time.perf_counter() - t0:.0f} s"
+    )
     choices = Counter(f["chosen"] for f in nested.folds)
     print("chosen per held-out style: " + ", ".join(f"{name} ×{n}" for name, n in choices.most_common()))
-    print("per style: " + ", ".join(f"{f['set']} {f['correct']}/{f['recordings']} ({f['chosen']})" for f in nested.folds))
+    print(
+        "per style: " + ", ".join(f"{f['set']} {f['correct']}/{f['recordings']} ({f['chosen']})" for f in nested.folds)
+    )
     print(f"\n```\n{confusion_table(nested.classes, nested.confusion)}\n```")
 
 
@@ -196,7 +218,9 @@ def speed(method: str) -> None:
     train = load_labelled_set(SHORIN / "session1")  # 12 classes × 10
     probe_path = SHORIN / "session2" / "yoko_geri_left" / "sample3.bvh"
     print("\n### Speed (warm, best of 5; this 2-core machine is shared)\n")
-    print("| what | ours, all of it | ours, the DTWs | dtw-python, the same DTWs | ratio (DTW) |\n|---|---|---|---|---|")
+    print(
+        "| what | ours, all of it | ours, the DTWs | dtw-python, the same DTWs | ratio (DTW) |\n|---|---|---|---|---|"
+    )
     for name in ("paper", "body"):
         options = feature_set(name, method=method)
         recogniser = Recogniser(train, options)
@@ -205,33 +229,53 @@ def speed(method: str) -> None:
         total = _best_of(5, lambda: recogniser.classify(recordings.pop()))
         sequence = Measured(read_bvh(probe_path), recogniser.templates[0].roles).features(options)
         ours = _best_of(5, lambda: decide(sequence, recogniser.templates, options))
-        theirs = _best_of(3, lambda: [
-            dtw(sequence, t.features(options), step_pattern="symmetric2", distance_only=True) for t in recogniser.templates
-        ])  # fmt: skip
-        print(f"| one recording vs {len(recogniser.templates)} templates, {name} | {1000 * total:.1f} ms | "
-              f"{1000 * ours:.2f} ms | {1000 * theirs:.2f} ms | {theirs / ours:.1f}× |")  # fmt: skip
+        theirs = _best_of(
+            3,
+            lambda: [
+                dtw(sequence, t.features(options), step_pattern="symmetric2", distance_only=True)
+                for t in recogniser.templates
+            ],
+        )
+        print(
+            f"| one recording vs {len(recogniser.templates)} templates, {name} | {1000 * total:.1f} ms | "
+            f"{1000 * ours:.2f} ms | {1000 * theirs:.2f} ms | {theirs / ours:.1f}× |"
+        )
     for name, mode in (("paper", "set"), ("body", "set"), ("body", "knn")):
         t0, c0 = time.perf_counter(), time.process_time()
         e = leave_one_out(train, feature_set(name, method=method, templates=mode))
         wall, cpu = time.perf_counter() - t0, time.process_time() - c0
-        print(f"| leave-one-out, {len(e.items)} recordings, {name}/{mode}, templates made afresh | "
-              f"{wall:.1f} s wall, {cpu:.1f} s CPU ({pct(e.accuracy)}%) | | | |")  # fmt: skip
+        print(
+            f"| leave-one-out, {len(e.items)} recordings, {name}/{mode}, templates made afresh | "
+            f"{wall:.1f} s wall, {cpu:.1f} s CPU ({pct(e.accuracy)}%) | | | |"
+        )
     print(f"\nload average during the run: {', '.join(f'{v:.1f}' for v in os.getloadavg())} (2 cores)")
 
 
 def main() -> int:
     parser = argparse.ArgumentParser()
-    parser.add_argument("--part", default="all", choices=("shorin", "bandai", "demo", "methods", "chosen", "speed", "all"))
+    parser.add_argument(
+        "--part", default="all", choices=("shorin", "bandai", "demo", "methods", "chosen", "speed", "all")
+    )
     parser.add_argument("--method", default="la", help="the averaging method of the templates")
-    parser.add_argument("--methods", default=",".join(TEMPLATE_METHODS), help="methods part: the template methods, comma-separated")
-    parser.add_argument("--sessions-only", action="store_true", help="methods part: across sessions only, no Bandai Namco")
+    parser.add_argument(
+        "--methods", default=",".join(TEMPLATE_METHODS), help="methods part: the template methods, comma-separated"
+    )
+    parser.add_argument(
+        "--sessions-only", action="store_true", help="methods part: across sessions only, no Bandai Namco"
+    )
     args = parser.parse_args()
     if not SHORIN.is_dir() or not BANDAI.is_dir():
         print(f"skipped: {DATA} not found (the shared/ data folder is absent)")
         return 0
     which = tuple(m.strip() for m in args.methods.split(",") if m.strip())
-    parts = {"shorin": shorin, "bandai": bandai, "demo": demo, "methods": lambda m: methods(m, which, not args.sessions_only),
-             "chosen": chosen, "speed": speed}  # fmt: skip
+    parts = {
+        "shorin": shorin,
+        "bandai": bandai,
+        "demo": demo,
+        "methods": lambda m: methods(m, which, not args.sessions_only),
+        "chosen": chosen,
+        "speed": speed,
+    }
     for name, run in parts.items():
         if args.part in (name, "all"):
             run(args.method)

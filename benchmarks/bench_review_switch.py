@@ -51,10 +51,14 @@ def click_each_group(app, window, groups) -> list[float]:
         started = time.perf_counter()
         QTest.mouseClick(window.tree.viewport(), Qt.LeftButton, pos=rect.center())
         try:
-            wait(app, lambda g=group: window.plots._result is not None and window.plots._result.group_path == g and ready)
+            wait(
+                app, lambda g=group: window.plots._result is not None and window.plots._result.group_path == g and ready
+            )
         except TimeoutError:
             shown = window.plots._result.group_path if window.plots._result else None
-            raise TimeoutError(f"clicked {group}: view {window.view.group}, plots {shown}, viewer ready {len(ready)}") from None
+            raise TimeoutError(
+                f"clicked {group}: view {window.view.group}, plots {shown}, viewer ready {len(ready)}"
+            ) from None
         times.append(ready[-1] - started)
         for _ in range(20):  # let the 3D actors finish their last event-loop turns
             app.processEvents()
@@ -95,8 +99,10 @@ def phase(mode: str, dataset: Path, work: Path) -> None:
         print(f"{dataset}: opened in {opened:.2f} s, averaged {len(groups)} groups in {time.perf_counter() - t0:.1f} s")
     else:
         shown = [g for g in groups if window.workspace.result(g) is not None]
-        print(f"reopened in {opened:.2f} s: {len(shown)} of {len(groups)} groups shown from the cache, "
-              f"averaging started: {window.controller.busy}")  # fmt: skip
+        print(
+            f"reopened in {opened:.2f} s: {len(shown)} of {len(groups)} groups shown from the cache, "
+            f"averaging started: {window.controller.busy}"
+        )
     times = click_each_group(app, window, groups)
     window.close()
     (work / f"{mode}.json").write_text(json.dumps(times))
@@ -124,9 +130,13 @@ def main() -> None:
         results[mode] = json.loads((work / f"{mode}.json").read_text())
     for mode, name in (("average", "averaged this session"), ("reopen", "reopened (cache)")):
         values = results[mode]
-        print(f"click → plots and 3D, {name}: median {statistics.median(values):.3f} s, "
-              f"max {max(values):.3f} s over {len(values)} clicks")  # fmt: skip
-    print(f"ratio reopened / averaged (median): {statistics.median(results['reopen']) / statistics.median(results['average']):.2f}")
+        print(
+            f"click → plots and 3D, {name}: median {statistics.median(values):.3f} s, "
+            f"max {max(values):.3f} s over {len(values)} clicks"
+        )
+    print(
+        f"ratio reopened / averaged (median): {statistics.median(results['reopen']) / statistics.median(results['average']):.2f}"
+    )
 
 
 if __name__ == "__main__":

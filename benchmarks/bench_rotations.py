@@ -1,4 +1,4 @@
-"""LA-rot (SPEC §12) on the real data: speed beside the paper's LA, and plain MPJPE (SPEC §13).
+"""LA-rot (docs/method.md §12) on the real data: speed beside the paper's LA, and plain MPJPE (docs/method.md §13).
 
 (a) Speed, warm (median of repeats, after a run that compiles): LA-rot of a 10-recording suit
     group (every joint: J × 4 component fits) serially and on the shared pool, beside the paper's
@@ -96,10 +96,13 @@ def evaluate_group(recordings, repeat: int) -> dict:
     floor = plain_mpjpe(np.mean(sources, axis=0), sources)
     names = skeleton.joint_names
     return {
-        "seconds": seconds, "la_rot": rot[0], "la": la[0], "floor_worst": float(floor[1].max()),
+        "seconds": seconds,
+        "la_rot": rot[0],
+        "la": la[0],
+        "floor_worst": float(floor[1].max()),
         "la_rot_worst": (float(rot[1].max()), names[int(rot[1].argmax())]),
         "la_worst": (float(la[1].max()), names[int(la[1].argmax())]),
-    }  # fmt: skip
+    }
 
 
 def groups_of(dataset: str):
@@ -121,8 +124,9 @@ def speed(repeat: int) -> None:
 
     suit = DATA / "shorin_ryu"
     ten = load_group(suit / "session1" / "mae_geri_left").recordings
-    hundred = [r for s in ("session1", "session2") for f in sorted((suit / s).iterdir())[:5]
-               for r in load_group(f).recordings][:100]  # fmt: skip
+    hundred = [
+        r for s in ("session1", "session2") for f in sorted((suit / s).iterdir())[:5] for r in load_group(f).recordings
+    ][:100]
     print(f"(a) speed, warm, median of {repeat} ({core_count()} cores; machine shared with other sessions)")
     print("| group | K × L × J | LA-rot, 1 thread (s) | LA-rot, pool (s) | paper LA via engine (s) | LA-rot / LA |")
     print("|---|---|---|---|---|---|")
@@ -134,8 +138,10 @@ def speed(repeat: int) -> None:
         parameters = AveragingParameters(methods=("la",))
         average_group(recordings, parameters)  # compile
         paper = median_time(lambda: average_group(recordings, parameters), max(1, repeat // 2))
-        print(f"| {label} | {q.shape[0]} × {q.shape[1]} × {q.shape[2]} | {serial:.3f} | {pooled:.3f} "
-              f"| {paper:.3f} | {pooled / paper:.2f} |")  # fmt: skip
+        print(
+            f"| {label} | {q.shape[0]} × {q.shape[1]} × {q.shape[2]} | {serial:.3f} | {pooled:.3f} "
+            f"| {paper:.3f} | {pooled / paper:.2f} |"
+        )
 
 
 def quality(repeat: int, quick: bool) -> None:
@@ -152,9 +158,11 @@ def quality(repeat: int, quick: bool) -> None:
                 break
             row = evaluate_group(recordings, repeat)
             rows.append(row)
-            print(f"| {dataset}/{path} | {len(recordings)} | {row['seconds']:.3f} | {row['la']:.2f} | {row['la_rot']:.2f} "
-                  f"| {row['la_rot'] / row['la']:.3f} | {row['la_worst'][0]:.1f} {row['la_worst'][1]} "
-                  f"| {row['la_rot_worst'][0]:.1f} {row['la_rot_worst'][1]} | {row['floor_worst']:.1f} |")  # fmt: skip
+            print(
+                f"| {dataset}/{path} | {len(recordings)} | {row['seconds']:.3f} | {row['la']:.2f} | {row['la_rot']:.2f} "
+                f"| {row['la_rot'] / row['la']:.3f} | {row['la_worst'][0]:.1f} {row['la_worst'][1]} "
+                f"| {row['la_rot_worst'][0]:.1f} {row['la_rot_worst'][1]} | {row['floor_worst']:.1f} |"
+            )
         summarise(dataset, rows)
 
 
@@ -163,12 +171,16 @@ def summarise(dataset: str, rows: list[dict]) -> None:
         return
     la, rot = np.array([r["la"] for r in rows]), np.array([r["la_rot"] for r in rows])
     worst = max(r["la_rot_worst"][0] for r in rows)
-    print(f"| **{dataset}: mean of {len(rows)} groups** | | {np.mean([r['seconds'] for r in rows]):.3f} "
-          f"| {la.mean():.2f} | {rot.mean():.2f} | {rot.mean() / la.mean():.3f} "
-          f"| {max(r['la_worst'][0] for r in rows):.1f} (max) | {worst:.1f} (max) "
-          f"| {max(r['floor_worst'] for r in rows):.1f} (max) |")  # fmt: skip
-    print(f"  {dataset}: LA-rot below LA on {int(np.sum(rot < la))} of {len(rows)} groups; "
-          f"worst LA-rot joint {worst:.1f} cm ({'within' if worst <= MPJPE_LIMIT else 'ABOVE'} {MPJPE_LIMIT:.0f} cm)")
+    print(
+        f"| **{dataset}: mean of {len(rows)} groups** | | {np.mean([r['seconds'] for r in rows]):.3f} "
+        f"| {la.mean():.2f} | {rot.mean():.2f} | {rot.mean() / la.mean():.3f} "
+        f"| {max(r['la_worst'][0] for r in rows):.1f} (max) | {worst:.1f} (max) "
+        f"| {max(r['floor_worst'] for r in rows):.1f} (max) |"
+    )
+    print(
+        f"  {dataset}: LA-rot below LA on {int(np.sum(rot < la))} of {len(rows)} groups; "
+        f"worst LA-rot joint {worst:.1f} cm ({'within' if worst <= MPJPE_LIMIT else 'ABOVE'} {MPJPE_LIMIT:.0f} cm)"
+    )
 
 
 def main() -> int:

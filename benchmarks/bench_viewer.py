@@ -125,7 +125,11 @@ def bench_naive(scene, size, frames, multi_samples: int):
             joints = pv.PolyData(points).glyph(geom=ball, scale=False, orient=False)
             opacity = 1.0 if template else 0.5
             for mesh in (tubes, joints):
-                previous.append(plotter.add_mesh(mesh, color=skeleton_color(skeleton), opacity=opacity, smooth_shading=True, reset_camera=False))
+                previous.append(
+                    plotter.add_mesh(
+                        mesh, color=skeleton_color(skeleton), opacity=opacity, smooth_shading=True, reset_camera=False
+                    )
+                )
 
     first_render(plotter)
     out = timed_frames(scene, frames, show_frame, plotter)
@@ -196,15 +200,23 @@ def bench_playback(args) -> int:
     size = tuple(int(v) for v in args.size.split("x"))
     t0 = time.perf_counter()
     result = average_group(load_group(WALK_GROUP), AveragingParameters(methods=tuple(args.methods.split(","))))
-    print(f"walk: {len(result.sources)} recordings, {result.frames} frames at {1 / result.frame_time:.0f} fps, "
-          f"templates {', '.join(result.methods)} (averaged in {time.perf_counter() - t0:.1f} s); pane {size[0]}x{size[1]}, 0.25×")  # fmt: skip
+    print(
+        f"walk: {len(result.sources)} recordings, {result.frames} frames at {1 / result.frame_time:.0f} fps, "
+        f"templates {', '.join(result.methods)} (averaged in {time.perf_counter() - t0:.1f} s); pane {size[0]}x{size[1]}, 0.25×"
+    )
     print(f"OpenGL: {opengl_renderer()}")
     slerped, slerped_poses, slerped_cpu = play_in_the_pane(result, size, args.seconds, whole_frames=False)
     frames, frame_poses, frame_cpu = play_in_the_pane(result, size, args.seconds, whole_frames=True)
-    print(f"ours, slerped between frames   {slerped:6.1f} pictures/s, {slerped_poses:6.1f} new poses/s, {slerped_cpu:5.1f} ms CPU per picture")
-    print(f"whole frames only (before)     {frames:6.1f} pictures/s, {frame_poses:6.1f} new poses/s, {frame_cpu:5.1f} ms CPU per picture")
+    print(
+        f"ours, slerped between frames   {slerped:6.1f} pictures/s, {slerped_poses:6.1f} new poses/s, {slerped_cpu:5.1f} ms CPU per picture"
+    )
+    print(
+        f"whole frames only (before)     {frames:6.1f} pictures/s, {frame_poses:6.1f} new poses/s, {frame_cpu:5.1f} ms CPU per picture"
+    )
     print(f"ours / before: {slerped_poses / max(frame_poses, 1e-9):.1f}x new poses per second")
-    print(f"target ≥ 24 pictures/s: {'met' if slerped_poses >= 24 else 'NOT met'} at {slerped_poses:.1f}; load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    print(
+        f"target ≥ 24 pictures/s: {'met' if slerped_poses >= 24 else 'NOT met'} at {slerped_poses:.1f}; load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores"
+    )
     return 0
 
 
@@ -212,8 +224,12 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=200)
     parser.add_argument("--size", default="800x600")
-    parser.add_argument("--naive-frames", type=int, default=60, help="the naive way is slow: fewer frames give the same median")
-    parser.add_argument("--playback", action="store_true", help="slow-motion playback of Bandai's walk in the review pane")
+    parser.add_argument(
+        "--naive-frames", type=int, default=60, help="the naive way is slow: fewer frames give the same median"
+    )
+    parser.add_argument(
+        "--playback", action="store_true", help="slow-motion playback of Bandai's walk in the review pane"
+    )
     parser.add_argument("--seconds", type=float, default=6.0, help="how long each playback runs")
     parser.add_argument("--methods", default="la", help="the walk's templates (la,na: NA of 30 takes takes minutes)")
     args = parser.parse_args(argv)
@@ -222,20 +238,29 @@ def main(argv=None) -> int:
     size = tuple(int(v) for v in args.size.split("x"))
 
     scene, what = build_scene()
-    print(f"{what}: {len(scene.skeletons)} skeletons, {scene.frames} frames on the time axis, {size[0]}x{size[1]}, {args.frames} frames rendered ({min(args.frames, args.naive_frames)} the naive way)")
+    print(
+        f"{what}: {len(scene.skeletons)} skeletons, {scene.frames} frames on the time axis, {size[0]}x{size[1]}, {args.frames} frames rendered ({min(args.frames, args.naive_frames)} the naive way)"
+    )
     print(f"OpenGL: {opengl_renderer()}")
     runs = {
         "ours, no MSAA (the viewer on a software GL)": bench_ours(scene, size, args.frames, 0),
         "ours, 4× MSAA (video export)": bench_ours(scene, size, args.frames, 4),
-        "naive, no MSAA (new meshes + actors per frame)": bench_naive(scene, size, min(args.frames, args.naive_frames), 0),
+        "naive, no MSAA (new meshes + actors per frame)": bench_naive(
+            scene, size, min(args.frames, args.naive_frames), 0
+        ),
     }
     medians = {}
     for name, (wall, cpu) in runs.items():
         medians[name] = (1000 * statistics.median(wall), 1000 * statistics.median(cpu))
         print(f"{name:48s} median wall {medians[name][0]:7.2f} ms/frame   cpu {medians[name][1]:7.2f} ms/frame")
-    ours, naive = medians["ours, no MSAA (the viewer on a software GL)"], medians["naive, no MSAA (new meshes + actors per frame)"]
+    ours, naive = (
+        medians["ours, no MSAA (the viewer on a software GL)"],
+        medians["naive, no MSAA (new meshes + actors per frame)"],
+    )
     print(f"naive / ours: wall {naive[0] / ours[0]:.1f}x, cpu {naive[1] / ours[1]:.1f}x")
-    print(f"target ≤ 33 ms/frame (wall): {'met' if ours[0] <= 33 else 'NOT met'} at {ours[0]:.1f} ms; load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    print(
+        f"target ≤ 33 ms/frame (wall): {'met' if ours[0] <= 33 else 'NOT met'} at {ours[0]:.1f} ms; load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores"
+    )
     return 0
 
 

@@ -1,4 +1,4 @@
-"""The README's 3D figures, from reports of `mocap-studio average --methods all` (SPEC §13).
+"""The README's 3D figures, from reports of `mocap-studio average --methods all` (docs/method.md §13).
 
     mocap-studio average ../shared/data/shorin_ryu --methods all --report suit.json
     python benchmarks/quality_3d.py suit.json [bandai.json …]
@@ -58,19 +58,31 @@ def summarise(path: str) -> None:
     print("| plain MPJPE, mean of groups | " + " | ".join(f"{figure[t].mean():.2f}" for t in TEMPLATES) + " |")
     print("| aligned MPJPE, mean of groups | " + " | ".join(f"{aligned[t].mean():.2f}" for t in TEMPLATES) + " |")
     worst = {t: worst_joint(groups, t) for t in TEMPLATES}
-    print("| worst joint, plain MPJPE | " + " | ".join(f"{worst[t][0]:.1f} ({worst[t][1]} {worst[t][2]})" for t in TEMPLATES) + " |")
+    print(
+        "| worst joint, plain MPJPE | "
+        + " | ".join(f"{worst[t][0]:.1f} ({worst[t][1]} {worst[t][2]})" for t in TEMPLATES)
+        + " |"
+    )
     n = len(groups)
-    print(f"LA-rot plain below LA on {int(np.sum(figure['la-rot'] < figure['la']))}/{n} groups "
-          f"({1 - figure['la-rot'].mean() / figure['la'].mean():.1%} of the mean); "
-          f"NA-rot aligned below the medoid on {int(np.sum(aligned['na-rot'] < aligned['medoid']))}/{n}, "
-          f"below NA on {int(np.sum(aligned['na-rot'] < aligned['na']))}/{n}, "
-          f"{np.mean(1 - aligned['na-rot'] / aligned['na']):.0%} below NA on average per group")  # fmt: skip
+    print(
+        f"LA-rot plain below LA on {int(np.sum(figure['la-rot'] < figure['la']))}/{n} groups "
+        f"({1 - figure['la-rot'].mean() / figure['la'].mean():.1%} of the mean); "
+        f"NA-rot aligned below the medoid on {int(np.sum(aligned['na-rot'] < aligned['medoid']))}/{n}, "
+        f"below NA on {int(np.sum(aligned['na-rot'] < aligned['na']))}/{n}, "
+        f"{np.mean(1 - aligned['na-rot'] / aligned['na']):.0%} below NA on average per group"
+    )
     for template in ("la-rot",):
-        over = [(g["path"], j["name"], j[template]["mpjpe_plain"]) for g in groups for j in g["joints"]
-                if j[template]["mpjpe_plain"] > LIMIT]  # fmt: skip
+        over = [
+            (g["path"], j["name"], j[template]["mpjpe_plain"])
+            for g in groups
+            for j in g["joints"]
+            if j[template]["mpjpe_plain"] > LIMIT
+        ]
         for group, joint, value in over:
-            print(f"  {template}: {group} {joint} {value:.1f} > {LIMIT:g}; the per-frame mean of the sources: "
-                  f"{floor_of(report['root'], group, joint):.1f}")
+            print(
+                f"  {template}: {group} {joint} {value:.1f} > {LIMIT:g}; the per-frame mean of the sources: "
+                f"{floor_of(report['root'], group, joint):.1f}"
+            )
 
 
 def main() -> int:

@@ -38,11 +38,17 @@ FIGURE_JOINTS = {
 }
 FIGURE_BONES = (
     ("neck", "hips"),
-    ("neck", "l_shoulder"), ("l_shoulder", "l_elbow"), ("l_elbow", "l_hand"),
-    ("neck", "r_shoulder"), ("r_shoulder", "r_elbow"), ("r_elbow", "r_hand"),
-    ("hips", "l_knee"), ("l_knee", "l_foot"),
-    ("hips", "r_knee"), ("r_knee", "r_foot"),
-)  # fmt: skip
+    ("neck", "l_shoulder"),
+    ("l_shoulder", "l_elbow"),
+    ("l_elbow", "l_hand"),
+    ("neck", "r_shoulder"),
+    ("r_shoulder", "r_elbow"),
+    ("r_elbow", "r_hand"),
+    ("hips", "l_knee"),
+    ("l_knee", "l_foot"),
+    ("hips", "r_knee"),
+    ("r_knee", "r_foot"),
+)
 
 BACKGROUND_TOP = "#1d3557"
 BACKGROUND_BOTTOM = "#0b1626"

@@ -34,7 +34,7 @@ VTK_MODULES = [
     # object-factory overrides a render window needs (text, interaction, 2D context, annotation)
     "vtkInteractionStyle", "vtkRenderingAnnotation", "vtkRenderingContextOpenGL2",
     "vtkRenderingVolumeOpenGL2",
-]  # fmt: skip
+]
 
 hidden_imports = (
     collect_submodules("mocap_studio")
@@ -69,7 +69,7 @@ EXCLUDES = [
     "PySide6.QtDesigner", "PySide6.QtHelp", "PySide6.QtUiTools", "PySide6.QtRemoteObjects",
     "PySide6.QtScxml", "PySide6.QtStateMachine", "PySide6.QtTextToSpeech", "PySide6.QtHttpServer",
     "PySide6.QtNetworkAuth", "PySide6.QtSpatialAudio", "PySide6.QtConcurrent",
-]  # fmt: skip
+]
 
 # the window icon (mocap_studio/gui/app.py looks for mocap_studio/resources/icon.png)
 datas = collect_data_files("mocap_studio", includes=["resources/*"])

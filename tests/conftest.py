@@ -2,15 +2,29 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import pytest
 
-REPO = Path(__file__).resolve().parents[1]
-SHARED_DATA = REPO.parent / "shared" / "data"
-REAL_SESSION1 = SHARED_DATA / "shorin_ryu" / "session1"
-REAL_SESSION2 = SHARED_DATA / "shorin_ryu" / "session2"
+from support.paths import REAL_SESSION1, REAL_SESSION2, SHARED_DATA
+
+TESTS = Path(__file__).resolve().parent
+GUI_FOLDERS = {"gui", "packaging"}  # tests that need a screen (Xvfb) or build the application
+
+
+def pytest_collection_modifyitems(config, items):
+    """Markers by folder, so that `-m "not slow and not gui"` is the quick loop."""
+    for item in items:
+        folder = Path(str(item.fspath)).resolve().relative_to(TESTS).parts[0]
+        if folder in GUI_FOLDERS:
+            item.add_marker(pytest.mark.gui)
+
+
+@pytest.fixture(autouse=True)
+def _private_config(tmp_path_factory, monkeypatch):
+    """Every test gets a config folder of its own: recent datasets, fallback sessions and settings
+    written by one test (or by another session on this machine) never reach another."""
+    monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path_factory.mktemp("config")))
 
 
 def require_real_data() -> Path:
@@ -59,10 +73,6 @@ def demo_seed1(tmp_path_factory) -> Path:
 @pytest.fixture(params=["seed0", "seed1"])
 def demo_any(request, demo_dataset, demo_seed1) -> Path:
     return demo_dataset if request.param == "seed0" else demo_seed1
-
-
-def has_display() -> bool:
-    return bool(os.environ.get("DISPLAY")) or os.environ.get("QT_QPA_PLATFORM") == "offscreen"
 
 
 @pytest.fixture(scope="session")

@@ -38,9 +38,12 @@ class DaskExecutor:
             self.workers = workers or 2
             self._threads = threads_per_worker(self.workers)
             self._cluster = distributed.LocalCluster(
-                n_workers=self.workers, threads_per_worker=1, processes=True,
-                dashboard_address=None, silence_logs=logging.ERROR,
-            )  # fmt: skip
+                n_workers=self.workers,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+                silence_logs=logging.ERROR,
+            )
             self._client = distributed.Client(self._cluster)
             self.description = f"a local dask cluster of {self.workers} worker processes"
         else:

@@ -29,8 +29,9 @@ class GroupProduct:
         return not self.templates
 
 
-def average_one(group: TechniqueGroup, parameters: AveragingParameters, *, skip_bad_files: bool,
-                progress=None) -> GroupProduct:
+def average_one(
+    group: TechniqueGroup, parameters: AveragingParameters, *, skip_bad_files: bool, progress=None
+) -> GroupProduct:
     """Average a group; a user's mistake (bad file, too few recordings) becomes the part's errors.
     A group with unreadable or mismatched files fails unless ``skip_bad_files``, when they are
     left out (GroupInput names them in the warnings)."""

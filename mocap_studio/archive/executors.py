@@ -8,10 +8,10 @@ worker, so neither the queue nor the finished results grow with the archive.
 from __future__ import annotations
 
 import multiprocessing
-from dataclasses import replace
 from collections.abc import Callable, Iterable
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
+from dataclasses import replace
 
 from ..core.errors import MocapInputError
 from ..kernels.parallel import core_count
@@ -61,9 +61,11 @@ class ProcessExecutor:
         self._threads = threads or threads_per_worker(workers)  # kernel and BLAS threads of each
         # spawn, not fork: the parent may already run the kernels' threads, which fork cannot copy
         self._pool = ProcessPoolExecutor(
-            max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
-            initializer=start_pool_worker, initargs=(self._threads,),
-        )  # fmt: skip
+            max_workers=workers,
+            mp_context=multiprocessing.get_context("spawn"),
+            initializer=start_pool_worker,
+            initargs=(self._threads,),
+        )
 
     def run(self, tasks: Iterable[GroupTask], on_outcome: OutcomeCallback, progress=None) -> None:
         waiting = iter(tasks)

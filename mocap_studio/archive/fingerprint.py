@@ -37,6 +37,7 @@ def group_fingerprint(directory: Path, root: Path) -> list[dict]:
 def same_inputs(recorded: list[dict], current: list[dict]) -> bool:
     """The same files with the same contents. A new modification time alone (a copy, a touch) is
     not a change: the content hash decides."""
+
     def key(entries):
         return [(e["file"], e["size"], e["sha256"]) for e in entries]
 

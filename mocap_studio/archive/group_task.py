@@ -18,8 +18,8 @@ from ..core.bvh import format_bvh
 from ..core.csvio import format_csv
 from ..core.dataset import TechniqueGroup, load_group
 from ..core.methods import TEMPLATE_DECIMALS, template_file_name
-from ..core.recording import Recording
 from ..core.parameters import AveragingParameters
+from ..core.recording import Recording
 from .engine_adapter import average_one
 from .fingerprint import group_fingerprint
 from .worker_setup import use_threads

@@ -64,7 +64,12 @@ class ReportParts:
 
     def write_report(self, path: str | Path, frame: dict) -> None:
         """The report: ``frame``'s keys in order, its "groups" the parts in group order."""
-        report = {**frame, "groups": [_GROUPS_MARK], "summary": self.summary(), "summary_3d": self.joint_cells.summary()}
+        report = {
+            **frame,
+            "groups": [_GROUPS_MARK],
+            "summary": self.summary(),
+            "summary_3d": self.joint_cells.summary(),
+        }
         head, tail = json.dumps(report, indent=2, allow_nan=False).split(f"    {json.dumps(_GROUPS_MARK)}")
         with atomic_open(path, "w", newline="") as fh:
             fh.write(head)
@@ -114,4 +119,6 @@ class JointCells:
 def _figures(joints: list[dict], template: str) -> np.ndarray:
     """joints × FIGURES_3D of one template, NaN where a value is missing (as the matrix has it)."""
     values = [[(entry.get(template) or {}).get(f) for f in FIGURES_3D] for entry in joints]
-    return np.array([[np.nan if v is None else v for v in row] for row in values], dtype=np.float64).reshape(-1, len(FIGURES_3D))
+    return np.array([[np.nan if v is None else v for v in row] for row in values], dtype=np.float64).reshape(
+        -1, len(FIGURES_3D)
+    )

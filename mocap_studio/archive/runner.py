@@ -65,9 +65,16 @@ def find_groups(root: Path) -> list[Path]:
     return directories
 
 
-def average_archive(root: Path, options: ArchiveOptions, make_executor, *, on_line: LineCallback | None = None,
-                    on_warning: WarningCallback | None = None, progress: ProgressCallback | None = None,
-                    run: ArchiveRun | None = None) -> ArchiveRun:
+def average_archive(
+    root: Path,
+    options: ArchiveOptions,
+    make_executor,
+    *,
+    on_line: LineCallback | None = None,
+    on_warning: WarningCallback | None = None,
+    progress: ProgressCallback | None = None,
+    run: ArchiveRun | None = None,
+) -> ArchiveRun:
     """Average every group under ``root``; ``make_executor(number of groups to average)`` gives
     where they run. ``run`` (made here if not given) holds the parts, what was written and
     kept, and the timing. A template or record that cannot be written raises the OSError."""
@@ -140,8 +147,10 @@ def group_line(outcome: GroupOutcome) -> str:
     if outcome.failed:
         return f"{outcome.path}: failed: {part['errors'][-1]['message']}"
     flagged = sum(1 for c in part["channels"] if c.get("flagged"))
-    return (f"{outcome.path}: {len(part['recordings'])} recordings, {len(part['channels'])} channels, "
-            f"{flagged} flagged ({outcome.seconds:.1f} s)")
+    return (
+        f"{outcome.path}: {len(part['recordings'])} recordings, {len(part['channels'])} channels, "
+        f"{flagged} flagged ({outcome.seconds:.1f} s)"
+    )
 
 
 class OrderedLines:

@@ -27,14 +27,21 @@ from .progress import ProgressBar
 
 def add_arguments(parser):
     parser.add_argument("path", help="a technique group folder, or any folder above groups")
-    parser.add_argument("--out", default="templates", metavar="DIR",
-                        help="where OUT/<group path>/template_la.bvh, template_na.bvh (template_la_rot.bvh, "
-                        "template_na_rot.bvh) go (default: ./templates)")
+    parser.add_argument(
+        "--out",
+        default="templates",
+        metavar="DIR",
+        help="where OUT/<group path>/template_la.bvh, template_na.bvh (template_la_rot.bvh, "
+        "template_na_rot.bvh) go (default: ./templates)",
+    )
     parser.add_argument("--report", metavar="FILE", help="write the JSON report here")
     parser.add_argument("--csv", action="store_true", help="also write the templates as CSV")
-    parser.add_argument("--skip-bad-files", action="store_true",
-                        help="average the readable recordings of a group that has unreadable or mismatched files "
-                        "(by default such a group fails, so no template silently leaves a recording out)")
+    parser.add_argument(
+        "--skip-bad-files",
+        action="store_true",
+        help="average the readable recordings of a group that has unreadable or mismatched files "
+        "(by default such a group fails, so no template silently leaves a recording out)",
+    )
     parser.add_argument("--quiet", action="store_true", help="print nothing but errors")
     add_archive_arguments(parser)
     add_parameter_options(parser)
@@ -42,14 +49,23 @@ def add_arguments(parser):
 
 def add_archive_arguments(parser):
     group = parser.add_argument_group("large archives")
-    group.add_argument("--jobs", type=_positive, metavar="N",
-                       help="average N groups at a time in worker processes (default: one per core; 1: in this process)")
-    group.add_argument("--resume", action="store_true",
-                       help="keep every group whose record in OUT still matches its recordings and parameters; "
-                       "average the rest")
-    group.add_argument("--scheduler", metavar="ADDRESS",
-                       help="send the groups to this dask.distributed scheduler (tcp://host:8786), or 'local' for a "
-                       "cluster of --jobs worker processes here; needs pip install \"mocap-studio[cluster]\"")
+    group.add_argument(
+        "--jobs",
+        type=_positive,
+        metavar="N",
+        help="average N groups at a time in worker processes (default: one per core; 1: in this process)",
+    )
+    group.add_argument(
+        "--resume",
+        action="store_true",
+        help="keep every group whose record in OUT still matches its recordings and parameters; average the rest",
+    )
+    group.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="send the groups to this dask.distributed scheduler (tcp://host:8786), or 'local' for a "
+        'cluster of --jobs worker processes here; needs pip install "mocap-studio[cluster]"',
+    )
 
 
 def _positive(text: str) -> int:
@@ -62,8 +78,9 @@ def _positive(text: str) -> int:
     return value
 
 
-def average_dataset(path: Path, parameters: AveragingParameters, *, skip_bad_files=False,
-                    progress=None) -> tuple[list[dict], dict]:
+def average_dataset(
+    path: Path, parameters: AveragingParameters, *, skip_bad_files=False, progress=None
+) -> tuple[list[dict], dict]:
     """Average every group in this process and write nothing: (group reports in order, timing)."""
     options = ArchiveOptions(parameters, out=None, skip_bad_files=skip_bad_files)
     run = average_archive(path, options, lambda tasks: SerialExecutor(), progress=progress)
@@ -97,8 +114,15 @@ def run(args) -> int:
             print(f"mocap-studio average: warning: {group}: {text}", file=sys.stderr)
 
     try:
-        average_archive(path, options, lambda tasks: choose_executor(tasks, jobs=args.jobs, scheduler=args.scheduler),
-                        on_line=show, on_warning=warn, progress=bar.update, run=run)
+        average_archive(
+            path,
+            options,
+            lambda tasks: choose_executor(tasks, jobs=args.jobs, scheduler=args.scheduler),
+            on_line=show,
+            on_warning=warn,
+            progress=bar.update,
+            run=run,
+        )
     except KeyboardInterrupt:
         bar.close()
         done = ", ".join(run.written) if run.written else "none"
@@ -125,9 +149,11 @@ def _finish(args, path: Path, out: Path, run: ArchiveRun) -> int:
             raise output_error(exc, Path(args.report), run.written) from None
     if not args.quiet:
         kept = f", {len(run.kept)} kept from the last run" if run.kept else ""
-        print(f"averaged {run.groups - len(failed)} of {run.groups} groups in {timing['total_seconds']:.2f} s "
-              f"({run.executor}{kept}); templates in {printable(out)}"
-              + (f"; report {printable(args.report)}" if args.report else ""))
+        print(
+            f"averaged {run.groups - len(failed)} of {run.groups} groups in {timing['total_seconds']:.2f} s "
+            f"({run.executor}{kept}); templates in {printable(out)}"
+            + (f"; report {printable(args.report)}" if args.report else "")
+        )
         print(format_table1(run.parts.summary(), with_paper=False))
     for g in failed:
         for e in g["errors"]:
@@ -143,8 +169,11 @@ def prepare_outputs(out: Path, report: str | None, source: Path) -> None:
     """Fail at once, naming the path, when ``--out`` or ``--report`` cannot be written; and mark
     ``--out`` as templates, so that no later scan of a dataset holding it averages them again."""
     if out.resolve() == source.resolve() or out.resolve() in source.resolve().parents:
-        raise MocapInputError("is the dataset folder or above it: the templates would land among the recordings; "
-                              "give --out another folder", out)  # fmt: skip
+        raise MocapInputError(
+            "is the dataset folder or above it: the templates would land among the recordings; "
+            "give --out another folder",
+            out,
+        )
     marker = {"format": "mocap-studio-templates", "source": printable(source.resolve())}
     try:
         atomic_write_text(out / OUTPUT_MARKER, json.dumps(marker) + "\n")

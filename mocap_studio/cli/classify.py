@@ -36,21 +36,32 @@ def add_arguments(parser):
     protocol.add_argument("--loo", action="store_true", help="leave-one-out within --train")
     protocol.add_argument("--loso", action="store_true", help="leave-one-set-out within --train (see --sets)")
     protocol.add_argument("--test", metavar="PATH", help="classify every recording there with the templates of --train")
-    parser.add_argument("--method", choices=TEMPLATE_METHODS, default="la", help="averaging that makes the templates (default la)")
+    parser.add_argument(
+        "--method", choices=TEMPLATE_METHODS, default="la", help="averaging that makes the templates (default la)"
+    )
     parser.add_argument("--features", choices=tuple(FEATURE_SETS) + ("auto",), default="paper", help=FEATURE_HELP)
     parser.add_argument(
-        "--templates", choices=TEMPLATE_MODES,
+        "--templates",
+        choices=TEMPLATE_MODES,
         help="class: one template per class; set: one per class and set, nearest wins (default); "
         "knn: no averaging, the --k nearest training recordings vote",
-    )  # fmt: skip
-    parser.add_argument("--k", type=int, default=1, metavar="N", help="neighbours that vote with --templates knn (default 1)")
+    )
     parser.add_argument(
-        "--sets", metavar="folder|none|REGEX", default="folder",
+        "--k", type=int, default=1, metavar="N", help="neighbours that vote with --templates knn (default 1)"
+    )
+    parser.add_argument(
+        "--sets",
+        metavar="folder|none|REGEX",
+        default="folder",
         help="what a recording's set is: the folders above its group (default), none, or the first group of a "
         r"regular expression searched in its path, e.g. '_([a-z-]+)_\d+\.bvh$' for Bandai Namco's styles",
-    )  # fmt: skip
-    parser.add_argument("--roles", metavar="FILE", help='JSON naming body roles: {"roles": {"left_knee": "JointName", ...}}')
-    parser.add_argument("--classes", metavar="REGEX", default="", help="only groups whose folder name matches (re.search)")
+    )
+    parser.add_argument(
+        "--roles", metavar="FILE", help='JSON naming body roles: {"roles": {"left_knee": "JointName", ...}}'
+    )
+    parser.add_argument(
+        "--classes", metavar="REGEX", default="", help="only groups whose folder name matches (re.search)"
+    )
     parser.add_argument("--window", type=int, metavar="FRAMES", help="Sakoe–Chiba band of the classifier's DTW")
     parser.add_argument("--json", action="store_true", help="print JSON instead of the table")
 
@@ -77,7 +88,10 @@ def _progress_printer():
 
 def _candidates(args, options):
     modes = (args.templates,) if args.templates else ("set", "knn")
-    return {name: replace(o, k=options.k, window=options.window) for name, o in default_candidates(args.method, modes).items()}
+    return {
+        name: replace(o, k=options.k, window=options.window)
+        for name, o in default_candidates(args.method, modes).items()
+    }
 
 
 def _evaluate(args, train, options, roles, cache):
@@ -103,13 +117,19 @@ def run(args) -> int:
             selection = choose_options(train, _candidates(args, options), cache=cache)
             options = selection.options
             if args.loo:
-                note = ("\n(these recordings chose the settings, so this accuracy is optimistic; --loso --features auto "
-                        "chooses them on the other sets for each held-out set)")  # fmt: skip
+                note = (
+                    "\n(these recordings chose the settings, so this accuracy is optimistic; --loso --features auto "
+                    "chooses them on the other sets for each held-out set)"
+                )
         evaluation = _evaluate(args, train, options, roles, cache)
     if args.json:
         data = evaluation.to_json()
         if selection is not None:
-            data["selection"] = {"protocol": selection.protocol, "chosen": selection.chosen, "candidates": selection.table}
+            data["selection"] = {
+                "protocol": selection.protocol,
+                "chosen": selection.chosen,
+                "candidates": selection.table,
+            }
         print(json.dumps(data, indent=2))
     else:
         print(text_report(evaluation) + ("\n\n" + selection.describe() if selection is not None else "") + note)

@@ -13,8 +13,12 @@ from ..recognition.compare import DEFAULT_MOMENTS, JOINT_SETS, Comparison, compa
 def add_arguments(parser):
     parser.add_argument("template", help="the reference (a master's template or recording), BVH")
     parser.add_argument("recording", help="the recording to compare with it (a student's), BVH")
-    parser.add_argument("--joints", choices=JOINT_SETS, default="paper16",
-                        help="paper16: the paper's 16 joints, hands and feet left out (default); all: every joint")
+    parser.add_argument(
+        "--joints",
+        choices=JOINT_SETS,
+        default="paper16",
+        help="paper16: the paper's 16 joints, hands and feet left out (default); all: every joint",
+    )
     parser.add_argument("--moments", type=int, default=DEFAULT_MOMENTS, help="how many moments of largest deviation")
     parser.add_argument("--json", action="store_true", help="print JSON instead of text")
 

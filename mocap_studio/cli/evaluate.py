@@ -1,5 +1,5 @@
 """`mocap-studio evaluate PATH|REPORT --figures DIR`: Table 1 beside the paper's, and Figs. 11–14;
-the 3D measures per template (SPEC §13) and their techniques × joints heatmaps."""
+the 3D measures per template (docs/method.md §13) and their techniques × joints heatmaps."""
 
 from __future__ import annotations
 
@@ -14,10 +14,17 @@ from .parameter_options import add_parameter_options, parameters_from_args
 
 
 def add_arguments(parser):
-    parser.add_argument("source", help="a report JSON written by `average --report`, or a dataset folder "
-                        "(averaged here with the paper's channels, both methods)")
-    parser.add_argument("--figures", metavar="DIR", help="write the four techniques × channels heatmaps here, and "
-                        "techniques × joints heatmaps of the 3D position errors of every template")
+    parser.add_argument(
+        "source",
+        help="a report JSON written by `average --report`, or a dataset folder "
+        "(averaged here with the paper's channels, both methods)",
+    )
+    parser.add_argument(
+        "--figures",
+        metavar="DIR",
+        help="write the four techniques × channels heatmaps here, and "
+        "techniques × joints heatmaps of the 3D position errors of every template",
+    )
     # when SOURCE is a folder; its channels are the paper's by default, as Table 1 is
     add_parameter_options(parser, names=("channel_set",), defaults={"channel_set": "paper16"})
 
@@ -39,8 +46,10 @@ def run(args) -> int:
     measured = summary_3d(averaged)
     if measured:
         joints = sum(len(g.get("joints", [])) for g in averaged)
-        print(f"\n3D (SPEC §13) over {len(averaged)} techniques × joints = {joints} cells; MPJPE in the files' units "
-              "(cm on the suit), geodesic in degrees; medoid: NA-rot's medoid recording as the template")
+        print(
+            f"\n3D (docs/method.md §13) over {len(averaged)} techniques × joints = {joints} cells; MPJPE in the files' units "
+            "(cm on the suit), geodesic in degrees; medoid: NA-rot's medoid recording as the template"
+        )
         print(format_summary_3d(measured))
     if args.figures:
         for path in write_heatmaps(averaged, args.figures):

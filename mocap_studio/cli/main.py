@@ -41,13 +41,15 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("path", nargs="?", help="dataset folder to open in the window")
     parser.add_argument("--demo", action="store_true", help="open the built-in demo dataset")
     parser.add_argument(
-        "--smoke-test", metavar="OUT.png",
+        "--smoke-test",
+        metavar="OUT.png",
         help="open, average the first group, exercise LCAC and the viewer, save a screenshot, exit",
-    )  # fmt: skip
+    )
     parser.add_argument(
-        "--prepare-engine", action="store_true",
+        "--prepare-engine",
+        action="store_true",
         help="compile (or load) the averaging kernels and exit; the packaging build ships what this compiles",
-    )  # fmt: skip
+    )
     return parser
 
 

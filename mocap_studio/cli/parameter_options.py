@@ -36,10 +36,17 @@ def add_parameter_options(parser, names: Iterable[str] | None = None, defaults: 
 def _add_option(group, spec: ParameterField, default) -> None:
     option, flag = spec.option, flag_of(spec)
     if spec.kind is bool:
-        group.add_argument(flag, dest=spec.name, action=argparse.BooleanOptionalAction, default=default,
-                           help=f"{option.description} (default: {'on' if default else 'off'})")  # fmt: skip
+        group.add_argument(
+            flag,
+            dest=spec.name,
+            action=argparse.BooleanOptionalAction,
+            default=default,
+            help=f"{option.description} (default: {'on' if default else 'off'})",
+        )
         for old in option.old_flags:
-            group.add_argument(old, dest=spec.name, action="store_const", const=not spec.default, help=argparse.SUPPRESS)
+            group.add_argument(
+                old, dest=spec.name, action="store_const", const=not spec.default, help=argparse.SUPPRESS
+            )
         return
     kwargs = dict(dest=spec.name, default=_shown_default(spec, default), metavar=_metavar(spec))
     if spec.kind is tuple:
@@ -84,7 +91,9 @@ def _number_parser(spec: ParameterField):
         try:
             return spec.kind(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"{'a whole number' if spec.kind is int else 'a number'} expected, got {text!r}")
+            raise argparse.ArgumentTypeError(
+                f"{'a whole number' if spec.kind is int else 'a number'} expected, got {text!r}"
+            ) from None
 
     parse.__name__ = spec.kind.__name__  # argparse names the type in its messages
     return parse
@@ -103,4 +112,3 @@ def parameters_from_args(args, names: Iterable[str] | None = None) -> AveragingP
             raise MocapInputError(str(exc) if str(exc).startswith("--") else f"{flag_of(spec)}: {exc}") from None
         values[spec.name] = value
     return AveragingParameters(**values)
-

@@ -43,7 +43,9 @@ def run(args) -> int:
                 print(f"mocap-studio report: {exc.describe()}", file=sys.stderr)
     from ..render.report_still import review_report_text
 
-    text = review_report_text(workspace, stills=not args.no_stills, on_problem=lambda m: print(f"mocap-studio report: {m}", file=sys.stderr))
+    text = review_report_text(
+        workspace, stills=not args.no_stills, on_problem=lambda m: print(f"mocap-studio report: {m}", file=sys.stderr)
+    )
     if out.suffix.lower() == ".pdf":
         from ..gui.report_pdf import html_to_pdf  # Qt prints it; only this loads Qt
 

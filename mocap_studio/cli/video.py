@@ -16,20 +16,28 @@ from .parameter_options import add_parameter_options, parameters_from_args
 def add_arguments(parser):
     parser.add_argument("group", metavar="GROUP_PATH", help="a folder of BVH recordings of one technique")
     parser.add_argument("--out", required=True, metavar="FILE", help="output video, .mp4 or .gif")
-    parser.add_argument("--speed", type=float, default=DEFAULT_SPEED, help="playback speed, 0.05–2 (default %(default)s)")
+    parser.add_argument(
+        "--speed", type=float, default=DEFAULT_SPEED, help="playback speed, 0.05–2 (default %(default)s)"
+    )
     parser.add_argument("--fps", type=float, default=30, help="video frames per second (default %(default)s)")
     add_parameter_options(parser, names=("methods",))  # the templates averaged and shown
     parser.add_argument("--size", default="800x600", help="WIDTHxHEIGHT in pixels (default %(default)s)")
-    parser.add_argument("--camera", choices=("front", "side", "top"), default="front", help="camera preset (default front)")
+    parser.add_argument(
+        "--camera", choices=("front", "side", "top"), default="front", help="camera preset (default front)"
+    )
     parser.add_argument("--arrangement", choices=("row", "arc"), default="row", help="how the sources stand behind")
     parser.add_argument(
-        "--compare", choices=("side", "overlaid", "split"), default="side",
+        "--compare",
+        choices=("side", "overlaid", "split"),
+        default="side",
         help="with both templates: side by side, overlaid on one spot, or split into two views (LA | NA)",
-    )  # fmt: skip
+    )
     parser.add_argument(
-        "--deviation", choices=("off", "frame", "overall"), default="off",
+        "--deviation",
+        choices=("off", "frame", "overall"),
+        default="off",
         help="colour template joints by their deviation from the sources",
-    )  # fmt: skip
+    )
     parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
 
 
@@ -68,9 +76,16 @@ def run(args) -> int:
             _say(args, f"\rrendering frame {done}/{total}", end="")
 
     count = render_video(
-        scene, out, speed=args.speed, fps=args.fps, size=size, camera=args.camera,
-        deviation=args.deviation, split=args.compare == "split", progress=None if args.quiet else progress,
-    )  # fmt: skip
+        scene,
+        out,
+        speed=args.speed,
+        fps=args.fps,
+        size=size,
+        camera=args.camera,
+        deviation=args.deviation,
+        split=args.compare == "split",
+        progress=None if args.quiet else progress,
+    )
     if interactive:
         _say(args, "")
     print(f"{out}: {count} frames, {size[0]}x{size[1]}, {args.fps:g} fps, {args.speed:g}× speed")

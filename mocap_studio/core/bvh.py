@@ -74,9 +74,7 @@ def _parse_motion(lines: list[str], motion_line: int, skeleton: Skeleton, where)
     bad = np.flatnonzero(lengths != channels)
     if bad.size:
         k = int(bad[0])
-        raise BvhError(
-            f"frame line has {lengths[k]} values, expected {channels} (one per channel)", where, numbers[k]
-        )
+        raise BvhError(f"frame line has {lengths[k]} values, expected {channels} (one per channel)", where, numbers[k])
     if len(rows) != declared:
         raise BvhError(
             f"'Frames: {declared}' but {len(rows)} frame lines follow (truncated file?)", where, frames_line + 1
@@ -98,38 +96,16 @@ def _parse_motion(lines: list[str], motion_line: int, skeleton: Skeleton, where)
 
 def _parse_motion_header(lines: list[str], motion_line: int, where):
     """'Frames: N' and 'Frame Time: T': (N, its line index, T, warnings, index of the first frame line)."""
-    warnings: list[str] = []
-    i = motion_line + 1
-    n = len(lines)
-    while i < n and not lines[i].strip():
-        i += 1
-    if i >= n:
+    frames_line = _skip_blank(lines, motion_line + 1)
+    if frames_line >= len(lines):
         raise BvhError("MOTION without 'Frames:' line (truncated file?)", where, motion_line + 1)
-    match = _FRAMES_RE.match(lines[i].strip())
-    if not match:
-        raise BvhError(f"expected 'Frames: N', found {lines[i].strip()[:40]!r}", where, i + 1)
-    try:
-        declared = int(match.group(1))
-    except ValueError:
-        raise BvhError(f"Frames value {match.group(1)!r} is not a whole number", where, i + 1) from None
-    if declared < 0:
-        raise BvhError(f"Frames value {declared} is negative", where, i + 1)
-    frames_line = i
-    i += 1
-    while i < n and not lines[i].strip():
-        i += 1
+    declared = _parse_frames(lines[frames_line].strip(), where, frames_line + 1)
+    i = _skip_blank(lines, frames_line + 1)
     frame_time = None
-    if i < n:
-        match = _FRAME_TIME_RE.match(lines[i].strip())
-        if match:
-            raw = match.group(1)
-            try:
-                frame_time = float(raw)
-            except ValueError:
-                raise BvhError(f"Frame Time {raw!r} is not a number", where, i + 1) from None
-            if not np.isfinite(frame_time):
-                raise BvhError(f"Frame Time {raw!r} is not finite", where, i + 1)
-            i += 1
+    if i < len(lines) and _FRAME_TIME_RE.match(lines[i].strip()):
+        frame_time = _parse_frame_time(lines[i].strip(), where, i + 1)
+        i += 1
+    warnings: list[str] = []
     if frame_time is None:
         warnings.append(f"no Frame Time; using {DEFAULT_FRAME_TIME} s (100 Hz)")
         frame_time = DEFAULT_FRAME_TIME
@@ -137,6 +113,36 @@ def _parse_motion_header(lines: list[str], motion_line: int, where):
         warnings.append(f"Frame Time {frame_time:g} is not positive; using {DEFAULT_FRAME_TIME} s (100 Hz)")
         frame_time = DEFAULT_FRAME_TIME
     return declared, frames_line, frame_time, warnings, i
+
+
+def _skip_blank(lines: list[str], i: int) -> int:
+    while i < len(lines) and not lines[i].strip():
+        i += 1
+    return i
+
+
+def _parse_frames(text: str, where, line: int) -> int:
+    match = _FRAMES_RE.match(text)
+    if not match:
+        raise BvhError(f"expected 'Frames: N', found {text[:40]!r}", where, line)
+    try:
+        declared = int(match.group(1))
+    except ValueError:
+        raise BvhError(f"Frames value {match.group(1)!r} is not a whole number", where, line) from None
+    if declared < 0:
+        raise BvhError(f"Frames value {declared} is negative", where, line)
+    return declared
+
+
+def _parse_frame_time(text: str, where, line: int) -> float:
+    raw = _FRAME_TIME_RE.match(text).group(1)
+    try:
+        frame_time = float(raw)
+    except ValueError:
+        raise BvhError(f"Frame Time {raw!r} is not a number", where, line) from None
+    if not np.isfinite(frame_time):
+        raise BvhError(f"Frame Time {raw!r} is not finite", where, line)
+    return frame_time
 
 
 def _check_range(motion: np.ndarray, skeleton: Skeleton, numbers: list[int], where) -> None:
@@ -172,7 +178,9 @@ def format_bvh(recording: Recording, precision: int = 6) -> str:
     buffer.write("\n".join(out))
     buffer.write("\n")
     if recording.frames and recording.motion.shape[1]:
-        np.savetxt(buffer, recording.motion[:, _file_columns(recording.skeleton, order)], fmt=f"%.{precision}f", delimiter=" ")
+        np.savetxt(
+            buffer, recording.motion[:, _file_columns(recording.skeleton, order)], fmt=f"%.{precision}f", delimiter=" "
+        )
     return buffer.getvalue()
 
 
@@ -180,7 +188,9 @@ def _file_columns(skeleton: Skeleton, order: list[int]) -> np.ndarray:
     """Motion columns in the order the hierarchy is written (depth first): a skeleton built in
     code may list a joint's sibling before its children, and a reader expects the file's order."""
     slices = skeleton.joint_channel_slices()
-    return np.concatenate([np.arange(slices[i].start, slices[i].stop) for i in order] or [np.arange(0)]).astype(np.int64)
+    return np.concatenate([np.arange(slices[i].start, slices[i].stop) for i in order] or [np.arange(0)]).astype(
+        np.int64
+    )
 
 
 # Deeper blocks are written at this indentation: readers ignore it, and a pathological chain of

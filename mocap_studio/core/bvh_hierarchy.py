@@ -62,8 +62,13 @@ class _HierarchyParser:
         if self.pending is not None and keyword != "{":
             self.fail(f"expected '{{' after {self.pending.kind} {self.pending.name!r}", i)
         handler = {
-            "ROOT": self._joint, "JOINT": self._joint, "END": self._end_site, "{": self._brace,
-            "OFFSET": self._offset, "CHANNELS": self._channels, "}": self._close,
+            "ROOT": self._joint,
+            "JOINT": self._joint,
+            "END": self._end_site,
+            "{": self._brace,
+            "OFFSET": self._offset,
+            "CHANNELS": self._channels,
+            "}": self._close,
         }.get(keyword)
         if handler is None:
             self.fail(f"unexpected {tokens[0]!r} in HIERARCHY", i)

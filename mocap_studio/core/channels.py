@@ -1,13 +1,27 @@
-"""Named channel sets (SPEC §2)."""
+"""Named channel sets (docs/method.md §2)."""
 
 from __future__ import annotations
 
 from .skeleton import ROTATION_SUFFIXES, Skeleton
 
 PAPER16_JOINTS = (
-    "Hips", "LeftThigh", "LeftLeg", "RightThigh", "RightLeg", "SpineLow", "SpineMid", "Chest",
-    "LeftShoulder", "LeftArm", "LeftForearm", "RightShoulder", "RightArm", "RightForearm", "Neck", "Head",
-)  # fmt: skip
+    "Hips",
+    "LeftThigh",
+    "LeftLeg",
+    "RightThigh",
+    "RightLeg",
+    "SpineLow",
+    "SpineMid",
+    "Chest",
+    "LeftShoulder",
+    "LeftArm",
+    "LeftForearm",
+    "RightShoulder",
+    "RightArm",
+    "RightForearm",
+    "Neck",
+    "Head",
+)
 CHANNEL_SETS = ("all", "paper16")
 
 

@@ -1,4 +1,4 @@
-"""A dataset is a folder tree; every folder that holds recordings is a technique group (SPEC §1).
+"""A dataset is a folder tree; every folder that holds recordings is a technique group (docs/method.md §1).
 
 Folders whose name starts with "." are not scanned. A symlinked folder is followed, once: every
 folder is scanned at most once (by device and inode), real folders before links, so a link that
@@ -120,21 +120,26 @@ def _scan_folders(root: Path) -> tuple[list[Path], list[FileError]]:
         if folder != root and any(entry.name == OUTPUT_MARKER for entry in entries):
             skipped.append(FileError(_relative(folder, root), "templates written by mocap-studio average: not scanned"))
             continue
-        holds_recordings = False
-        for entry in entries:
-            if _is_folder(entry):
-                if entry.name.startswith("."):
-                    continue
-                if entry.is_symlink():
-                    links.append(Path(entry.path))
-                elif _first_visit(Path(entry.path), seen, skipped, root):
-                    queue.append(Path(entry.path))
-            elif is_recording_name(entry.name):
-                holds_recordings = True
-        if holds_recordings:
+        if _sort_entries(entries, queue, links, seen, skipped, root):
             groups.append(folder)
     groups.sort(key=lambda folder: natural_key(folder.relative_to(root).as_posix()))
     return groups, sorted(skipped, key=lambda error: natural_key(error.file))
+
+
+def _sort_entries(entries, queue: list[Path], links: list[Path], seen, skipped, root: Path) -> bool:
+    """Queue a folder's subfolders (symlinked ones for later); True if it holds recordings."""
+    holds_recordings = False
+    for entry in entries:
+        if _is_folder(entry):
+            if entry.name.startswith("."):
+                continue
+            if entry.is_symlink():
+                links.append(Path(entry.path))
+            elif _first_visit(Path(entry.path), seen, skipped, root):
+                queue.append(Path(entry.path))
+        elif is_recording_name(entry.name):
+            holds_recordings = True
+    return holds_recordings
 
 
 def _is_folder(entry: os.DirEntry) -> bool:

@@ -14,7 +14,7 @@ Two things make the files behave like the suit's:
   the vertical axis is Hips.Ry's (Hips.Rx ≈ −90 stands the Z-up body up in the Y-up world), and a
   heading of 180° written with |Hips.Ry| < 90, as the suit's solver does, puts the half turn into
   Hips.Rz = 180 + lateral lean and Hips.Rx ≈ +92: Hips.Rz crosses ±180 in every repetition. The
-  punch's pulling arm (LeftArm.Rx, 92 → 205) wraps too. Alg. 2 and 3 (SPEC §3) repair both.
+  punch's pulling arm (LeftArm.Rx, 92 → 205) wraps too. Alg. 2 and 3 (docs/method.md §3) repair both.
 * Near gimbal lock (the middle angle of Zrotation·Yrotation·Xrotation close to ±90) an inertial
   suit's solver may switch to the other Euler branch: the same rotation written as
   (z+180, 180−y, x+180). In the side kick and in the roundhouse kick the thigh abducts to about
@@ -56,10 +56,10 @@ from scipy.interpolate import PchipInterpolator
 
 from .angles import wrap
 from .bvh import format_bvh
-from .errors import MocapInputError
-from .recording import Recording
 from .dataset import TAKE_SUFFIX
 from .demo_techniques import GUARD, ROTATION_ORDER, TECHNIQUES, Technique, TechniqueError, suit_skeleton
+from .errors import MocapInputError
+from .recording import Recording
 from .skeleton import Skeleton
 from .takes.joining import join_with_blends
 
@@ -77,6 +77,7 @@ ROUND_DIGITS = 6
 TAKE_LEAD_SECONDS = 0.5  # guard before the first and after the last repetition of a take
 TAKE_REST_SECONDS = 0.2  # guard held between two repetitions, before the move into the next
 TAKE_NOISE_DEGREES = 0.5  # sensor noise on the take's frames that are no repetition's
+
 
 def other_euler_branch(z, y, x):
     """The same Rz·Ry·Rx rotation in the other Euler branch: (z+180, 180−y, x+180)."""
@@ -152,8 +153,9 @@ def late_phase(u: np.ndarray, error: TechniqueError, warp: tuple[float, float]) 
     return warp_at(np.linspace(0.0, 1.0, len(u)) - error.amount * error_profile(u, error.stretch) / duration, warp)
 
 
-def with_technique_error(clean: np.ndarray, error: TechniqueError, canonical: CanonicalMotion, u: np.ndarray,
-                         warp: tuple[float, float]) -> tuple[np.ndarray, tuple[int, int]]:  # fmt: skip
+def with_technique_error(
+    clean: np.ndarray, error: TechniqueError, canonical: CanonicalMotion, u: np.ndarray, warp: tuple[float, float]
+) -> tuple[np.ndarray, tuple[int, int]]:
     """The repetition's canonical motion with the error made, and the frames [start, stop) it spans."""
     skeleton = canonical.skeleton
     out = clean.copy()
@@ -229,9 +231,7 @@ def _group_files(technique: Technique, seed: int, index: int) -> tuple[dict[str,
     canonical = CanonicalMotion(technique, skeleton)
     rng = np.random.default_rng([seed, index])
     repetitions = _repetitions(technique, canonical, rng)
-    files = {
-        rep.file: format_bvh(Recording(skeleton, FRAME_TIME, rep.motion)).encode("ascii") for rep in repetitions
-    }
+    files = {rep.file: format_bvh(Recording(skeleton, FRAME_TIME, rep.motion)).encode("ascii") for rep in repetitions}
     length = max(rep.motion.shape[0] for rep in repetitions)
     truth_motion = canonical(np.linspace(0.0, 1.0, length))
     truth = {name: _rounded(truth_motion[:, skeleton.channel_index(name)]) for name in skeleton.rotation_channel_names}
@@ -242,7 +242,9 @@ def _group_files(technique: Technique, seed: int, index: int) -> tuple[dict[str,
         "frames": length,
         "frame_time": FRAME_TIME,
         "facing_back": technique.facing_back,
-        "channels_crossing_180": [name for name in truth if _crosses_180(truth_motion[:, skeleton.channel_index(name)])],
+        "channels_crossing_180": [
+            name for name in truth if _crosses_180(truth_motion[:, skeleton.channel_index(name)])
+        ],
         "recordings": [
             {
                 "file": rep.file,
@@ -306,11 +308,17 @@ def _take_file(technique: Technique, seed: int, index: int) -> tuple[str, bytes,
     for rep, (first, last) in zip(repetitions, joined.cuts):
         u = time_warp(rep.motion.shape[0], rep.warp)
         moving = np.flatnonzero((u >= u0) & (u <= u1))
-        entries.append({
-            "file": rep.file, "first_frame": first, "last_frame": last,
-            "moving_first": first + int(moving[0]), "moving_last": first + int(moving[-1]),
-            "start_s": round(first * FRAME_TIME, ROUND_DIGITS), "end_s": round(last * FRAME_TIME, ROUND_DIGITS),
-        })  # fmt: skip
+        entries.append(
+            {
+                "file": rep.file,
+                "first_frame": first,
+                "last_frame": last,
+                "moving_first": first + int(moving[0]),
+                "moving_last": first + int(moving[-1]),
+                "start_s": round(first * FRAME_TIME, ROUND_DIGITS),
+                "end_s": round(last * FRAME_TIME, ROUND_DIGITS),
+            }
+        )
     path = f"takes/{technique.path}{TAKE_SUFFIX}"
     entry = {
         "file": path,
@@ -326,19 +334,25 @@ def _technique_errors(technique: Technique, repetitions: list[Repetition]) -> li
     out = []
     for e, error in enumerate(technique.errors):
         spans = [(rep.file, rep.error_frames[e]) for rep in repetitions if rep.error_frames[e] is not None]
-        out.append({
-            "kind": error.kind,
-            "joint": error.joint,
-            "channel": error.channel,
-            "amount": error.amount,
-            "unit": "degrees" if error.kind == "bend" else "seconds",
-            "stretch_u": list(error.stretch),
-            "words": error.words,
-            "recordings": [
-                {"file": file, "frames": list(span), "seconds": _rounded([span[0] * FRAME_TIME, (span[1] - 1) * FRAME_TIME])}
-                for file, span in spans
-            ],
-        })  # fmt: skip
+        out.append(
+            {
+                "kind": error.kind,
+                "joint": error.joint,
+                "channel": error.channel,
+                "amount": error.amount,
+                "unit": "degrees" if error.kind == "bend" else "seconds",
+                "stretch_u": list(error.stretch),
+                "words": error.words,
+                "recordings": [
+                    {
+                        "file": file,
+                        "frames": list(span),
+                        "seconds": _rounded([span[0] * FRAME_TIME, (span[1] - 1) * FRAME_TIME]),
+                    }
+                    for file, span in spans
+                ],
+            }
+        )
     return out
 
 

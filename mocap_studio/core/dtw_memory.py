@@ -33,8 +33,9 @@ def pose_dtw_bytes(n: int, m: int) -> int:
     return 8 * n * m + (n + m - 1) * n
 
 
-def require_dtw_memory(what: str, need_bytes: int, budget_gb: float, *, frames: str, at_once: int = 1,
-                       group: str | None = None) -> None:  # fmt: skip
+def require_dtw_memory(
+    what: str, need_bytes: int, budget_gb: float, *, frames: str, at_once: int = 1, group: str | None = None
+) -> None:
     """GroupError when ``at_once`` alignments of ``need_bytes`` each exceed the budget.
 
     ``what`` names the method ("NA"), ``frames`` the matrix ("2 recordings of 200000 frames")."""

@@ -2,8 +2,8 @@
 
 ``average_group`` runs four steps, each a function of its own: **preprocess** (resample, Alg. 2
 and 3, and the recordings as rotations: ``preprocessing.preprocess_group``), **average** (every
-chosen method, ``methods/``), **measure** (RMSD and DTWn, SPEC §8, and every template in 3D,
-SPEC §13) and **flag** (SPEC §7 and the 3D rule of §13). Then it assembles the
+chosen method, ``methods/``), **measure** (RMSD and DTWn, docs/method.md §8, and every template in 3D,
+docs/method.md §13) and **flag** (docs/method.md §7 and the 3D rule of §13). Then it assembles the
 :class:`GroupResult` and applies the edits (``edits/``): those made by the parameters
 (``lcac = flagged | auto``) and the expert's, so what is shown, saved and exported is always
 ``result.template(method)``.
@@ -222,7 +222,7 @@ def _in_channel_order(curves: dict[str, dict[str, np.ndarray]], prepared: Prepar
 
 
 def measure(prepared: PreparedGroup, curves: dict[str, dict[str, np.ndarray]]) -> dict[str, dict[str, ChannelMetrics]]:
-    """RMSD and DTWn of every template channel against the rescaled recordings (SPEC §8)."""
+    """RMSD and DTWn of every template channel against the rescaled recordings (docs/method.md §8)."""
     cells = [(m, c) for m in curves for c in prepared.channels]
     measured = channel_metrics_many([(curves[m][c], prepared.stages[c].rescaled) for m, c in cells])
     metrics: dict[str, dict[str, ChannelMetrics]] = {m: {} for m in curves}
@@ -232,7 +232,7 @@ def measure(prepared: PreparedGroup, curves: dict[str, dict[str, np.ndarray]]) -
 
 
 def measure_3d(result: GroupResult) -> tuple[dict[str, TemplateErrors], TemplateErrors | None]:
-    """SPEC §13 for every template of the result (the chosen methods and the rotation-space
+    """docs/method.md §13 for every template of the result (the chosen methods and the rotation-space
     twins), and for NA-rot's medoid recording taken as a template (the floor an average must beat)."""
     errors = result.measure_3d([*result.methods, *(m for m in result.rotation_motion if m not in result.methods)])
     medoid = result.method_details.get("na-rot", {}).get("medoid")
@@ -242,9 +242,15 @@ def measure_3d(result: GroupResult) -> tuple[dict[str, TemplateErrors], Template
     return errors, measure_templates(result.poses, result.skeleton_template.skeleton, {}, quaternions)["medoid"]
 
 
-def flag(prepared: PreparedGroup, curves, metrics, parameters: AveragingParameters, *,
-         pose_errors: dict[str, TemplateErrors] | None = None) -> list[Flag]:  # fmt: skip
-    """The channels where preprocessing probably went wrong (SPEC §7), in channel order: the
+def flag(
+    prepared: PreparedGroup,
+    curves,
+    metrics,
+    parameters: AveragingParameters,
+    *,
+    pose_errors: dict[str, TemplateErrors] | None = None,
+) -> list[Flag]:
+    """The channels where preprocessing probably went wrong (docs/method.md §7), in channel order: the
     channel rules judge the paper templates (a per-channel rule cannot judge a rotation-space
     template's Euler branch); with ``pose_errors`` and the 3D flag on, the fourth rule too."""
     paper = [m for m in curves if m in PAPER_METHODS]
@@ -304,7 +310,7 @@ def _per_channel_warnings(prepared: PreparedGroup, averages: Averages) -> list[s
 
 
 def _base_motion(stack: np.ndarray, skeleton) -> np.ndarray:
-    """Per-frame circular mean of every rotation channel, plain mean of translations (SPEC §2)."""
+    """Per-frame circular mean of every rotation channel, plain mean of translations (docs/method.md §2)."""
     base = np.empty(stack.shape[1:])
     for i, name in enumerate(skeleton.channel_names):
         if name.rsplit(".", 1)[1].startswith("D"):

@@ -1,5 +1,5 @@
 """Heatmaps drawn with matplotlib off screen: the techniques × channels ones of Figs. 11–14, and
-techniques × joints of the 3D measures (SPEC §13), one per template and position figure."""
+techniques × joints of the 3D measures (docs/method.md §13), one per template and position figure."""
 
 from __future__ import annotations
 
@@ -74,7 +74,11 @@ def write_heatmaps(groups: list[dict], directory: str | Path) -> list[Path]:
     templates = templates_3d(groups)
     for figure in HEATMAPS_3D:
         # one colour scale for every template of a figure: the maps are read side by side
-        cells = np.concatenate([joint_matrix(groups, t, figure)[2].ravel() for t in templates]) if templates else np.array([])
+        cells = (
+            np.concatenate([joint_matrix(groups, t, figure)[2].ravel() for t in templates])
+            if templates
+            else np.array([])
+        )
         vmax = _clip(cells)
         for template in templates:
             name = f"heatmap3d_{figure}_{template.replace('-', '_')}.png"

@@ -1,7 +1,7 @@
-"""Find the channel groups where angle preprocessing probably went wrong (SPEC §7).
+"""Find the channel groups where angle preprocessing probably went wrong (docs/method.md §7).
 
 Three rules read one channel at a time (a jump left after correction, a period disagreement, an
-outlier recording); the fourth (SPEC §13, ``metrics3d.geodesic_flags``) reads a joint in 3D: its
+outlier recording); the fourth (docs/method.md §13, ``metrics3d.geodesic_flags``) reads a joint in 3D: its
 paper template's rotation lies too far from the recordings beside the same method's
 rotation-space template's, and flags the joint's Euler channels.
 """
@@ -28,8 +28,13 @@ def frame_words(index: int, frame_time: float | None) -> str:
     return f"frames {index + 1} and {index + 2}{at}"
 
 
-def residual_jump_flags(channel: str, stages: ChannelStages, curves: dict[str, np.ndarray], tolerance: float,
-                        frame_time: float | None = None) -> list[Flag]:
+def residual_jump_flags(
+    channel: str,
+    stages: ChannelStages,
+    curves: dict[str, np.ndarray],
+    tolerance: float,
+    frame_time: float | None = None,
+) -> list[Flag]:
     """A preprocessed recording, or a template, that still jumps by more than τc between two samples."""
     flags = []
     steps = np.abs(np.diff(stages.rescaled, axis=1))
@@ -39,21 +44,28 @@ def residual_jump_flags(channel: str, stages: ChannelStages, curves: dict[str, n
         k = jumping[0]
         t = int(np.argmax(steps[k]))
         names = ", ".join(recording_label(i) for i in jumping)
-        flags.append(Flag(
-            channel, "residual_jump",
-            f"{names} still jump{'s' if len(jumping) == 1 else ''} after correction "
-            f"({recording_label(k)}: {worst[k]:.0f}° between {frame_words(t, frame_time)}; τc = {tolerance:g}°)",
-            jumping,
-        ))  # fmt: skip
+        flags.append(
+            Flag(
+                channel,
+                "residual_jump",
+                f"{names} still jump{'s' if len(jumping) == 1 else ''} after correction "
+                f"({recording_label(k)}: {worst[k]:.0f}° between {frame_words(t, frame_time)}; τc = {tolerance:g}°)",
+                jumping,
+            )
+        )
     for method, curve in curves.items():
         steps = np.abs(np.diff(curve))
         if steps.size and steps.max() > tolerance:
             t = int(np.argmax(steps))
-            flags.append(Flag(
-                channel, "residual_jump",
-                f"the {method.upper()} template jumps by {steps[t]:.0f}° between {frame_words(t, frame_time)}",
-                (), method,
-            ))  # fmt: skip
+            flags.append(
+                Flag(
+                    channel,
+                    "residual_jump",
+                    f"the {method.upper()} template jumps by {steps[t]:.0f}° between {frame_words(t, frame_time)}",
+                    (),
+                    method,
+                )
+            )
     return flags
 
 
@@ -67,12 +79,15 @@ def period_disagreement_flags(channel: str, stages: ChannelStages) -> list[Flag]
         return []
     frames = int(far.any(axis=0).sum())
     names = ", ".join(recording_label(i) for i in involved)
-    return [Flag(
-        channel, "period_disagreement",
-        f"{names} lie more than 180° from the group's median in {frames} frame{'s' if frames != 1 else ''} "
-        f"after rescaling (largest {distance.max():.0f}°)",
-        involved,
-    )]  # fmt: skip
+    return [
+        Flag(
+            channel,
+            "period_disagreement",
+            f"{names} lie more than 180° from the group's median in {frames} frame{'s' if frames != 1 else ''} "
+            f"after rescaling (largest {distance.max():.0f}°)",
+            involved,
+        )
+    ]
 
 
 def outlier_flags(channel: str, metrics: dict[str, ChannelMetrics], factor: float, floor: float) -> list[Flag]:
@@ -88,11 +103,15 @@ def outlier_flags(channel: str, metrics: dict[str, ChannelMetrics], factor: floa
         bad = tuple(int(k) for k in np.flatnonzero((per > factor * median) & (per > floor)))
         if bad:
             names = ", ".join(f"{recording_label(k)} ({per[k]:.1f}°)" for k in bad)
-            flags.append(Flag(
-                channel, "outlier",
-                f"RMSD to the {method.upper()} template of {names} exceeds {factor:g}× the group median ({median:.1f}°)",
-                bad, method,
-            ))  # fmt: skip
+            flags.append(
+                Flag(
+                    channel,
+                    "outlier",
+                    f"RMSD to the {method.upper()} template of {names} exceeds {factor:g}× the group median ({median:.1f}°)",
+                    bad,
+                    method,
+                )
+            )
     return flags
 
 
@@ -121,7 +140,9 @@ def geodesic_3d_flags(
     each by its natural measure; a flagged joint names its channels among ``channels`` (the
     averaged set: a joint outside it is not the paper template's work)."""
     averaged = set(channels)
-    joint_channels = [(name, tuple(c for c in own if c in averaged)) for name, own in rotation_channels_by_joint(skeleton)]
+    joint_channels = [
+        (name, tuple(c for c in own if c in averaged)) for name, own in rotation_channels_by_joint(skeleton)
+    ]
     flags = []
     for method, twin in ROTATION_METHOD_OF.items():
         if method not in pose_errors or twin not in pose_errors:

@@ -35,17 +35,19 @@ class GroupInput:
     left_out: tuple[LeftOut, ...] = ()
 
     @classmethod
-    def from_group(cls, group: TechniqueGroup) -> "GroupInput":
+    def from_group(cls, group: TechniqueGroup) -> GroupInput:
         """The readable recordings of a group; its unreadable or mismatched files are left out."""
         return cls(
             path=group.path,
             recordings=tuple(group.recordings),
             names=tuple(group.relative(r.source) for r in group.recordings),
-            left_out=tuple(LeftOut(e.file, e.message if e.line is None else f"line {e.line}: {e.message}") for e in group.errors),
+            left_out=tuple(
+                LeftOut(e.file, e.message if e.line is None else f"line {e.line}: {e.message}") for e in group.errors
+            ),
         )
 
     @classmethod
-    def from_recordings(cls, recordings: Sequence[Recording], path: str = ".") -> "GroupInput":
+    def from_recordings(cls, recordings: Sequence[Recording], path: str = ".") -> GroupInput:
         names = [r.source.name if r.source is not None else f"recording{i + 1}" for i, r in enumerate(recordings)]
         return cls(path=path, recordings=tuple(recordings), names=tuple(names))
 
@@ -65,7 +67,8 @@ class GroupInput:
             if bad.any():
                 frame, column = (int(v) for v in np.argwhere(bad)[0])
                 raise GroupError(
-                    f"{name} has a NaN or infinite value in {recording.channel_names[column]} at frame {frame}", self.path
+                    f"{name} has a NaN or infinite value in {recording.channel_names[column]} at frame {frame}",
+                    self.path,
                 )
 
     def warnings(self) -> list[str]:

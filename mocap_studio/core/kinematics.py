@@ -1,4 +1,4 @@
-"""Forward kinematics (SPEC §9), vectorised over frames."""
+"""Forward kinematics (docs/method.md §9), vectorised over frames."""
 
 from __future__ import annotations
 
@@ -62,7 +62,7 @@ def forward_kinematics(skeleton: Skeleton, motion: np.ndarray) -> Pose:
     """P_j = P_p + R_p·local_j, R_j = R_p·Rot(j); root P = its translation.
 
     local_j is the joint's translation channels where it has them, else its offset: position
-    channels *replace* the offset, as SPEC §9 says of the root. Producers that give every joint six
+    channels *replace* the offset, as docs/method.md §9 says of the root. Producers that give every joint six
     channels (Bandai Namco's, MotionBuilder exports) write the offset again into them; adding
     the two would double every bone. For the suit the root offset is zero and only the root has
     translation channels, so both readings agree there.

@@ -1,4 +1,4 @@
-"""LA -- linear averaging with a local-level state-space model (SPEC §4).
+"""LA -- linear averaging with a local-level state-space model (docs/method.md §4).
 
 Per channel the K preprocessed recordings z (L, K) are observations of one random-walk state.
 q (state variance) and h (observation variance: one shared value, or h_1..h_K with
@@ -28,9 +28,8 @@ Numerical choices:
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -182,8 +181,17 @@ def _fit(z: np.ndarray, shared_variance, maxiter, gtol) -> LocalLevelFit:
     theta = np.empty(theta0.shape[0])
     grad = np.empty(theta0.shape[0])
     _, iterations, status = local_level_bfgs_kernel(
-        z, np.ascontiguousarray(theta0, dtype=np.float64), shared, floor, n_obs, lo, hi,
-        int(maxiter), float(gtol), theta, grad
+        z,
+        np.ascontiguousarray(theta0, dtype=np.float64),
+        shared,
+        floor,
+        n_obs,
+        lo,
+        hi,
+        int(maxiter),
+        float(gtol),
+        theta,
+        grad,
     )
     # a line-search stop ("precision loss") at the optimum counts as converged when the
     # gradient is small

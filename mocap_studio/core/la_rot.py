@@ -1,4 +1,4 @@
-"""LA-rot: the paper's local-level average applied to joint rotations (SPEC §12).
+"""LA-rot: the paper's local-level average applied to joint rotations (docs/method.md §12).
 
 Per joint, the K recordings' unit quaternions on a common L-frame axis are four ordinary
 signals — once every sample has been given the sign of one hemisphere, since q and −q are the

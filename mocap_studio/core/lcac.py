@@ -1,4 +1,4 @@
-"""LCAC — last-chance angle correction (SPEC §6, Alg. 4).
+"""LCAC — last-chance angle correction (docs/method.md §6, Alg. 4).
 
 Works in sin/cos space, where a wrong period cannot exist: align every recording to the
 reference on (sin c, sin c2), warp sin c and cos c onto the reference's time axis, average both
@@ -22,7 +22,7 @@ def warp_onto_reference(path: np.ndarray, query: np.ndarray, reference_length: i
 
 
 def companion_by_sine_variance(candidates: dict[str, np.ndarray]) -> str:
-    """SPEC §6 default: of the joint's other rotation channels, the one whose sine varies most."""
+    """docs/method.md §6 default: of the joint's other rotation channels, the one whose sine varies most."""
     return max(candidates, key=lambda name: float(np.var(np.sin(np.radians(candidates[name])))))
 
 

@@ -1,4 +1,4 @@
-"""Template quality (SPEC §8): RMSD and DTWn against the preprocessed recordings; Table 1."""
+"""Template quality (docs/method.md §8): RMSD and DTWn against the preprocessed recordings; Table 1."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""3D error measures of a template against the recordings of its group (SPEC §13).
+"""3D error measures of a template against the recordings of its group (docs/method.md §13).
 
 Inputs are pose positions (``pose_positions.root_relative_positions``: the reference recording's
 offsets for the template and every recording, root at the origin) and the local joint
@@ -100,8 +100,10 @@ def _check_recordings(positions, quaternions, joints: int, length: int | None = 
         if pos.shape != q.shape[:-1] + (3,) or q.ndim != 3 or not len(q):
             raise ValueError(f"recording {r}: positions {pos.shape} do not match quaternions {q.shape}")
         if length is not None and len(q) != length:
-            raise ValueError(f"recording {r} has {len(q)} frames: the plain measure needs recordings "
-                             f"time-normalised to the template's {length}")  # fmt: skip
+            raise ValueError(
+                f"recording {r} has {len(q)} frames: the plain measure needs recordings "
+                f"time-normalised to the template's {length}"
+            )
         if not np.isfinite(pos).all():
             raise ValueError(f"recording {r}: positions contain NaN or infinite values")
         out.append((pos, q))
@@ -121,9 +123,10 @@ def _collect(per_recording, distances=None) -> PoseErrors:
     return PoseErrors(err.mean(axis=1), geo.mean(axis=1), err.mean(axis=0), geo.mean(axis=0), distances)
 
 
-def aligned_errors(template_positions, template_quaternions, recording_positions, recording_quaternions,
-                   *, window=None, n_jobs=None) -> PoseErrors:  # fmt: skip
-    """Aligned MPJPE and geodesic error of a template to each recording (SPEC §13).
+def aligned_errors(
+    template_positions, template_quaternions, recording_positions, recording_quaternions, *, window=None, n_jobs=None
+) -> PoseErrors:
+    """Aligned MPJPE and geodesic error of a template to each recording (docs/method.md §13).
 
     template_positions (L, J, 3), template_quaternions (L, J, 4); recording_positions and
     recording_quaternions: sequences of K arrays (N_k, J, 3) and (N_k, J, 4), any lengths.
@@ -189,14 +192,21 @@ class GeodesicFlag:
     def flag_fields(self) -> list[dict]:
         """One ``results.Flag(**fields)`` per Euler channel of the joint."""
         return [
-            {"channel": c, "kind": self.kind, "reason": self.reason, "recordings": self.recordings, "method": self.method}
+            {
+                "channel": c,
+                "kind": self.kind,
+                "reason": self.reason,
+                "recordings": self.recordings,
+                "method": self.method,
+            }
             for c in self.channels
         ]
 
 
-def geodesic_flags(method: str, paper_geodesic, rotation_geodesic, joint_channels,
-                   *, threshold: float = GEODESIC_FLAG_DEGREES) -> list[GeodesicFlag]:  # fmt: skip
-    """The fourth flag rule of SPEC §13 for one paper method ("la" or "na").
+def geodesic_flags(
+    method: str, paper_geodesic, rotation_geodesic, joint_channels, *, threshold: float = GEODESIC_FLAG_DEGREES
+) -> list[GeodesicFlag]:
+    """The fourth flag rule of docs/method.md §13 for one paper method ("la" or "na").
 
     paper_geodesic, rotation_geodesic (K, J): per recording and joint geodesic errors (degrees)
     of the paper template and of the same method's rotation-space template, both by the same
@@ -217,10 +227,17 @@ def geodesic_flags(method: str, paper_geodesic, rotation_geodesic, joint_channel
     for j in np.flatnonzero(gap.mean(axis=0) > threshold):
         name, channels = joint_channels[j]
         if channels:
-            flags.append(GeodesicFlag(
-                name, tuple(channels), method, float(paper[:, j].mean()), float(rotation[:, j].mean()),
-                tuple(int(k) for k in np.flatnonzero(gap[:, j] > threshold)), float(threshold),
-            ))  # fmt: skip
+            flags.append(
+                GeodesicFlag(
+                    name,
+                    tuple(channels),
+                    method,
+                    float(paper[:, j].mean()),
+                    float(rotation[:, j].mean()),
+                    tuple(int(k) for k in np.flatnonzero(gap[:, j] > threshold)),
+                    float(threshold),
+                )
+            )
     return flags
 
 

@@ -1,4 +1,4 @@
-"""NA -- nonlinear averaging by DTW barycenter averaging (SPEC §5).
+"""NA -- nonlinear averaging by DTW barycenter averaging (docs/method.md §5).
 
 Per channel: start from the group's medoid (smallest sum of symmetric2/abs DTW distances to the
 other recordings), then DBA (Petitjean et al. 2011) until the total cost falls by less than
@@ -44,7 +44,6 @@ def na_average_many(stack, *, max_iter=50, tol=1e-5, window=None, n_jobs=None) -
         arr, None, max_iter=max_iter, tol=tol, window=window, n_jobs=n_jobs, return_init=True
     )
     return [
-        NaResult(average=avgs[c].copy(), cost=float(costs[c]), iterations=int(iters[c]),
-                 medoid=int(used[c]))
+        NaResult(average=avgs[c].copy(), cost=float(costs[c]), iterations=int(iters[c]), medoid=int(used[c]))
         for c in range(arr.shape[0])
     ]

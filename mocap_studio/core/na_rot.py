@@ -1,4 +1,4 @@
-"""NA-rot: DTW barycenter averaging of whole poses in rotation space (SPEC §12).
+"""NA-rot: DTW barycenter averaging of whole poses in rotation space (docs/method.md §12).
 
 One sample is a whole pose and one warping path serves the whole body. Local cost between two
 poses: the sum over joints of squared distances between their root-relative joint positions
@@ -110,8 +110,22 @@ class _Group:
             qsum = np.zeros((length, joints, 4))
             tsum = np.zeros((length, self.trans.shape[2]))
             counts = np.zeros(length)
-            accumulate_alignments(tpos, tsq, template, self.poses_t, self.norms, self.quats, self.trans,
-                                  block[0], block[1], self.window, qsum, tsum, counts, distances)  # fmt: skip
+            accumulate_alignments(
+                tpos,
+                tsq,
+                template,
+                self.poses_t,
+                self.norms,
+                self.quats,
+                self.trans,
+                block[0],
+                block[1],
+                self.window,
+                qsum,
+                tsum,
+                counts,
+                distances,
+            )
             return qsum, tsum, counts
 
         parts = parallel_map(run, self.blocks, self.n_jobs)
@@ -162,10 +176,19 @@ def _iterate(group, template, trans, max_iter, tol):
 
 
 def na_rot_average(
-    quaternions, translations, parents, offsets, *,
-    max_iter: int = 50, tol: float = 1e-5, window=None, medoid_sample: int = 30, seed: int = 0, n_jobs=None,
-) -> NaRotResult:  # fmt: skip
-    """NA-rot template of a group (SPEC §12).
+    quaternions,
+    translations,
+    parents,
+    offsets,
+    *,
+    max_iter: int = 50,
+    tol: float = 1e-5,
+    window=None,
+    medoid_sample: int = 30,
+    seed: int = 0,
+    n_jobs=None,
+) -> NaRotResult:
+    """NA-rot template of a group (docs/method.md §12).
 
     quaternions (K, L, J, 4): every recording's local joint rotations, unit, (w, x, y, z), any
     signs, time-normalised to L frames; translations (K, L, T): the translation channels to
@@ -190,7 +213,7 @@ def na_rot_average(
 def na_rot_recordings(recordings, **options) -> NaRotResult:
     """NA-rot of recordings of one skeleton: time-normalised as for LA-rot
     (``la_rot.la_rot_inputs``: slerp to the longest recording's frame count, every translation
-    channel linearly), with the first recording's offsets (the group's skeleton, SPEC §1).
+    channel linearly), with the first recording's offsets (the group's skeleton, docs/method.md §1).
     Options as :func:`na_rot_average`; translations None when the skeleton has none."""
     from .la_rot import la_rot_inputs
 

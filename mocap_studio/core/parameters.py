@@ -18,8 +18,8 @@ from dataclasses import asdict, dataclass, field, fields
 from .angles import CORRECTION_TOLERANCE, RESCALING_TOLERANCE
 from .channels import CHANNEL_SETS
 from .dtw_memory import DEFAULT_BUDGET_GB
-from .metrics3d import GEODESIC_FLAG_DEGREES
 from .methods.base import registered as registered_methods
+from .metrics3d import GEODESIC_FLAG_DEGREES
 
 
 @dataclass(frozen=True)
@@ -74,69 +74,141 @@ def _option(default, **option) -> typing.Any:
 @dataclass(frozen=True)
 class AveragingParameters:
     methods: tuple[str, ...] = _option(
-        ("la", "na"), label="Methods", choices=lambda: tuple(registered_methods()), old_flags=("--method",),
+        ("la", "na"),
+        label="Methods",
+        choices=lambda: tuple(registered_methods()),
+        old_flags=("--method",),
         description="the templates to compute: a comma-separated list of methods (la, na: the paper's; la-rot, "
         "na-rot: in rotation space), both (la,na) or all",
-    )  # fmt: skip
+    )
     channel_set: str = _option(
-        "all", label="Channels", choices=CHANNEL_SETS, old_flags=("--channels",),
+        "all",
+        label="Channels",
+        choices=CHANNEL_SETS,
+        old_flags=("--channels",),
         description="the channels averaged: every rotation channel (all) or the paper's 16 joints × 3 (paper16)",
-    )  # fmt: skip
+    )
     correction_tolerance: float = _option(
-        CORRECTION_TOLERANCE, label="τc (correction)", minimum=1.0, maximum=359.0, step=5.0, decimals=1, unit="°",
+        CORRECTION_TOLERANCE,
+        label="τc (correction)",
+        minimum=1.0,
+        maximum=359.0,
+        step=5.0,
+        decimals=1,
+        unit="°",
         description="τc of Alg. 2: a jump from beyond +τc to beyond −τc counts as a wrap-around",
-    )  # fmt: skip
+    )
     rescaling_tolerance: float = _option(
-        RESCALING_TOLERANCE, label="τr (rescaling)", minimum=1.0, maximum=720.0, step=10.0, decimals=1, unit="°",
+        RESCALING_TOLERANCE,
+        label="τr (rescaling)",
+        minimum=1.0,
+        maximum=720.0,
+        step=10.0,
+        decimals=1,
+        unit="°",
         description="τr of Alg. 3: a recording further than τr from the reference is moved by 360°",
-    )  # fmt: skip
+    )
     reference: int = _option(
-        0, label="Reference", minimum=0, maximum=9998, one_based=True, prefix="X",
+        0,
+        label="Reference",
+        minimum=0,
+        maximum=9998,
+        one_based=True,
+        prefix="X",
         description="the recording the others are rescaled toward, and LCAC's reference (1 = the first)",
-    )  # fmt: skip
+    )
     shared_variance: bool = _option(
-        True, label="LA: one shared variance", old_flags=("--robust",),
+        True,
+        label="LA: one shared variance",
+        old_flags=("--robust",),
         description="LA fits one observation variance for all recordings (off: one per recording, the robust variant)",
-    )  # fmt: skip
+    )
     dba_iterations: int = _option(
-        50, label="DBA iterations", minimum=1, maximum=1000, old_keys=("dba_max_iter",),
+        50,
+        label="DBA iterations",
+        minimum=1,
+        maximum=1000,
+        old_keys=("dba_max_iter",),
         description="NA: at most this many DBA updates per channel",
-    )  # fmt: skip
+    )
     dba_tolerance: float = _option(
-        1e-5, label="DBA tolerance", minimum=0.0, maximum=1.0, step=1e-5, decimals=7, old_keys=("dba_tol",),
+        1e-5,
+        label="DBA tolerance",
+        minimum=0.0,
+        maximum=1.0,
+        step=1e-5,
+        decimals=7,
+        old_keys=("dba_tol",),
         description="NA: stop when the total DTW cost falls by less than this fraction",
-    )  # fmt: skip
+    )
     dtw_window: int | None = _option(
-        None, label="DTW window", minimum=0, maximum=100000, none_means="no band", unit=" frames", old_flags=("--window",),
+        None,
+        label="DTW window",
+        minimum=0,
+        maximum=100000,
+        none_means="no band",
+        unit=" frames",
+        old_flags=("--window",),
         description="NA: the Sakoe–Chiba half-width of DBA's DTW in frames",
-    )  # fmt: skip
+    )
     dtw_memory_budget: float = _option(
-        DEFAULT_BUDGET_GB, label="DTW memory budget", minimum=0.001, maximum=4096.0, step=0.5, decimals=3, unit=" GB",
+        DEFAULT_BUDGET_GB,
+        label="DTW memory budget",
+        minimum=0.001,
+        maximum=4096.0,
+        step=0.5,
+        decimals=3,
+        unit=" GB",
         description="NA: a group whose DTW would need more memory than this is refused at once, with a clear message",
-    )  # fmt: skip
+    )
     median_window: int = _option(
-        5, label="Median window", minimum=1, maximum=99, step=2, odd=True,
+        5,
+        label="Median window",
+        minimum=1,
+        maximum=99,
+        step=2,
+        odd=True,
         description="LCAC: the width of its median filter, an odd number of frames",
-    )  # fmt: skip
+    )
     outlier_factor: float = _option(
-        3.0, label="Outlier factor", minimum=1.0, maximum=20.0, step=0.5, decimals=1, unit="×",
+        3.0,
+        label="Outlier factor",
+        minimum=1.0,
+        maximum=20.0,
+        step=0.5,
+        decimals=1,
+        unit="×",
         description="flag a recording whose RMSD exceeds this many times the group's median",
-    )  # fmt: skip
+    )
     outlier_floor: float = _option(
-        10.0, label="Outlier floor", minimum=0.0, maximum=180.0, step=1.0, decimals=1, unit="°",
+        10.0,
+        label="Outlier floor",
+        minimum=0.0,
+        maximum=180.0,
+        step=1.0,
+        decimals=1,
+        unit="°",
         description="…and whose RMSD is also more than this many degrees (tiny deviations are no outliers)",
-    )  # fmt: skip
+    )
     geodesic_threshold: float | None = _option(
-        GEODESIC_FLAG_DEGREES, label="3D flag", minimum=0.0, maximum=180.0, step=1.0, decimals=1, unit="°",
+        GEODESIC_FLAG_DEGREES,
+        label="3D flag",
+        minimum=0.0,
+        maximum=180.0,
+        step=1.0,
+        decimals=1,
+        unit="°",
         none_means="no 3D flag",
         description="flag a joint whose LA or NA template lies more than this many degrees (geodesic) further from "
         "the recordings than the same method's rotation-space template, which is computed for it (none: no such flag)",
-    )  # fmt: skip
+    )
     lcac: str = _option(
-        "off", label="LCAC", choices=("off", "flagged", "auto"),
+        "off",
+        label="LCAC",
+        choices=("off", "flagged", "auto"),
         description="apply the last-chance correction to every flagged channel when averaging (off: on request; "
         "auto: keep it only where it lowers its joint's 3D error)",
-    )  # fmt: skip
+    )
 
     def __post_init__(self):
         for spec in parameter_fields():
@@ -153,7 +225,7 @@ class AveragingParameters:
         return data
 
     @classmethod
-    def from_json(cls, data: dict) -> "AveragingParameters":
+    def from_json(cls, data: dict) -> AveragingParameters:
         """From a saved session; earlier key names are read too, unknown keys ignored."""
         values = {}
         for spec in parameter_fields():
@@ -202,7 +274,9 @@ def check_value(spec: ParameterField, value, name: str | None = None) -> None:
         return
     if spec.kind is tuple:
         if not value or any(v not in spec.choices for v in value):
-            raise ValueError(f"{name} must be among {', '.join(spec.choices)}, got {', '.join(map(str, value)) or 'none'}")
+            raise ValueError(
+                f"{name} must be among {', '.join(spec.choices)}, got {', '.join(map(str, value)) or 'none'}"
+            )
         return
     if spec.kind is bool or spec.choices:
         allowed = (True, False) if spec.kind is bool else spec.choices

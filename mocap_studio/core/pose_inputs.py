@@ -1,6 +1,6 @@
 """A group's recordings as joint rotations and poses: what LA-rot, NA-rot and the 3D measures read.
 
-Built once per group by the preprocessing step (SPEC §12, §13) and shared by both
+Built once per group by the preprocessing step (docs/method.md §12, §13) and shared by both
 rotation-space methods and by every 3D measure of every template, so the slerp time
 normalisation and the pose positions are the same for all of them:
 
@@ -56,7 +56,7 @@ class PoseInputs:
         return [j for j in self.joints if j.columns and not j.tait_bryan]
 
     def positions(self, quaternions) -> np.ndarray:
-        """Root-relative joint positions (..., J, 3) of joint rotations (..., J, 4), SPEC §13."""
+        """Root-relative joint positions (..., J, 3) of joint rotations (..., J, 4), docs/method.md §13."""
         return root_relative_positions(quaternions, self.parents, self.offsets)
 
     def resampled_positions(self) -> np.ndarray:

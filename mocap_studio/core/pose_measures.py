@@ -1,4 +1,4 @@
-"""The 3D measures of a group's templates (SPEC §13), as the engine, the edits and the report use them.
+"""The 3D measures of a group's templates (docs/method.md §13), as the engine, the edits and the report use them.
 
 ``metrics3d`` measures arrays; this module measures templates: a template's motion matrix
 becomes joint rotations (every rotation channel composed in file order, ``rotations``) and pose
@@ -55,8 +55,10 @@ class TemplateErrors:
 
     def joint_json(self, j: int) -> dict:
         return {
-            f"{figure}_{m}": float(getattr(self.by(m), f"{figure}_joint")[j]) for m in MEASURES for figure in ("mpjpe", "geodesic")
-        }  # fmt: skip
+            f"{figure}_{m}": float(getattr(self.by(m), f"{figure}_joint")[j])
+            for m in MEASURES
+            for figure in ("mpjpe", "geodesic")
+        }
 
 
 def _mean(errors: PoseErrors, figure: str) -> float:
@@ -72,7 +74,7 @@ class Joint3D:
     geodesic: float  # degrees, mean over recordings and template frames
     limb: float | None  # mean position error of the joints below it (file units); None for a leaf
 
-    def describe(self, before: "Joint3D | None" = None) -> str:
+    def describe(self, before: Joint3D | None = None) -> str:
         if before is None:
             return f"{self.joint} {self.geodesic:.1f}°" + ("" if self.limb is None else f", limb {self.limb:.1f}")
         text = f"{self.joint} {before.geodesic:.1f}° → {self.geodesic:.1f}°"
@@ -102,8 +104,12 @@ def joint_error(errors: TemplateErrors, method: str, joint: int, names: list[str
     return Joint3D(names[joint], measure, float(figures.geodesic_per_joint[:, joint].mean()), limb)
 
 
-def measure_templates(poses: PoseInputs, skeleton: Skeleton, motions: Mapping[str, np.ndarray],
-                      quaternions: Mapping[str, np.ndarray] | None = None) -> dict[str, TemplateErrors]:  # fmt: skip
+def measure_templates(
+    poses: PoseInputs,
+    skeleton: Skeleton,
+    motions: Mapping[str, np.ndarray],
+    quaternions: Mapping[str, np.ndarray] | None = None,
+) -> dict[str, TemplateErrors]:
     """Both measures of every template: ``motions`` name -> motion matrix (L, channels) in the
     group's skeleton, ``quaternions`` name -> joint rotations (L, J, 4) (the medoid recording)."""
     rotations = {name: joint_quaternions(skeleton, motion) for name, motion in motions.items()}

@@ -1,6 +1,6 @@
-"""Pose positions (SPEC §13): root-relative joint positions from local joint rotations.
+"""Pose positions (docs/method.md §13): root-relative joint positions from local joint rotations.
 
-SPEC §13 measures every template and recording as poses: §9 forward kinematics with the
+docs/method.md §13 measures every template and recording as poses: §9 forward kinematics with the
 reference recording's offsets for all of them, root translation removed. Here that means:
 
 - the points are the skeleton's joints, in skeleton order; End Sites are not joints (they carry

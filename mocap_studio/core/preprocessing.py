@@ -1,6 +1,6 @@
-"""Preprocessing (SPEC §3): resample, correct, rescale — every stage kept, per channel and per group.
+"""Preprocessing (docs/method.md §3): resample, correct, rescale — every stage kept, per channel and per group.
 
-The same step time-normalises the recordings as rotations (SPEC §12: ``pose_inputs``), once, for
+The same step time-normalises the recordings as rotations (docs/method.md §12: ``pose_inputs``), once, for
 the rotation-space methods and the 3D measures of every template."""
 
 from __future__ import annotations
@@ -72,7 +72,7 @@ class PreparedGroup:
 
 
 def preprocess_group(group_input: GroupInput, parameters, with_poses: bool = True) -> PreparedGroup:
-    """Check the input, resample every recording to the longest one's length (SPEC §3) and
+    """Check the input, resample every recording to the longest one's length (docs/method.md §3) and
     correct and rescale each channel of the chosen set; GroupError for what cannot be averaged.
     ``with_poses``: the recordings as rotations too (the rotation-space methods and the 3D
     measures read them; LA and NA alone do not)."""

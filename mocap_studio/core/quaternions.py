@@ -1,9 +1,9 @@
-"""Unit-quaternion algebra over numpy arrays (SPEC §12).
+"""Unit-quaternion algebra over numpy arrays (docs/method.md §12).
 
 Convention (fixed for the whole product): a quaternion is a float64 array ``(..., 4)``, scalar
 first ``(w, x, y, z)``; a rotation is a unit quaternion, and q and −q are the same rotation.
 ``quaternion_multiply(p, q)`` is the Hamilton product, so the rotation matrix of p·q is
-M(p)·M(q): composing rotations in the order written, as BVH channels compose (SPEC §1).
+M(p)·M(q): composing rotations in the order written, as BVH channels compose (docs/method.md §1).
 Every function broadcasts over the leading axes and returns new arrays.
 """
 

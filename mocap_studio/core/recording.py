@@ -40,9 +40,7 @@ class Recording:
     def __post_init__(self):
         self.motion = np.asarray(self.motion, dtype=np.float64)
         if self.motion.ndim != 2 or self.motion.shape[1] != self.skeleton.channel_count:
-            raise ValueError(
-                f"motion has shape {self.motion.shape}, expected (frames, {self.skeleton.channel_count})"
-            )
+            raise ValueError(f"motion has shape {self.motion.shape}, expected (frames, {self.skeleton.channel_count})")
 
     @property
     def frames(self) -> int:
@@ -63,5 +61,5 @@ class Recording:
     def channel(self, name: str) -> np.ndarray:
         return self.motion[:, self.skeleton.channel_index(name)]
 
-    def with_motion(self, motion: np.ndarray, **changes) -> "Recording":
+    def with_motion(self, motion: np.ndarray, **changes) -> Recording:
         return replace(self, motion=np.asarray(motion, dtype=np.float64), warnings=list(self.warnings), **changes)

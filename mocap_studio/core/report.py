@@ -1,6 +1,6 @@
 """The JSON report of averaged groups (issue 3's shape), and the matrices behind Figs. 11–14.
 
-Version 2 adds the 3D measures (SPEC §13) beside the per-channel ones: per group
+Version 2 adds the 3D measures (docs/method.md §13) beside the per-channel ones: per group
 ``errors_3d`` (every template measured, and the medoid recording: group figures), ``joints``
 (the same per joint), ``templates`` (the chosen methods; the others in ``errors_3d`` were
 computed for the 3D flag), ``joints_averaged_per_channel`` (bad input: joints the
@@ -37,12 +37,16 @@ def channel_report(result: GroupResult, channel: str) -> dict:
         entry[f"dtwn_{method}"] = m.dtwn if m is not None else None
     entry["flags"] = [f.to_json(result.recording_names) for f in result.flags_of(channel)]
     if result.flag_choice(channel) is FlagChoice.FLAGGED:
-        entry["flags"].append({"channel": channel, "kind": "manual", "reason": "flagged by hand", "recordings": [], "method": None})
+        entry["flags"].append(
+            {"channel": channel, "kind": "manual", "reason": "flagged by hand", "recordings": [], "method": None}
+        )
     entry["flagged"] = channel in result.flagged_channels()
     records = [r for r in result.applied if channel in r.edit.channels]
     entry["edits"] = [r.to_json(channel) for r in records]
     # the LCAC edits alone, in the shape reports had before edits of other kinds existed
-    entry["lcac"] = [{**r.to_json(channel), "reference": result.parameters.reference} for r in records if r.edit.kind == "lcac"]
+    entry["lcac"] = [
+        {**r.to_json(channel), "reference": result.parameters.reference} for r in records if r.edit.kind == "lcac"
+    ]
     return entry
 
 
@@ -56,7 +60,9 @@ def measured_3d(result: GroupResult) -> dict:
 
 def joints_report(result: GroupResult) -> list[dict]:
     measured = measured_3d(result)
-    return [{"name": name, **{t: e.joint_json(j) for t, e in measured.items()}} for j, name in enumerate(result.joint_names)]
+    return [
+        {"name": name, **{t: e.joint_json(j) for t, e in measured.items()}} for j, name in enumerate(result.joint_names)
+    ]
 
 
 def group_report(result: GroupResult, errors: list[dict] | None = None) -> dict:
@@ -173,8 +179,12 @@ def read_report(path: str | Path) -> dict:
     return data
 
 
-_FIGURE_LABELS = {"mpjpe_aligned": "aligned MPJPE", "mpjpe_plain": "plain MPJPE",
-                  "geodesic_aligned": "aligned geodesic (°)", "geodesic_plain": "plain geodesic (°)"}  # fmt: skip
+_FIGURE_LABELS = {
+    "mpjpe_aligned": "aligned MPJPE",
+    "mpjpe_plain": "plain MPJPE",
+    "geodesic_aligned": "aligned geodesic (°)",
+    "geodesic_plain": "plain geodesic (°)",
+}
 
 
 def format_summary_3d(summary: dict[str, dict[str, dict | None]]) -> str:
@@ -188,7 +198,13 @@ def format_summary_3d(summary: dict[str, dict[str, dict | None]]) -> str:
             row = [f"  {label}"]
             for t in templates:
                 cell = summary[t].get(figure)
-                row.append("—" if cell is None else f"{cell['mean']:.2f} ± {cell['sd']:.2f}" if stat == "mean" else f"{cell[stat]:.2f}")
+                row.append(
+                    "—"
+                    if cell is None
+                    else f"{cell['mean']:.2f} ± {cell['sd']:.2f}"
+                    if stat == "mean"
+                    else f"{cell[stat]:.2f}"
+                )
             rows.append(row)
     head = ["", *labels]
     widths = [max(len(r[i]) for r in [head, *rows]) for i in range(len(head))]

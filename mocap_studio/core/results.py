@@ -6,7 +6,7 @@ as averaged (``unedited_*``) and its current, edited state (``curves``, ``metric
 ``pose_errors``, ``flag_choices``), which :func:`mocap_studio.core.edits.apply_edits` rebuilds
 from a list of edits; ``applied`` records every edit in place with what it changed.
 
-3D (SPEC §13): ``pose_errors[name]`` holds a template's aligned and plain errors against the
+3D (docs/method.md §13): ``pose_errors[name]`` holds a template's aligned and plain errors against the
 recordings (``pose_measures.TemplateErrors``: per recording and joint, and per template frame and
 joint for the deviation colouring; joints as ``joint_names``) for every template computed —
 the chosen methods and the rotation-space templates the fourth flag rule compares them with
@@ -15,9 +15,10 @@ the chosen methods and the rotation-space templates the fourth flag rule compare
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from enum import Enum
-from typing import TYPE_CHECKING, Any, Callable
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -41,7 +42,7 @@ __all__ = ["METHODS", "METHOD_LABELS", "AveragingParameters", "ChannelMetrics", 
 
 @dataclass(frozen=True)
 class ChannelMetrics:
-    """Template vs each preprocessed recording (SPEC §8); the group value is the mean."""
+    """Template vs each preprocessed recording (docs/method.md §8); the group value is the mean."""
 
     rmsd: float
     dtwn: float
@@ -55,7 +56,7 @@ class ChannelMetrics:
 @dataclass(frozen=True)
 class Flag:
     channel: str
-    kind: str  # "residual_jump" | "period_disagreement" | "outlier" | "geodesic_3d" (SPEC §13) | "manual"
+    kind: str  # "residual_jump" | "period_disagreement" | "outlier" | "geodesic_3d" (docs/method.md §13) | "manual"
     reason: str  # one sentence a user can read
     recordings: tuple[int, ...] = ()  # indices into GroupResult.recording_names
     method: str | None = None  # the template involved, if any
@@ -71,14 +72,14 @@ class Flag:
 
 
 class FlagChoice(str, Enum):
-    """The expert's choice for a channel's flag: by hand either way, or the rules' (SPEC §7)."""
+    """The expert's choice for a channel's flag: by hand either way, or the rules' (docs/method.md §7)."""
 
     AUTOMATIC = "automatic"
     FLAGGED = "flagged"  # flagged by hand, whatever the rules say
     UNFLAGGED = "unflagged"  # unflagged by hand, even an automatic flag
 
     @classmethod
-    def from_bool(cls, flagged: bool | None) -> "FlagChoice":
+    def from_bool(cls, flagged: bool | None) -> FlagChoice:
         return {True: cls.FLAGGED, False: cls.UNFLAGGED, None: cls.AUTOMATIC}[flagged]
 
     def decide(self, automatic: bool) -> bool:
@@ -98,25 +99,25 @@ class GroupResult:
     unedited_curves: dict[str, dict[str, np.ndarray]]  # method -> channel -> (L,) template as averaged
     unedited_metrics: dict[str, dict[str, ChannelMetrics]]  # method -> channel -> its metrics
     variances: dict[str, dict[str, np.ndarray]]  # method -> channel -> (L,) where the method has one
-    flags: list[Flag] = field(default_factory=list)  # automatic (SPEC §7)
-    automatic_edits: tuple["Edit", ...] = ()  # made by the parameters (lcac = flagged), before the expert's
+    flags: list[Flag] = field(default_factory=list)  # automatic (docs/method.md §7)
+    automatic_edits: tuple[Edit, ...] = ()  # made by the parameters (lcac = flagged), before the expert's
     warnings: list[str] = field(default_factory=list)
     timings: dict[str, float] = field(default_factory=dict)
     skeleton_template: Recording | None = None  # first recording: skeleton and offsets for templates
     base_motion: np.ndarray | None = None  # (L, channels) non-averaged columns of the templates
-    poses: PoseInputs | None = None  # the recordings as rotations (SPEC §12), for the 3D measures
+    poses: PoseInputs | None = None  # the recordings as rotations (docs/method.md §12), for the 3D measures
     rotation_motion: dict[str, np.ndarray] = field(default_factory=dict)  # "la-rot"/"na-rot" -> (L,
     # channels) its whole template, unwrapped: every rotation-space template computed
     method_details: dict[str, dict] = field(default_factory=dict)  # method -> what its run reports
     unedited_pose_errors: dict[str, TemplateErrors] = field(default_factory=dict)  # template -> 3D errors
     medoid_errors: TemplateErrors | None = None  # NA-rot's medoid recording as a template: the floor
-    rejected_edits: list["EditRecord"] = field(default_factory=list)  # tried by lcac = auto, not kept
+    rejected_edits: list[EditRecord] = field(default_factory=list)  # tried by lcac = auto, not kept
     # the edited state, rebuilt by edits.apply_edits (equal to the unedited one before any edit)
     curves: dict[str, dict[str, np.ndarray]] = field(default_factory=dict)  # as displayed (unwrapped)
     metrics: dict[str, dict[str, ChannelMetrics]] = field(default_factory=dict)
     pose_errors: dict[str, TemplateErrors] = field(default_factory=dict)
     flag_choices: dict[str, FlagChoice] = field(default_factory=dict)  # channels chosen by hand
-    applied: list["EditRecord"] = field(default_factory=list)
+    applied: list[EditRecord] = field(default_factory=list)
     _memo: dict = field(default_factory=dict, repr=False, compare=False)
 
     def __post_init__(self):
@@ -141,7 +142,7 @@ class GroupResult:
         return tuple(self.curves)
 
     @property
-    def edits(self) -> list["Edit"]:
+    def edits(self) -> list[Edit]:
         """The edits in place, in the order they were applied (the automatic ones first)."""
         return [record.edit for record in self.applied]
 
@@ -181,7 +182,7 @@ class GroupResult:
         return self.base_motion[:, self.skeleton_template.skeleton.channel_index(channel)]
 
     def measure_3d(self, names) -> dict[str, TemplateErrors]:
-        """Both 3D measures (SPEC §13) of the named templates as they stand, with the edits."""
+        """Both 3D measures (docs/method.md §13) of the named templates as they stand, with the edits."""
         motions = {name: self.template(name).motion for name in names}
         return measure_templates(self.poses, self.skeleton_template.skeleton, motions)
 
@@ -190,13 +191,15 @@ class GroupResult:
         averaged channels from ``curves`` (with the edits), every rotation channel wrapped into
         [−180, 180). A rotation-space template (chosen, or computed for the 3D flag rule) has
         every joint from its own average; a paper template has every other rotation channel
-        the per-frame circular mean and the translations the per-frame mean (SPEC §2)."""
+        the per-frame circular mean and the translations the per-frame mean (docs/method.md §2)."""
         base = self.skeleton_template
         skeleton = base.skeleton
         motion = np.array(self.base_motion, dtype=np.float64, copy=True)  # wrapped already
         if method in self.rotation_motion:
             motion = np.array(self.rotation_motion[method], dtype=np.float64, copy=True)
-            rotations = [i for i, name in enumerate(skeleton.channel_names) if name.rsplit(".", 1)[1] in ROTATION_SUFFIXES]
+            rotations = [
+                i for i, name in enumerate(skeleton.channel_names) if name.rsplit(".", 1)[1] in ROTATION_SUFFIXES
+            ]
             motion[:, rotations] = wrap(motion[:, rotations])
         for channel, curve in self.curves.get(method, {}).items():
             motion[:, skeleton.channel_index(channel)] = wrap(curve)

@@ -1,8 +1,8 @@
-"""Joint rotations as unit quaternions, and back to BVH Euler angles (SPEC §12).
+"""Joint rotations as unit quaternions, and back to BVH Euler angles (docs/method.md §12).
 
 Plain functions over arrays. Angles are degrees at this module's edges (as in BVH files) and
 radians inside. An Euler order is a joint's rotation axes in file order: "ZYX" means
-R = Rz(a0)·Ry(a1)·Rx(a2) with the angles in that column order (SPEC §1) — scipy's intrinsic
+R = Rz(a0)·Ry(a1)·Rx(a2) with the angles in that column order (docs/method.md §1) — scipy's intrinsic
 convention ``Rotation.from_euler("ZYX", angles)``.
 
 - :func:`euler_to_quaternion` composes any axis sequence; :func:`quaternion_to_euler` inverts the
@@ -126,9 +126,13 @@ def quaternion_to_euler(
         raise ValueError(f"start must be finite angles (3,) or ({q.shape[1]}, 3); got {np.shape(start)}")
     begin = np.broadcast_to(begin, (q.shape[1], 3))
     radians = tait_bryan_tracks_kernel(
-        np.ascontiguousarray(q), axes, float(lock_tolerance), np.radians(begin), start is not None,
+        np.ascontiguousarray(q),
+        axes,
+        float(lock_tolerance),
+        np.radians(begin),
+        start is not None,
         np.empty(q.shape[:2] + (3,)),
-    )  # fmt: skip
+    )
     degrees = wrap(np.degrees(radians))
     if unwrapped:
         degrees = np.unwrap(degrees, period=360.0, axis=0)
@@ -184,7 +188,7 @@ def translation_columns(skeleton: Skeleton) -> list[int]:
 def joint_quaternions(skeleton: Skeleton, motion) -> np.ndarray:
     """(frames, J, 4): each joint's rotation channels composed in file order (the identity for a
     joint without any; also joints that are not Tait–Bryan triples, whose rotation FK needs),
-    each joint's track made continuous (SPEC §12)."""
+    each joint's track made continuous (docs/method.md §12)."""
     motion = np.asarray(motion, dtype=np.float64)
     if motion.ndim != 2 or motion.shape[1] != skeleton.channel_count:
         raise ValueError(f"motion has shape {motion.shape}, expected (frames, {skeleton.channel_count})")
@@ -280,5 +284,7 @@ def template_motion(skeleton: Skeleton, quaternions, translations, fallback=None
     if triples:
         columns = np.array([j.columns for j in triples])
         begin = None if start is None else np.asarray(start, dtype=np.float64)[columns]
-        motion[:, columns] = quaternion_to_euler(q[:, [j.index for j in triples]], [j.order for j in triples], start=begin)
+        motion[:, columns] = quaternion_to_euler(
+            q[:, [j.index for j in triples]], [j.order for j in triples], start=begin
+        )
     return motion

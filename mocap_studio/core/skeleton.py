@@ -95,7 +95,7 @@ class Skeleton:
     def offsets(self) -> np.ndarray:
         return np.array([j.offset for j in self.joints], dtype=float)
 
-    def first_difference(self, other: "Skeleton") -> str | None:
+    def first_difference(self, other: Skeleton) -> str | None:
         """What first differs in joints, hierarchy or channel order (offsets may differ)."""
         for i, (a, b) in enumerate(zip(self.joints, other.joints)):
             if a.name != b.name:
@@ -105,10 +105,7 @@ class Skeleton:
             if pa != pb:
                 return f"joint {a.name!r} has parent {pb!r}, expected {pa!r}"
             if a.channels != b.channels:
-                return (
-                    f"joint {a.name!r} has channels {' '.join(b.channels)}, "
-                    f"expected {' '.join(a.channels)}"
-                )
+                return f"joint {a.name!r} has channels {' '.join(b.channels)}, expected {' '.join(a.channels)}"
             if len(a.end_sites) != len(b.end_sites):
                 return f"joint {a.name!r} has {len(b.end_sites)} End Sites, expected {len(a.end_sites)}"
         if len(self.joints) != len(other.joints):

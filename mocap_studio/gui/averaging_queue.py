@@ -73,7 +73,9 @@ class AveragingController(QObject):
                 self._batch_done += 1
                 continue
             run_job = self._workspace.run_job
-            number = self.jobs.submit(lambda progress, cancel, job=job: run_job(job, progress=progress, cancel=cancel))
+            number = self.jobs.submit(
+                lambda progress, cancel, job=job, run_job=run_job: run_job(job, progress=progress, cancel=cancel)
+            )
             self._running = (number, job)
             self._workspace.begin_averaging(group)
             self.busy_changed.emit(True)

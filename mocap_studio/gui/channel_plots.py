@@ -46,8 +46,8 @@ from ..review.plot_data import (
     recording_titles,
     spread_labels,
 )
-from .recording_bar import RecordingBar
 from .plot_items import FrameAxis, LegendSample, degrees_axis, end_label, fill_template_legend, recording_pen
+from .recording_bar import RecordingBar
 
 FLAG_MARK = "⚑"
 EDIT_MARK = "✎"
@@ -121,7 +121,9 @@ class ChannelPlots(QWidget):
         picker.addWidget(self.recording_bar)
         picker.addStretch(1)
         self.message = QLabel("")
-        self.message.setSizePolicy(QSizePolicy.Ignored, QSizePolicy.Ignored)  # its text never resizes the window's panes
+        self.message.setSizePolicy(
+            QSizePolicy.Ignored, QSizePolicy.Ignored
+        )  # its text never resizes the window's panes
         self.message.setAlignment(Qt.AlignCenter)
         self.message.setWordWrap(True)
         self.message.setStyleSheet(f"color: {HINT_TEXT}; font-size: 13pt; padding: 24px;")
@@ -144,7 +146,9 @@ class ChannelPlots(QWidget):
         """Three stacked plots on one time axis; legends in rows of their own above and below
         the plots, so they never hide a curve."""
         self.graphics = pg.GraphicsLayoutWidget()
-        self.legend = pg.LegendItem(colCount=5, labelTextSize="8pt", verSpacing=-4, horSpacing=12, sampleType=LegendSample)
+        self.legend = pg.LegendItem(
+            colCount=5, labelTextSize="8pt", verSpacing=-4, horSpacing=12, sampleType=LegendSample
+        )
         self.graphics.addItem(self.legend, row=0, col=0)
         self.plots: dict[str, pg.PlotItem] = {}
         self.frame_axis = FrameAxis("top")
@@ -166,7 +170,9 @@ class ChannelPlots(QWidget):
         self.plots["rescaled"].setLabel("bottom", "time (s)")
         self.plots["raw"].showAxis("top")
         self.plots["raw"].setLabel("top", "frame")
-        self.template_legend = pg.LegendItem(colCount=6, labelTextSize="8pt", verSpacing=-4, horSpacing=12, sampleType=LegendSample)
+        self.template_legend = pg.LegendItem(
+            colCount=6, labelTextSize="8pt", verSpacing=-4, horSpacing=12, sampleType=LegendSample
+        )
         self.graphics.addItem(self.template_legend, row=len(STAGES) + 1, col=0)
         self.graphics.ci.layout.setRowStretchFactor(0, 0)
         self.graphics.ci.layout.setRowStretchFactor(len(STAGES) + 1, 0)
@@ -247,7 +253,9 @@ class ChannelPlots(QWidget):
         self._channel = None
         self.show_channel(channel_to_show(result, channel or self._channel))
         end = max(result.frames - 1, 1) * result.frame_time
-        self.plots["raw"].setXRange(0.0, end * (1.0 + LABEL_ROOM), padding=0.01)  # room for the names at the curves' ends
+        self.plots["raw"].setXRange(
+            0.0, end * (1.0 + LABEL_ROOM), padding=0.01
+        )  # room for the names at the curves' ends
         for plot in self.plots.values():
             plot.enableAutoRange(axis="y")
 
@@ -392,7 +400,9 @@ class ChannelPlots(QWidget):
             self.hovered = hovered
             self._apply_pens()
             if hovered is not None:
-                QToolTip.showText(QCursor.pos() + QPoint(12, 12), recording_titles(self._result)[hovered], self.graphics)
+                QToolTip.showText(
+                    QCursor.pos() + QPoint(12, 12), recording_titles(self._result)[hovered], self.graphics
+                )
             else:
                 QToolTip.hideText()
 

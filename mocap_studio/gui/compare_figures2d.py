@@ -26,8 +26,14 @@ class StickFigures2D(pg.PlotWidget):
         self.student_joints = pg.ScatterPlotItem(size=JOINT_SIZE, pen=pg.mkPen(OUTLINE_COLOR, width=1))
         self.template_label = pg.TextItem("Template", anchor=(0.5, 0))
         self.student_label = pg.TextItem("Student", color=STUDENT_COLOR, anchor=(0.5, 0))
-        for item in (self.template_bones, self.template_joints, self.student_bones, self.student_joints,
-                     self.template_label, self.student_label):  # fmt: skip
+        for item in (
+            self.template_bones,
+            self.template_joints,
+            self.student_bones,
+            self.student_joints,
+            self.template_label,
+            self.student_label,
+        ):
             self.addItem(item)
         self._label_height = 0.0
         self.set_method("la")
@@ -56,7 +62,9 @@ class StickFigures2D(pg.PlotWidget):
         self.template_bones.setData(template[bones, 0], template[bones, 1])
         self.template_joints.setData(template[:, 0], template[:, 1])
         self.student_bones.setData(student[bones, 0], student[bones, 1])
-        brushes = [pg.mkBrush(int(r * 255), int(g * 255), int(b * 255)) for r, g, b in deviation_colors(values, scene.limits)]
+        brushes = [
+            pg.mkBrush(int(r * 255), int(g * 255), int(b * 255)) for r, g, b in deviation_colors(values, scene.limits)
+        ]
         sizes = np.where(np.isfinite(values), JOINT_SIZE, END_SITE_SIZE).astype(float)
         if highlighted is not None:
             sizes[highlighted] = HIGHLIGHT_SIZE

@@ -54,7 +54,8 @@ from .workers import JobRunner
 def gradient_stylesheet(colormap: str = DEVIATION_COLORMAP, stops: int = 8) -> str:
     fractions = [i / (stops - 1) for i in range(stops)]
     parts = [
-        f"stop:{f:.3f} rgb({int(r * 255)},{int(g * 255)},{int(b * 255)})" for f, (r, g, b) in zip(fractions, colormap_rgb(colormap, fractions))
+        f"stop:{f:.3f} rgb({int(r * 255)},{int(g * 255)},{int(b * 255)})"
+        for f, (r, g, b) in zip(fractions, colormap_rgb(colormap, fractions))
     ]
     return "QLabel { background: qlineargradient(x1:0, y1:0, x2:1, y2:0, " + ", ".join(parts) + "); }"
 
@@ -73,7 +74,9 @@ class CurveLegend(QWidget):
         self.labels: list[QLabel] = []
         for name, color, style in entries:
             label = QLabel()
-            label.setProperty("mark", f'<span style="color:{color}; font-weight:bold">{"╍╍" if style == "dash" else "━━"}</span>')
+            label.setProperty(
+                "mark", f'<span style="color:{color}; font-weight:bold">{"╍╍" if style == "dash" else "━━"}</span>'
+            )
             self.labels.append(label)
             row.addWidget(label)
             self.set_entry(len(self.labels) - 1, name)
@@ -210,15 +213,20 @@ class CompareView(QWidget):
         self.mean_curve = self.time_plot.plot(pen=pg.mkPen(MEAN_CURVE_COLOR, width=2.5))
         self.joint_curves = [self.time_plot.plot(pen=pg.mkPen(c, width=1.5)) for c in RANKED_JOINT_COLORS]
         self.selected_curve = self.time_plot.plot(pen=pg.mkPen(HIGHLIGHT_COLOR, width=2, style=Qt.DashLine))
-        self.moment_points = pg.ScatterPlotItem(size=10, symbol="t", brush=pg.mkBrush(*rgb255(HIGHLIGHT_COLOR)), pen=None)
+        self.moment_points = pg.ScatterPlotItem(
+            size=10, symbol="t", brush=pg.mkBrush(*rgb255(HIGHLIGHT_COLOR)), pen=None
+        )
         self.time_plot.addItem(self.moment_points)
         self.cursor = pg.InfiniteLine(pos=0, angle=90, movable=True, pen=pg.mkPen((255, 255, 255, 160), width=1.5))
         self.cursor.sigPositionChanged.connect(self._on_cursor_moved)
         self.time_plot.addItem(self.cursor)
         self.time_plot.setMinimumHeight(120)
         # the legend is a row above the plot, not a box inside it, so it never covers a curve
-        self.legend = CurveLegend([("mean of joint angles", MEAN_CURVE_COLOR, "solid")] + [(None, c, "solid") for c in RANKED_JOINT_COLORS]
-                                  + [(None, HIGHLIGHT_COLOR, "dash")])  # fmt: skip
+        self.legend = CurveLegend(
+            [("mean of joint angles", MEAN_CURVE_COLOR, "solid")]
+            + [(None, c, "solid") for c in RANKED_JOINT_COLORS]
+            + [(None, HIGHLIGHT_COLOR, "dash")]
+        )
         box = QWidget()
         col = QVBoxLayout(box)
         col.setContentsMargins(0, 0, 0, 0)
@@ -236,13 +244,17 @@ class CompareView(QWidget):
     def scene(self) -> CompareScene | None:
         return self._scene
 
-    def compare(self, template: Recording, recording: Recording, *, template_name=None, recording_name=None, method="la") -> int:
+    def compare(
+        self, template: Recording, recording: Recording, *, template_name=None, recording_name=None, method="la"
+    ) -> int:
         """Align the two on the worker and show them; on bad input the status says why and what
         was shown stays. Returns the job number."""
         names = (template_name or template.name, recording_name or recording.name)
         view = self.view_box.currentData()
         self.status.setText("Aligning…")
-        self._job = self.jobs.submit(lambda progress, cancel: (CompareScene.build(template, recording, view=view), names, method))
+        self._job = self.jobs.submit(
+            lambda progress, cancel: (CompareScene.build(template, recording, view=view), names, method)
+        )
         return self._job
 
     def compare_files(self, template_path, recording_path) -> int:
@@ -358,7 +370,9 @@ class CompareView(QWidget):
         for m in c.moments:
             lines.append(f"{m.time:.2f} s: {m.joint} {m.joint_deviation:.0f}° (mean {m.deviation:.0f}°)")
         if c.root is not None:
-            lines.append(f"Body orientation ({c.root}): mean {c.root_deviation.mean():.0f}°, max {c.root_deviation.max():.0f}°")
+            lines.append(
+                f"Body orientation ({c.root}): mean {c.root_deviation.mean():.0f}°, max {c.root_deviation.max():.0f}°"
+            )
         self.moments_label.setText("<br>".join(lines))
 
     def _fill_time_plot(self) -> None:
@@ -369,7 +383,7 @@ class CompareView(QWidget):
         for i, (curve, (name, _)) in enumerate(zip(self.joint_curves, top)):
             curve.setData(t, c.deviation[:, c.joints.index(name)])
             self.legend.set_entry(1 + i, name)
-        for i, curve in enumerate(self.joint_curves[len(top):], start=len(top)):
+        for i, curve in enumerate(self.joint_curves[len(top) :], start=len(top)):
             curve.setData([], [])
             self.legend.set_entry(1 + i, None)
         self.moment_points.setData([m.time for m in c.moments], [m.deviation for m in c.moments])
@@ -386,7 +400,11 @@ class CompareView(QWidget):
         frame = min(frame, scene.frames - 1)
         values = scene.point_deviation(frame)
         names = list(scene.student_pose.names)
-        highlighted = names.index(self._highlighted) if self._highlighted in names and self._highlighted in scene.comparison.joints else None
+        highlighted = (
+            names.index(self._highlighted)
+            if self._highlighted in names and self._highlighted in scene.comparison.joints
+            else None
+        )
         figures = self.figures3d or self.figure_plot
         figures.show_frame(scene, frame, values, highlighted)
         quietly(self.cursor, lambda: self.cursor.setValue(frame * scene.recording.frame_time))

@@ -35,7 +35,7 @@ def save_widget_png(widget: QWidget, path: str | Path) -> Path:
     return path
 
 
-def grab_with_views(widget: QWidget, views) -> "QImage":
+def grab_with_views(widget: QWidget, views) -> QImage:
     """``widget`` as an image with each 3D view painted in: a plain widget grab cannot read an
     OpenGL surface. ``views``: (the view's widget, a function giving its (H, W, 3+) pixels)."""
     import numpy as np
@@ -52,7 +52,9 @@ def grab_with_views(widget: QWidget, views) -> "QImage":
         rendered = QImage(pixels.data, w, h, 3 * w, QImage.Format_RGB888).copy()
         corner = view.mapTo(widget, view.rect().topLeft())
         painter.drawImage(
-            int(corner.x() * ratio), int(corner.y() * ratio), rendered.scaled(int(view.width() * ratio), int(view.height() * ratio))
+            int(corner.x() * ratio),
+            int(corner.y() * ratio),
+            rendered.scaled(int(view.width() * ratio), int(view.height() * ratio)),
         )
     painter.end()
     return image

@@ -132,7 +132,7 @@ class FlagsPane(QWidget):
 
     def _build_lcac_box(self) -> QGroupBox:
         self.companion = QComboBox()
-        self.companion.setToolTip("the other rotation channel of the joint that LCAC aligns with (SPEC §6)")
+        self.companion.setToolTip("the other rotation channel of the joint that LCAC aligns with (docs/method.md §6)")
         self.targets = QComboBox()
         for label, targets in TARGET_CHOICES:
             self.targets.addItem(label, targets)
@@ -247,7 +247,9 @@ class FlagsPane(QWidget):
         else:
             self.apply_button.setText("Apply LCAC")
             self.lcac_target.setText("")
-        self.resolve_button.setEnabled(has and self._current_channel in (self._result.flagged_channels() if has else []))
+        self.resolve_button.setEnabled(
+            has and self._current_channel in (self._result.flagged_channels() if has else [])
+        )
         resolved = has and resolution_of(self._result.edits, self._current_channel or "") is not None
         self.resolve_button.setText("Reopen" if resolved else "Resolve")
         self.flag_button.setEnabled(has and self._current_channel is not None)
@@ -302,7 +304,9 @@ class FlagsPane(QWidget):
                     default = self._default_companion(first)
                 except Exception:  # noqa: BLE001 - a joint without siblings: LCAC will say so
                     default = ""
-            label = f"default ({default})" if len(channels) == 1 and default else "default per channel (SPEC §6)"
+            label = (
+                f"default ({default})" if len(channels) == 1 and default else "default per channel (docs/method.md §6)"
+            )
             self.companion.addItem(label, DEFAULT_COMPANION)
             joint = first.rsplit(".", 1)[0]
             skeleton = self._result.skeleton_template.skeleton
@@ -351,7 +355,9 @@ class FlagsPane(QWidget):
         """The reasons of the channel on screen, whole, with the recordings they name as links."""
         channel, result = self._current_channel, self._result
         if result is None or channel not in result.flagged_channels():
-            self.reasons.setText(f"<span style='color:{HINT_TEXT}'>{channel or ''} is not flagged</span>" if channel else "")
+            self.reasons.setText(
+                f"<span style='color:{HINT_TEXT}'>{channel or ''} is not flagged</span>" if channel else ""
+            )
             return
         lines = [f.reason for f in result.flags_of(channel)]
         if result.flag_choice(channel) is FlagChoice.FLAGGED:
@@ -367,7 +373,11 @@ class FlagsPane(QWidget):
                 return match.group(0)
             return f"<a href='rec:{k}' style='color:{recording_color(k)}; font-weight:bold'>{match.group(0)}</a>"
 
-        self.reasons.setText("<br>".join(f"<b>{channel}</b>: " * (i == 0) + RECORDING_IN_REASON.sub(link, line) for i, line in enumerate(lines)))
+        self.reasons.setText(
+            "<br>".join(
+                f"<b>{channel}</b>: " * (i == 0) + RECORDING_IN_REASON.sub(link, line) for i, line in enumerate(lines)
+            )
+        )
 
     def _undo_last(self) -> None:
         if self._result is not None and self._result.edits:

@@ -103,7 +103,9 @@ def make_canvas(owner: QWidget, *, multi_samples: int | None = None, native: boo
     message.setObjectName("viewer3dUnavailable")
     message.setAlignment(Qt.AlignCenter)
     message.setWordWrap(True)
-    message.setStyleSheet(f"QLabel {{ background: {MESSAGE_BACKGROUND}; color: {TEXT_COLOR}; padding: 24px; font-size: 13px; }}")
+    message.setStyleSheet(
+        f"QLabel {{ background: {MESSAGE_BACKGROUND}; color: {TEXT_COLOR}; padding: 24px; font-size: 13px; }}"
+    )
     message.setSizePolicy(QSizePolicy.Expanding, QSizePolicy.Expanding)
     return message, None, reason, gl_renderer
 

@@ -24,7 +24,9 @@ class LogPane(QPlainTextEdit):
         color = LOG_COLORS.get(level, LOG_COLORS["info"])
         prefix = "" if level == "info" else f"{level.upper()}: "
         text = html.escape(prefix + message).replace("\n", "<br>")
-        self.appendHtml(f'<span style="color:{TIMESTAMP_TEXT}">{stamp}</span> <span style="color:{color}">{text}</span>')
+        self.appendHtml(
+            f'<span style="color:{TIMESTAMP_TEXT}">{stamp}</span> <span style="color:{color}">{text}</span>'
+        )
 
     def errors(self) -> list[str]:
         return [m for level, m in self.entries if level == "error"]

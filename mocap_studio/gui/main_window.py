@@ -15,8 +15,17 @@ import traceback
 from pathlib import Path
 
 from PySide6.QtCore import QSettings, Qt, QTimer
-from PySide6.QtWidgets import (QDockWidget, QLabel, QMainWindow, QMessageBox, QSplitter, QStackedWidget, QTabWidget,
-                               QVBoxLayout, QWidget)
+from PySide6.QtWidgets import (
+    QDockWidget,
+    QLabel,
+    QMainWindow,
+    QMessageBox,
+    QSplitter,
+    QStackedWidget,
+    QTabWidget,
+    QVBoxLayout,
+    QWidget,
+)
 
 from ..core.errors import MocapInputError
 from ..review import workspace as events
@@ -49,8 +58,14 @@ def make_settings() -> QSettings:
 
 
 class MainWindow(QMainWindow):
-    def __init__(self, workspace: Workspace | None = None, settings: QSettings | None = None, *,
-                 auto_average: bool = True, optional_views: tuple[str, ...] = OPTIONAL_VIEWS):  # fmt: skip
+    def __init__(
+        self,
+        workspace: Workspace | None = None,
+        settings: QSettings | None = None,
+        *,
+        auto_average: bool = True,
+        optional_views: tuple[str, ...] = OPTIONAL_VIEWS,
+    ):
         super().__init__()
         runtime.start()
         self.workspace = workspace or Workspace()
@@ -106,13 +121,17 @@ class MainWindow(QMainWindow):
         self.tabs = QTabWidget()
         self.tabs.addTab(self.stack, "Review")
         self.tabs.addTab(self.metrics_pane, "Metrics")
-        self.recognition_view, _ = self._optional(optional_views, "recognition_view", "recognition_view.RecognitionView")
+        self.recognition_view, _ = self._optional(
+            optional_views, "recognition_view", "recognition_view.RecognitionView"
+        )
         self.compare_view, _ = self._optional(optional_views, "compare_view", "compare_view.CompareView")
         for view, title in ((self.recognition_view, "Recognition"), (self.compare_view, "Compare")):
             if view is not None:
                 keep_opengl_to_itself(view)  # in no scroll area: a native window in one is never painted again
                 self.tabs.addTab(view, title)
-        self.recognition_view and self.recognition_view.show_comparisons_in(self.compare_view, self.view)  # None: said so
+        self.recognition_view and self.recognition_view.show_comparisons_in(
+            self.compare_view, self.view
+        )  # None: said so
         self.session_banner = SessionBanner(self.workspace)
         central = QWidget()
         layout = QVBoxLayout(central)
@@ -148,14 +167,18 @@ class MainWindow(QMainWindow):
         self.parameters_pane = ParametersPane()
         self.notes_pane = ReviewNotesPane()
         workspace = self.workspace
-        self.metrics_pane.set_sources(workspace.metric_matrix, workspace.table1, workspace.joint_matrix, workspace.summary_3d)
+        self.metrics_pane.set_sources(
+            workspace.metric_matrix, workspace.table1, workspace.joint_matrix, workspace.summary_3d
+        )
         # left column: what to look at (tree) above what to fix (flags, with the review note and the
         # parameters as tabs); the log is a strip at the bottom, so the plots and the 3D view below
         # them get the whole width of the window
         self.tree_dock = self._dock("Techniques", self.tree, Qt.LeftDockWidgetArea, "techniques")
         self.flags_dock = self._dock("Flagged channels", self.flags_pane, Qt.LeftDockWidgetArea, "flags", scroll=True)
         self.notes_dock = self._dock("Review", self.notes_pane, Qt.LeftDockWidgetArea, "review", scroll=True)
-        self.parameters_dock = self._dock("Parameters", self.parameters_pane, Qt.LeftDockWidgetArea, "parameters", scroll=True)
+        self.parameters_dock = self._dock(
+            "Parameters", self.parameters_pane, Qt.LeftDockWidgetArea, "parameters", scroll=True
+        )
         self.tabifyDockWidget(self.flags_dock, self.notes_dock)
         self.tabifyDockWidget(self.notes_dock, self.parameters_dock)
         self.flags_dock.raise_()
@@ -167,7 +190,9 @@ class MainWindow(QMainWindow):
             self._sized = True
             window_layout.place_log(self)
             QTimer.singleShot(0, self, lambda: window_layout.arrange_docks(self))
-            QTimer.singleShot(200, self, lambda: window_layout.arrange_docks(self))  # again once the window manager has sized it
+            QTimer.singleShot(
+                200, self, lambda: window_layout.arrange_docks(self)
+            )  # again once the window manager has sized it
         super().setVisible(visible)
 
     def _connect_panes(self) -> None:
@@ -189,7 +214,9 @@ class MainWindow(QMainWindow):
         self.flags_pane.undoRequested.connect(lambda index: g(lambda: workspace.undo_edit(workspace.edits()[index])))
         self.flags_pane.redoRequested.connect(lambda: g(self.redo))
         self.parameters_pane.parametersApplied.connect(lambda p: g(lambda: workspace.set_parameters(p)))
-        self.parameters_pane.rerunRequested.connect(lambda every: g(self.average_all if every else self.average_current))
+        self.parameters_pane.rerunRequested.connect(
+            lambda every: g(self.average_all if every else self.average_current)
+        )
         self.notes_pane.statusChosen.connect(lambda group, status: g(lambda: workspace.set_status(status, group)))
         self.notes_pane.noteEdited.connect(lambda group, text: g(lambda: workspace.set_note(text, group)))
         self.session_banner.takeOverRequested.connect(lambda: g(self.take_over_session))
@@ -199,9 +226,13 @@ class MainWindow(QMainWindow):
         self.metrics_pane.averageAllRequested.connect(lambda: g(self.average_all))
         self.controller.busy_changed.connect(lambda _busy: self._update_actions())
         self.controller.group_failed.connect(lambda group, message: self.show_message(f"{group}: {message}"))
-        self.tabs.currentChanged.connect(lambda _index: g(lambda: view.set_page(self._page_of(self.tabs.currentWidget()))))
+        self.tabs.currentChanged.connect(
+            lambda _index: g(lambda: view.set_page(self._page_of(self.tabs.currentWidget())))
+        )
         if self.viewer is not None:
-            self.viewer.sceneFailed.connect(lambda message: self.show_message(f"the 3D scene could not be made: {message}"))
+            self.viewer.sceneFailed.connect(
+                lambda message: self.show_message(f"the 3D scene could not be made: {message}")
+            )
 
     def _observe_models(self) -> None:
         """What the panes show, from the models' events."""
@@ -217,7 +248,12 @@ class MainWindow(QMainWindow):
             self.tabs.setCurrentWidget(widget)
 
     def _pages(self) -> dict:
-        pages = {"review": self.stack, "metrics": self.metrics_pane, "recognition": self.recognition_view, "compare": self.compare_view}
+        pages = {
+            "review": self.stack,
+            "metrics": self.metrics_pane,
+            "recognition": self.recognition_view,
+            "compare": self.compare_view,
+        }
         return {name: widget for name, widget in pages.items() if widget is not None}
 
     def _page_of(self, widget) -> str:
@@ -239,7 +275,9 @@ class MainWindow(QMainWindow):
         self.log(text, level)
         self.statusBar().showMessage(text, 10000)
         if not self.quiet:
-            box = QMessageBox(QMessageBox.Warning if level == "error" else QMessageBox.Information, WINDOW_TITLE, text, parent=self)
+            box = QMessageBox(
+                QMessageBox.Warning if level == "error" else QMessageBox.Information, WINDOW_TITLE, text, parent=self
+            )
             box.setAttribute(Qt.WA_DeleteOnClose)
             box.open()  # not modal to the application: the window stays usable
 
@@ -268,7 +306,9 @@ class MainWindow(QMainWindow):
         from PySide6.QtWidgets import QFileDialog
 
         recent = self.recent.paths()
-        folder = QFileDialog.getExistingDirectory(self, "Open a dataset folder", recent[0] if recent else str(Path.home()))
+        folder = QFileDialog.getExistingDirectory(
+            self, "Open a dataset folder", recent[0] if recent else str(Path.home())
+        )
         if folder:
             self.open_dataset(folder)
 
@@ -379,9 +419,11 @@ class MainWindow(QMainWindow):
         self._update_stale()
         workspace = self.workspace
         if (
-            group is not None and self.auto_average
-            and workspace.group_state(group) is GroupState.NOT_AVERAGED and len(workspace.group(group).recordings) >= 2
-        ):  # fmt: skip
+            group is not None
+            and self.auto_average
+            and workspace.group_state(group) is GroupState.NOT_AVERAGED
+            and len(workspace.group(group).recordings) >= 2
+        ):
             self.controller.request([group])
 
     def _channel_selected(self, channel: str | None) -> None:
@@ -494,4 +536,3 @@ class MainWindow(QMainWindow):
         self.controller.shutdown()
         self._unsubscribe()
         super().closeEvent(event)
-

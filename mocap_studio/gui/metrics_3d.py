@@ -1,4 +1,4 @@
-"""The metrics pane's 3D measures (SPEC §13): a group's figure per joint and template, and the
+"""The metrics pane's 3D measures (docs/method.md §13): a group's figure per joint and template, and the
 dataset's summary per template and figure. The numbers are the JSON report's
 (``review.dataset_metrics``); a click on a joint opens that group and joint."""
 
@@ -9,7 +9,17 @@ import math
 import numpy as np
 from PySide6.QtCore import Qt, Signal
 from PySide6.QtGui import QBrush, QColor, QFont
-from PySide6.QtWidgets import QAbstractItemView, QComboBox, QHBoxLayout, QHeaderView, QLabel, QTableWidget, QTableWidgetItem, QVBoxLayout, QWidget
+from PySide6.QtWidgets import (
+    QAbstractItemView,
+    QComboBox,
+    QHBoxLayout,
+    QHeaderView,
+    QLabel,
+    QTableWidget,
+    QTableWidgetItem,
+    QVBoxLayout,
+    QWidget,
+)
 
 from ..core.results import GroupResult
 from ..render.palette import BEST_CELL_BACKGROUND
@@ -42,11 +52,13 @@ class Joints3DTable(QWidget):
     def __init__(self, parent: QWidget | None = None):
         super().__init__(parent)
         self._result: GroupResult | None = None
-        self.figure_box = QComboBox(toolTip="Aligned: along the DTW path to each recording (NA's measure); plain: frame by frame after slerp time normalisation (LA's)")
+        self.figure_box = QComboBox(
+            toolTip="Aligned: along the DTW path to each recording (NA's measure); plain: frame by frame after slerp time normalisation (LA's)"
+        )
         for text, figure in FIGURE_CHOICES:
             self.figure_box.addItem(text, figure)
         self.figure_box.currentIndexChanged.connect(lambda _i: self.set_result(self._result))
-        self.label = QLabel("3D per joint (SPEC §13): no group averaged")
+        self.label = QLabel("3D per joint (docs/method.md §13): no group averaged")
         self.table = QTableWidget(0, 0)
         self.table.setEditTriggers(QAbstractItemView.NoEditTriggers)
         self.table.setSelectionBehavior(QAbstractItemView.SelectRows)
@@ -76,10 +88,15 @@ class Joints3DTable(QWidget):
         if not measured:
             self.table.setRowCount(0)
             self.table.setColumnCount(0)
-            self.label.setText("3D per joint (SPEC §13): " + ("no group averaged" if result is None else "not measured for this group"))
+            self.label.setText(
+                "3D per joint (docs/method.md §13): "
+                + ("no group averaged" if result is None else "not measured for this group")
+            )
             return
         templates, joints, per_joint, whole = dataset_metrics.group_joint_figures(result, self.figure)
-        self.label.setText(f"{result.group_path}: 3D error per joint, mean over the {len(result.recording_names)} recordings")
+        self.label.setText(
+            f"{result.group_path}: 3D error per joint, mean over the {len(result.recording_names)} recordings"
+        )
         self.table.setColumnCount(1 + len(templates))
         self.table.setHorizontalHeaderLabels(["Joint"] + [template_title(t) for t in templates])
         self.table.setRowCount(1 + len(joints))
@@ -114,8 +131,12 @@ class Summary3DTable(QTableWidget):
         self.setHorizontalHeaderLabels([text for text, _ in FIGURE_CHOICES])
         self.setEditTriggers(QAbstractItemView.NoEditTriggers)
         self.horizontalHeader().setSectionResizeMode(QHeaderView.Stretch)
-        self.verticalHeader().setSectionResizeMode(QHeaderView.Stretch)  # every template in sight beside Table 1, no scrolling
-        self.setToolTip("3D errors over every averaged technique × joint: mean ± SD (the medoid recording is the floor an average must beat)")
+        self.verticalHeader().setSectionResizeMode(
+            QHeaderView.Stretch
+        )  # every template in sight beside Table 1, no scrolling
+        self.setToolTip(
+            "3D errors over every averaged technique × joint: mean ± SD (the medoid recording is the floor an average must beat)"
+        )
 
     def fill(self, summary: dict[str, dict[str, dict | None]]) -> None:
         self.setRowCount(len(summary))

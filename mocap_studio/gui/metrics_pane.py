@@ -1,10 +1,9 @@
-"""Metrics: the selected group's RMSD and DTWn per channel and its 3D errors per joint (SPEC §13),
+"""Metrics: the selected group's RMSD and DTWn per channel and its 3D errors per joint (docs/method.md §13),
 and Table 1, the 3D summary and the heatmaps of the whole dataset (Figs. 11–14: techniques ×
 channels; in 3D techniques × joints, per template). Clicking a cell opens that group and channel,
 or that group and joint."""
 
 from __future__ import annotations
-
 
 import numpy as np
 import pyqtgraph as pg
@@ -33,7 +32,7 @@ from .table_items import NumberItem, VerticalHeader
 
 METRIC_COLUMNS = (("rmsd", "la"), ("rmsd", "na"), ("dtwn", "la"), ("dtwn", "na"))
 HEATMAP_METRICS = (("RMSD", "rmsd"), ("DTWn", "dtwn")) + FIGURE_CHOICES  # channels for the first two, joints in 3D
-PAPER_TEMPLATES = ("la", "na")  # what RMSD and DTWn judge (SPEC §8)
+PAPER_TEMPLATES = ("la", "na")  # what RMSD and DTWn judge (docs/method.md §8)
 STATISTICS = (("max", "max"), ("min", "min"), ("mean", "mean ± SD"), ("median", "median"))
 
 
@@ -208,7 +207,8 @@ class MetricsPane(QWidget):
         what = "joints" if self._heatmap_joints else "channels"
         self.dataset_label.setText(
             f"{len(rows)} averaged group(s) × {len(columns)} {what} (in brackets: the paper)"
-            if rows else "Average groups to fill Table 1 and the heatmaps"
+            if rows
+            else "Average groups to fill Table 1 and the heatmaps"
         )
         self._fill_heatmap(rows, columns, matrix, self.heatmap_choice.currentText())
 
@@ -260,4 +260,6 @@ class MetricsPane(QWidget):
 
     def _heatmap_clicked(self, row: int, column: int) -> None:
         if row < len(self._rows) and column < len(self._columns):
-            (self.jointActivated if self._heatmap_joints else self.cellActivated).emit(self._rows[row], self._columns[column])
+            (self.jointActivated if self._heatmap_joints else self.cellActivated).emit(
+                self._rows[row], self._columns[column]
+            )

@@ -8,7 +8,10 @@ def visible_playback(window):
     """The ``Playback`` of the page the user sees, or None."""
     if window.view.page == "review":
         return window.view.playback
-    compare_of_page = {"compare": window.compare_view, "recognition": getattr(window.recognition_view, "compare_view", None)}
+    compare_of_page = {
+        "compare": window.compare_view,
+        "recognition": getattr(window.recognition_view, "compare_view", None),
+    }
     view = compare_of_page.get(window.view.page)
     return view.playback if view is not None else None
 
@@ -16,7 +19,9 @@ def visible_playback(window):
 def toggle_play(window) -> None:
     playback = visible_playback(window)
     viewer = window.viewer
-    if playback is window.view.playback and not (viewer is not None and viewer.available() and viewer.result is not None):
+    if playback is window.view.playback and not (
+        viewer is not None and viewer.available() and viewer.result is not None
+    ):
         return  # nothing plays on the review page without a 3D scene
     if playback is not None:
         playback.toggle()

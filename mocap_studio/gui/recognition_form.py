@@ -30,8 +30,11 @@ PROTOCOL_CHOICES = (
     ("Leave-one-set-out within the training set", "loso"),
     ("Training set → test set", "cross-set"),
 )
-SET_RULES = (("folder", "the folders above each group (sessions)"), ("none", "all recordings one set"),
-             (r"_([a-z-]+)_\d+\.bvh$", "Bandai Namco's style, from the file name"))  # fmt: skip
+SET_RULES = (
+    ("folder", "the folders above each group (sessions)"),
+    ("none", "all recordings one set"),
+    (r"_([a-z-]+)_\d+\.bvh$", "Bandai Namco's style, from the file name"),
+)
 
 
 class ShrinkingComboBox(QComboBox):
@@ -68,11 +71,15 @@ class RecognitionForm(QWidget):
         self.train_edit = QLineEdit(placeholderText="folder whose technique groups are the classes")
         self.test_edit = QLineEdit(placeholderText="folder with recordings to classify (cross-set)")
         self.roles_edit = QLineEdit(placeholderText="roles file (empty: the built-in namings of common producers)")
-        self.edit_roles_button = QPushButton("Edit roles…", toolTip="Which joint of the training skeleton plays each body role")
+        self.edit_roles_button = QPushButton(
+            "Edit roles…", toolTip="Which joint of the training skeleton plays each body role"
+        )
         self.edit_roles_button.clicked.connect(self.editRolesRequested)
         form = QFormLayout(self)
         form.setContentsMargins(0, 0, 0, 0)
-        form.addRow("Training set", self._path_row(self.train_edit, lambda: self._ask_folder(self.train_edit, "Training set")))
+        form.addRow(
+            "Training set", self._path_row(self.train_edit, lambda: self._ask_folder(self.train_edit, "Training set"))
+        )
         form.addRow("Test set", self._path_row(self.test_edit, lambda: self._ask_folder(self.test_edit, "Test set")))
         roles = self._path_row(self.roles_edit, self._ask_roles_file)
         roles.addWidget(self.edit_roles_button)
@@ -91,11 +98,16 @@ class RecognitionForm(QWidget):
     def _create_choices(self) -> QVBoxLayout:
         self.protocol_box = combo(PROTOCOL_CHOICES)
         self.features_box = combo([(text, name) for name, text in FEATURE_SET_LABELS.items()], "What the DTW compares")
-        self.method_box = combo([(METHOD_LABELS.get(m, m.upper()), m) for m in TEMPLATE_METHODS], "Averaging that makes each template")
+        self.method_box = combo(
+            [(METHOD_LABELS.get(m, m.upper()), m) for m in TEMPLATE_METHODS], "Averaging that makes each template"
+        )
         self.mode_box = combo([(text, mode) for mode, text in TEMPLATE_MODE_LABELS.items()], "Templates per class")
         self.k_spin = QSpinBox(minimum=1, maximum=25, value=1, toolTip="Neighbours that vote")
-        self.sets_box = ShrinkingComboBox(editable=True, toolTip="What a recording's set (session, style) is: folder, none, "
-                                  "or a regular expression whose first group, searched in the file's path, names it")  # fmt: skip
+        self.sets_box = ShrinkingComboBox(
+            editable=True,
+            toolTip="What a recording's set (session, style) is: folder, none, "
+            "or a regular expression whose first group, searched in the file's path, names it",
+        )
         for rule, meaning in SET_RULES:
             self.sets_box.addItem(rule)
             self.sets_box.setItemData(self.sets_box.count() - 1, meaning, Qt.ToolTipRole)
@@ -105,9 +117,14 @@ class RecognitionForm(QWidget):
         rows = QVBoxLayout()
         for widgets in (
             (("Protocol", self.protocol_box), ("Features", self.features_box)),
-            (("Templates", self.method_box), ("", self.mode_box), ("k", self.k_spin), ("Sets", self.sets_box),
-             ("Classes", self.classes_edit)),
-        ):  # fmt: skip
+            (
+                ("Templates", self.method_box),
+                ("", self.mode_box),
+                ("k", self.k_spin),
+                ("Sets", self.sets_box),
+                ("Classes", self.classes_edit),
+            ),
+        ):
             row = QHBoxLayout()
             for label, widget in widgets:
                 if label:
@@ -119,12 +136,17 @@ class RecognitionForm(QWidget):
     def settings(self) -> RecognitionSettings:
         """What the form asks for."""
         return RecognitionSettings(
-            train=self.train_edit.text().strip(), test=self.test_edit.text().strip(),
-            protocol=self.protocol_box.currentData(), features=self.features_box.currentData(),
-            method=self.method_box.currentData(), templates=self.mode_box.currentData(), k=self.k_spin.value(),
-            sets=self.sets_box.currentText().strip() or "folder", classes=self.classes_edit.text().strip(),
+            train=self.train_edit.text().strip(),
+            test=self.test_edit.text().strip(),
+            protocol=self.protocol_box.currentData(),
+            features=self.features_box.currentData(),
+            method=self.method_box.currentData(),
+            templates=self.mode_box.currentData(),
+            k=self.k_spin.value(),
+            sets=self.sets_box.currentText().strip() or "folder",
+            classes=self.classes_edit.text().strip(),
             roles=self.roles_edit.text().strip(),
-        )  # fmt: skip
+        )
 
     def set_busy(self, busy: bool) -> None:
         """Nothing to change while a classification runs; the test set only for cross-set, k only
@@ -134,8 +156,16 @@ class RecognitionForm(QWidget):
         self.test_edit.setEnabled(self.protocol_box.currentData() == "cross-set" and not busy)
         self.k_spin.setEnabled(knn and not busy)
         self.method_box.setEnabled(not knn and not busy)
-        for widget in (self.train_edit, self.roles_edit, self.edit_roles_button, self.protocol_box, self.features_box,
-                       self.mode_box, self.sets_box, self.classes_edit):  # fmt: skip
+        for widget in (
+            self.train_edit,
+            self.roles_edit,
+            self.edit_roles_button,
+            self.protocol_box,
+            self.features_box,
+            self.mode_box,
+            self.sets_box,
+            self.classes_edit,
+        ):
             widget.setEnabled(not busy)
 
     def _start(self, text: str) -> str:

@@ -87,7 +87,11 @@ class RecognitionView(QWidget):
         layout.setContentsMargins(4, 4, 4, 4)
         layout.addLayout(self._create_form())
         results = QSplitter(Qt.Horizontal)
-        for widget, stretch in ((self._create_heatmap(), 4), (self._create_cell_list(), 2), (self._create_recording_panel(), 3)):
+        for widget, stretch in (
+            (self._create_heatmap(), 4),
+            (self._create_cell_list(), 2),
+            (self._create_recording_panel(), 3),
+        ):
             results.addWidget(widget)
             results.setStretchFactor(results.count() - 1, stretch)
         layout.addWidget(results, 1)
@@ -126,7 +130,12 @@ class RecognitionView(QWidget):
         self.open_recording_button = QPushButton("Classify a recording…", toolTip="Or drop a BVH file on this tab")
         self.open_recording_button.clicked.connect(self._ask_recording)
         row = QHBoxLayout()
-        for widget, stretch in ((self.run_button, 0), (self.cancel_button, 0), (self.progress_bar, 1), (self.open_recording_button, 0)):
+        for widget, stretch in (
+            (self.run_button, 0),
+            (self.cancel_button, 0),
+            (self.progress_bar, 1),
+            (self.open_recording_button, 0),
+        ):
             row.addWidget(widget, stretch)
         return row
 
@@ -151,9 +160,10 @@ class RecognitionView(QWidget):
         self.cell_label = QLabel("Click a cell of the matrix.")
         self.cell_list = QListWidget()
         self.cell_list.itemDoubleClicked.connect(lambda _: self.show_selected())
-        self.beside_box = combo((("beside the template of its own class", "true"),
-                                  ("beside the template it was assigned to", "predicted")),
-                                 "Which class template the recording is shown beside")  # fmt: skip
+        self.beside_box = combo(
+            (("beside the template of its own class", "true"), ("beside the template it was assigned to", "predicted")),
+            "Which class template the recording is shown beside",
+        )
         self.show_button = QPushButton("Compare")
         self.show_button.setToolTip("Show the recording beside the template in the Compare tab")
         self.show_button.clicked.connect(self.show_selected)
@@ -195,17 +205,28 @@ class RecognitionView(QWidget):
             self.status.setText(settings.problem())
             return
         cache = self.template_cache
-        self._submit("run", lambda progress, cancel: (settings, settings.run(cache, progress, cancel)),
-                     f"Classifying ({settings.options().describe()})…")  # fmt: skip
+        self._submit(
+            "run",
+            lambda progress, cancel: (settings, settings.run(cache, progress, cancel)),
+            f"Classifying ({settings.options().describe()})…",
+        )
 
     def classify_file(self, path) -> None:
         """Rank the training set's classes for one recording (the current settings' templates)."""
         if self.busy:
             self.status.setText("Wait for the current classification to finish (or cancel it).")
             return
-        settings, run, run_settings, recognisers = self.settings(), self.current_run, self._run_settings, self.recognisers
-        self._submit("recording", lambda progress, cancel: recognisers.classify_file(
-            path, settings, run, run_settings, progress, cancel), f"Classifying {Path(path).name}…")  # fmt: skip
+        settings, run, run_settings, recognisers = (
+            self.settings(),
+            self.current_run,
+            self._run_settings,
+            self.recognisers,
+        )
+        self._submit(
+            "recording",
+            lambda progress, cancel: recognisers.classify_file(path, settings, run, run_settings, progress, cancel),
+            f"Classifying {Path(path).name}…",
+        )
 
     def cancel(self) -> None:
         for job, kind in list(self._jobs.items()):
@@ -252,9 +273,12 @@ class RecognitionView(QWidget):
         label = label or verdict.decision.predicted
         members = list(verdict.decision.templates[label].members)
         options, comparisons = verdict.options, self.comparisons
-        self._compare(lambda: comparisons.beside(verdict.recording, verdict.name, members, label, options.method,
-                                                 options.base, roles=verdict.roles),
-                      f"{verdict.name} beside the {label} template")  # fmt: skip
+        self._compare(
+            lambda: comparisons.beside(
+                verdict.recording, verdict.name, members, label, options.method, options.base, roles=verdict.roles
+            ),
+            f"{verdict.name} beside the {label} template",
+        )
 
     def edit_roles(self) -> None:
         """Open the roles editor on the training set's first skeleton (read on the worker)."""
@@ -262,8 +286,11 @@ class RecognitionView(QWidget):
         if not train:
             self.status.setText("Choose a training set first: its skeleton's roles are edited.")
             return
-        self._submit("roles", lambda progress, cancel: RoleEditing.of_training_set(train, roles or None),
-                     "Reading the training skeleton…")  # fmt: skip
+        self._submit(
+            "roles",
+            lambda progress, cancel: RoleEditing.of_training_set(train, roles or None),
+            "Reading the training skeleton…",
+        )
 
     def use_roles_file(self, path: str) -> None:
         self.form.roles_edit.setText(str(path))
@@ -342,8 +369,12 @@ class RecognitionView(QWidget):
         if details:
             log.error("recognition job failed:\n%s", details)  # a bug, not the user's input
         kind = self._jobs.pop(job, None)
-        what = {"run": "classify", "recording": "classify the recording", "pair": "build the template",
-                "roles": "read the training skeleton"}.get(kind, "finish")  # fmt: skip
+        what = {
+            "run": "classify",
+            "recording": "classify the recording",
+            "pair": "build the template",
+            "roles": "read the training skeleton",
+        }.get(kind, "finish")
         self.status.setText(f"Could not {what}: {message}")
         self.status.setToolTip(message)
         self._job_ended(kind)
@@ -362,15 +393,18 @@ class RecognitionView(QWidget):
             self.busyChanged.emit(False)
 
     def _show_pair(self, pair, scene) -> None:
-        self._compare_view.show_scene(scene, template_name=pair.template_name, recording_name=pair.recording_name,
-                                      method=pair.method)  # fmt: skip
+        self._compare_view.show_scene(
+            scene, template_name=pair.template_name, recording_name=pair.recording_name, method=pair.method
+        )
         if self._view_model is not None:
             self._view_model.set_page("compare")
 
     def _open_roles_editor(self, editing: RoleEditing) -> None:
         from .roles_editor import RolesEditor
 
-        editor = RolesEditor(editing, self, start_folder=str(self._dataset_root or Path(self.form.train_edit.text()).parent))
+        editor = RolesEditor(
+            editing, self, start_folder=str(self._dataset_root or Path(self.form.train_edit.text()).parent)
+        )
         editor.setAttribute(Qt.WA_DeleteOnClose)
         editor.rolesSaved.connect(self.use_roles_file)
         self.roles_editor = editor
@@ -431,8 +465,9 @@ class RecognitionView(QWidget):
         self.show_button.setEnabled(self.cell_list.count() > 0)
 
     def _ask_recording(self) -> None:
-        path, _ = QFileDialog.getOpenFileName(self, "A recording to classify", self.form.start_folder,
-                                              "BVH files (*.bvh);;All files (*)")  # fmt: skip
+        path, _ = QFileDialog.getOpenFileName(
+            self, "A recording to classify", self.form.start_folder, "BVH files (*.bvh);;All files (*)"
+        )
         if path:
             self.classify_file(path)
 

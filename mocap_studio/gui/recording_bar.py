@@ -26,7 +26,9 @@ class RecordingBar(QWidget):
         self.solo = QCheckBox("Solo")
         self.solo.setToolTip("draw only the recording in focus")
         self.exclude_button = QPushButton("Exclude…")
-        self.exclude_button.setToolTip("leave the recording in focus out of the average, with a reason (undo in the edits)")
+        self.exclude_button.setToolTip(
+            "leave the recording in focus out of the average, with a reason (undo in the edits)"
+        )
         row = QHBoxLayout(self)
         row.setContentsMargins(0, 0, 0, 0)
         row.addWidget(QLabel("Recording"))

@@ -46,9 +46,12 @@ class RecordingRanking(QGroupBox):
         self.verdict_label.setText(
             f"<b>{verdict.name}</b> is <b>{decision.predicted.replace('_', ' ')}</b> — margin {margin} "
             f"(the runner-up's distance over the winner's; 1.0 is a coin toss)<br>{verdict.options.describe()}"
-            + ("<br><i>It is one of the training recordings, so it is part of its class's templates.</i>"
-               if verdict.in_training else "")
-        )  # fmt: skip
+            + (
+                "<br><i>It is one of the training recordings, so it is part of its class's templates.</i>"
+                if verdict.in_training
+                else ""
+            )
+        )
         rows = verdict.rows()
         self.table.setRowCount(len(rows))
         for row, (label, distance, template) in enumerate(rows):

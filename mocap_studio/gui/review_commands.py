@@ -131,15 +131,19 @@ def nothing_to_draw(workspace, group: str | None, preparing: bool = False) -> st
     if workspace.dataset is None:
         return "Open a dataset folder to begin."
     if not workspace.dataset.groups:
-        return (f"{workspace.dataset.root} holds no BVH recordings.\n"
-                "Every folder holding .bvh files is a technique group: open the folder above them.")  # fmt: skip
+        return (
+            f"{workspace.dataset.root} holds no BVH recordings.\n"
+            "Every folder holding .bvh files is a technique group: open the folder above them."
+        )
     if group is None:
         return "Choose a technique group in the tree."
     readable = len(workspace.group(group).recordings)
     state = workspace.group_state(group)
     if readable < 2:
-        return (f"{group} has {readable} readable recording{'s' if readable != 1 else ''}: "
-                "averaging needs at least two repetitions of the technique.")  # fmt: skip
+        return (
+            f"{group} has {readable} readable recording{'s' if readable != 1 else ''}: "
+            "averaging needs at least two repetitions of the technique."
+        )
     if state is GroupState.RUNNING:
         return f"Averaging {group}…" + ("\nPreparing the averaging engine (first run only)." if preparing else "")
     if state is GroupState.ERROR:

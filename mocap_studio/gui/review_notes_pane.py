@@ -35,7 +35,9 @@ class ReviewNotesPane(QWidget):
             row.addWidget(button)
         row.addStretch(1)
         self.note = QPlainTextEdit()
-        self.note.setPlaceholderText("Remarks on this technique: what looks wrong, what was repaired, what to re-record…")
+        self.note.setPlaceholderText(
+            "Remarks on this technique: what looks wrong, what was repaired, what to re-record…"
+        )
         layout = QVBoxLayout(self)
         layout.setContentsMargins(4, 4, 4, 4)
         layout.addWidget(self.group_label)

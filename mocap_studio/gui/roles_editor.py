@@ -42,8 +42,10 @@ class RolesEditor(QDialog):
         self.resize(560, 640)
         layout = QVBoxLayout(self)
         naming = editing.builtin.naming
-        intro = QLabel(f"Joints of <b>{editing.source.name}</b>'s skeleton ({len(editing.joints)} joints, read as "
-                       f"{naming}). Choose another joint for a role where the naming got it wrong.")  # fmt: skip
+        intro = QLabel(
+            f"Joints of <b>{editing.source.name}</b>'s skeleton ({len(editing.joints)} joints, read as "
+            f"{naming}). Choose another joint for a role where the naming got it wrong."
+        )
         intro.setWordWrap(True)
         layout.addWidget(intro)
         self.table = QTableWidget(0, 3)
@@ -59,7 +61,9 @@ class RolesEditor(QDialog):
         buttons = QHBoxLayout()
         self.reset_button = QPushButton("Built-in naming", toolTip="Forget every choice of yours")
         self.reset_button.clicked.connect(self.reset)
-        self.save_button = QPushButton("Save as roles file…", toolTip="Write your choices and use them for the next run")
+        self.save_button = QPushButton(
+            "Save as roles file…", toolTip="Write your choices and use them for the next run"
+        )
         self.save_button.clicked.connect(self._ask_save)
         close = QPushButton("Close")
         close.clicked.connect(self.close)

@@ -61,7 +61,9 @@ class SceneLoader(QObject):
     def load(self, result: GroupResult, layout: dict) -> None:
         self.stop()
         sources, templates, errors = list(result.sources), templates_of(result), errors_of(result)
-        job = self.jobs.submit(lambda progress, cancel: scene_model.compose_scene(sources, templates, errors=errors, **layout))
+        job = self.jobs.submit(
+            lambda progress, cancel: scene_model.compose_scene(sources, templates, errors=errors, **layout)
+        )
         self._loading = _Loading(job, result, dict(layout))
 
     def templates_changed(self) -> None:

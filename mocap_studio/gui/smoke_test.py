@@ -9,8 +9,8 @@ failure exits 1 with the reason on stderr; a watchdog ends a hung run with exit 
 from __future__ import annotations
 
 import os
-import sys
 import shutil
+import sys
 import tempfile
 import threading
 import time
@@ -47,7 +47,11 @@ def pump(seconds: float) -> None:
 
 def _watchdog(seconds: float) -> threading.Timer:
     def expire():
-        print(f"mocap-studio smoke test: watchdog expired after {seconds:g} s; something hung", file=sys.stderr, flush=True)
+        print(
+            f"mocap-studio smoke test: watchdog expired after {seconds:g} s; something hung",
+            file=sys.stderr,
+            flush=True,
+        )
         os._exit(3)
 
     timer = threading.Timer(seconds, expire)

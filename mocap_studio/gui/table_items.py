@@ -20,8 +20,10 @@ class VerticalHeader(QHeaderView):
         model = self.model()
         if model is not None and model.columnCount():
             metrics = self.fontMetrics()
-            longest = max(metrics.horizontalAdvance(str(model.headerData(c, Qt.Horizontal) or ""))
-                          for c in range(model.columnCount()))  # fmt: skip
+            longest = max(
+                metrics.horizontalAdvance(str(model.headerData(c, Qt.Horizontal) or ""))
+                for c in range(model.columnCount())
+            )
             hint.setHeight(longest + 12)
         return hint
 

@@ -45,7 +45,9 @@ class PlaybackTicker(QObject):
 class TransportBar(QWidget):
     """◀|  ▶  |▶  slider  frame label  speed  loop; ``describe(frame)`` words the frame label."""
 
-    def __init__(self, playback: Playback, describe: Callable[[int], str], *, steps: bool = True, loop: bool = True, parent=None):
+    def __init__(
+        self, playback: Playback, describe: Callable[[int], str], *, steps: bool = True, loop: bool = True, parent=None
+    ):
         super().__init__(parent)
         self.playback = playback
         self._describe = describe
@@ -64,7 +66,9 @@ class TransportBar(QWidget):
         self.slider.valueChanged.connect(playback.set_frame)
         self.frame_label = QLabel("—")
         self.frame_label.setMinimumWidth(170)
-        self.speed_box = QDoubleSpinBox(suffix="×", decimals=2, singleStep=0.05, toolTip="Playback speed; 1× is real time")
+        self.speed_box = QDoubleSpinBox(
+            suffix="×", decimals=2, singleStep=0.05, toolTip="Playback speed; 1× is real time"
+        )
         self.speed_box.setRange(MIN_SPEED, MAX_SPEED)
         self.speed_box.valueChanged.connect(playback.set_speed)
         self.loop_box = QCheckBox("Loop")
@@ -84,8 +88,12 @@ class TransportBar(QWidget):
         observe_now(self, events.frame, self._show_frame, playback.frame)
         observe_now(self, events.frames, self._show_axis, playback.frames)
         observe_now(self, events.playing, self._show_playing, playback.playing)
-        observe_now(self, events.speed, lambda v: quietly(self.speed_box, lambda: self.speed_box.setValue(v)), playback.speed)
-        observe_now(self, events.loop, lambda v: quietly(self.loop_box, lambda: self.loop_box.setChecked(v)), playback.loop)
+        observe_now(
+            self, events.speed, lambda v: quietly(self.speed_box, lambda: self.speed_box.setValue(v)), playback.speed
+        )
+        observe_now(
+            self, events.loop, lambda v: quietly(self.loop_box, lambda: self.loop_box.setChecked(v)), playback.loop
+        )
 
     def _show_frame(self, frame: int) -> None:
         quietly(self.slider, lambda: self.slider.setValue(frame))

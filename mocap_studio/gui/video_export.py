@@ -37,9 +37,17 @@ class VideoRequest:
         for key in self.hidden:
             scene.set_visible(key, False)
         return render_video(
-            scene, self.path, speed=self.speed, fps=self.fps, size=self.size, camera=self.camera, deviation=self.deviation,
-            split=self.split, progress=lambda done, total: progress(done, total, ""), cancel=cancel,
-        )  # fmt: skip
+            scene,
+            self.path,
+            speed=self.speed,
+            fps=self.fps,
+            size=self.size,
+            camera=self.camera,
+            deviation=self.deviation,
+            split=self.split,
+            progress=lambda done, total: progress(done, total, ""),
+            cancel=cancel,
+        )
 
 
 class VideoExport(QObject):
@@ -60,7 +68,9 @@ class VideoExport(QObject):
         self.jobs.progress.connect(self._progress)
         self.jobs.finished.connect(self._finished)
         self.jobs.failed.connect(lambda job, message, _details: self._ended(job, message, ok=False))
-        self.jobs.cancelled.connect(lambda job: self._ended(job, "The video export was cancelled; no file was written.", ok=False))
+        self.jobs.cancelled.connect(
+            lambda job: self._ended(job, "The video export was cancelled; no file was written.", ok=False)
+        )
 
     @property
     def busy(self) -> bool:
@@ -70,7 +80,9 @@ class VideoExport(QObject):
         """The file dialog, then the export; the outcome in a message box."""
         if self.busy:
             return
-        path, _ = QFileDialog.getSaveFileName(self._owner, "Export video", "review.mp4", "MP4 video (*.mp4);;GIF animation (*.gif)")
+        path, _ = QFileDialog.getSaveFileName(
+            self._owner, "Export video", "review.mp4", "MP4 video (*.mp4);;GIF animation (*.gif)"
+        )
         if path:
             self._announce = True
             self.start(path)
@@ -104,7 +116,9 @@ class VideoExport(QObject):
             self._dialog.deleteLater()
             self._dialog = None
         if self._announce:
-            box = QMessageBox(QMessageBox.Information if ok else QMessageBox.Warning, "Export video", message, parent=self._owner)
+            box = QMessageBox(
+                QMessageBox.Information if ok else QMessageBox.Warning, "Export video", message, parent=self._owner
+            )
             box.setAttribute(Qt.WA_DeleteOnClose)
             box.open()
         self._announce = False

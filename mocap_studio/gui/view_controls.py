@@ -32,16 +32,25 @@ def _template_choices():
 
 TEMPLATE_CHOICES = _template_choices()  # text, (templates shown, layout)
 ARRANGEMENT_CHOICES = (
-    ("Sources: automatic", "auto"), ("Sources in a row", "row"), ("Sources in an arc", "arc"), ("Sources in a grid", "grid"),
-)  # fmt: skip
-COLOUR_CHOICES = (("Skeleton colours", "off"), ("Deviation at this frame", "frame"), ("Deviation over all frames", "overall"))
+    ("Sources: automatic", "auto"),
+    ("Sources in a row", "row"),
+    ("Sources in an arc", "arc"),
+    ("Sources in a grid", "grid"),
+)
+COLOUR_CHOICES = (
+    ("Skeleton colours", "off"),
+    ("Deviation at this frame", "frame"),
+    ("Deviation over all frames", "overall"),
+)
 
 
 class ModelChoiceBox(QComboBox):
     """A combo box showing ``current()`` of the model, choosing with ``command(data)``; it shows
     the first ``letters`` of its text when room is short (the list shows them whole)."""
 
-    def __init__(self, choices, current: Callable[[], object], command: Callable, events, tooltip: str, letters: int = 14):
+    def __init__(
+        self, choices, current: Callable[[], object], command: Callable, events, tooltip: str, letters: int = 14
+    ):
         super().__init__(toolTip=tooltip)
         self._current = current
         self.setSizeAdjustPolicy(QComboBox.AdjustToMinimumContentsLengthWithIcon)
@@ -141,17 +150,27 @@ class ViewOptionsBar(QWidget):
         row.addSpacing(6)
         events = view.events
         self.template_box = ModelChoiceBox(
-            TEMPLATE_CHOICES, lambda: (view.templates, view.template_layout), lambda data: view.show_templates(*data),
-            (events.templates, events.template_layout), "Which templates stand in front, and how",
-        )  # fmt: skip
+            TEMPLATE_CHOICES,
+            lambda: (view.templates, view.template_layout),
+            lambda data: view.show_templates(*data),
+            (events.templates, events.template_layout),
+            "Which templates stand in front, and how",
+        )
         self.arrangement_box = ModelChoiceBox(
-            ARRANGEMENT_CHOICES, lambda: view.arrangement, view.set_arrangement, (events.arrangement,),
+            ARRANGEMENT_CHOICES,
+            lambda: view.arrangement,
+            view.set_arrangement,
+            (events.arrangement,),
             "How the source recordings stand behind the templates (automatic: a row, a grid from 20 recordings)",
-        )  # fmt: skip
+        )
         self.colour_box = ModelChoiceBox(
-            COLOUR_CHOICES, lambda: view.colour_mode, view.set_colour_mode, (events.colour_mode,),
-            "Colour template joints by their error from the recordings", letters=12,
-        )  # fmt: skip
+            COLOUR_CHOICES,
+            lambda: view.colour_mode,
+            view.set_colour_mode,
+            (events.colour_mode,),
+            "Colour template joints by their error from the recordings",
+            letters=12,
+        )
         self.sources_button = SourcesButton(set_source_visible)
         for widget in (self.template_box, self.arrangement_box, self.colour_box, self.sources_button):
             row.addWidget(widget)
@@ -168,5 +187,11 @@ class ViewOptionsBar(QWidget):
 
     def set_enabled(self, has_scene: bool, drawing: bool) -> None:
         self.sources_button.setEnabled(has_scene)
-        for widget in (self.template_box, self.arrangement_box, self.colour_box, self.export_button, self.camera_buttons):
+        for widget in (
+            self.template_box,
+            self.arrangement_box,
+            self.colour_box,
+            self.export_button,
+            self.camera_buttons,
+        ):
             widget.setEnabled(drawing)

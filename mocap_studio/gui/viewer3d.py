@@ -144,9 +144,11 @@ class SkeletonViewer(QWidget):
         """The scene's placement options (``compose_scene``'s) for what the model asks for."""
         view = self.view
         return dict(
-            arrangement=view.arrangement, overlay_templates=view.overlaid, shown=view.templates_to_show(available_templates(result)),
+            arrangement=view.arrangement,
+            overlay_templates=view.overlaid,
+            shown=view.templates_to_show(available_templates(result)),
             profile=self._profile,
-        )  # fmt: skip
+        )
 
     def _install(self, result, scene, renderer, layout, render_now: bool = False) -> None:
         """Put ``scene`` drawn by ``renderer`` on screen in one go and render once, now or at the
@@ -183,7 +185,9 @@ class SkeletonViewer(QWidget):
                     renderer.move_to_places()
                 self._show_renderer(renderer)
             self.playback.set_time_axis(result.frames, result.frame_time)
-        self.options.sources_button.rebuild(self._scene.sources if self._scene else [], list(result.recording_names) if result else [])
+        self.options.sources_button.rebuild(
+            self._scene.sources if self._scene else [], list(result.recording_names) if result else []
+        )
         self.options.show_methods(available_templates(result) if result else ())
         self._update_controls()
         if self.renderer is not None:
@@ -198,7 +202,9 @@ class SkeletonViewer(QWidget):
         if self.view.camera == "free" and self._camera_placed and camera is not None:
             renderer.restore_camera(camera)  # where the user orbited to stays from group to group
         else:
-            renderer.apply_camera(self.view.camera if self.view.camera != "free" else "front")  # a preset frames every new scene
+            renderer.apply_camera(
+                self.view.camera if self.view.camera != "free" else "front"
+            )  # a preset frames every new scene
             self._camera_placed = True
 
     # ----- following the model ----------------------------------------------------------------
@@ -310,11 +316,19 @@ class SkeletonViewer(QWidget):
             camera = self.renderer.camera_state() if self.renderer is not None else "front"
         hidden = tuple(s.key for s in self._scene.sources if not s.visible)
         return VideoRequest(
-            path=path, sources=tuple(self._result.sources), templates=templates_of(self._result), errors=errors_of(self._result),
+            path=path,
+            sources=tuple(self._result.sources),
+            templates=templates_of(self._result),
+            errors=errors_of(self._result),
             layout=self._layout_wanted(self._result),
-            hidden=hidden, camera=camera, deviation=self.view.colour_mode, split=self.view.split, speed=self.playback.speed,
-            fps=fps, size=size,
-        )  # fmt: skip
+            hidden=hidden,
+            camera=camera,
+            deviation=self.view.colour_mode,
+            split=self.view.split,
+            speed=self.playback.speed,
+            fps=fps,
+            size=size,
+        )
 
     def shutdown(self) -> None:
         """Stop playing, loading and exporting, and let the worker threads go (the window is closing)."""
@@ -329,4 +343,3 @@ class SkeletonViewer(QWidget):
     def closeEvent(self, event) -> None:
         self.shutdown()
         super().closeEvent(event)
-

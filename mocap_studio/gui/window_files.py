@@ -121,7 +121,7 @@ class WindowExports:
         return path
 
     def png(self, what: str, path: str | Path) -> Path:
-        """"plots", "metrics" or "window" as a PNG picture."""
+        """ "plots", "metrics" or "window" as a PNG picture."""
         window = self._window
         if what == "plots":
             window.plots.save_png(path)
@@ -141,6 +141,8 @@ class WindowExports:
         session = self._workspace.session
         if session is None:
             raise MocapInputError("open a dataset first")
-        path, _ = QFileDialog.getSaveFileName(self._window, "Save the review session", str(session.path or ""), "Session (*.json)")
+        path, _ = QFileDialog.getSaveFileName(
+            self._window, "Save the review session", str(session.path or ""), "Session (*.json)"
+        )
         if path:
             self._workspace.save_session(path)

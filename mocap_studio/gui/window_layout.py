@@ -14,7 +14,9 @@ from __future__ import annotations
 from PySide6.QtCore import Qt
 from PySide6.QtWidgets import QApplication, QFrame, QScrollArea, QWidget
 
-SHORT_WINDOW = 900  # pixels of height (the first window fills the screen) below which the log is a tab of the left column
+SHORT_WINDOW = (
+    900  # pixels of height (the first window fills the screen) below which the log is a tab of the left column
+)
 LEFT_COLUMN_WIDTH = 330  # default width of the left docks (they can be narrower: their panes scroll)
 LEFT_COLUMN_MINIMUM = 240
 

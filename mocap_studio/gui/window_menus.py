@@ -43,7 +43,15 @@ def build_menus(window) -> SimpleNamespace:
     a.export_metrics = _action(window, "Export metrics pane as PNG…", lambda: exports.ask_png("metrics"))
     a.export_window = _action(window, "Export window as PNG…", lambda: exports.ask_png("window"))
     a.print_report = _action(window, "&Print review report (HTML, PDF)…", exports.ask_review_report, "Ctrl+P")
-    for action in (a.export_bvh, a.export_csv, a.export_report, a.print_report, a.export_plots, a.export_metrics, a.export_window):
+    for action in (
+        a.export_bvh,
+        a.export_csv,
+        a.export_report,
+        a.print_report,
+        a.export_plots,
+        a.export_metrics,
+        a.export_window,
+    ):
         file_menu.addAction(action)
     file_menu.addSeparator()
     file_menu.addAction(_action(window, "&Quit", window.close, QKeySequence.Quit))
@@ -91,7 +99,9 @@ def _review_menu(window, review_menu, a: SimpleNamespace) -> None:
     review_menu.addSeparator()
     a.status = {}
     for status in REVIEW_STATUSES:
-        a.status[status] = _action(window, f"Mark the group “{status}”", lambda s=status: commands.set_status(s), STATUS_KEYS[status])
+        a.status[status] = _action(
+            window, f"Mark the group “{status}”", lambda s=status: commands.set_status(s), STATUS_KEYS[status]
+        )
         review_menu.addAction(a.status[status])
     review_menu.addSeparator()
     a.solo = _action(window, "&Solo the recording in focus", commands.toggle_solo, "S")
@@ -114,18 +124,24 @@ def shortcut_rows(window) -> list[tuple[str, str]]:
 
 
 def show_shortcuts(window) -> None:
-    table = "".join(f"<tr><td><b>{keys}</b>&nbsp;&nbsp;</td><td>{what}</td></tr>" for keys, what in shortcut_rows(window))
+    table = "".join(
+        f"<tr><td><b>{keys}</b>&nbsp;&nbsp;</td><td>{what}</td></tr>" for keys, what in shortcut_rows(window)
+    )
     _information(window, "Keyboard shortcuts", f"<table>{table}</table>")
 
 
 def show_about(window) -> None:
-    _information(window, "About MoCap Studio", (
-        f"<h3>MoCap Studio {__version__}</h3>"
-        "<p>Averages repeated motion-capture recordings of a technique into full-body templates — "
-        "LA (Kalman local-level averaging), NA (DTW barycenter averaging) and LCAC (last-chance angle "
-        "correction) — to review in 3D, compare and recognise.</p>"
-        "<p>Recording colours: Paul Tol's muted scheme and black; methods: Okabe–Ito.</p>"
-    ))  # fmt: skip
+    _information(
+        window,
+        "About MoCap Studio",
+        (
+            f"<h3>MoCap Studio {__version__}</h3>"
+            "<p>Averages repeated motion-capture recordings of a technique into full-body templates — "
+            "LA (Kalman local-level averaging), NA (DTW barycenter averaging) and LCAC (last-chance angle "
+            "correction) — to review in 3D, compare and recognise.</p>"
+            "<p>Recording colours: Paul Tol's muted scheme and black; methods: Okabe–Ito.</p>"
+        ),
+    )
 
 
 def _information(window, title: str, html: str) -> None:

@@ -153,8 +153,11 @@ class JobRunner(QObject):
         self.worker.moveToThread(self._thread)
         self._start.connect(self.worker.run)
         self.worker.progress.connect(self.progress)
-        for signal, relay in ((self.worker.finished, self.finished), (self.worker.failed, self.failed),
-                              (self.worker.cancelled, self.cancelled)):  # fmt: skip
+        for signal, relay in (
+            (self.worker.finished, self.finished),
+            (self.worker.failed, self.failed),
+            (self.worker.cancelled, self.cancelled),
+        ):
             signal.connect(self._answered)
             signal.connect(relay)
         # a running QThread must never be destroyed (Qt aborts the process): stop it with its owner

@@ -1,4 +1,4 @@
-"""The Sakoe-Chiba band shared by every DTW and DBA kernel (SPEC §5).
+"""The Sakoe-Chiba band shared by every DTW and DBA kernel (docs/method.md §5).
 
 Cells with |i - j| <= window (raw indices, as dtw-python's ``"sakoechiba"`` window; window < 0
 in the kernels: no band). ``window`` is the band's half-width, in samples, in every wrapper and

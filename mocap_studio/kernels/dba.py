@@ -1,4 +1,4 @@
-"""DTW barycenter averaging (Petitjean et al. 2011) and the DTW medoid (SPEC §5).
+"""DTW barycenter averaging (Petitjean et al. 2011) and the DTW medoid (docs/method.md §5).
 
 DTW is symmetric2 with the absolute (Euclidean) local cost, as in ``kernels.dtw``. Each DBA
 iteration aligns every series to the current average (average = rows, series = columns of the
@@ -79,8 +79,7 @@ def medoid_index(series, *, window=None) -> int:
     return int(medoid_index_nd_kernel(arr, w))
 
 
-def dba(series, initial, *, max_iter=50, tol=1e-5, window=None, refine=True,
-        return_history=False):
+def dba(series, initial, *, max_iter=50, tol=1e-5, window=None, refine=True, return_history=False):
     """DTW barycenter averaging from ``initial``.
 
     Returns (average, final total cost, iterations): the best average seen (never one whose
@@ -104,8 +103,7 @@ def dba(series, initial, *, max_iter=50, tol=1e-5, window=None, refine=True,
     w = window_code(window, init.shape[0], arr.shape[1])
     history = np.empty(max_iter + 1)
     if arr.ndim == 2:
-        best, cost, it, n_eval = dba_batch_kernel(arr, init, max_iter, tol, w, history,
-                                                  bool(refine))
+        best, cost, it, n_eval = dba_batch_kernel(arr, init, max_iter, tol, w, history, bool(refine))
     else:
         best, cost, it, n_eval = dba_nd_kernel(arr, init, max_iter, tol, w, history)
     if return_history:
@@ -113,8 +111,9 @@ def dba(series, initial, *, max_iter=50, tol=1e-5, window=None, refine=True,
     return best, float(cost), int(it)
 
 
-def dba_many(stack, initial_indices=None, *, max_iter=50, tol=1e-5, window=None, n_jobs=None,
-             refine=True, return_init=False):
+def dba_many(
+    stack, initial_indices=None, *, max_iter=50, tol=1e-5, window=None, n_jobs=None, refine=True, return_init=False
+):
     """DBA for many channels: stack (C, K, L) -> (averages (C, L), costs (C,), iterations (C,)).
 
     Channels run in parallel on the shared pool of threads over the nogil kernels (``n_jobs=1``:

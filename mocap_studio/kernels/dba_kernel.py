@@ -1,4 +1,4 @@
-"""The DBA iterations (SPEC §5): the SPEC's run, tslearn's replay, and the multivariate run.
+"""The DBA iterations (docs/method.md §5): the method's run, tslearn's replay, and the multivariate run.
 
 ``dba`` (the Python functions) explains the algorithm; this module is its loop. The 1-D
 kernels work in the lanes layout (``kernels.lanes``) with the passes of ``dba_passes`` and the
@@ -28,9 +28,7 @@ def dba_channel_kernel(series, init_index, max_iter, tol, window, out_avg, histo
     (cost, iterations, medoid_or_init_index)."""
     if init_index < 0:
         init_index = medoid_index_1d_kernel(series, window)
-    best, cost, it, n_eval = dba_batch_kernel(
-        series, series[init_index].copy(), max_iter, tol, window, history, refine
-    )
+    best, cost, it, n_eval = dba_batch_kernel(series, series[init_index].copy(), max_iter, tol, window, history, refine)
     out_avg[:] = best
     return cost, it, init_index
 
@@ -38,7 +36,7 @@ def dba_channel_kernel(series, init_index, max_iter, tol, window, out_avg, histo
 @njit(nogil=True, cache=True)
 def dba_batch_kernel(series, initial, max_iter, tol, window, history, refine):
     """1-D DBA of series (K, m) from initial (n,), every series aligned in one batched pass per
-    iteration. Phase 1 (SPEC §5): symmetric2/abs alignments, mean update, stop when the total
+    iteration. Phase 1 (docs/method.md §5): symmetric2/abs alignments, mean update, stop when the total
     cost falls by less than tol relative, best average kept; history gets the total cost of
     every average evaluated. Phase 2 (refine): tslearn's DBA from the same start, the averages
     it makes scored under our cost. Returns (best, best_cost, updates of the phase that
@@ -47,25 +45,36 @@ def dba_batch_kernel(series, initial, max_iter, tol, window, history, refine):
     m = series.shape[1]
     n = initial.shape[0]
     lanes = (
-        np.ascontiguousarray(series.T).reshape(m * kk), m, kk, window,
+        np.ascontiguousarray(series.T).reshape(m * kk),
+        m,
+        kk,
+        window,
         np.empty((4, m * kk)),  # DP rows of a pass
         np.empty(n * m * kk, dtype=np.int64),  # its steps
         np.empty((kk, n + m, 2), dtype=np.int64),  # each series' path of the last update
         np.zeros(kk, dtype=np.int64),  # its length
-    )  # fmt: skip
+    )
     by_sample = np.empty((4, n))
     by_series = np.empty((4, kk))
     # the average, the one before the last update, sums, counts; bounds of our distances and
     # of tslearn's, our distances and tslearn's (rows of 2-D arrays keep numba's C layout)
-    vectors = (by_sample[0], by_sample[1], by_sample[2], by_sample[3],
-               by_series[0], by_series[1], by_series[2], by_series[3])  # fmt: skip
+    vectors = (
+        by_sample[0],
+        by_sample[1],
+        by_sample[2],
+        by_sample[3],
+        by_series[0],
+        by_series[1],
+        by_series[2],
+        by_series[3],
+    )
     best = initial.copy()
     start_ub_sq = np.empty(kk)  # bounds of tslearn's first alignment, found in phase 1
-    best_cost, best_it, n_eval = _spec_run(lanes, vectors, initial, max_iter, tol, history, best,
-                                           start_ub_sq)
+    best_cost, best_it, n_eval = _spec_run(lanes, vectors, initial, max_iter, tol, history, best, start_ub_sq)
     if refine and max_iter > 0:
-        best_cost, best_it = _tslearn_replay(lanes, vectors, initial, max_iter, tol, best, best_cost,
-                                             best_it, start_ub_sq)
+        best_cost, best_it = _tslearn_replay(
+            lanes, vectors, initial, max_iter, tol, best, best_cost, best_it, start_ub_sq
+        )
     return best, best_cost, best_it, n_eval
 
 

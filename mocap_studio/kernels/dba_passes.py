@@ -1,4 +1,4 @@
-"""DBA's alignment passes: the average (n,) against its K series at once (SPEC §5).
+"""DBA's alignment passes: the average (n,) against its K series at once (docs/method.md §5).
 
 One sweep of the ``lanes`` layout aligns every series, row i = average sample i; steps is flat
 (n*m*K,), cell (i, j) of series k at (i*m + j)*K + k. Steps are int64, not bytes: LLVM
@@ -61,7 +61,7 @@ def _checked_pass(fused, avg, xt, m, kk, window, rows, steps, keep_steps, ub, pe
     """The pass with a safety net: if a lane's distance exceeds its bound (impossible for a
     valid bound) the pass is repeated without pruning. ``fused`` is a constant at each of the
     two call sites, so each compiles to one kind of pass only."""
-    for attempt in range(2):
+    for _attempt in range(2):
         total = _lane_pass(fused, avg, xt, m, kk, window, rows, steps, keep_steps, ub, per, per_sq)
         if np.all((per_sq if fused else per) <= ub):
             break

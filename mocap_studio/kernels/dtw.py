@@ -1,4 +1,4 @@
-"""Dynamic time warping (SPEC §5 and §8): the validating Python functions over the kernels.
+"""Dynamic time warping (docs/method.md §5 and §8): the validating Python functions over the kernels.
 
 Step pattern ``symmetric2`` (dtw-python naming): a diagonal step adds twice the local cost,
 a horizontal or vertical step adds it once; g(0, 0) = d(0, 0); distance = g(N-1, M-1).
@@ -59,7 +59,7 @@ def dtw_distance(x, y, *, window=None, metric="abs") -> float:
 
 
 def dtw_normalized_distance(x, y, **kw) -> float:
-    """DTWn = symmetric2 distance / (N + M) (SPEC §8, eq. 9)."""
+    """DTWn = symmetric2 distance / (N + M) (docs/method.md §8, eq. 9)."""
     n = np.shape(x)[0]
     m = np.shape(y)[0]
     return dtw_distance(x, y, **kw) / (n + m)

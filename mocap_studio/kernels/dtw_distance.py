@@ -1,4 +1,4 @@
-"""symmetric2 DTW distances of 1-D series, without the path (SPEC §5 and §8).
+"""symmetric2 DTW distances of 1-D series, without the path (docs/method.md §5 and §8).
 
 Two sweeps of the same recursion (``step_pattern.symmetric2_step``), for two uses:
 - one pair: an anti-diagonal sweep. The cells of one anti-diagonal are independent, so the

@@ -1,4 +1,4 @@
-"""symmetric2 DTW with the warping path, and the distance of vector series (SPEC §5 and §8).
+"""symmetric2 DTW with the warping path, and the distance of vector series (docs/method.md §5 and §8).
 
 Row by row over the cost matrix, O(M) floats of memory. The step taken into each cell is
 written at fill time, one byte per cell (``step_pattern``'s codes, dtw-python's tie rule), and

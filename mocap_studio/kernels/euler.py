@@ -1,4 +1,4 @@
-"""Unit quaternion → Tait–Bryan angles with branch continuity (SPEC §12), one frame after another.
+"""Unit quaternion → Tait–Bryan angles with branch continuity (docs/method.md §12), one frame after another.
 
 A rotation has two Tait–Bryan solutions, (a, b, c) with |b| ≤ 90° and (a + 180, 180 − b, c + 180);
 a track is written on the one nearest the previous frame (distance: the sum of squared wrapped

@@ -1,4 +1,4 @@
-"""The local-level model (SPEC §4): the validating Python functions over the Kalman kernels.
+"""The local-level model (docs/method.md §4): the validating Python functions over the Kalman kernels.
 
 The kernels: ``kalman_filter`` (the exact-diffuse filter and the smoother; the model and its
 likelihood are explained there) and ``kalman_fit`` (the analytic score and the BFGS fit that

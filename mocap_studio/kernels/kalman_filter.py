@@ -1,4 +1,4 @@
-"""Local-level Kalman filter and smoother with exact diffuse initialisation (SPEC §4).
+"""Local-level Kalman filter and smoother with exact diffuse initialisation (docs/method.md §4).
 
 Model: x_t = x_{t-1} + w_t, w_t ~ N(0, q);  z_t = 1 x_t + v_t, z_t in R^K, v_t ~ N(0, diag(h)).
 

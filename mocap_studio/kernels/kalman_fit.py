@@ -1,4 +1,4 @@
-"""Maximum-likelihood fit of the local-level model (SPEC §4): the analytic score and BFGS.
+"""Maximum-likelihood fit of the local-level model (docs/method.md §4): the analytic score and BFGS.
 
 BFGS runs on the log-variances theta = (log q, log(h - floor)...) inside one kernel, as scipy's
 ``minimize(method="BFGS")`` does it, because scipy's optimiser loop cost several times more than
@@ -68,8 +68,7 @@ def _cubic_min(a, fa, ga, b, fb, gb):
 
 
 @njit(nogil=True, cache=True)
-def _line_search(z, x, f0, g0, direction, alpha1, shared, floor, n_obs, lo, hi, hbuf, dll, xt, gt,
-                 x_lo, g_lo):
+def _line_search(z, x, f0, g0, direction, alpha1, shared, floor, n_obs, lo, hi, hbuf, dll, xt, gt, x_lo, g_lo):
     """Strong-Wolfe line search (Nocedal & Wright, Alg. 3.5 and 3.6; c1 = 1e-4, c2 = 0.9, the
     constants of scipy's BFGS) with cubic interpolation, written as one loop with a single
     objective call (each call site of the likelihood is compiled in again). On success returns
@@ -195,8 +194,9 @@ def local_level_bfgs_kernel(z, theta0, shared, floor, n_obs, lo, hi, maxiter, gt
             alpha1 = min(1.0, 1.01 * 2.0 * (f - f_prev) / dphi0)
             if not alpha1 > 0.0:
                 alpha1 = 1.0
-        alpha, f_new = _line_search(z, theta, f, grad, direction, alpha1, shared, floor, n_obs, lo,
-                                    hi, hbuf, dll, xt, gt, x_lo, g_lo)
+        alpha, f_new = _line_search(
+            z, theta, f, grad, direction, alpha1, shared, floor, n_obs, lo, hi, hbuf, dll, xt, gt, x_lo, g_lo
+        )
         if alpha == 0.0:
             status = 2
             break

@@ -1,4 +1,4 @@
-"""Local costs of DTW (SPEC §5 and §8): what one cell (i, j) of the cost matrix adds.
+"""Local costs of DTW (docs/method.md §5 and §8): what one cell (i, j) of the cost matrix adds.
 
 ``"abs"`` = |x_i - y_j| (the Euclidean norm for vector samples), ``"angle"`` = the circular
 difference of eq. 6 (d = |x - y| mod 360; if d > 180 then 360 - d), 1-D only.

@@ -1,4 +1,4 @@
-"""The DTW medoid of a group (SPEC §5): the series with the smallest sum of symmetric2/abs DTW
+"""The DTW medoid of a group (docs/method.md §5): the series with the smallest sum of symmetric2/abs DTW
 distances to the others, ties to the lowest index. DBA starts from it."""
 
 from __future__ import annotations

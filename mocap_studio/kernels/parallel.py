@@ -12,9 +12,15 @@ import threading
 from concurrent.futures import Future, ThreadPoolExecutor
 
 __all__ = [
-    "core_count", "lower_this_thread_priority", "parallel_map", "run_workers_in_background", "set_thread_count",
-    "shared_pool", "submit", "thread_count",
-]  # fmt: skip
+    "core_count",
+    "lower_this_thread_priority",
+    "parallel_map",
+    "run_workers_in_background",
+    "set_thread_count",
+    "shared_pool",
+    "submit",
+    "thread_count",
+]
 
 _lock = threading.Lock()
 _pool: ThreadPoolExecutor | None = None

@@ -1,4 +1,4 @@
-"""NA-rot's DBA steps (SPEC §12) in numba: align every recording to the template, accumulate.
+"""NA-rot's DBA steps (docs/method.md §12) in numba: align every recording to the template, accumulate.
 
 The assignment step aligns each recording to the template under symmetric1 DTW with the summed
 squared joint-distance cost (``kernels.pose_dtw``: one matrix product per cost matrix, then the
@@ -17,8 +17,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from mocap_studio.kernels.step_pattern import STEP_HORIZONTAL, STEP_VERTICAL
 from mocap_studio.kernels.pose_dtw import symmetric1_sweep
+from mocap_studio.kernels.step_pattern import STEP_HORIZONTAL, STEP_VERTICAL
 
 __all__ = ["accumulate_alignments", "chordal_mean_update"]
 
@@ -43,9 +43,21 @@ def _add_aligned(qsum, tsum, counts, i, template, quats, trans):
 
 @njit(nogil=True, cache=True)
 def accumulate_alignments(
-    tpos, tpos_sq, tquat, rec_pos_t, rec_sq, rec_quat, rec_trans, first, last, window,
-    qsum, tsum, counts, distances,
-):  # fmt: skip
+    tpos,
+    tpos_sq,
+    tquat,
+    rec_pos_t,
+    rec_sq,
+    rec_quat,
+    rec_trans,
+    first,
+    last,
+    window,
+    qsum,
+    tsum,
+    counts,
+    distances,
+):
     """Recordings first..last-1 against the template: distances[k] = their symmetric1 distance;
     qsum (L, J, 4), tsum (L, T), counts (L,) receive the aligned samples (added to).
 
@@ -89,4 +101,3 @@ def chordal_mean_update(qsum, tsum, counts, previous, out_quat, out_trans):
                     out_quat[i, j, c] = previous[i, j, c]
         for c in range(tsum.shape[1]):
             out_trans[i, c] = tsum[i, c] / counts[i]
-

@@ -1,4 +1,4 @@
-"""DTW between pose sequences (SPEC §12 NA-rot and §13 alignment).
+"""DTW between pose sequences (docs/method.md §12 NA-rot and §13 alignment).
 
 A pose is one frame's root-relative joint positions flattened to a vector (J·3). Local cost
 between two poses = the sum over joints of squared distances = ‖a − b‖². A whole cost matrix

@@ -1,4 +1,4 @@
-"""Per-frame 3D errors along a pairing of template and recording frames (SPEC §13), in numba.
+"""Per-frame 3D errors along a pairing of template and recording frames (docs/method.md §13), in numba.
 
 For every pair (i, j) of a path -- a DTW warping path, or the identity for the plain measure --
 and every joint: the distance between the template's and the recording's joint positions and the

@@ -1,4 +1,4 @@
-"""Root-relative joint positions from local joint quaternions (SPEC §9 and §13), in numba.
+"""Root-relative joint positions from local joint quaternions (docs/method.md §9 and §13), in numba.
 
 A joint's world rotation is its parent's times its own; its position is the parent's plus the
 parent's world rotation applied to its offset; the root sits at the origin. The rotation matrix

@@ -1,4 +1,4 @@
-"""The DTW template classifier (SPEC §10, paper §3.5, and what makes it hold up): the API the CLI
+"""The DTW template classifier (docs/method.md §10, paper §3.5, and what makes it hold up): the API the CLI
 and the GUI use.
 
 A class is a technique group's folder name. Its template(s) are averaged recordings (a method of
@@ -51,12 +51,36 @@ from .templates import Template, TemplateCache
 
 FEATURE_MODES = FEATURE_SETS  # the name the GUI knows them by
 __all__ = [
-    "FEATURE_MODES", "FEATURE_SETS", "IMPROVED_OPTIONS", "PAPER_OPTIONS", "PROTOCOLS", "TEMPLATE_METHODS",
-    "TEMPLATE_MODES", "ClassificationCancelled", "ClassifiedItem", "ClassifierOptions", "Decision", "Evaluation",
-    "LabelledRecording", "LabelledSet", "Recogniser", "RecognitionRun", "RoleOverrides", "Template",
-    "TemplateCache", "cross_set", "feature_set", "full_template", "leave_one_out", "leave_one_set_out",
-    "load_labelled_set", "read_roles_file", "run_recognition", "sequence_features", "with_method",
-]  # fmt: skip
+    "FEATURE_MODES",
+    "FEATURE_SETS",
+    "IMPROVED_OPTIONS",
+    "PAPER_OPTIONS",
+    "PROTOCOLS",
+    "TEMPLATE_METHODS",
+    "TEMPLATE_MODES",
+    "ClassificationCancelled",
+    "ClassifiedItem",
+    "ClassifierOptions",
+    "Decision",
+    "Evaluation",
+    "LabelledRecording",
+    "LabelledSet",
+    "Recogniser",
+    "RecognitionRun",
+    "RoleOverrides",
+    "Template",
+    "TemplateCache",
+    "cross_set",
+    "feature_set",
+    "full_template",
+    "leave_one_out",
+    "leave_one_set_out",
+    "load_labelled_set",
+    "read_roles_file",
+    "run_recognition",
+    "sequence_features",
+    "with_method",
+]
 
 
 @dataclass

@@ -30,13 +30,13 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.spatial.distance import cdist
 
 from ..core.channels import PAPER16_JOINTS
 from ..core.errors import MocapInputError
 from ..core.kinematics import joint_rotations
 from ..core.recording import Recording
 from ..core.skeleton import ROTATION_SUFFIXES
-from scipy.spatial.distance import cdist
 
 DEFAULT_MOMENTS = 5
 JOINT_SETS = ("paper16", "all")
@@ -127,7 +127,9 @@ class Comparison:
                 {"joint": name, "mean": round(mean, 4), "max": round(float(self.joint_max[self.joints.index(name)]), 4)}
                 for name, mean in self.ranking()
             ],
-            "root": None if self.root is None else {
+            "root": None
+            if self.root is None
+            else {
                 "joint": self.root,
                 "mean": round(float(self.root_deviation.mean()), 4),
                 "max": round(float(self.root_deviation.max()), 4),

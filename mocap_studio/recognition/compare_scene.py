@@ -68,7 +68,7 @@ class CompareScene:
         self.limits = (0.0, max(10.0, float(np.percentile(self.comparison.deviation, 99))))
 
     @classmethod
-    def build(cls, template: Recording, recording: Recording, view: str = "front", **options) -> "CompareScene":
+    def build(cls, template: Recording, recording: Recording, view: str = "front", **options) -> CompareScene:
         return cls(compare_recordings(template, recording, **options), template, recording, view)
 
     @property

@@ -57,7 +57,9 @@ class DistanceMemo:
         return self._distances[key][0]
 
 
-def decide(features, templates: list[Template], options: ClassifierOptions, memo: DistanceMemo | None = None) -> Decision:
+def decide(
+    features, templates: list[Template], options: ClassifierOptions, memo: DistanceMemo | None = None
+) -> Decision:
     distances: dict[str, float] = {}
     nearest: dict[str, Template] = {}
     scored = []
@@ -70,7 +72,7 @@ def decide(features, templates: list[Template], options: ClassifierOptions, memo
     votes = None
     if options.templates == "knn":
         votes = {}
-        for d, label in sorted(scored)[: options.k]:
+        for _distance, label in sorted(scored)[: options.k]:
             votes[label] = votes.get(label, 0) + 1
         predicted = min(votes, key=lambda c: (-votes[c], distances[c], c))
     else:
@@ -90,7 +92,7 @@ class ClassifiedItem:
     templates: dict[str, Template] = field(default_factory=dict, repr=False)
 
     @classmethod
-    def of(cls, item, decision: Decision) -> "ClassifiedItem":
+    def of(cls, item, decision: Decision) -> ClassifiedItem:
         return cls(
             item.file,
             item.label,

@@ -56,7 +56,7 @@ def _tait_bryan_order(skeleton: Skeleton, i: int) -> str | None:
 
 
 def _local_rotation(recording: Recording, i: int, frames=slice(None)) -> np.ndarray:
-    """(F, 3, 3) rotation of joint i's own channels, composed in file order (SPEC §1)."""
+    """(F, 3, 3) rotation of joint i's own channels, composed in file order (docs/method.md §1)."""
     joint = recording.skeleton.joints[i]
     start = recording.skeleton.joint_channel_slices()[i].start
     motion = recording.motion[frames]
@@ -93,7 +93,9 @@ def face_forward(recording: Recording, roles: RoleMap) -> Recording:
     return recording.with_motion(_turned_motion(recording, mover, turn, up, pose.positions))
 
 
-def _turned_motion(recording: Recording, mover: int, turn: np.ndarray, up: np.ndarray, positions: np.ndarray) -> np.ndarray:
+def _turned_motion(
+    recording: Recording, mover: int, turn: np.ndarray, up: np.ndarray, positions: np.ndarray
+) -> np.ndarray:
     from scipy.spatial.transform import Rotation  # here: only heading-frame templates need it
 
     skeleton = recording.skeleton

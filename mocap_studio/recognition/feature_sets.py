@@ -1,6 +1,6 @@
 """What is measured on a body per frame, before any smoothing: the feature bases.
 
-- ``angles``: the paper's twelve thigh and shin angles against the body's own axes (SPEC §10,
+- ``angles``: the paper's twelve thigh and shin angles against the body's own axes (docs/method.md §10,
   :mod:`.features`); only the legs, in degrees.
 - ``legs``: the directions of the trunk, thighs and shins in the pelvis's heading frame
   (:mod:`.heading`); unit vectors, 15 numbers.
@@ -62,9 +62,7 @@ def _body(points: dict, frame_time: float) -> np.ndarray:
 
 
 BASES = {
-    "angles": FeatureBase(
-        "angles", "the paper's twelve thigh and shin angles (degrees)", PAPER_ROLES, True, _angles
-    ),
+    "angles": FeatureBase("angles", "the paper's twelve thigh and shin angles (degrees)", PAPER_ROLES, True, _angles),
     "legs": FeatureBase(
         "legs", "trunk, thigh and shin directions in the pelvis's heading frame", roles_of(LEG_SEGMENTS), False, _legs
     ),

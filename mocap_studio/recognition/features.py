@@ -1,6 +1,6 @@
-"""The twelve kick features of SPEC §10 (paper eqs. 10–12), per frame, from forward kinematics.
+"""The twelve kick features of docs/method.md §10 (paper eqs. 10–12), per frame, from forward kinematics.
 
-Written with the suit's names in the paper and the SPEC, computed here on body roles
+Written with the suit's names in the paper and docs/method.md, computed here on body roles
 (:mod:`.roles`), so any producer's skeleton gives the same twelve angles: LeftThigh is the role
 ``left_hip`` (the point where the left thigh begins), LeftLeg ``left_knee``, LeftFoot
 ``left_ankle``, Hips ``hips`` and Chest ``chest``.
@@ -26,12 +26,17 @@ from ..core.recording import Recording
 from ..core.skeleton import ROTATION_SUFFIXES, Skeleton
 from .roles import RoleMap, RoleOverrides, resolve_roles
 
-# the paper's joints (SPEC §10) and the roles they are
+# the paper's joints (docs/method.md §10) and the roles they are
 PAPER_JOINT_ROLES = {
-    "LeftThigh": "left_hip", "LeftLeg": "left_knee", "LeftFoot": "left_ankle",
-    "RightThigh": "right_hip", "RightLeg": "right_knee", "RightFoot": "right_ankle",
-    "Hips": "hips", "Chest": "chest",
-}  # fmt: skip
+    "LeftThigh": "left_hip",
+    "LeftLeg": "left_knee",
+    "LeftFoot": "left_ankle",
+    "RightThigh": "right_hip",
+    "RightLeg": "right_knee",
+    "RightFoot": "right_ankle",
+    "Hips": "hips",
+    "Chest": "chest",
+}
 PAPER_ROLES = tuple(PAPER_JOINT_ROLES.values())
 PAPER_PURPOSE = "the paper's kick features"
 LIMBS = ("ThighL", "ThighR", "ShinL", "ShinR")
@@ -39,7 +44,7 @@ AXES = ("x", "y", "z")
 FEATURE_NAMES = tuple(f"A{i + 1}" for i in range(len(LIMBS) * len(AXES)))
 FEATURE_LABELS = tuple(
     f"{name} = ∠({limb}, {axis})"
-    for name, (limb, axis) in zip(FEATURE_NAMES, ((l, a) for l in LIMBS for a in AXES))
+    for name, (limb, axis) in zip(FEATURE_NAMES, ((limb, a) for limb in LIMBS for a in AXES))
 )
 FEATURE_COUNT = len(FEATURE_NAMES)
 

@@ -18,14 +18,18 @@ import numpy as np
 
 LEG_SEGMENTS = (
     ("hips", "chest"),
-    ("left_hip", "left_knee"), ("left_knee", "left_ankle"),
-    ("right_hip", "right_knee"), ("right_knee", "right_ankle"),
-)  # fmt: skip
+    ("left_hip", "left_knee"),
+    ("left_knee", "left_ankle"),
+    ("right_hip", "right_knee"),
+    ("right_knee", "right_ankle"),
+)
 ARM_SEGMENTS = (
     ("neck", "head"),
-    ("left_shoulder", "left_elbow"), ("left_elbow", "left_wrist"),
-    ("right_shoulder", "right_elbow"), ("right_elbow", "right_wrist"),
-)  # fmt: skip
+    ("left_shoulder", "left_elbow"),
+    ("left_elbow", "left_wrist"),
+    ("right_shoulder", "right_elbow"),
+    ("right_elbow", "right_wrist"),
+)
 BODY_SEGMENTS = LEG_SEGMENTS + ARM_SEGMENTS
 HEADING_ROLES = ("hips", "chest", "left_hip", "right_hip")
 

@@ -3,7 +3,7 @@
 A *feature set* is a base (:mod:`.feature_sets`) and what is done to it before DTW compares two
 sequences (smoothing, centring, rates of change, a common frame rate). The named sets:
 
-- ``paper``: SPEC §10's twelve angles as they are (the paper's protocol);
+- ``paper``: docs/method.md §10's twelve angles as they are (the paper's protocol);
 - ``improved``: the same angles smoothed (σ 4 frames), centred, plus their rates of change;
 - ``legs``: trunk, thigh and shin directions in the pelvis's heading frame, plus their rates;
 - ``body``: the whole body's directions and the pelvis's travel, plus their rates.
@@ -24,7 +24,7 @@ from ..kernels.dtw import dtw_normalized_distance
 from .feature_sets import BASES
 
 # The averaging methods a template can be made with (registered engine methods): the paper's, and
-# the rotation-space ones of SPEC §12
+# the rotation-space ones of docs/method.md §12
 TEMPLATE_METHODS = ("la", "na", "la-rot", "na-rot")
 TEMPLATE_MODES = ("class", "set", "knn")
 FEATURE_SET_LABELS = {
@@ -130,7 +130,7 @@ class ClassifierOptions:
         return {"features": self.features, **asdict(self)}
 
     @classmethod
-    def from_json(cls, data: dict) -> "ClassifierOptions":
+    def from_json(cls, data: dict) -> ClassifierOptions:
         known = {f.name for f in fields(cls)}
         return cls(**{k: v for k, v in data.items() if k in known})
 

@@ -1,4 +1,4 @@
-"""Evaluation protocols (SPEC §10 and beyond) and a trained recogniser for single recordings.
+"""Evaluation protocols (docs/method.md §10 and beyond) and a trained recogniser for single recordings.
 
 - leave-one-out: every recording against the templates of all classes, the template(s) it was
   part of rebuilt without it;
@@ -18,9 +18,9 @@ from collections.abc import Callable
 from ..core.errors import MocapInputError
 from ..core.recording import Recording
 from .evaluation import ClassifiedItem, Decision, DistanceMemo, Evaluation, decide
+from .feature_sets import BASES
 from .labelled import LabelledRecording, LabelledSet, Measured
 from .options import PAPER_OPTIONS, ClassifierOptions
-from .feature_sets import BASES
 from .roles import RoleOverrides, resolve_roles
 from .templates import Template, TemplateCache, Unit, template_units
 
@@ -84,7 +84,9 @@ def usable_items(data: LabelledSet, options: ClassifierOptions) -> tuple[list[La
     return items, reasons
 
 
-def _classify(item: LabelledRecording, templates: list[Template], builder: _Builder, evaluation: Evaluation, steps: _Steps):
+def _classify(
+    item: LabelledRecording, templates: list[Template], builder: _Builder, evaluation: Evaluation, steps: _Steps
+):
     options = builder.options
     result = ClassifiedItem.of(item, decide(item.features(options), templates, options, builder.memo))
     if item.label in {t.label for t in templates}:
@@ -145,7 +147,9 @@ def cross_set(
     templates = list(builder.templates(units, steps).values())
     classes = sorted({unit.label for unit in units})
     skipped = train.skipped + train_reasons + test.skipped + test_reasons
-    evaluation = Evaluation("cross-set", options, classes, [], train=str(train.root), test=str(test.root), skipped=skipped)
+    evaluation = Evaluation(
+        "cross-set", options, classes, [], train=str(train.root), test=str(test.root), skipped=skipped
+    )
     for item in test_items:
         _classify(item, templates, builder, evaluation, steps)
     evaluation.notes = list(builder.notes)

@@ -79,7 +79,8 @@ def text_report(evaluation: Evaluation) -> str:
     if evaluation.folds:
         lines += ["", "Per held-out set:"]
         lines += [
-            f"  {f['set']}: {f['correct']}/{f['recordings']}" + (f" ({f['absent']} of absent classes)" if f["absent"] else "")
+            f"  {f['set']}: {f['correct']}/{f['recordings']}"
+            + (f" ({f['absent']} of absent classes)" if f["absent"] else "")
             + (f"; settings {f['chosen']}, chosen by {f['by']} on the other sets" if "chosen" in f else "")
             for f in evaluation.folds
         ]

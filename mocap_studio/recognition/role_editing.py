@@ -46,7 +46,7 @@ class RoleEditing:
         self.builtin = resolve_roles(self.skeleton, None, self.source)
 
     @classmethod
-    def of_training_set(cls, root, roles_file: str | None = None) -> "RoleEditing":
+    def of_training_set(cls, root, roles_file: str | None = None) -> RoleEditing:
         """The first skeleton of ``root`` with the roles ``roles_file`` names for it."""
         skeleton, source = training_skeleton(root)
         editing = cls(skeleton, source)

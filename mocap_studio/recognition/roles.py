@@ -1,6 +1,6 @@
 """Body roles: which joint of a skeleton is the left knee, whatever the producer called it.
 
-A role is a *point* of the body: the position forward kinematics gives a joint (SPEC §9). A BVH
+A role is a *point* of the body: the position forward kinematics gives a joint (docs/method.md §9). A BVH
 joint sits where the bone it moves begins, so the point where the thigh starts is the suit's
 ``LeftThigh``, Bandai Namco's ``UpperLeg_L``, Mixamo's ``LeftUpLeg`` and an Xsens-like skeleton's
 ``LeftHip``: all four are the role ``left_hip``, and the paper's ThighL = LeftThigh − LeftLeg
@@ -38,10 +38,14 @@ CHAINS = (("hips", "chest"), ("chest", "neck"), ("neck", "head")) + tuple(
     pair
     for s in SIDES
     for pair in (
-        ("hips", f"{s}_hip"), (f"{s}_hip", f"{s}_knee"), (f"{s}_knee", f"{s}_ankle"),
-        ("chest", f"{s}_shoulder"), (f"{s}_shoulder", f"{s}_elbow"), (f"{s}_elbow", f"{s}_wrist"),
+        ("hips", f"{s}_hip"),
+        (f"{s}_hip", f"{s}_knee"),
+        (f"{s}_knee", f"{s}_ankle"),
+        ("chest", f"{s}_shoulder"),
+        (f"{s}_shoulder", f"{s}_elbow"),
+        (f"{s}_elbow", f"{s}_wrist"),
     )
-)  # fmt: skip
+)
 FILE_FORMAT = "mocap-studio roles 1"
 
 
@@ -184,7 +188,7 @@ class RoleMap:
         """The joints that play ``roles``: two skeletons with equal keys give comparable features."""
         return tuple(self.joints[r] for r in roles)
 
-    def restricted_to(self, skeleton: Skeleton) -> "RoleMap":
+    def restricted_to(self, skeleton: Skeleton) -> RoleMap:
         """The same roles on a reduced copy of the skeleton (the joints it kept)."""
         names = set(skeleton.joint_names)
         return RoleMap({r: j for r, j in self.joints.items() if j in names}, self.naming, tuple(skeleton.joint_names))

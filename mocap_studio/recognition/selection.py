@@ -51,11 +51,16 @@ class Selection:
     table: list[dict] = field(default_factory=list)  # per candidate: name, accuracy, separation
 
     def describe(self) -> str:
-        rows = [f"  {r['name']:<10} accuracy {100 * r['accuracy']:5.1f}%  separation {r['separation']:.3f}" for r in self.table]
+        rows = [
+            f"  {r['name']:<10} accuracy {100 * r['accuracy']:5.1f}%  separation {r['separation']:.3f}"
+            for r in self.table
+        ]
         return "\n".join([f"settings chosen by {self.protocol} on the training data: {self.chosen}"] + rows)
 
 
-def default_candidates(method: str = "la", modes=("set", "knn"), methods: tuple[str, ...] | None = None) -> dict[str, ClassifierOptions]:
+def default_candidates(
+    method: str = "la", modes=("set", "knn"), methods: tuple[str, ...] | None = None
+) -> dict[str, ClassifierOptions]:
     """Every named feature set with averaged templates (one per class and set) made by ``method``
     (or by each of ``methods``), and with the nearest recording instead: "body", "body/knn", or
     with several methods "body/la", "body/na-rot", …, "body/knn" (the nearest recording needs no
@@ -68,7 +73,9 @@ def default_candidates(method: str = "la", modes=("set", "knn"), methods: tuple[
                 out[f"{name}/knn"] = feature_set(name, method=methods[0], templates="knn")
                 continue
             for m in methods:
-                label = "/".join(part for part in (name, None if mode == "set" else mode, m if len(methods) > 1 else None) if part)
+                label = "/".join(
+                    part for part in (name, None if mode == "set" else mode, m if len(methods) > 1 else None) if part
+                )
                 out[label] = feature_set(name, method=m, templates=mode)
     return out
 
@@ -115,7 +122,9 @@ def nested_leave_one_set_out(
     cache = cache if cache is not None else TemplateCache(share_distances=True)
     sets = data.sets
     if len(sets) < 2:
-        raise MocapInputError(f"choosing settings per held-out set needs at least two sets, found {len(sets)}", data.root)
+        raise MocapInputError(
+            f"choosing settings per held-out set needs at least two sets, found {len(sets)}", data.root
+        )
     folds, items, absent, notes = [], [], [], {}
     for held_out in sets:
         train = LabelledSet(data.root, data.classes, [i for i in data.items if i.set != held_out], roles=data.roles)
@@ -125,8 +134,16 @@ def nested_leave_one_set_out(
         items += fold.items
         absent += fold.absent
         notes.update(dict.fromkeys(fold.notes))
-        folds.append({"set": held_out, "chosen": selection.chosen, "by": selection.protocol, "recordings": len(fold.items),
-                      "correct": sum(i.correct for i in fold.items), "absent": len(fold.absent)})  # fmt: skip
+        folds.append(
+            {
+                "set": held_out,
+                "chosen": selection.chosen,
+                "by": selection.protocol,
+                "recordings": len(fold.items),
+                "correct": sum(i.correct for i in fold.items),
+                "absent": len(fold.absent),
+            }
+        )
     most = Counter(f["chosen"] for f in folds).most_common(1)[0][0]
     classes = sorted({i.true for i in items} | {i.predicted for i in items})
     evaluation = Evaluation("loso", candidates[most], classes, items, train=str(data.root), skipped=list(data.skipped))

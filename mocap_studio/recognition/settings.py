@@ -59,16 +59,30 @@ class RecognitionSettings:
             raise MocapInputError(problem)
         test = self.test.strip() if self.protocol == "cross-set" else None
         return run_recognition(
-            self.train.strip(), test_root=test, protocol=self.protocol, classes=self.classes, options=self.options(),
-            roles=self.role_overrides(), sets=self.sets or None, cache=cache, progress=progress, cancel=cancel,
-        )  # fmt: skip
+            self.train.strip(),
+            test_root=test,
+            protocol=self.protocol,
+            classes=self.classes,
+            options=self.options(),
+            roles=self.role_overrides(),
+            sets=self.sets or None,
+            cache=cache,
+            progress=progress,
+            cancel=cancel,
+        )
 
     @property
     def training_key(self) -> tuple:
         """What the templates of the training set depend on (not the protocol nor the test set)."""
-        return (str(Path(self.train.strip()).resolve()), self.classes, self.sets, _file_stamp(self.roles), self.options())
+        return (
+            str(Path(self.train.strip()).resolve()),
+            self.classes,
+            self.sets,
+            _file_stamp(self.roles),
+            self.options(),
+        )
 
-    def same_training(self, run: RecognitionRun | None, settings: "RecognitionSettings | None") -> bool:
+    def same_training(self, run: RecognitionRun | None, settings: RecognitionSettings | None) -> bool:
         """Whether ``run`` (made with ``settings``) loaded the training set these settings ask for."""
         return run is not None and settings is not None and settings.training_key == self.training_key
 
@@ -116,8 +130,14 @@ class Recognisers:
     def forget(self) -> None:
         self._key, self._recogniser = None, None
 
-    def get(self, settings: RecognitionSettings, run: RecognitionRun | None = None, run_settings=None,
-            progress=None, cancel=None) -> Recogniser:  # fmt: skip
+    def get(
+        self,
+        settings: RecognitionSettings,
+        run: RecognitionRun | None = None,
+        run_settings=None,
+        progress=None,
+        cancel=None,
+    ) -> Recogniser:
         """Trained on ``run``'s training set when it is the one ``settings`` ask for, else loaded."""
         if self._key != settings.training_key:
             self.forget()
@@ -125,20 +145,29 @@ class Recognisers:
                 train = run.train
             else:
                 if not settings.train.strip():
-                    raise MocapInputError("Choose a training set first: a recording is classified against its templates.")
-                train = load_labelled_set(settings.train.strip(), settings.classes, roles=settings.role_overrides(),
-                                          sets=settings.sets or None)  # fmt: skip
+                    raise MocapInputError(
+                        "Choose a training set first: a recording is classified against its templates."
+                    )
+                train = load_labelled_set(
+                    settings.train.strip(),
+                    settings.classes,
+                    roles=settings.role_overrides(),
+                    sets=settings.sets or None,
+                )
             options = settings.options()
             self._recogniser = Recogniser(train, options, cache=self.cache, progress=progress, cancel=cancel)
             self._key = settings.training_key
         return self._recogniser
 
-    def classify_file(self, path, settings: RecognitionSettings, run=None, run_settings=None, progress=None,
-                      cancel=None) -> Verdict:  # fmt: skip
+    def classify_file(
+        self, path, settings: RecognitionSettings, run=None, run_settings=None, progress=None, cancel=None
+    ) -> Verdict:
         """Read ``path`` and rank the training set's classes for it."""
         recording = read_bvh(path)
         recogniser = self.get(settings, run, run_settings, progress, cancel)
         decision = recogniser.classify(recording)
         in_training = str(Path(path).resolve()) in {item.identity for item in recogniser.train.items}
         roles = resolve_roles(recording.skeleton, recogniser.train.roles, recording.source)
-        return Verdict(Path(path), recording, decision, recogniser.options, list(recogniser.classes), in_training, roles)
+        return Verdict(
+            Path(path), recording, decision, recogniser.options, list(recogniser.classes), in_training, roles
+        )

@@ -52,7 +52,9 @@ def single_template(item: LabelledRecording, set_name: str | None) -> Template:
     return Template(item.recording, item.roles, item._cache, label=item.label, set=set_name, members=(item,))
 
 
-def averaged_template(label: str, set_name: str | None, items: list[LabelledRecording], method: str, base: str) -> Template:
+def averaged_template(
+    label: str, set_name: str | None, items: list[LabelledRecording], method: str, base: str
+) -> Template:
     reduced = [item.reduced(base) for item in items]
     result = average_group(reduced, AveragingParameters(methods=(method,)), group_path=label, templates_only=True)
     recording: Recording = result.template(method)
@@ -84,7 +86,9 @@ class TemplateCache:
             self._templates[key] = averaged_template(label, set_name, items, method, base)
         template = self._templates[key]
         if template.set != set_name:  # the same recordings as one set's unit and as a whole class
-            return Template(template.recording, template.roles, template._cache, label, set_name, method, template.members)
+            return Template(
+                template.recording, template.roles, template._cache, label, set_name, method, template.members
+            )
         return template
 
 
@@ -94,7 +98,7 @@ class Unit:
     set: str | None
     members: tuple[LabelledRecording, ...]
 
-    def without(self, item: LabelledRecording) -> "Unit | None":
+    def without(self, item: LabelledRecording) -> Unit | None:
         members = tuple(m for m in self.members if m is not item)
         return Unit(self.label, self.set, members) if members else None
 

@@ -48,9 +48,14 @@ class CompareFigures:
         pose = scene.student_pose
         self.template_mesh, self.student_mesh = (
             SkeletonMesh(
-                pose.bones, pose.positions.shape[1], bone_radius=size * BONE_RADIUS, joint_radius=size * JOINT_RADIUS,
-                end_site_from=pose.joint_count, sides=12, sphere_resolution=12,
-            )  # fmt: skip
+                pose.bones,
+                pose.positions.shape[1],
+                bone_radius=size * BONE_RADIUS,
+                joint_radius=size * JOINT_RADIUS,
+                end_site_from=pose.joint_count,
+                sides=12,
+                sphere_resolution=12,
+            )
             for _ in range(2)
         )
         self.template_mesh.update(scene.placed_template(0))
@@ -60,16 +65,29 @@ class CompareFigures:
         self.plotter.add_mesh(self.template_mesh.joints_mesh, color=template, scalars=None, **STYLE)
         self.plotter.add_mesh(self.student_mesh.bones_mesh, color=student, **STYLE)
         self.plotter.add_mesh(
-            self.student_mesh.joints_mesh, scalars="deviation", cmap=DEVIATION_COLORMAP, clim=scene.limits,
-            nan_color=rgb(NO_VALUE_COLOR), show_scalar_bar=False, **STYLE,
-        )  # fmt: skip
-        self.plotter.add_mesh(floor_plane(low, high, size), color=FLOOR_COLOR, ambient=0.6, pickable=False, reset_camera=False)
+            self.student_mesh.joints_mesh,
+            scalars="deviation",
+            cmap=DEVIATION_COLORMAP,
+            clim=scene.limits,
+            nan_color=rgb(NO_VALUE_COLOR),
+            show_scalar_bar=False,
+            **STYLE,
+        )
+        self.plotter.add_mesh(
+            floor_plane(low, high, size), color=FLOOR_COLOR, ambient=0.6, pickable=False, reset_camera=False
+        )
         for text, points in (("Template", scene.placed_template(0)), ("Student", scene.placed_student(0))):
             anchor = np.array([points[:, 0].mean(), high[1] + 0.08 * size, points[:, 2].mean()])
             self.plotter.add_point_labels(
-                anchor[None, :], [text], font_size=16, text_color=TEXT_COLOR, shape=None, show_points=False,
-                always_visible=True, name=f"label-{text}",
-            )  # fmt: skip
+                anchor[None, :],
+                [text],
+                font_size=16,
+                text_color=TEXT_COLOR,
+                shape=None,
+                show_points=False,
+                always_visible=True,
+                name=f"label-{text}",
+            )
         self.frame_camera(scene)
 
     def frame_camera(self, scene: CompareScene) -> None:

@@ -16,7 +16,9 @@ from .picking import to_display
 LABEL_MARGIN_PIXELS = 2.0  # air between two labels
 
 
-def overlaps(a: tuple[float, float, float, float], b: tuple[float, float, float, float], margin: float = LABEL_MARGIN_PIXELS) -> bool:
+def overlaps(
+    a: tuple[float, float, float, float], b: tuple[float, float, float, float], margin: float = LABEL_MARGIN_PIXELS
+) -> bool:
     """Do boxes (x0, x1, y0, y1) overlap, with ``margin`` pixels of air between them?"""
     return a[0] < b[1] + margin and b[0] < a[1] + margin and a[2] < b[3] + margin and b[2] < a[3] + margin
 
@@ -62,9 +64,17 @@ class LabelPlacer:
         renderer = self._renderer
         camera = renderer.plotter.renderer.GetActiveCamera()
         shown = [a for a in renderer.skeletons.values() if renderer.shown and renderer._drawn(a.skeleton)]
-        signature = (camera.GetPosition(), camera.GetFocalPoint(), camera.GetViewUp(), camera.GetViewAngle(),
-                     tuple(renderer.plotter.window_size), renderer.focus, tuple(a.skeleton.key for a in shown),
-                     renderer.split_renderer is not None, tuple(a.skeleton.label_align for a in shown))  # fmt: skip
+        signature = (
+            camera.GetPosition(),
+            camera.GetFocalPoint(),
+            camera.GetViewUp(),
+            camera.GetViewAngle(),
+            tuple(renderer.plotter.window_size),
+            renderer.focus,
+            tuple(a.skeleton.key for a in shown),
+            renderer.split_renderer is not None,
+            tuple(a.skeleton.label_align for a in shown),
+        )
         if signature == self._signature and not force:
             return
         self._signature = signature

@@ -131,7 +131,9 @@ class SkeletonMesh:
 
     def set_point_values(self, values: np.ndarray) -> None:
         """Per skeleton point scalars (deviation) spread over that point's sphere."""
-        self.joints_mesh.point_data["deviation"][:] = np.repeat(np.asarray(values, dtype=np.float64), self._sphere_vertices)
+        self.joints_mesh.point_data["deviation"][:] = np.repeat(
+            np.asarray(values, dtype=np.float64), self._sphere_vertices
+        )
         self.joints_mesh.GetPointData().GetArray("deviation").Modified()
 
 

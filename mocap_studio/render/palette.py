@@ -15,7 +15,18 @@ Colours are ``#rrggbb`` strings; ``rgb`` and ``rgb255`` give the tuples VTK and 
 from __future__ import annotations
 
 # Paul Tol, "muted" (https://personal.sron.nl/~pault/#sec:qualitative), in his order
-RECORDING_COLORS = ("#CC6677", "#332288", "#DDCC77", "#117733", "#88CCEE", "#882255", "#44AA99", "#999933", "#AA4499", "#000000")
+RECORDING_COLORS = (
+    "#CC6677",
+    "#332288",
+    "#DDCC77",
+    "#117733",
+    "#88CCEE",
+    "#882255",
+    "#44AA99",
+    "#999933",
+    "#AA4499",
+    "#000000",
+)
 RECORDING_LINE_STYLES = ("solid", "dash", "dot")  # the 1st, 2nd and 3rd round of the colours
 # Okabe & Ito (2008): vermillion, orange, sky blue, blue (NA's sky blue reads on the 3D view's dark floor too)
 METHOD_COLORS = {"la": "#D55E00", "la-rot": "#E69F00", "na": "#56B4E9", "na-rot": "#0072B2"}
@@ -43,7 +54,11 @@ STATE_COLORS = {
 REVIEW_STATUS_COLORS = {"approved": "#14823C", "needs work": FLAGGED_COLOR, "to review": "#6E6E6E"}
 LOG_COLORS = {"info": "#202020", "warning": "#9A6B00", "error": "#C0141E", "debug": "#707070"}
 # the session strip above the review (read-only beside another window, a broken file): background, text
-BANNER_COLORS = {"read-only": ("#FDE9B0", "#3A2C00"), "warning": ("#FDF0C8", "#3A2C00"), "error": ("#F8D0D0", "#4A0000")}
+BANNER_COLORS = {
+    "read-only": ("#FDE9B0", "#3A2C00"),
+    "warning": ("#FDF0C8", "#3A2C00"),
+    "error": ("#F8D0D0", "#4A0000"),
+}
 
 # the printable review report
 REPORT_LINES = "#B4B4B4"  # table rules

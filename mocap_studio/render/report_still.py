@@ -37,7 +37,9 @@ def template_still_png(result: GroupResult, size: tuple[int, int] = STILL_SIZE, 
     return buffer.getvalue()
 
 
-def report_pictures(results: dict[str, GroupResult], stills: bool = True, on_problem=None) -> tuple[dict[str, bytes], dict[str, bytes]]:
+def report_pictures(
+    results: dict[str, GroupResult], stills: bool = True, on_problem=None
+) -> tuple[dict[str, bytes], dict[str, bytes]]:
     """(group -> still, heatmap key -> PNG) for the averaged groups; a still that cannot be
     rendered (no OpenGL) is left out and ``on_problem(message)`` told once."""
     reports = [group_report(r) for r in results.values()]
@@ -59,4 +61,6 @@ def review_report_text(workspace, *, stills: bool = True, on_problem=None) -> st
 
     results = {g: r for g in workspace.group_paths() if (r := workspace.result(g)) is not None}
     pictures, heatmaps = report_pictures(results, stills=stills, on_problem=on_problem)
-    return review_report_html(str(workspace.dataset.root), workspace.parameters, gather(workspace, pictures), workspace.table1(), heatmaps)
+    return review_report_html(
+        str(workspace.dataset.root), workspace.parameters, gather(workspace, pictures), workspace.table1(), heatmaps
+    )

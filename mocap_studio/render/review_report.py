@@ -51,10 +51,15 @@ def gather(workspace, stills: dict[str, bytes] | None = None) -> list[GroupRevie
     stills = stills or {}
     return [
         GroupReview(
-            path=g, state=workspace.group_state_label(g), status=workspace.status(g), note=workspace.note(g),
-            result=workspace.result(g), edits=list(workspace.history(g).edits),
-            errors=[e.describe() for e in workspace.group(g).errors], still_png=stills.get(g),
-        )  # fmt: skip
+            path=g,
+            state=workspace.group_state_label(g),
+            status=workspace.status(g),
+            note=workspace.note(g),
+            result=workspace.result(g),
+            edits=list(workspace.history(g).edits),
+            errors=[e.describe() for e in workspace.group(g).errors],
+            still_png=stills.get(g),
+        )
         for g in workspace.group_paths()
     ]
 
@@ -78,7 +83,9 @@ def flags_table(result: GroupResult) -> str:
             reasons.append("flagged by hand")
         resolved = resolution_of(result.edits, channel)
         resolution = ("resolved" + (f": {resolved.note}" if resolved.note else "")) if resolved else "open"
-        rows.append(f"<tr><td>{_e(channel)}</td><td>{'<br>'.join(_e(r) for r in reasons)}</td><td>{_e(resolution)}</td></tr>")
+        rows.append(
+            f"<tr><td>{_e(channel)}</td><td>{'<br>'.join(_e(r) for r in reasons)}</td><td>{_e(resolution)}</td></tr>"
+        )
     return "<table><tr><th>Channel</th><th>Why</th><th>Resolution</th></tr>" + "".join(rows) + "</table>"
 
 
@@ -90,17 +97,22 @@ def edits_table(result: GroupResult) -> str:
     for record in records:
         changes = [
             f"{m.upper()} {c}: RMSD {record.before[m][c].rmsd:.2f}° → {a.rmsd:.2f}°, DTWn {record.before[m][c].dtwn:.2f}° → {a.dtwn:.2f}°"
-            for m, by_channel in record.after.items() for c, a in by_channel.items()
-        ]  # fmt: skip
+            for m, by_channel in record.after.items()
+            for c, a in by_channel.items()
+        ]
         who = "by the parameters (LCAC: flagged)" if record.automatic else "by the reviewer"
-        rows.append(f"<tr><td>{_e(record.edit.describe())}</td><td>{'<br>'.join(map(_e, changes)) or '—'}</td><td>{who}</td></tr>")
+        rows.append(
+            f"<tr><td>{_e(record.edit.describe())}</td><td>{'<br>'.join(map(_e, changes)) or '—'}</td><td>{who}</td></tr>"
+        )
     return "<table><tr><th>Edit</th><th>Before → after</th><th>Made</th></tr>" + "".join(rows) + "</table>"
 
 
 def group_section(group: GroupReview) -> str:
     colour = STATUS_COLOURS.get(group.status, OTHER_STATUS)
-    parts = [f"<div class='group'><h2>{_e(group.path)}</h2>",
-             f"<p><span class='status' style='color:{colour}'>{_e(group.status)}</span> · {_e(group.state)}</p>"]  # fmt: skip
+    parts = [
+        f"<div class='group'><h2>{_e(group.path)}</h2>",
+        f"<p><span class='status' style='color:{colour}'>{_e(group.status)}</span> · {_e(group.state)}</p>",
+    ]
     if group.note:
         parts.append(f"<div class='note'>{_e(group.note)}</div>")
     excluded = excluded_recordings(group.edits)
@@ -113,8 +125,10 @@ def group_section(group: GroupReview) -> str:
     if result is None:
         parts.append("<p class='hint'>Not averaged with the current parameters: no flags, metrics or still.</p></div>")
         return "".join(parts)
-    parts.append(f"<p>{len(result.recording_names)} recordings, {result.frames} frames, {len(result.channels)} channels; "
-                 f"templates {', '.join(METHOD_LABELS.get(m, m) for m in result.methods)}.</p>")  # fmt: skip
+    parts.append(
+        f"<p>{len(result.recording_names)} recordings, {result.frames} frames, {len(result.channels)} channels; "
+        f"templates {', '.join(METHOD_LABELS.get(m, m) for m in result.methods)}.</p>"
+    )
     parts += ["<h3>Flagged channels</h3>", flags_table(result), "<h3>Edits</h3>", edits_table(result)]
     if group.still_png:
         parts.append(f"<h3>Templates beside their sources</h3>{_image(group.still_png, group.path)}")
@@ -138,13 +152,16 @@ def table1_section(table1: dict) -> str:
     return f"<table><tr><th></th>{head}</tr>{''.join(rows)}</table>"
 
 
-def review_report_html(root: str, parameters, groups: list[GroupReview], table1: dict, heatmaps: dict[str, bytes]) -> str:
+def review_report_html(
+    root: str, parameters, groups: list[GroupReview], table1: dict, heatmaps: dict[str, bytes]
+) -> str:
     approved = sum(g.status == "approved" for g in groups)
     when = datetime.datetime.now().strftime("%Y-%m-%d %H:%M")
     summary = "".join(
         f"<tr><td>{_e(g.path)}</td><td style='color:{STATUS_COLOURS.get(g.status, OTHER_STATUS)}'>{_e(g.status)}</td>"
-        f"<td>{_e(g.state)}</td></tr>" for g in groups
-    )  # fmt: skip
+        f"<td>{_e(g.state)}</td></tr>"
+        for g in groups
+    )
     pictures = "".join(f"<h3>{_e(HEATMAPS[k])}</h3>{_image(png, HEATMAPS[k])}" for k, png in heatmaps.items() if png)
     methods = ", ".join(METHOD_LABELS.get(m, m) for m in parameters.methods)
     return (

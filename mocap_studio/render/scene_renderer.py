@@ -19,14 +19,25 @@ from ..review.scene import DEVIATION_MODES, ReviewScene
 from ..review.view_state import CAMERA_PRESETS
 from .floor import add_floor, move_floor
 from .labels import LabelPlacer
+from .palette import (
+    BACKGROUND_BOTTOM,
+    BACKGROUND_FLAT,
+    BACKGROUND_TOP,
+    SOURCE_3D_COLOR,
+    TEXT_COLOR,
+    method_color,
+    rgb,
+    text_on_dark,
+)
 from .picking import nearest_skeleton
-from .palette import BACKGROUND_BOTTOM, BACKGROUND_FLAT, BACKGROUND_TOP, SOURCE_3D_COLOR, TEXT_COLOR, method_color, rgb, text_on_dark
 from .skeleton_actors import SkeletonActors
 from .split_view import close_split, open_split
 from .text import align_label, corner_lines, move_label, restack_corner_lines
 
-DEVIATION_TITLE = "Joint deviation from the sources (°)"  # SPEC §8 angles, where the result has no 3D measures
-DEVIATION_TITLE_3D = "Joint rotation error from the recordings (3D, °)"  # SPEC §13 geodesic error
+DEVIATION_TITLE = (
+    "Joint deviation from the sources (°)"  # docs/method.md §8 angles, where the result has no 3D measures
+)
+DEVIATION_TITLE_3D = "Joint rotation error from the recordings (3D, °)"  # docs/method.md §13 geodesic error
 
 
 def _performer_size(scene: ReviewScene) -> float:
@@ -43,7 +54,15 @@ class SceneRenderer:
     appears at the last step, so the actors of the next group can be built while this one plays.
     """
 
-    def __init__(self, plotter: pv.Plotter, scene: ReviewScene, *, overlay: bool = True, build: bool = True, gradient: bool = True):
+    def __init__(
+        self,
+        plotter: pv.Plotter,
+        scene: ReviewScene,
+        *,
+        overlay: bool = True,
+        build: bool = True,
+        gradient: bool = True,
+    ):
         self.plotter = plotter
         self.scene = scene
         self.frame = 0
@@ -94,7 +113,9 @@ class SceneRenderer:
         self.legend_actors = corner_lines(plotter, self._legend_entries())
         self._update_legend()
         if self._overlay:
-            self.overlay_actor = plotter.add_text(" ", position=(0.012, 0.955), viewport=True, font_size=10, color=TEXT_COLOR, render=False)
+            self.overlay_actor = plotter.add_text(
+                " ", position=(0.012, 0.955), viewport=True, font_size=10, color=TEXT_COLOR, render=False
+            )
         self.built = True
         self._label_observer = plotter.ren_win.AddObserver("StartEvent", lambda *_: self.labels.update())
         self.set_shown(True)
@@ -236,7 +257,9 @@ class SceneRenderer:
 
     def _update_legend(self) -> None:
         """The legend names the templates shown (and the sources), one line under the other."""
-        shown = [t.visible for t in self.scene.templates] + [True] * (len(self.legend_actors) - len(self.scene.templates))
+        shown = [t.visible for t in self.scene.templates] + [True] * (
+            len(self.legend_actors) - len(self.scene.templates)
+        )
         restack_corner_lines(self.legend_actors, [self.shown and v for v in shown])
 
     def set_visible(self, key: str, visible: bool) -> None:
@@ -284,9 +307,19 @@ class SceneRenderer:
         title += ", this frame" if self.deviation_mode == "frame" else ", all frames"
         if self.scalar_bar is None:
             self.scalar_bar = self.plotter.add_scalar_bar(
-                title=title, mapper=mapper, n_labels=5, fmt="%.0f", color=TEXT_COLOR, vertical=False,
-                position_x=0.3, position_y=0.035, width=0.4, height=0.09, title_font_size=13, label_font_size=11,
-            )  # fmt: skip
+                title=title,
+                mapper=mapper,
+                n_labels=5,
+                fmt="%.0f",
+                color=TEXT_COLOR,
+                vertical=False,
+                position_x=0.3,
+                position_y=0.035,
+                width=0.4,
+                height=0.09,
+                title_font_size=13,
+                label_font_size=11,
+            )
             self.scalar_bar.SetTextPositionToPrecedeScalarBar()  # numbers under the bar, clear of the title
         else:
             self.scalar_bar.SetTitle(title)
@@ -304,7 +337,9 @@ class SceneRenderer:
             points = np.asarray(actors.mesh.mesh.points)
             bones = actors.bones
             middles = 0.5 * (points[bones[:, 0]] + points[bones[:, 1]]) if len(bones) else points[:0]
-            candidates.append((skeleton.index, np.concatenate([points[skeleton.body], middles, [skeleton.label_position()]])))
+            candidates.append(
+                (skeleton.index, np.concatenate([points[skeleton.body], middles, [skeleton.label_position()]]))
+            )
         renderers = [self.plotter.renderer] + ([self.split_renderer] if self.split_renderer is not None else [])
         return nearest_skeleton(renderers, self.plotter.window_size, candidates, x, y)
 
@@ -353,8 +388,12 @@ class SceneRenderer:
         if split:
             templates = [t.key for t in self.scene.templates]
             sources = [a for key, s in self.skeletons.items() if key not in templates for a in s.actors]
-            self.split_renderer = open_split(self.plotter, shared=self.floor_actors + sources, moved=self.legend_actors,
-                                             right_only=self._right_only(left))  # fmt: skip
+            self.split_renderer = open_split(
+                self.plotter,
+                shared=self.floor_actors + sources,
+                moved=self.legend_actors,
+                right_only=self._right_only(left),
+            )
             self._split_left = left
         self.relayout()
         self.plotter.renderer.ResetCameraClippingRange()
@@ -387,4 +426,3 @@ class SceneRenderer:
             self.scalar_bar = None
         self.skeletons = {}
         self.legend_actors, self.overlay_actor, self.floor_actors = [], None, []
-

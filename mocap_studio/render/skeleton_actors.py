@@ -38,7 +38,15 @@ DEVIATION_JOINT_SCALE = 1.45
 # The meshes carry their own exact normals. pyvista's smooth_shading would put a Python filter in
 # the pipeline that recomputes them from the triangles at every frame (and at the first bounds
 # query of a new scene): Phong shading on our normals looks the same.
-TEMPLATE_STYLE = dict(smooth_shading=False, reset_camera=False, pickable=False, specular=0.35, specular_power=20, ambient=0.18, render=False)
+TEMPLATE_STYLE = dict(
+    smooth_shading=False,
+    reset_camera=False,
+    pickable=False,
+    specular=0.35,
+    specular_power=20,
+    ambient=0.18,
+    render=False,
+)
 
 
 def skeleton_color(skeleton: SceneSkeleton) -> tuple[float, float, float]:
@@ -78,13 +86,20 @@ class SkeletonActors:
         color = skeleton_color(skeleton)
         if skeleton.is_template:
             self.mesh = SkeletonMesh(
-                self.bones, pose.positions.shape[1], bone_radius=size * TEMPLATE_BONE_RADIUS,
-                joint_radius=size * TEMPLATE_JOINT_RADIUS, end_site_from=pose.joint_count, sides=12, sphere_resolution=12,
-            )  # fmt: skip
+                self.bones,
+                pose.positions.shape[1],
+                bone_radius=size * TEMPLATE_BONE_RADIUS,
+                joint_radius=size * TEMPLATE_JOINT_RADIUS,
+                end_site_from=pose.joint_count,
+                sides=12,
+                sphere_resolution=12,
+            )
             self.mesh.set_point_scales(_drawn(skeleton))
             self.mesh.update(skeleton.positions(0))
             self.bones_actor = plotter.add_mesh(self.mesh.bones_mesh, color=color, **TEMPLATE_STYLE)
-            self.joints_actor = plotter.add_mesh(self.mesh.joints_mesh, color=color, show_scalar_bar=False, **TEMPLATE_STYLE)
+            self.joints_actor = plotter.add_mesh(
+                self.mesh.joints_mesh, color=color, show_scalar_bar=False, **TEMPLATE_STYLE
+            )
             for actor in (self.bones_actor, self.joints_actor):
                 actor.prop.interpolation = "phong"
             _deviation_lookup(self.joints_actor.mapper)
@@ -94,16 +109,28 @@ class SkeletonActors:
             self.mesh = LineSkeletonMesh(self.bones, pose.positions.shape[1], points=skeleton.body)
             self.mesh.update(skeleton.positions(0))
             self.bones_actor = self.joints_actor = plotter.add_mesh(
-                self.mesh.mesh, color=color, opacity=SOURCE_OPACITY, render_lines_as_tubes=True,
-                line_width=SOURCE_LINE_WIDTH, render_points_as_spheres=True, point_size=SOURCE_POINT_SIZE,
-                ambient=0.35, reset_camera=False, pickable=False, render=False,
-            )  # fmt: skip
+                self.mesh.mesh,
+                color=color,
+                opacity=SOURCE_OPACITY,
+                render_lines_as_tubes=True,
+                line_width=SOURCE_LINE_WIDTH,
+                render_points_as_spheres=True,
+                point_size=SOURCE_POINT_SIZE,
+                ambient=0.35,
+                reset_camera=False,
+                pickable=False,
+                render=False,
+            )
             drawn = [self.bones_actor]
             self.end_site_from = None
         self.label_actor = world_label(
-            plotter, skeleton.label_position(), skeleton.label, size=18 if skeleton.is_template else 14,
-            bold=skeleton.is_template, color=_label_color(skeleton),
-        )  # fmt: skip
+            plotter,
+            skeleton.label_position(),
+            skeleton.label,
+            size=18 if skeleton.is_template else 14,
+            bold=skeleton.is_template,
+            color=_label_color(skeleton),
+        )
         align_label(self.label_actor, skeleton.label, skeleton.label_align)
         self.actors = drawn + [self.label_actor]
 

@@ -57,7 +57,9 @@ def align_label(actor: vtkTextActor, text: str, align: str) -> None:
     """Centred, or ending / starting a few pixels from the label point (two labels side by side)."""
     prop = actor.GetTextProperty()
     nudge = {"right": -LABEL_GAP_PIXELS, "left": LABEL_GAP_PIXELS}.get(align, 0.0)
-    {"right": prop.SetJustificationToRight, "left": prop.SetJustificationToLeft}.get(align, prop.SetJustificationToCentered)()
+    {"right": prop.SetJustificationToRight, "left": prop.SetJustificationToLeft}.get(
+        align, prop.SetJustificationToCentered
+    )()
     actor.GetPositionCoordinate().SetValue(nudge, 0.0)
     actor.SetInput(text)
 

@@ -27,7 +27,7 @@ class VideoCancelled(Exception):
 
 
 def parse_size(text: str) -> tuple[int, int]:
-    """"800x600" -> (800, 600), with a message a user can act on."""
+    """ "800x600" -> (800, 600), with a message a user can act on."""
     parts = text.lower().replace("×", "x").split("x")
     try:
         width, height = (int(p) for p in parts)
@@ -115,9 +115,16 @@ def _encode(renderer, schedule, path: str, suffix: str, fps: float, progress, ca
     if suffix == ".mp4":
         # macro_block_size=1: keep the exact size asked for (even sizes are checked above)
         writer = imageio.get_writer(
-            path, format="FFMPEG", mode="I", fps=fps, codec="libx264", quality=8,
-            pixelformat="yuv420p", macro_block_size=1, ffmpeg_log_level="error",
-        )  # fmt: skip
+            path,
+            format="FFMPEG",
+            mode="I",
+            fps=fps,
+            codec="libx264",
+            quality=8,
+            pixelformat="yuv420p",
+            macro_block_size=1,
+            ffmpeg_log_level="error",
+        )
     else:
         writer = imageio.get_writer(path, format="GIF", mode="I", duration=1000.0 / fps, loop=0)
     plotter = renderer.plotter

@@ -9,12 +9,15 @@ from ..review.scene import ReviewScene
 from ..review.warm_up import TINY_HIERARCHY  # the same two bones the engine warms up on
 from .scene_renderer import SceneRenderer
 
-TWO_BONES_BVH = TINY_HIERARCHY + """MOTION
+TWO_BONES_BVH = (
+    TINY_HIERARCHY
+    + """MOTION
 Frames: 2
 Frame Time: 0.01
 0 10 0 0 0 0 0 0 0
 0 10 0 0 0 0 0 0 10
 """
+)
 
 
 def warm_up(plotter) -> None:

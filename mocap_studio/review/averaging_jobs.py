@@ -33,7 +33,7 @@ class AveragingJob:
     input: GroupInput  # the group's readable recordings; its unreadable files are left out
     parameters: AveragingParameters
     edits: tuple[Edit, ...]  # the group's edits when the job was made
-    cache: "ResultCache | None" = None  # where the result is kept on disk for the next opening
+    cache: ResultCache | None = None  # where the result is kept on disk for the next opening
 
     @property
     def group_path(self) -> str:
@@ -52,7 +52,9 @@ def run_job(job: AveragingJob, progress=None, cancel=None) -> GroupResult:
         try:
             job.cache.store(job.input, job.parameters, job.edits, result)
         except (OSError, TypeError, ValueError) as exc:  # the cache is never needed: averaging goes on without it
-            result.warnings.append(f"the result could not be kept on disk for the next opening: {getattr(exc, 'strerror', None) or exc}")
+            result.warnings.append(
+                f"the result could not be kept on disk for the next opening: {getattr(exc, 'strerror', None) or exc}"
+            )
     return result
 
 

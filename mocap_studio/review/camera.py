@@ -46,7 +46,10 @@ def preset_axes(scene: ReviewScene, preset: str) -> tuple[np.ndarray, np.ndarray
 def framing_points(scene: ReviewScene) -> np.ndarray:
     """Every skeleton's points every few frames, and the labels above the heads."""
     step = max(1, scene.frames // FRAMING_SAMPLES)
-    return np.concatenate([s.track(step=step).reshape(-1, 3) for s in scene.skeletons] + [np.array([s.label_position() for s in scene.skeletons])])
+    return np.concatenate(
+        [s.track(step=step).reshape(-1, 3) for s in scene.skeletons]
+        + [np.array([s.label_position() for s in scene.skeletons])]
+    )
 
 
 def frame_scene(scene: ReviewScene, preset: str, *, view_angle: float, aspect: float) -> CameraPose:

@@ -1,5 +1,5 @@
 """Metrics over a whole dataset: the techniques × channels matrices (Figs. 11–14) and Table 1, and
-the techniques × joints matrices of the 3D measures (SPEC §13) with their summary."""
+the techniques × joints matrices of the 3D measures (docs/method.md §13) with their summary."""
 
 from __future__ import annotations
 
@@ -47,7 +47,9 @@ def _joint_reports(results: dict[str, GroupResult]) -> list[dict]:
     ]
 
 
-def joint_matrix(results: dict[str, GroupResult], template: str, figure: str) -> tuple[list[str], list[str], np.ndarray]:
+def joint_matrix(
+    results: dict[str, GroupResult], template: str, figure: str
+) -> tuple[list[str], list[str], np.ndarray]:
     """Techniques × joints of one 3D figure (``report.FIGURES_3D``: "mpjpe_aligned", ...) of one
     template ("la", ..., "na-rot", "medoid") as edited; NaN where a group did not measure it."""
     return report.joint_matrix(_joint_reports(results), template, figure)
@@ -66,6 +68,8 @@ def group_joint_figures(result: GroupResult, figure: str) -> tuple[list[str], li
     measured = report.measured_3d(result)
     templates = report.templates_3d([{"errors_3d": measured}])
     joints = report.joints_report(result)
-    per_joint = np.array([[entry[t][figure] for t in templates] for entry in joints], dtype=np.float64).reshape(len(joints), len(templates))
+    per_joint = np.array([[entry[t][figure] for t in templates] for entry in joints], dtype=np.float64).reshape(
+        len(joints), len(templates)
+    )
     whole = np.array([measured[t].group_json()[figure] for t in templates], dtype=np.float64)
     return templates, [entry["name"] for entry in joints], per_joint, whole

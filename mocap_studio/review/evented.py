@@ -69,7 +69,9 @@ class EventedModel:
 
     def __setattr__(self, name: str, value) -> None:
         if name in self.FIELDS:
-            raise AttributeError(f"{type(self).__name__}.{name} changes through the model's commands, not by assignment")
+            raise AttributeError(
+                f"{type(self).__name__}.{name} changes through the model's commands, not by assignment"
+            )
         object.__setattr__(self, name, value)
 
     def _set(self, name: str, value) -> bool:

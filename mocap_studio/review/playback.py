@@ -106,7 +106,6 @@ class PlaybackClock:
         return self.frame
 
 
-
 class Playback(EventedModel):
     """The evented playback of one view: frame, fractional position, playing, speed, loop and
     the time axis (``frames`` 0: no group yet).
@@ -117,7 +116,15 @@ class Playback(EventedModel):
     is kept and clamped once the axis comes.
     """
 
-    FIELDS = {"frame": 0, "position": 0.0, "playing": False, "speed": DEFAULT_SPEED, "loop": True, "frames": 0, "frame_time": 0.01}
+    FIELDS = {
+        "frame": 0,
+        "position": 0.0,
+        "playing": False,
+        "speed": DEFAULT_SPEED,
+        "loop": True,
+        "frames": 0,
+        "frame_time": 0.01,
+    }
 
     def __init__(self):
         super().__init__()

@@ -63,7 +63,7 @@ def channel_plot_data(result: GroupResult, channel: str) -> ChannelPlotData:
 
 def rotation_template_curves(result: GroupResult, channel: str, shown: dict) -> dict[str, np.ndarray]:
     """The Euler channel of every rotation-space template the result computed but was not asked
-    for (SPEC §12, for the 3D flag rule), a whole number of turns from the paper template it
+    for (docs/method.md §12, for the 3D flag rule), a whole number of turns from the paper template it
     stands beside (the same angle, drawn where the eye compares it)."""
     from ..core.metrics3d import ROTATION_METHOD_OF
 
@@ -99,7 +99,7 @@ def channel_to_show(result: GroupResult, wanted: str | None) -> str:
 
 
 def recording_titles(result: GroupResult) -> list[str]:
-    """"X3 kick_03" per recording: the number the reasons and the 3D labels use, and the file."""
+    """ "X3 kick_03" per recording: the number the reasons and the 3D labels use, and the file."""
     return [f"{recording_label(k)} {Path(name).stem}" for k, name in enumerate(result.recording_names)]
 
 

@@ -3,7 +3,7 @@
 At 0.25× a 30 fps recording has 7.5 frames a second: drawn frame by frame it steps. Between
 frames f and f + 1, at fraction t, each joint's local rotation is the slerp of its two rotations
 (``core.rotations.slerp``, the shorter arc) and its translation the linear blend; forward
-kinematics (SPEC §9) of that gives every joint and End Site. At whole frames this is exactly
+kinematics (docs/method.md §9) of that gives every joint and End Site. At whole frames this is exactly
 ``core.kinematics.forward_kinematics``; between them no bone changes length, as blending the
 positions would make it. Several recordings of one skeleton are done in one vectorised pass, and
 so are their whole takes (``poses``: a scene's forward kinematics at a tenth of the cost).
@@ -34,7 +34,7 @@ def split_position(position: float, frames: int) -> tuple[int, int, float]:
 
 
 def _local_translations(recording: Recording) -> np.ndarray:
-    """(L, J, 3): a joint's translation channels where it has them, else its offset (SPEC §9:
+    """(L, J, 3): a joint's translation channels where it has them, else its offset (docs/method.md §9:
     position channels replace the offset)."""
     skeleton, motion = recording.skeleton, np.asarray(recording.motion, dtype=np.float64)
     out = np.broadcast_to(skeleton.offsets, (motion.shape[0],) + skeleton.offsets.shape).copy()
@@ -64,13 +64,15 @@ class PoseTracks:
         self.rotations = np.stack([joint_quaternions(r.skeleton, r.motion) for r in recordings])  # (S, L, J, 4)
         self.translations = np.stack([_local_translations(r) for r in recordings])  # (S, L, J, 3)
         self.site_parents = [j for j, joint in enumerate(skeleton.joints) for _ in joint.end_sites]
-        self.names = tuple([j.name for j in skeleton.joints] + [f"{skeleton.joints[j].name}.End" for j in self.site_parents])
+        self.names = tuple(
+            [j.name for j in skeleton.joints] + [f"{skeleton.joints[j].name}.End" for j in self.site_parents]
+        )
         self.point_parents = np.array(self.parents + self.site_parents, dtype=np.int64)
         self.site_offsets = np.stack([_end_site_offsets(r) for r in recordings])  # (S, E, 3): each file's own
 
     def poses(self) -> list[Pose]:
         """Every recording's ``kinematics.Pose`` over the whole time axis: the same points as
-        ``forward_kinematics`` (SPEC §9), for all recordings and frames in one vectorised pass."""
+        ``forward_kinematics`` (docs/method.md §9), for all recordings and frames in one vectorised pass."""
         count, frames, joints = self.rotations.shape[:3]
         local = quaternion_to_matrix(self.rotations).reshape(count * frames, joints, 3, 3)
         translations = self.translations.reshape(count * frames, joints, 3)

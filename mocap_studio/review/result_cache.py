@@ -81,7 +81,7 @@ class RecordingStamp:
     hash: str
 
     @classmethod
-    def of(cls, name: str, path: Path) -> "RecordingStamp":
+    def of(cls, name: str, path: Path) -> RecordingStamp:
         status = path.stat()
         return cls(name, status.st_size, status.st_mtime_ns, file_hash(path))
 
@@ -127,7 +127,11 @@ class ResultCache:
     def store(self, group_input: GroupInput, parameters: AveragingParameters, edits, result: GroupResult) -> Path:
         """Write the result as averaged (OSError when the folder cannot be written)."""
         ident = identity(group_input, parameters, edits)
-        stamps = [RecordingStamp.of(n, r.source) for n, r in zip(group_input.names, group_input.recordings) if r.source is not None]
+        stamps = [
+            RecordingStamp.of(n, r.source)
+            for n, r in zip(group_input.names, group_input.recordings)
+            if r.source is not None
+        ]
         arrays = _result_arrays(result)
         meta = {**ident, "stamps": [vars(s) for s in stamps], **_result_meta(result)}
         arrays[_META] = np.frombuffer(json.dumps(meta, default=_plain).encode("utf-8"), dtype=np.uint8)
@@ -211,7 +215,13 @@ def _result_meta(result: GroupResult) -> dict:
         "rotation_methods": list(result.rotation_motion),
         "variance_channels": {m: [c for c in result.channels if c in v] for m, v in result.variances.items()},
         "flags": [
-            {"channel": f.channel, "kind": f.kind, "reason": f.reason, "recordings": list(f.recordings), "method": f.method}
+            {
+                "channel": f.channel,
+                "kind": f.kind,
+                "reason": f.reason,
+                "recordings": list(f.recordings),
+                "method": f.method,
+            }
             for f in result.flags
         ],
         "automatic_edits": [e.to_json() for e in result.automatic_edits],
@@ -239,26 +249,38 @@ def _rebuild(meta: dict, stored, group_input: GroupInput, parameters: AveragingP
         curves[method] = {c: stored[f"curve.{method}"][i] for i, c in enumerate(channels)}
         metrics[method] = {
             c: ChannelMetrics(
-                float(stored[f"rmsd.{method}"][i]), float(stored[f"dtwn.{method}"][i]),
-                stored[f"rmsd_per.{method}"][i], stored[f"dtwn_per.{method}"][i],
+                float(stored[f"rmsd.{method}"][i]),
+                float(stored[f"dtwn.{method}"][i]),
+                stored[f"rmsd_per.{method}"][i],
+                stored[f"dtwn_per.{method}"][i],
             )
             for i, c in enumerate(channels)
-        }  # fmt: skip
+        }
     variances = {m: dict(zip(names, stored[f"variance.{m}"])) for m, names in meta["variance_channels"].items()}
     flags = [Flag(f["channel"], f["kind"], f["reason"], tuple(f["recordings"]), f["method"]) for f in meta["flags"]]
     result = GroupResult(
-        group_path=group_input.path, parameters=parameters, recording_names=list(group_input.names),
-        frame_time=float(meta["frame_time"]), frames=frames, channels=channels, stages=stages, sources=sources,
-        unedited_curves=curves, unedited_metrics=metrics, variances=variances, flags=flags,
+        group_path=group_input.path,
+        parameters=parameters,
+        recording_names=list(group_input.names),
+        frame_time=float(meta["frame_time"]),
+        frames=frames,
+        channels=channels,
+        stages=stages,
+        sources=sources,
+        unedited_curves=curves,
+        unedited_metrics=metrics,
+        variances=variances,
+        flags=flags,
         automatic_edits=tuple(edit_from_json(e) for e in meta["automatic_edits"]),
-        warnings=group_input.warnings(), timings=dict(meta["timings"]),
-        skeleton_template=group_input.recordings[0], base_motion=np.asarray(stored["base_motion"]),
+        warnings=group_input.warnings(),
+        timings=dict(meta["timings"]),
+        skeleton_template=group_input.recordings[0],
+        base_motion=np.asarray(stored["base_motion"]),
         poses=pose_inputs(group_input.recordings, frames, parameters.reference),
         rotation_motion={m: stored[f"rotation_motion.{m}"] for m in meta["rotation_methods"]},
         method_details=meta["method_details"],
-    )  # fmt: skip
+    )
     # the 3D measures are computed again from what is stored (tens of ms), as the engine computes them
     result.unedited_pose_errors, result.medoid_errors = measure_3d(result)
     result.reset_to_unedited()
     return result
-

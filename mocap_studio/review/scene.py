@@ -2,7 +2,7 @@
 
 The K source recordings stand behind (``scene_layout``: a row, an arc or a grid), the shown
 templates in front, every skeleton moved by a constant offset so that no two footprints overlap
-over the whole time axis. Per-joint deviation of a template from the sources (SPEC §8 circular
+over the whole time axis. Per-joint deviation of a template from the sources (docs/method.md §8 circular
 difference, mean over the joint's rotation channels and the K recordings) tells the expert where
 to look. Between frames the poses are slerped per joint (``pose_interpolation``), so slow motion
 moves at every picture.
@@ -50,7 +50,9 @@ class SceneSkeleton:
     pose: Pose  # unplaced FK over the shared time axis
     offset: np.ndarray = field(default_factory=lambda: np.zeros(3))
     visible: bool = True
-    label_align: str = "center"  # "left" | "center" | "right" of the label point: overlaid templates' labels sit side by side
+    label_align: str = (
+        "center"  # "left" | "center" | "right" of the label point: overlaid templates' labels sit side by side
+    )
     legend_label: str = ""  # longer name for the legend ("LA (Kalman)"); the label stays short above the head
     index: int | None = None  # a source's recording index (X1 = 0), the view model's focus
     bones: np.ndarray = field(default=None)  # (B, 2) the drawn bones (``body_bones``)
@@ -160,15 +162,21 @@ class ReviewScene:
         batches = _batched_tracks(recordings)  # the local rotations, for the poses and for slow motion
         poses = {i: pose for members, tracks in batches for i, pose in zip(members, tracks.poses())}
         self.skeletons: list[SceneSkeleton] = [
-            SceneSkeleton(key=recording_label(i), label=recording_label(i), role="source", recording=r, pose=poses[i], index=i)
+            SceneSkeleton(
+                key=recording_label(i), label=recording_label(i), role="source", recording=r, pose=poses[i], index=i
+            )
             for i, r in enumerate(sources)
         ]
         for k, (method, recording) in enumerate(templates.items(), start=len(self.skeletons)):
             self.skeletons.append(
                 SceneSkeleton(
-                    key=method, label=template_label(method), legend_label=METHOD_LABELS.get(method, template_label(method)),
-                    role="template", recording=recording, pose=poses[k],
-                )  # fmt: skip
+                    key=method,
+                    label=template_label(method),
+                    legend_label=METHOD_LABELS.get(method, template_label(method)),
+                    role="template",
+                    recording=recording,
+                    pose=poses[k],
+                )
             )
         self.facing = estimate_facing([s.pose for s in self.skeletons])
         self.across = np.cross(UP, self.facing)  # performer's left = the front camera's right
@@ -177,7 +185,9 @@ class ReviewScene:
         if self.in_place:
             for skeleton in self.skeletons:
                 skeleton.shift = in_place_shift(skeleton)
-        self.errors = {m: np.asarray(e, dtype=np.float64) for m, e in (errors or {}).items()}  # method -> (L, J) geodesic °
+        self.errors = {
+            m: np.asarray(e, dtype=np.float64) for m, e in (errors or {}).items()
+        }  # method -> (L, J) geodesic °
         for method, values in self.errors.items():
             if values.shape != (self.frames, self.skeleton(method).pose.joint_count):
                 raise ValueError(f"the 3D errors of {method} are {values.shape}, the scene has {self.frames} frames")
@@ -186,12 +196,17 @@ class ReviewScene:
         self.place()
 
     @classmethod
-    def from_result(cls, result: GroupResult, methods=None, **options) -> "ReviewScene":
+    def from_result(cls, result: GroupResult, methods=None, **options) -> ReviewScene:
         """The result's sources and templates (``methods``: which of ``available_templates``
         stand in the scene; by default the methods it was averaged with), with their 3D errors."""
         wanted = result.methods if methods is None else methods
         methods = [m for m in available_templates(result) if m in wanted]
-        return cls(list(result.sources), {m: result.template(m) for m in methods}, errors=template_errors(result, methods), **options)
+        return cls(
+            list(result.sources),
+            {m: result.template(m) for m in methods},
+            errors=template_errors(result, methods),
+            **options,
+        )
 
     def _height(self) -> float:
         return max(float(np.ptp(s.track(placed=False)[..., 1])) for s in self.skeletons)
@@ -275,8 +290,14 @@ class ReviewScene:
         sizes = [max(self.footprint(s, False).width, self.footprint(s, False).depth) for s in self.skeletons]
         return max(max(sizes), 1e-6)
 
-    def set_layout(self, *, arrangement: str | None = None, overlay_templates: bool | None = None, shown=None,
-                   profile: bool | None = None) -> None:  # fmt: skip
+    def set_layout(
+        self,
+        *,
+        arrangement: str | None = None,
+        overlay_templates: bool | None = None,
+        shown=None,
+        profile: bool | None = None,
+    ) -> None:
         """Change the arrangement, the overlay of the templates, which templates are ``shown``
         (hidden ones take no room) or the profile placement, and re-place everything."""
         if arrangement is not None:
@@ -335,8 +356,8 @@ class ReviewScene:
 
     def joint_deviation_curves(self, method: str) -> np.ndarray:
         """(L, P) deviation of the template's joints from the K recordings per frame, degrees: the
-        geodesic error of SPEC §13 by the method's natural measure where the result measured it
-        (``errors``), else the mean over its rotation channels and the sources of the SPEC §8
+        geodesic error of docs/method.md §13 by the method's natural measure where the result measured it
+        (``errors``), else the mean over its rotation channels and the sources of the docs/method.md §8
         circular difference; NaN for End Sites, which are no joints.
         """
         if method in self._deviation_cache:
@@ -384,11 +405,19 @@ class ReviewScene:
         return 0.0, max(top, 1e-6)
 
 
-def compose_scene(sources, templates, *, arrangement: str, overlay_templates: bool, shown, profile: bool = False, errors=None) -> ReviewScene:
+def compose_scene(
+    sources, templates, *, arrangement: str, overlay_templates: bool, shown, profile: bool = False, errors=None
+) -> ReviewScene:
     """A group's scene placed for the templates ``shown``, ready to play between frames (safe on a
     worker thread: it reads only the recordings and arrays it is given)."""
-    scene = ReviewScene(list(sources), dict(templates), arrangement=arrangement, overlay_templates=overlay_templates,
-                        profile=profile, errors=errors)  # fmt: skip
+    scene = ReviewScene(
+        list(sources),
+        dict(templates),
+        arrangement=arrangement,
+        overlay_templates=overlay_templates,
+        profile=profile,
+        errors=errors,
+    )
     scene.set_layout(shown=shown)
     scene.prepare_interpolation()
     return scene
@@ -399,13 +428,13 @@ TEMPLATE_ORDER = ("la", "na", "la-rot", "na-rot")
 
 def available_templates(result: GroupResult) -> tuple[str, ...]:
     """The templates a result can show: its methods, and the rotation-space templates it computed
-    beside LA and NA for the 3D flag rule (SPEC §13) though they were not asked for."""
+    beside LA and NA for the 3D flag rule (docs/method.md §13) though they were not asked for."""
     have = set(result.methods) | set(getattr(result, "rotation_motion", None) or {})
     return tuple(m for m in TEMPLATE_ORDER if m in have) + tuple(m for m in result.methods if m not in TEMPLATE_ORDER)
 
 
 def template_errors(result: GroupResult, methods) -> dict[str, np.ndarray]:
-    """Method -> (L, J) per-frame geodesic error of its template's joints (degrees, SPEC §13), by
+    """Method -> (L, J) per-frame geodesic error of its template's joints (degrees, docs/method.md §13), by
     the method's natural measure (plain for LA and LA-rot, aligned for NA and NA-rot), where the
     result measured it. A joint's own rotation error lights that joint, where its position error
     would light the joints below it."""

@@ -150,7 +150,10 @@ def place_grid(back: list, raw: dict, gap: float, front_edge: float) -> dict:
         row, column = divmod(i, columns)
         in_row = min(columns, len(back) - row * columns)
         stagger = 0.25 * cell_width if row % 2 else -0.25 * cell_width
-        targets[s.key] = ((column - (in_row - 1) / 2) * cell_width + stagger, front_edge - (row + 0.5) * cell_depth + gap / 2)
+        targets[s.key] = (
+            (column - (in_row - 1) / 2) * cell_width + stagger,
+            front_edge - (row + 0.5) * cell_depth + gap / 2,
+        )
     return targets
 
 
@@ -169,4 +172,6 @@ def place_arc(back: list, raw: dict, gap: float, row_gap: float, front_width: fl
         radius *= 1.08
     steps = span(radius)
     angles = np.concatenate([[0.0], np.cumsum(steps)]) - sum(steps) / 2
-    return {s.key: (radius * math.sin(angle), centre_forward - radius * math.cos(angle)) for s, angle in zip(back, angles)}
+    return {
+        s.key: (radius * math.sin(angle), centre_forward - radius * math.cos(angle)) for s, angle in zip(back, angles)
+    }

@@ -37,7 +37,7 @@ class SessionLock:
     _fd: int | None = None
 
     @classmethod
-    def acquire(cls, path: str | Path) -> "SessionLock | LockRefused":
+    def acquire(cls, path: str | Path) -> SessionLock | LockRefused:
         """The lock, or why not: another holder (LockRefused.holder) or no lock possible here."""
         path = Path(path)
         if fcntl is None:

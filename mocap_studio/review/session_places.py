@@ -132,8 +132,10 @@ def stale_note_path(place: Path) -> Path:
 
 def tell_stale(place: Path, newest: Path, saves: int) -> bool:
     """Leave a note beside an older copy saying where the newest is; False when it cannot."""
-    text = (f"This copy of the MoCap Studio review session is older than {printable(newest)} (save {saves}).\n"
-            "MoCap Studio opens the copy with the highest save counter; this note is for you.\n")  # fmt: skip
+    text = (
+        f"This copy of the MoCap Studio review session is older than {printable(newest)} (save {saves}).\n"
+        "MoCap Studio opens the copy with the highest save counter; this note is for you.\n"
+    )
     try:
         atomic_write_text(stale_note_path(place), text)
     except OSError:

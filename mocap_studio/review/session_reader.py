@@ -160,8 +160,10 @@ def _parameters(value, aside: list[str]) -> AveragingParameters:
         try:
             AveragingParameters(**{spec.name: value[key]})
         except Exception as exc:  # any value at all may be in a hand-edited file
-            aside.append(f"parameter {key} = {_shown(value[key])}: {exc} (the default "
-                         f"{_shown(spec.to_user(spec.default))} is used)")  # fmt: skip
+            aside.append(
+                f"parameter {key} = {_shown(value[key])}: {exc} (the default "
+                f"{_shown(spec.to_user(spec.default))} is used)"
+            )
         else:
             good[spec.name] = value[key]
     try:
@@ -190,7 +192,9 @@ def _group(data: dict, version: int, aside: list[str], where: str) -> GroupRevie
     if status in REVIEW_STATUSES and isinstance(status, str):
         review.status = status
     else:
-        aside.append(f"{where}: status {_shown(status)} is not one of {', '.join(REVIEW_STATUSES)} ({DEFAULT_STATUS!r} is used)")
+        aside.append(
+            f"{where}: status {_shown(status)} is not one of {', '.join(REVIEW_STATUSES)} ({DEFAULT_STATUS!r} is used)"
+        )
     note = data.get("note", "")
     if isinstance(note, str):
         review.note = note
@@ -204,8 +208,10 @@ def _group(data: dict, version: int, aside: list[str], where: str) -> GroupRevie
 def _edits(data: dict, aside: list[str], where: str) -> list[Edit]:
     for old in ("manual_flags", "manual_unflags"):
         if old in data:
-            aside.append(f"{where}: {old} is not read in a version {SESSION_VERSION} file "
-                         '(flags are edits: {"kind": "flag", "channel": ..., "choice": "flagged"})')  # fmt: skip
+            aside.append(
+                f"{where}: {old} is not read in a version {SESSION_VERSION} file "
+                '(flags are edits: {"kind": "flag", "channel": ..., "choice": "flagged"})'
+            )
     return _edit_list(data.get("edits", []), edit_from_json, aside, f"{where}: edits")
 
 

@@ -149,12 +149,17 @@ class SessionStore:
         self.lock = SessionLock.acquire(places.lock_path(self.root, self._primary_writable))
         if isinstance(self.lock, LockRefused):
             if self.lock.holder is not None:
-                self.read_only = (f"read-only: {self.lock.describe()}; this window shows the session but saves "
-                                  "nothing: close the other window to edit here")  # fmt: skip
+                self.read_only = (
+                    f"read-only: {self.lock.describe()}; this window shows the session but saves "
+                    "nothing: close the other window to edit here"
+                )
                 self._say("warning", self.read_only)
             else:
-                self._say("warning", f"{self.lock.describe()}: a second window on this dataset would not be noticed "
-                                     "(saves still merge instead of overwriting)")  # fmt: skip
+                self._say(
+                    "warning",
+                    f"{self.lock.describe()}: a second window on this dataset would not be noticed "
+                    "(saves still merge instead of overwriting)",
+                )
 
     def _read_place(self, place: Path, belongs_to: Path) -> _Copy | None:
         if not (place.exists() or place.is_symlink()):
@@ -182,8 +187,11 @@ class SessionStore:
             except MocapInputError:
                 continue
             saved = _when(read.session)
-            self._say("error", f"{exc.describe()} ({where}); the session starts from the last good copy, "
-                               f"{printable(backup)} (save {read.session.saves}{saved})")  # fmt: skip
+            self._say(
+                "error",
+                f"{exc.describe()} ({where}); the session starts from the last good copy, "
+                f"{printable(backup)} (save {read.session.saves}{saved})",
+            )
             return _Copy(belongs_to, backup, read)
         self._say("error", f"{exc.describe()} ({where}); no earlier good copy was found: a new session starts")
         return None
@@ -195,16 +203,24 @@ class SessionStore:
             kept = places.keep_aside(place, "set-aside", move=False)
         where = f"; the file as it was is kept as {printable(kept.name)}" if kept else ""
         parts = "; ".join(read.set_aside)
-        self._say("warning", f"{printable(place)}: {len(read.set_aside)} part(s) could not be read and are set aside "
-                             f"({parts}){where}")  # fmt: skip
+        self._say(
+            "warning",
+            f"{printable(place)}: {len(read.set_aside)} part(s) could not be read and are set aside ({parts}){where}",
+        )
 
     def _report_copies(self, newest: _Copy, copies: list[_Copy]) -> None:
-        self._say("info", f"restored the review session from {printable(newest.source)} "
-                          f"(save {newest.session.saves}{_when(newest.session)})")  # fmt: skip
+        self._say(
+            "info",
+            f"restored the review session from {printable(newest.source)} "
+            f"(save {newest.session.saves}{_when(newest.session)})",
+        )
         for copy in copies:
             if copy.place != newest.place and copy.source == copy.place:
-                self._say("info", f"an older copy of the session, {printable(copy.source)} (save {copy.session.saves}), "
-                                  "is left as it is")  # fmt: skip
+                self._say(
+                    "info",
+                    f"an older copy of the session, {printable(copy.source)} (save {copy.session.saves}), "
+                    "is left as it is",
+                )
 
     def _adopt(self) -> _Copy | None:
         """A config-folder session made for the same recordings (a renamed or moved dataset)."""
@@ -221,10 +237,13 @@ class SessionStore:
         if not found:
             return None
         best = max(found, key=_Copy.order)
-        self._say("warning", f"no session was found for {printable(self.root)}, but {printable(best.source)}, the session "
-                             f"of {printable(best.session.dataset)}, was made for the same recordings (a renamed or "
-                             "moved dataset): it is used and saved for this folder from now on; the old file is "
-                             "left as it was")  # fmt: skip
+        self._say(
+            "warning",
+            f"no session was found for {printable(self.root)}, but {printable(best.source)}, the session "
+            f"of {printable(best.session.dataset)}, was made for the same recordings (a renamed or "
+            "moved dataset): it is used and saved for this folder from now on; the old file is "
+            "left as it was",
+        )
         return best
 
     # ---------------------------------------------------------------- saving
@@ -238,8 +257,12 @@ class SessionStore:
             try:
                 return self._save_at(self.primary, session)
             except OSError as exc:
-                self._say("warning", f"cannot save beside the dataset ({exc.strerror or exc}): the session is saved "
-                                     f"in {printable(self.fallback)} until a save there works again", once=True)  # fmt: skip
+                self._say(
+                    "warning",
+                    f"cannot save beside the dataset ({exc.strerror or exc}): the session is saved "
+                    f"in {printable(self.fallback)} until a save there works again",
+                    once=True,
+                )
         return self._save_at(self.fallback, session)
 
     def _save_at(self, place: Path, session: Session) -> Path:
@@ -274,10 +297,14 @@ class SessionStore:
         try:
             return read_session_file(place).session, raw
         except MocapInputError as exc:
-            kept = places.keep_aside(place, "unreadable", move=True) or places.keep_aside(place, "unreadable", move=False)
+            kept = places.keep_aside(place, "unreadable", move=True) or places.keep_aside(
+                place, "unreadable", move=False
+            )
             if kept is None:
                 raise OSError(f"{exc.describe()}, and it cannot be kept aside: not overwritten") from None
-            self._say("error", f"{exc.describe()}: kept aside as {printable(kept.name)}; this window's session replaces it")
+            self._say(
+                "error", f"{exc.describe()}: kept aside as {printable(kept.name)}; this window's session replaces it"
+            )
             return None, None
 
     def _merge(self, session: Session, disk: Session) -> None:
@@ -313,8 +340,11 @@ class SessionStore:
             if other != place and other.exists():
                 told = places.tell_stale(other, place, session.saves)
                 where = "a note beside it says so" if told else "its folder takes no note: this log says it"
-                self._say("info", f"the session is now saved in {printable(place)}; the older copy {printable(other)} "
-                                  f"is left as it is ({where})")  # fmt: skip
+                self._say(
+                    "info",
+                    f"the session is now saved in {printable(place)}; the older copy {printable(other)} "
+                    f"is left as it is ({where})",
+                )
 
     def close(self) -> None:
         if self.lock is not None:

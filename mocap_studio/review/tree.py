@@ -20,7 +20,7 @@ class TreeNode:
     kind: str  # "dataset" | "folder" | "group" | "recording" | "broken" | "skipped" (a folder not scanned)
     name: str
     path: str  # dataset-relative: folder or group path, or file path for recordings
-    children: list["TreeNode"] = field(default_factory=list)
+    children: list[TreeNode] = field(default_factory=list)
     frames: int | None = None  # recordings: frame count
     errors: list[str] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)

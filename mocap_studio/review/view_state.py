@@ -75,7 +75,9 @@ class ReviewView(EventedModel):
         self._set("camera", valid("camera", CAMERA_PRESETS, "front"))
         self._set("arrangement", valid("arrangement", ARRANGEMENTS, "auto"))
         self._set("colour_mode", valid("colour_mode", COLOUR_MODES, "off"))
-        self.show_templates(_valid_templates(ui.get("templates")) or ("la", "na"), valid("template_layout", TEMPLATE_LAYOUTS, "side"))
+        self.show_templates(
+            _valid_templates(ui.get("templates")) or ("la", "na"), valid("template_layout", TEMPLATE_LAYOUTS, "side")
+        )
         speed, frame = ui.get("speed"), ui.get("frame")
         number = isinstance(speed, (int, float)) and not isinstance(speed, bool)
         self.playback.set_speed(float(speed) if number else DEFAULT_SPEED)
@@ -172,4 +174,3 @@ class ReviewView(EventedModel):
         self._ui[name] = list(value) if isinstance(value, tuple) else value
         if name in SAVED_AT_ONCE and self._save is not None:
             self._save()
-

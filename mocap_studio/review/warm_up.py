@@ -13,11 +13,11 @@ import time
 
 import numpy as np
 
+from ..core.bvh import parse_bvh
 from ..core.edits import LcacEdit
 from ..core.engine import average_group
 from ..core.parameters import AveragingParameters
 from ..core.recording import Recording
-from ..core.bvh import parse_bvh
 
 TINY_HIERARCHY = """HIERARCHY
 ROOT Hips
@@ -40,7 +40,9 @@ FRAMES = 40
 
 def tiny_group(count: int = 3) -> list[Recording]:
     """``count`` short repetitions of a two-joint movement, slightly time-shifted."""
-    still = parse_bvh(TINY_HIERARCHY + "MOTION\nFrames: 1\nFrame Time: 0.01\n" + " ".join(["0"] * 9) + "\n", source="warm-up")
+    still = parse_bvh(
+        TINY_HIERARCHY + "MOTION\nFrames: 1\nFrame Time: 0.01\n" + " ".join(["0"] * 9) + "\n", source="warm-up"
+    )
     skeleton = still.skeleton
     t = np.linspace(0.0, 1.0, FRAMES)
     recordings = []

@@ -13,9 +13,9 @@ window shows (current group and channel, frame, camera, ...) is its ``view``
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from enum import Enum
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 
@@ -56,7 +56,15 @@ LOG = "log"  # (level, message)
 SESSION_SAVED = "session_saved"  # (path)
 # and from workspace_session.py: SESSION_NOTICE (level, message), READ_ONLY_CHANGED (reason)
 
-__all__ = ["READ_ONLY_CHANGED", "SESSION_NOTICE", "AveragingJob", "GroupState", "TreeNode", "Workspace", "describe_exception"]
+__all__ = [
+    "READ_ONLY_CHANGED",
+    "SESSION_NOTICE",
+    "AveragingJob",
+    "GroupState",
+    "TreeNode",
+    "Workspace",
+    "describe_exception",
+]
 
 
 class GroupState(str, Enum):
@@ -217,11 +225,15 @@ class Workspace(WorkspaceSession):
 
     def groups_to_average(self) -> list[str]:
         """Groups without a result for the current parameters that can be averaged."""
-        return [
-            g.path
-            for g in self.dataset.groups
-            if self.result(g.path) is None and g.path not in self._running and len(g.recordings) >= 2
-        ] if self.dataset else []
+        return (
+            [
+                g.path
+                for g in self.dataset.groups
+                if self.result(g.path) is None and g.path not in self._running and len(g.recordings) >= 2
+            ]
+            if self.dataset
+            else []
+        )
 
     # ----------------------------------------------------------------- averaging
     def averaging_job(self, group_path: str) -> AveragingJob:
@@ -391,10 +403,17 @@ class Workspace(WorkspaceSession):
     def default_companion(self, channel: str, group_path: str | None = None) -> str:
         return default_companion(self._require_result(group_path), channel)
 
-    def apply_lcac(self, channels: list[str] | str, *, companion: str | None = None, targets: tuple[str, ...] = METHODS,
-                   median_window: int | None = None, group_path: str | None = None) -> list[LcacEdit]:
+    def apply_lcac(
+        self,
+        channels: list[str] | str,
+        *,
+        companion: str | None = None,
+        targets: tuple[str, ...] = METHODS,
+        median_window: int | None = None,
+        group_path: str | None = None,
+    ) -> list[LcacEdit]:
         """LCAC on each channel (a companion that is not the channel's sibling: the default of
-        SPEC §6); one undoable edit each."""  # fmt: skip
+        docs/method.md §6); one undoable edit each."""
         result = self._require_result(group_path)
         channels = [channels] if isinstance(channels, str) else list(channels)
         if not any(t in result.methods for t in targets):
@@ -470,10 +489,11 @@ class Workspace(WorkspaceSession):
         """The group's report JSON (the same shape as ``mocap-studio average`` writes)."""
         group_path = group_path or self.current_group
         path = export.export_report(
-            self._require_result(group_path), path, root=str(self.dataset.root),
+            self._require_result(group_path),
+            path,
+            root=str(self.dataset.root),
             errors=[e.to_json() for e in self.group(group_path).errors],
             review={"status": self.status(group_path), "note": self.note(group_path)},
-        )  # fmt: skip
+        )
         self.log(f"{group_path}: wrote the report {path}")
         return path
-

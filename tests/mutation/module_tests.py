@@ -9,8 +9,18 @@ import ast
 from pathlib import Path
 
 EXCLUDED_PREFIXES = ("test_gui_", "test_viewer3d", "test_fuzz_", "test_session_windows")
-EXCLUDED = {"test_compare", "test_core_has_no_qt", "test_packaging", "test_palette", "test_parameters_pane",
-            "test_scene", "test_skeleton_actors", "test_video", "test_view_state", "test_classifier"}  # fmt: skip
+EXCLUDED = {
+    "test_compare",
+    "test_core_has_no_qt",
+    "test_packaging",
+    "test_palette",
+    "test_parameters_pane",
+    "test_scene",
+    "test_skeleton_actors",
+    "test_video",
+    "test_view_state",
+    "test_classifier",
+}
 MOST_FILES = 6
 
 

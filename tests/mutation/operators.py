@@ -27,16 +27,42 @@ import hashlib
 from dataclasses import dataclass
 
 BINOP_SWAPS = {
-    ast.Add: ast.Sub, ast.Sub: ast.Add, ast.Mult: ast.Div, ast.Div: ast.Mult, ast.FloorDiv: ast.Div,
-    ast.Mod: ast.FloorDiv, ast.Pow: ast.Mult, ast.BitAnd: ast.BitOr, ast.BitOr: ast.BitAnd,
-}  # fmt: skip
+    ast.Add: ast.Sub,
+    ast.Sub: ast.Add,
+    ast.Mult: ast.Div,
+    ast.Div: ast.Mult,
+    ast.FloorDiv: ast.Div,
+    ast.Mod: ast.FloorDiv,
+    ast.Pow: ast.Mult,
+    ast.BitAnd: ast.BitOr,
+    ast.BitOr: ast.BitAnd,
+}
 COMPARE_SWAPS = {
-    ast.Lt: (ast.LtE, ast.Gt), ast.LtE: (ast.Lt, ast.GtE), ast.Gt: (ast.GtE, ast.Lt), ast.GtE: (ast.Gt, ast.LtE),
-    ast.Eq: (ast.NotEq,), ast.NotEq: (ast.Eq,), ast.In: (ast.NotIn,), ast.NotIn: (ast.In,),
-    ast.Is: (ast.IsNot,), ast.IsNot: (ast.Is,),
-}  # fmt: skip
-DELETABLE = (ast.Assign, ast.AugAssign, ast.AnnAssign, ast.Expr, ast.If, ast.For, ast.While, ast.Raise,
-             ast.Continue, ast.Break, ast.With, ast.Try)  # fmt: skip
+    ast.Lt: (ast.LtE, ast.Gt),
+    ast.LtE: (ast.Lt, ast.GtE),
+    ast.Gt: (ast.GtE, ast.Lt),
+    ast.GtE: (ast.Gt, ast.LtE),
+    ast.Eq: (ast.NotEq,),
+    ast.NotEq: (ast.Eq,),
+    ast.In: (ast.NotIn,),
+    ast.NotIn: (ast.In,),
+    ast.Is: (ast.IsNot,),
+    ast.IsNot: (ast.Is,),
+}
+DELETABLE = (
+    ast.Assign,
+    ast.AugAssign,
+    ast.AnnAssign,
+    ast.Expr,
+    ast.If,
+    ast.For,
+    ast.While,
+    ast.Raise,
+    ast.Continue,
+    ast.Break,
+    ast.With,
+    ast.Try,
+)
 NO_MUTATE = "pragma: no mutate"
 
 
@@ -199,12 +225,19 @@ class _Collector(ast.NodeVisitor):
         key = (function, operator, original, replacement)
         occurrence = self.seen.get(key, 0)
         self.seen[key] = occurrence + 1
-        self.found.append(Mutant(self.module, function, operator, node.lineno, start, end, original, replacement, occurrence))
+        self.found.append(
+            Mutant(self.module, function, operator, node.lineno, start, end, original, replacement, occurrence)
+        )
 
 
 def _parenthesised(node: ast.AST) -> str:
     text = ast.unparse(node)
-    return text if isinstance(node, (ast.Constant, ast.Name, ast.Call, ast.Attribute, ast.Subscript)) and not text.startswith("-") else f"({text})"
+    return (
+        text
+        if isinstance(node, (ast.Constant, ast.Name, ast.Call, ast.Attribute, ast.Subscript))
+        and not text.startswith("-")
+        else f"({text})"
+    )
 
 
 def mutants_of(module: str, source: bytes) -> list[Mutant]:

@@ -11,29 +11,48 @@ KILLED = ("killed", "timeout")
 # the mutants issue 10 (item 9) found the old suite letting through, by id
 NAMED = [
     ("LCAC: its DTW alignment loop deleted", ["core/lcac.py:last_chance_correction:delete:428bebea"]),
-    ("LCAC: its median filter deleted (sine, cosine)",
-     ["core/lcac.py:last_chance_correction:delete:a4c89bd9", "core/lcac.py:last_chance_correction:delete:88704aed"]),
-    ("LCAC: the `k == reference` test deleted (the test, its `continue`)",
-     ["core/lcac.py:last_chance_correction:delete:e5998918", "core/lcac.py:last_chance_correction:delete:71db80a8"]),
+    (
+        "LCAC: its median filter deleted (sine, cosine)",
+        ["core/lcac.py:last_chance_correction:delete:a4c89bd9", "core/lcac.py:last_chance_correction:delete:88704aed"],
+    ),
+    (
+        "LCAC: the `k == reference` test deleted (the test, its `continue`)",
+        ["core/lcac.py:last_chance_correction:delete:e5998918", "core/lcac.py:last_chance_correction:delete:71db80a8"],
+    ),
     ("outlier rule: its loop deleted", ["core/flagging.py:outlier_flags:delete:3820b61b"]),
     ("template-jump rule deleted", ["core/flagging.py:residual_jump_flags:delete:3f49e0a5"]),
     ("`angular_difference` folds at 216° instead of 180°", ["core/angles.py:angular_difference:constant:e65506ec"]),
     ("Table 1's SD with `ddof=2`", ["core/metrics.py:summarize:constant:d7c174ee"]),
-    ("a one-frame resampling target (`== 2`, `!= 1`, the branch deleted, `or` → `and`)",
-     ["core/preprocessing.py:resample_indices:constant:36181dea", "core/preprocessing.py:resample_indices:compare:ea3d6da2",
-      "core/preprocessing.py:resample_indices:delete:9ba47e7b", "core/preprocessing.py:resample_indices:boolop:ec0145a9"]),
+    (
+        "a one-frame resampling target (`== 2`, `!= 1`, the branch deleted, `or` → `and`)",
+        [
+            "core/preprocessing.py:resample_indices:constant:36181dea",
+            "core/preprocessing.py:resample_indices:compare:ea3d6da2",
+            "core/preprocessing.py:resample_indices:delete:9ba47e7b",
+            "core/preprocessing.py:resample_indices:boolop:ec0145a9",
+        ],
+    ),
     ("NA's loop over the wrong axis (`range(arr.shape[1])`)", ["core/na.py:na_average_many:constant:e7844dfa"]),
-    ("the session's fallback write (the primary branch deleted, its `try` deleted, the fallback call's arguments swapped)",
-     ["review/session_store.py:SessionStore.save:delete:b23ca00d", "review/session_store.py:SessionStore.save:delete:996d3914",
-      "review/session_store.py:SessionStore.save:swap_args:b3ae70ad"]),
-]  # fmt: skip
+    (
+        "the session's fallback write (the primary branch deleted, its `try` deleted, the fallback call's arguments swapped)",
+        [
+            "review/session_store.py:SessionStore.save:delete:b23ca00d",
+            "review/session_store.py:SessionStore.save:delete:996d3914",
+            "review/session_store.py:SessionStore.save:swap_args:b3ae70ad",
+        ],
+    ),
+]
 
 
 def source_description(repo: Path) -> str:
     """The commit the copy was made from, and whether the checkout had uncommitted changes."""
     try:
-        head = subprocess.run(["git", "-C", str(repo), "log", "-1", "--format=%h %s"], capture_output=True, text=True).stdout.strip()
-        dirty = subprocess.run(["git", "-C", str(repo), "status", "--porcelain"], capture_output=True, text=True).stdout.strip()
+        head = subprocess.run(
+            ["git", "-C", str(repo), "log", "-1", "--format=%h %s"], capture_output=True, text=True
+        ).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "-C", str(repo), "status", "--porcelain"], capture_output=True, text=True
+        ).stdout.strip()
     except OSError:
         return "?"
     return head + (" (with uncommitted changes)" if dirty else "")
@@ -56,19 +75,29 @@ def rate(counts: Counter) -> str:
 
 
 def _module_table(chosen, generated, by_module, triage) -> list[str]:
-    lines = ["| module | mutants | run | killed | timeout | survived | equivalent | tolerance | untriaged | killed of behaviour-changing |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+    lines = [
+        "| module | mutants | run | killed | timeout | survived | equivalent | tolerance | untriaged | killed of behaviour-changing |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
     for module in chosen:
         c = tally(by_module.get(module, []), triage)
-        lines.append(f"| {module} | {generated[module]} | {c['run']} | {c['killed']} | {c['timeout']} | {c['survived']} | "
-                     f"{c['equivalent']} | {c['tolerance']} | {c['untriaged']} | {rate(c)} |")
+        lines.append(
+            f"| {module} | {generated[module]} | {c['run']} | {c['killed']} | {c['timeout']} | {c['survived']} | "
+            f"{c['equivalent']} | {c['tolerance']} | {c['untriaged']} | {rate(c)} |"
+        )
     return lines
 
 
 def _carried(results) -> list[str]:
     """Results taken over from an earlier run (the same mutant id, so the same change)."""
     carried = Counter(r["carried"] for r in results if r.get("carried"))
-    return ["", *(f"{n} of these results come from the earlier run at `{commit}` (the same mutant ids)." for commit, n in carried.items())]
+    return [
+        "",
+        *(
+            f"{n} of these results come from the earlier run at `{commit}` (the same mutant ids)."
+            for commit, n in carried.items()
+        ),
+    ]
 
 
 def _killing_test(result: dict) -> str:
@@ -97,8 +126,16 @@ def write_report(path: Path, chosen, generated, results, triage, args) -> None:
         by_module.setdefault(r["module"], []).append(r)
     total = tally(results, triage)
     least = f" (at least {args.least} each, the rest in proportion to a module's mutants)"
-    kernels = f"{args.kernel_sample} per kernel module" if args.kernel_total is None else f"{args.kernel_total} over the kernel modules"
-    core = f"{args.sample} per other core module" if args.core_total is None else f"{args.core_total} over the other core modules"
+    kernels = (
+        f"{args.kernel_sample} per kernel module"
+        if args.kernel_total is None
+        else f"{args.kernel_total} over the kernel modules"
+    )
+    core = (
+        f"{args.sample} per other core module"
+        if args.core_total is None
+        else f"{args.core_total} over the other core modules"
+    )
     if args.core_total is not None or args.kernel_total is not None:
         kernels += least
     lines = [

@@ -36,7 +36,15 @@ TRIAGE = Path(__file__).resolve().parent / "triage.json"
 # module → the fast tests that exercise it, the module's own mirror first (-x stops at the first
 # failure); a module not named here gets its tests from the import graph (module_tests.py)
 TESTS = {
-    "core/angles.py": ["test_angles", "test_preprocessing", "test_metrics", "test_flagging", "test_lcac", "test_engine", "test_demo_accuracy"],
+    "core/angles.py": [
+        "test_angles",
+        "test_preprocessing",
+        "test_metrics",
+        "test_flagging",
+        "test_lcac",
+        "test_engine",
+        "test_demo_accuracy",
+    ],
     "core/preprocessing.py": ["test_preprocessing", "test_engine", "test_demo_accuracy"],
     "core/lcac.py": ["test_lcac", "test_engine", "test_demo_accuracy"],
     "core/flagging.py": ["test_flagging", "test_engine", "test_demo_accuracy"],
@@ -89,7 +97,11 @@ def sync_tree(tree: Path) -> None:
         link.symlink_to(shared.resolve())  # the tests read ../shared/data
     for name in COPIED:
         source = REPO / name
-        files = [source] if source.is_file() else [p for p in source.rglob("*") if p.is_file() and "__pycache__" not in p.parts]
+        files = (
+            [source]
+            if source.is_file()
+            else [p for p in source.rglob("*") if p.is_file() and "__pycache__" not in p.parts]
+        )
         for path in files:
             target = tree / path.relative_to(REPO)
             if not target.exists() or target.read_bytes() != path.read_bytes():
@@ -100,7 +112,9 @@ def sync_tree(tree: Path) -> None:
 def all_modules() -> list[str]:
     """Every module of core/ and kernels/ (sub-packages included), as paths inside the package."""
     package = REPO / "mocap_studio"
-    paths = [p for folder in ("core", "kernels") for p in (package / folder).rglob("*.py") if "__pycache__" not in p.parts]
+    paths = [
+        p for folder in ("core", "kernels") for p in (package / folder).rglob("*.py") if "__pycache__" not in p.parts
+    ]
     return sorted(str(p.relative_to(package)) for p in paths)
 
 
@@ -128,8 +142,14 @@ def run_tests(tree: Path, module: str, timeout: float, write_bytecode: bool = Fa
     if not write_bytecode:
         env["PYTHONDONTWRITEBYTECODE"] = "1"
     started = time.perf_counter()
-    process = subprocess.Popen(pytest_command(module), cwd=tree, env=env, stdout=subprocess.PIPE,
-                               stderr=subprocess.STDOUT, start_new_session=True)
+    process = subprocess.Popen(
+        pytest_command(module),
+        cwd=tree,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        start_new_session=True,
+    )
     try:
         output, _ = process.communicate(timeout=timeout)
     except subprocess.TimeoutExpired:
@@ -202,8 +222,14 @@ def run_mutant(tree: Path, mutant: Mutant, caches: NumbaCaches, timeout: float) 
         os.utime(path, ns=(stat.st_atime_ns, stat.st_mtime_ns))
         caches.restore(dependents)
     status = {"passed": "survived", "failed": "killed", "timeout": "timeout"}[outcome]
-    return {"id": mutant.id, "module": mutant.module, "status": status, "seconds": round(seconds, 1),
-            "mutant": mutant.describe(), "detail": detail}
+    return {
+        "id": mutant.id,
+        "module": mutant.module,
+        "status": status,
+        "seconds": round(seconds, 1),
+        "mutant": mutant.describe(),
+        "detail": detail,
+    }
 
 
 def _share(total, count: int, of: int, least: int) -> int:
@@ -245,7 +271,9 @@ def baseline(tree: Path, modules, work: Path) -> dict[str, float]:
     deselect = [a for d in DESELECT for a in ("--deselect", d)]
     command = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", f"--junitxml={xml}", *deselect, *files]
     print(f"baseline: {len(files)} test files for {len(missing)} modules", flush=True)
-    done = subprocess.run(command, cwd=tree, env=dict(os.environ, PYTHONPATH=str(tree)), capture_output=True, text=True, check=False)
+    done = subprocess.run(
+        command, cwd=tree, env=dict(os.environ, PYTHONPATH=str(tree)), capture_output=True, text=True, check=False
+    )
     if done.returncode != 0:
         failures = [line for line in done.stdout.splitlines() if line.startswith(("FAILED ", "ERROR "))]
         raise SystemExit(f"the tests fail without any mutant ({failures[:3] or done.stdout[-800:]}); fix that first")
@@ -261,19 +289,35 @@ def baseline(tree: Path, modules, work: Path) -> dict[str, float]:
 
 def parse_arguments(argv):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--work", type=Path, default=Path("/tmp/mocap-mutation"), help="copy, results and report go here")
-    parser.add_argument("--modules", nargs="*", default=None, help="paths inside mocap_studio/ (default: all of core/ and kernels/)")
+    parser.add_argument(
+        "--work", type=Path, default=Path("/tmp/mocap-mutation"), help="copy, results and report go here"
+    )
+    parser.add_argument(
+        "--modules", nargs="*", default=None, help="paths inside mocap_studio/ (default: all of core/ and kernels/)"
+    )
     parser.add_argument("--sample", type=int, default=30, help="mutants per module outside the SPEC algorithms")
     parser.add_argument("--kernel-sample", type=int, default=30, help="mutants per numba kernel module (20–90 s each)")
-    parser.add_argument("--kernel-total", type=int, default=None, help="instead: mutants over all kernel modules together")
-    parser.add_argument("--core-total", type=int, default=None, help="instead of --sample: mutants over all other core modules together")
+    parser.add_argument(
+        "--kernel-total", type=int, default=None, help="instead: mutants over all kernel modules together"
+    )
+    parser.add_argument(
+        "--core-total", type=int, default=None, help="instead of --sample: mutants over all other core modules together"
+    )
     parser.add_argument("--least", type=int, default=3, help="with a total: at least this many per module")
-    parser.add_argument("--functions", nargs="*", default=None, help="only the mutants inside these functions (qualified names)")
+    parser.add_argument(
+        "--functions", nargs="*", default=None, help="only the mutants inside these functions (qualified names)"
+    )
     parser.add_argument("--ids", nargs="*", default=None, help="only these mutants (ids as --list prints them)")
     parser.add_argument("--seed", type=int, default=10)
     parser.add_argument("--budget-minutes", type=float, default=None, help="stop (resumably) after this long")
-    parser.add_argument("--rerun-survivors", action="store_true", help="run the survivors not triaged as equivalent again (after new tests)")
-    parser.add_argument("--reverse", action="store_true", help="run the pending mutants last first (a second worker on another --work)")
+    parser.add_argument(
+        "--rerun-survivors",
+        action="store_true",
+        help="run the survivors not triaged as equivalent again (after new tests)",
+    )
+    parser.add_argument(
+        "--reverse", action="store_true", help="run the pending mutants last first (a second worker on another --work)"
+    )
     parser.add_argument("--list", action="store_true", help="print the chosen mutants and stop")
     parser.add_argument("--report-only", action="store_true", help="rewrite the report from the results so far")
     return parser.parse_args(argv)
@@ -287,12 +331,14 @@ def main(argv=None) -> int:
     signal.signal(signal.SIGTERM, _interrupt)
     args = parse_arguments(argv)
     args.modules = args.modules or all_modules()
-    chosen, generated = chosen_mutants(args.modules, args.sample, args.kernel_sample, args.seed, args.kernel_total,
-                                       args.core_total, args.least)
+    chosen, generated = chosen_mutants(
+        args.modules, args.sample, args.kernel_sample, args.seed, args.kernel_total, args.core_total, args.least
+    )
     if args.functions or args.ids:
         wanted = lambda x: x.function in (args.functions or ()) or x.id in (args.ids or ())  # noqa: E731
-        chosen = {m: [x for x in mutants_of(m, (REPO / "mocap_studio" / m).read_bytes()) if wanted(x)]
-                  for m in chosen}  # every mutant asked for, no sample
+        chosen = {
+            m: [x for x in mutants_of(m, (REPO / "mocap_studio" / m).read_bytes()) if wanted(x)] for m in chosen
+        }  # every mutant asked for, no sample
     if args.list:
         for mutants in chosen.values():
             print("\n".join(f"{m.id}  {m.describe()}" for m in mutants))
@@ -311,7 +357,9 @@ def main(argv=None) -> int:
     return 0
 
 
-def run_all(tree: Path, work: Path, chosen, results_file: Path, budget_minutes, rerun_survivors=False, seed=10, reverse=False) -> None:
+def run_all(
+    tree: Path, work: Path, chosen, results_file: Path, budget_minutes, rerun_survivors=False, seed=10, reverse=False
+) -> None:
     caches = NumbaCaches(tree, work)
     times = baseline(tree, list(chosen), work)
     if caches.pristine.exists():
@@ -321,7 +369,9 @@ def run_all(tree: Path, work: Path, chosen, results_file: Path, budget_minutes, 
     latest = {}
     if results_file.exists():
         latest = {r["id"]: r["status"] for r in map(json.loads, results_file.read_text().splitlines())}
-    equivalent = {i for i, v in (json.loads(TRIAGE.read_text()) if TRIAGE.exists() else {}).items() if v["class"] == "equivalent"}
+    equivalent = {
+        i for i, v in (json.loads(TRIAGE.read_text()) if TRIAGE.exists() else {}).items() if v["class"] == "equivalent"
+    }
     done = {i for i, status in latest.items() if not (rerun_survivors and status == "survived" and i not in equivalent)}
     deadline = time.monotonic() + 60 * budget_minutes if budget_minutes else None
     pending = [m for mutants in chosen.values() for m in mutants if m.id not in done]
@@ -338,7 +388,9 @@ def run_all(tree: Path, work: Path, chosen, results_file: Path, budget_minutes, 
         result = run_mutant(tree, mutant, caches, timeout)
         with results_file.open("a") as out:
             out.write(json.dumps(result, ensure_ascii=False) + "\n")
-        print(f"[{number}/{len(pending)}] {result['status']:8} {result['seconds']:6.1f}s {mutant.describe()}", flush=True)
+        print(
+            f"[{number}/{len(pending)}] {result['status']:8} {result['seconds']:6.1f}s {mutant.describe()}", flush=True
+        )
 
 
 if __name__ == "__main__":

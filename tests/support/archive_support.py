@@ -20,8 +20,20 @@ def run_env() -> dict:
 
 
 def average_command(dataset: Path, out: Path, *args: str) -> list[str]:
-    return [sys.executable, "-m", "mocap_studio", "average", str(dataset), "--out", str(out),
-            "--report", str(out / "report.json"), "--csv", *FAST, *args]
+    return [
+        sys.executable,
+        "-m",
+        "mocap_studio",
+        "average",
+        str(dataset),
+        "--out",
+        str(out),
+        "--report",
+        str(out / "report.json"),
+        "--csv",
+        *FAST,
+        *args,
+    ]
 
 
 def average(dataset: Path, out: Path, *args: str, expect: int = 0) -> subprocess.CompletedProcess:
@@ -51,8 +63,11 @@ def record_without_timing(path: Path) -> dict:
 
 def output_files(out: Path) -> dict[str, Path]:
     """Every file a run left, but the report and temporaries, by path relative to OUT."""
-    return {p.relative_to(out).as_posix(): p for p in sorted(out.rglob("*"))
-            if p.is_file() and p.name != "report.json" and not p.name.endswith(".part")}
+    return {
+        p.relative_to(out).as_posix(): p
+        for p in sorted(out.rglob("*"))
+        if p.is_file() and p.name != "report.json" and not p.name.endswith(".part")
+    }
 
 
 def assert_same_outputs(out: Path, reference: Path) -> None:
@@ -83,8 +98,7 @@ def averaged_groups(stdout: str) -> list[str]:
 def write_broken_dataset(root: Path) -> Path:
     """Three synthetic groups: one fine, one with an unreadable file, one with a single recording."""
     from mocap_studio.core.bvh import write_bvh
-
-    from test_engine import synthetic_group
+    from support.synthetic import synthetic_group
 
     for name in ("kicks/clean", "kicks/broken"):
         for i, rec in enumerate(synthetic_group(5, seed=len(name))):
@@ -92,3 +106,22 @@ def write_broken_dataset(root: Path) -> Path:
     (root / "kicks" / "broken" / "sample2.bvh").write_text("HIERARCHY\nROOT Hips\n{\n")
     write_bvh(synthetic_group(1)[0], root / "stances" / "alone" / "sample0.bvh")
     return root
+
+
+def threads_here() -> tuple[int, list[int], list[int]]:
+    """(kernel threads, BLAS threads seen from the main thread, from another thread) of this process."""
+    import threading
+
+    import scipy.linalg.cython_blas  # noqa: F401 -- the BLAS numba calls
+    from threadpoolctl import threadpool_info
+
+    from mocap_studio.kernels import parallel
+
+    def blas():
+        return sorted({i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"})
+
+    seen = []
+    other = threading.Thread(target=lambda: seen.append(blas()))
+    other.start()
+    other.join()
+    return parallel.thread_count(), blas(), seen[0]

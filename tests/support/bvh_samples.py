@@ -46,7 +46,9 @@ MALFORMED = {
     "unbalanced braces (missing close)": replace("\t\t}\n\t}\n\tJOINT Leg", "\t\t}\n\tJOINT Leg"),
     "unbalanced braces (extra close)": replace("}\nMOTION", "}\n}\nMOTION"),
     "unknown channel name": replace("Zrotation Xrotation Yrotation", "Zrotation Xrotation Wrotation"),
-    "CHANNELS count mismatch": replace("CHANNELS 3 Zrotation Xrotation Yrotation", "CHANNELS 4 Zrotation Xrotation Yrotation"),
+    "CHANNELS count mismatch": replace(
+        "CHANNELS 3 Zrotation Xrotation Yrotation", "CHANNELS 4 Zrotation Xrotation Yrotation"
+    ),
     "non-numeric value": replace("1.5 2 3", "1.5 two 3"),
     "wrong value count": replace("1.5 2 3 11", "1.5 2 3"),
     "Frames disagrees": replace("Frames: 3", "Frames: 4"),

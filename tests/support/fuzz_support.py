@@ -74,7 +74,7 @@ def real_bases(frames: int = 30) -> list[bytes]:
     return bases
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _real_bases(frames: int) -> list[bytes]:
     return [trimmed(f.read_text(encoding="utf-8"), frames).encode() for f in real_sample_files()]
 
@@ -82,16 +82,75 @@ def _real_bases(frames: int) -> list[bytes]:
 # ---- mutations --------------------------------------------------------------------------------
 
 INTERESTING = [
-    b"nan", b"inf", b"-inf", b"1e100", b"-1e100", b"1e309", b"1e6", b"-1000000.5", b"0x10", b"1_0",
-    b"{", b"}", b"{ }", b"ROOT", b"JOINT", b"End", b"End Site", b"Site", b"CHANNELS", b"CHANNELS 0",
-    b"OFFSET", b"MOTION", b"HIERARCHY", b"Frames:", b"Frames: 0", b"Frame Time: 0", b"Frame Time:",
-    b"99999999999999999999", b"-3", b"0", b"", b"Xrotation", b"Zposition", b"Wrotation",
-    b"\xef\xbb\xbf", b"\xe9", b"\x00", b"\r", b"\t", b"\xc3\xa9", b"Hips", b"joint_Root",
+    b"nan",
+    b"inf",
+    b"-inf",
+    b"1e100",
+    b"-1e100",
+    b"1e309",
+    b"1e6",
+    b"-1000000.5",
+    b"0x10",
+    b"1_0",
+    b"{",
+    b"}",
+    b"{ }",
+    b"ROOT",
+    b"JOINT",
+    b"End",
+    b"End Site",
+    b"Site",
+    b"CHANNELS",
+    b"CHANNELS 0",
+    b"OFFSET",
+    b"MOTION",
+    b"HIERARCHY",
+    b"Frames:",
+    b"Frames: 0",
+    b"Frame Time: 0",
+    b"Frame Time:",
+    b"99999999999999999999",
+    b"-3",
+    b"0",
+    b"",
+    b"Xrotation",
+    b"Zposition",
+    b"Wrotation",
+    b"\xef\xbb\xbf",
+    b"\xe9",
+    b"\x00",
+    b"\r",
+    b"\t",
+    b"\xc3\xa9",
+    b"Hips",
+    b"joint_Root",
 ]
-LINES = [b"JOINT x", b"{", b"}", b"End Site", b"OFFSET 0 0 0", b"CHANNELS 3 Zrotation Xrotation Yrotation",
-         b"MOTION", b"Frames: 1", b"Frame Time: 0.01", b"ROOT r", b""]
-KINDS = ["delete", "insert", "replace", "truncate", "token", "line_delete", "line_copy", "line_swap",
-         "line_insert", "bom", "crlf"]
+LINES = [
+    b"JOINT x",
+    b"{",
+    b"}",
+    b"End Site",
+    b"OFFSET 0 0 0",
+    b"CHANNELS 3 Zrotation Xrotation Yrotation",
+    b"MOTION",
+    b"Frames: 1",
+    b"Frame Time: 0.01",
+    b"ROOT r",
+    b"",
+]
+KINDS = [
+    "delete",
+    "insert",
+    "replace",
+    "truncate",
+    "token",
+    "line_delete",
+    "line_copy",
+    "line_swap",
+    "line_insert",
+    "bom",
+    "crlf",
+]
 
 
 def _tokens(data: bytes, hierarchy_only: bool) -> list[tuple[int, int]]:

@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import pytest
-from conftest import has_display
+
+from support.paths import has_display
 
 
 @pytest.fixture
@@ -35,7 +36,9 @@ def make_window(qtbot, tmp_path, *, auto_average: bool = False, name: str = "set
     import os
 
     if views is None:
-        views = tuple(v for v in os.environ.get("MOCAP_TEST_VIEWS", "viewer3d,recognition_view,compare_view").split(",") if v)
+        views = tuple(
+            v for v in os.environ.get("MOCAP_TEST_VIEWS", "viewer3d,recognition_view,compare_view").split(",") if v
+        )
     window = MainWindow(settings=settings, auto_average=auto_average, optional_views=views)
     window.quiet = True  # messages go to the log and last_message, not to a dialog nobody closes
     qtbot.addWidget(window, before_close_func=lambda w: None)

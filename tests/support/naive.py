@@ -1,6 +1,6 @@
-"""Naive reference implementations of the SPEC's steps, written from SPEC.md and the paper.
+"""Naive reference implementations of the method's steps, written from docs/method.md and the paper.
 
-Every function works on Python lists and floats, one sample at a time, in the order the SPEC
+Every function works on Python lists and floats, one sample at a time, in the order docs/method.md
 states it: slow and obviously right. Nothing here imports the package, so a test that compares
 the product with these never measures the product with itself.
 
@@ -44,7 +44,7 @@ def wrap(angle: float) -> float:
 
 
 def correct(signal, tolerance: float = 120.0) -> list[float]:
-    """Alg. 2 exactly as SPEC §3 writes it: a running correction added after each wrap-around."""
+    """Alg. 2 exactly as docs/method.md §3 writes it: a running correction added after each wrap-around."""
     x = [float(v) for v in signal]
     out = list(x)
     correction = 0.0
@@ -75,7 +75,7 @@ def rescale(signals, reference: int = 0, tolerance: float = 300.0) -> list[list[
     return s
 
 
-# ---- DTW (SPEC §5, §6, §8) ----------------------------------------------------------------------
+# ---- DTW (docs/method.md §5, §6, §8) ----------------------------------------------------------------------
 
 
 def abs_cost(a: float, b: float) -> float:
@@ -153,7 +153,7 @@ def median(values) -> float:
 
 
 def median_filter(signal, window: int) -> list[float]:
-    """Running median over an odd window; beyond the ends the end sample repeats (the SPEC is
+    """Running median over an odd window; beyond the ends the end sample repeats (docs/method.md is
     silent on the ends; repeating them keeps a flat start flat)."""
     half = window // 2
     last = len(signal) - 1
@@ -171,7 +171,7 @@ def variance(values) -> float:
 
 
 def sine_variance_companion(candidates: dict) -> str:
-    """SPEC §6 default companion: the candidate whose sine (over all its samples) varies most;
+    """docs/method.md §6 default companion: the candidate whose sine (over all its samples) varies most;
     the first such candidate on a tie."""
     best_name, best_var = None, -math.inf
     for name, rows in candidates.items():

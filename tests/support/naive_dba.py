@@ -1,7 +1,7 @@
-"""SPEC §5's NA written out plainly: the DTW medoid and DBA, every DTW the O(NM) table of
+"""docs/method.md §5's NA written out plainly: the DTW medoid and DBA, every DTW the O(NM) table of
 ``naive.dtw``.
 
-``dba`` is SPEC §5 (align every recording to the average, each average sample the mean of the
+``dba`` is docs/method.md §5 (align every recording to the average, each average sample the mean of the
 samples aligned to it, stop on a relative fall below tol or after max_iter updates, keep the best
 average seen). ``squared_dba`` is the classic DBA of Petitjean et al. (tslearn's
 ``dtw_barycenter_averaging``: squared local cost, each step weighing 1, stop after the update
@@ -37,7 +37,9 @@ def _mean_of_aligned(series, paths, length) -> list[float]:
     return [total / count for total, count in zip(sums, counts)]
 
 
-def dba(series, initial, max_iter: int = 50, tol: float = 1e-5, window=None) -> tuple[list[float], float, list[list[float]]]:
+def dba(
+    series, initial, max_iter: int = 50, tol: float = 1e-5, window=None
+) -> tuple[list[float], float, list[list[float]]]:
     """(best average, its total cost, every average evaluated, in order)."""
     average = [float(v) for v in initial]
     best, best_cost, previous = average, math.inf, math.inf

@@ -1,4 +1,4 @@
-"""SPEC §4's local-level model written as one multivariate Gaussian, with no Kalman recursion.
+"""docs/method.md §4's local-level model written as one multivariate Gaussian, with no Kalman recursion.
 
 x_t = x_0 + (w_1 + … + w_t), w ~ N(0, q); z_tk = x_t + v_tk, v_tk ~ N(0, h_k). Given x_0 the
 stacked observations z (L·K) are Gaussian with mean x_0·1 and covariance

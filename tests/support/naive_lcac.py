@@ -1,4 +1,4 @@
-"""SPEC §6 / the paper's Alg. 4 written out step by step on the naive pieces.
+"""docs/method.md §6 / the paper's Alg. 4 written out step by step on the naive pieces.
 
 ``variances`` chooses where LA's q and h come from: ``naive_la.fit`` (a general-purpose
 optimiser on the dense-Gaussian likelihood) by default; a test that wants a comparison to

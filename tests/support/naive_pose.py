@@ -1,7 +1,7 @@
-"""Deliberately naive references for the pose kernels: slow, written from SPEC §12/§13's words.
+"""Deliberately naive references for the pose kernels: slow, written from docs/method.md §12/§13's words.
 
 Positions through scipy's rotation matrices, the local cost through scipy's cdist, DTW as a
-Python double loop, and NA-rot as the loop SPEC §12 describes, over Python lists.
+Python double loop, and NA-rot as the loop docs/method.md §12 describes, over Python lists.
 """
 
 from __future__ import annotations
@@ -67,7 +67,7 @@ def naive_medoid(positions, window=None, sample=30, seed=0):
 
 
 def naive_na_rot(quaternions, translations, parents, offsets, *, max_iter=50, tol=1e-5, window=None):
-    """SPEC §12 NA-rot, literally: (template, translation, costs, medoid), the best template."""
+    """docs/method.md §12 NA-rot, literally: (template, translation, costs, medoid), the best template."""
     positions = [scipy_positions(q, parents, offsets) for q in quaternions]
     medoid = naive_medoid(positions, window)
     template, trans = quaternions[medoid].copy(), translations[medoid].copy()

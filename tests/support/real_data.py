@@ -1,4 +1,4 @@
-"""Channels of the real recordings in ``../shared/data``, resampled by SPEC §3's rule.
+"""Channels of the real recordings in ``../shared/data``, resampled by docs/method.md §3's rule.
 
 A test that asks for a group that is not there is skipped, saying where the data was looked for.
 Small, hard cases are chosen on purpose: every recording of ``shorin_ryu/session1/gedan_barai_left``
@@ -33,7 +33,7 @@ def group_recordings(group: str, count: int | None = None):
 
 def group_channels(group: str, channels, count: int | None = None, frames: int | None = None) -> list[np.ndarray]:
     """(K, L) raw values of each channel, every recording resampled to ``frames`` (default: the
-    longest recording's count) with SPEC §3's nearest-neighbour rule."""
+    longest recording's count) with docs/method.md §3's nearest-neighbour rule."""
     recordings = group_recordings(group, count)
     length = frames or max(r.frames for r in recordings)
     out = []

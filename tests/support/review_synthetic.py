@@ -91,7 +91,12 @@ def overlapping_pairs(scene) -> list[tuple[str, str]]:
 
 
 def footprints_overlap(a, b) -> bool:
-    return a.across[0] < b.across[1] and b.across[0] < a.across[1] and a.forward[0] < b.forward[1] and b.forward[0] < a.forward[1]
+    return (
+        a.across[0] < b.across[1]
+        and b.across[0] < a.across[1]
+        and a.forward[0] < b.forward[1]
+        and b.forward[0] < a.forward[1]
+    )
 
 
 def drawn_centres(mesh) -> np.ndarray:

@@ -10,7 +10,11 @@ from __future__ import annotations
 import numpy as np
 from hypothesis import strategies as st
 
-EDGES = [e + s for e in (-540.0, -360.0, -300.0, -180.0, -120.0, 0.0, 120.0, 180.0, 300.0, 360.0) for s in (-0.125, 0.0, 0.125)]
+EDGES = [
+    e + s
+    for e in (-540.0, -360.0, -300.0, -180.0, -120.0, 0.0, 120.0, 180.0, 300.0, 360.0)
+    for s in (-0.125, 0.0, 0.125)
+]
 grid_angle = st.one_of(st.sampled_from(EDGES), st.integers(-8 * 720, 8 * 720).map(lambda i: i / 8.0))
 grid_series = st.lists(grid_angle, min_size=2, max_size=40)
 

@@ -6,7 +6,6 @@ import os
 
 import pytest
 
-from conftest import has_display
 from support.review_synthetic import synthetic_result
 
 needs_gl = pytest.mark.skipif(

@@ -10,7 +10,22 @@ from .resolved import ResolveFlagEdit, resolution_of
 from .rotation_joint import RotationJointEdit
 
 __all__ = [
-    "EDIT_KINDS", "Edit", "EditHistory", "EditRecord", "ExcludeRecordingEdit", "FlagEdit", "LcacEdit",
-    "ResolveFlagEdit", "RotationJointEdit", "apply_edit", "apply_edits", "companion_candidates", "default_companion",
-    "edit_from_json", "edit_kind", "excluded_recordings", "flag_choice_in", "resolution_of",
-]  # fmt: skip
+    "EDIT_KINDS",
+    "Edit",
+    "EditHistory",
+    "EditRecord",
+    "ExcludeRecordingEdit",
+    "FlagEdit",
+    "LcacEdit",
+    "ResolveFlagEdit",
+    "RotationJointEdit",
+    "apply_edit",
+    "apply_edits",
+    "companion_candidates",
+    "default_companion",
+    "edit_from_json",
+    "edit_kind",
+    "excluded_recordings",
+    "flag_choice_in",
+    "resolution_of",
+]

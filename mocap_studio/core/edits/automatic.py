@@ -6,7 +6,7 @@ broken one (README: on the suit ``flagged`` repaired some groups and made others
 16 cm off became 40 cm off). ``auto`` asks the pose instead: per joint — its flagged channels
 together, since a branch flip moves two channels at once and correcting one alone leaves the
 joint worse — and per paper template, the edits are applied and kept only if the joint's
-geodesic error (the method's natural measure, SPEC §13) falls. Otherwise they are taken back
+geodesic error (the method's natural measure, docs/method.md §13) falls. Otherwise they are taken back
 and the result lists them (``GroupResult.rejected_edits``) with the before → after that
 rejected them.
 """
@@ -40,12 +40,18 @@ class RejectedLcac:
         return tuple(e.channel for e in self.edits)
 
     def describe(self) -> str:
-        return (f"LCAC on {', '.join(self.channels)} not kept for {self.method.upper()}: "
-                f"3D {self.after.describe(self.before)}")  # fmt: skip
+        return (
+            f"LCAC on {', '.join(self.channels)} not kept for {self.method.upper()}: "
+            f"3D {self.after.describe(self.before)}"
+        )
 
     def to_json(self) -> dict:
-        return {"channels": list(self.channels), "method": self.method,
-                "errors_3d_before": self.before.to_json(), "errors_3d_after": self.after.to_json()}  # fmt: skip
+        return {
+            "channels": list(self.channels),
+            "method": self.method,
+            "errors_3d_before": self.before.to_json(),
+            "errors_3d_after": self.after.to_json(),
+        }
 
 
 def automatic_edits(result: GroupResult, mode: str) -> None:
@@ -84,5 +90,7 @@ def _keep_lowering(result: GroupResult, edits: list[LcacEdit], targets) -> tuple
                 rejected.append(RejectedLcac(tuple(trial), method, before, after))
                 result.automatic_edits = tuple(kept)
                 apply_edits(result, ())  # back to the kept ones (a replay: their work is kept per result)
-    chosen = [replace(e, targets=t) for e in edits if (t := tuple(m for m in targets if replace(e, targets=(m,)) in kept))]
+    chosen = [
+        replace(e, targets=t) for e in edits if (t := tuple(m for m in targets if replace(e, targets=(m,)) in kept))
+    ]
     return chosen, rejected

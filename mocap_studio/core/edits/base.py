@@ -13,7 +13,7 @@ A new kind of edit is one class with the :func:`edit_kind` decorator (in its own
 it changes what is averaged (leaving a recording out), in which case the engine applies it to
 the :class:`~mocap_studio.core.group_input.GroupInput` and results are cached per such edits.
 
-An edit that changes templates is measured in 3D too (SPEC §13): after it, the 3D errors of its
+An edit that changes templates is measured in 3D too (docs/method.md §13): after it, the 3D errors of its
 targets are measured again (kept per result and list of edits, so a replay does not measure
 again), and its record holds its joints' 3D errors before and after
 (``pose_measures.Joint3D``), shown next to RMSD.
@@ -71,11 +71,13 @@ class Edit:
         data = {"kind": self.kind}
         for f in fields(self):
             value = getattr(self, f.name)
-            data[f.name] = list(value) if isinstance(value, tuple) else value.value if isinstance(value, enum.Enum) else value
+            data[f.name] = (
+                list(value) if isinstance(value, tuple) else value.value if isinstance(value, enum.Enum) else value
+            )
         return data
 
     @classmethod
-    def from_json(cls, data: dict) -> "Edit":
+    def from_json(cls, data: dict) -> Edit:
         return cls(**{f.name: data[f.name] for f in fields(cls)})
 
 

@@ -41,7 +41,10 @@ class ExcludeRecordingEdit(Edit):
             return group_input  # left out already (a second edit of the same file) or gone from the folder
         keep = [i for i, name in enumerate(group_input.names) if name != self.recording]
         if len(keep) < 2:
-            raise GroupError(f"leaving out {self.recording} would leave {len(keep)} recording(s); averaging needs 2", group_input.path)
+            raise GroupError(
+                f"leaving out {self.recording} would leave {len(keep)} recording(s); averaging needs 2",
+                group_input.path,
+            )
         return replace(
             group_input,
             recordings=tuple(group_input.recordings[i] for i in keep),

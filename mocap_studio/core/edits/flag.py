@@ -7,8 +7,11 @@ from dataclasses import dataclass
 from ..results import FlagChoice, GroupResult
 from .base import Edit, edit_kind
 
-_WORDS = {FlagChoice.FLAGGED: "flagged {} by hand", FlagChoice.UNFLAGGED: "unflagged {} by hand",
-          FlagChoice.AUTOMATIC: "cleared the manual flag of {}"}  # fmt: skip
+_WORDS = {
+    FlagChoice.FLAGGED: "flagged {} by hand",
+    FlagChoice.UNFLAGGED: "unflagged {} by hand",
+    FlagChoice.AUTOMATIC: "cleared the manual flag of {}",
+}
 
 
 @edit_kind

@@ -1,4 +1,4 @@
-"""LCAC as an edit: replace a template channel by its last-chance correction (SPEC §6).
+"""LCAC as an edit: replace a template channel by its last-chance correction (docs/method.md §6).
 
 The algorithm itself is ``core/lcac.py`` (arrays in, a curve out); this module chooses its
 inputs from a result (the companion, the reference, the LA variance option) and puts its curve in
@@ -40,10 +40,17 @@ class LcacEdit(Edit):
             raise ValueError(f"median window must be a positive odd number, got {self.median_window}")
 
     @classmethod
-    def on(cls, result: GroupResult, channel: str, *, companion: str | None = None,
-           targets: tuple[str, ...] | None = None, median_window: int | None = None) -> "LcacEdit":
-        """The edit of a channel with SPEC §6's defaults filled in: the companion whose sine varies
-        most, every paper template computed (LA, NA), the parameters' median window."""  # fmt: skip
+    def on(
+        cls,
+        result: GroupResult,
+        channel: str,
+        *,
+        companion: str | None = None,
+        targets: tuple[str, ...] | None = None,
+        median_window: int | None = None,
+    ) -> LcacEdit:
+        """The edit of a channel with docs/method.md §6's defaults filled in: the companion whose sine varies
+        most, every paper template computed (LA, NA), the parameters' median window."""
         targets = tuple(t for t in (targets or result.methods) if t in result.methods and t in PAPER_METHODS)
         if not targets:
             raise GroupError("LCAC needs a target template (LA or NA) that was computed", result.group_path)
@@ -66,7 +73,9 @@ class LcacEdit(Edit):
         return None
 
     def apply(self, result: GroupResult) -> None:
-        curve, metrics = result.memo(("lcac", self.channel, self.companion, self.median_window), lambda: self._compute(result))
+        curve, metrics = result.memo(
+            ("lcac", self.channel, self.companion, self.median_window), lambda: self._compute(result)
+        )
         for method in self.targets:
             if method in result.curves:
                 result.curves[method][self.channel] = curve
@@ -100,7 +109,9 @@ def raw_channel(result: GroupResult, channel: str) -> np.ndarray:
 def default_companion(result: GroupResult, channel: str) -> str:
     candidates = companion_candidates(result, channel)
     if not candidates:
-        raise GroupError(f"{channel}: its joint has no other rotation channel to serve as LCAC companion", result.group_path)
+        raise GroupError(
+            f"{channel}: its joint has no other rotation channel to serve as LCAC companion", result.group_path
+        )
     return companion_by_sine_variance({c: raw_channel(result, c) for c in candidates})
 
 

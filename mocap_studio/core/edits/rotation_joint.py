@@ -1,4 +1,4 @@
-"""A second repair beside LCAC: use the rotation-space template for one joint (SPEC §12, §13).
+"""A second repair beside LCAC: use the rotation-space template for one joint (docs/method.md §12, §13).
 
 Where the fourth flag rule finds a joint of a paper template far off in 3D (an arm averaged over
 two Euler branches by LA, a joint out of step in NA's per-channel warps), the same method's
@@ -12,10 +12,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from ..errors import GroupError
+from ..methods import PAPER_METHODS, short_label
 from ..metrics import channel_metrics
 from ..metrics3d import ROTATION_METHOD_OF
-from ..methods import PAPER_METHODS, short_label
-from ..errors import GroupError
 from ..results import GroupResult
 from .base import Edit, edit_kind
 
@@ -37,11 +37,13 @@ class RotationJointEdit(Edit):
             raise ValueError(f"the channels of {self.joint} are needed, got {list(self.joint_channels)}")
 
     @classmethod
-    def on(cls, result: GroupResult, joint: str, *, targets: tuple[str, ...] | None = None) -> "RotationJointEdit":
+    def on(cls, result: GroupResult, joint: str, *, targets: tuple[str, ...] | None = None) -> RotationJointEdit:
         """The edit of a joint's channels averaged in this result, for every paper template computed."""
         targets = tuple(t for t in (targets or result.methods) if t in result.methods and t in PAPER_METHODS)
         if not targets:
-            raise GroupError("the rotation-space repair needs a paper template (LA or NA) that was computed", result.group_path)
+            raise GroupError(
+                "the rotation-space repair needs a paper template (LA or NA) that was computed", result.group_path
+            )
         channels = tuple(c for c in result.channels if c.rsplit(".", 1)[0] == joint)
         if not channels:
             raise GroupError(f"{joint}: no rotation channel of it is averaged in this group", result.group_path)
@@ -65,9 +67,12 @@ class RotationJointEdit(Edit):
         for method in self.targets:
             twin = ROTATION_METHOD_OF[method]
             for channel in self.joint_channels:
-                curve, metrics = result.memo(("rotation_joint", twin, channel), lambda t=twin, c=channel: self._compute(
-                    result, result.rotation_motion[t][:, skeleton.channel_index(c)].copy(), c
-                ))  # fmt: skip
+                curve, metrics = result.memo(
+                    ("rotation_joint", twin, channel),
+                    lambda t=twin, c=channel: self._compute(
+                        result, result.rotation_motion[t][:, skeleton.channel_index(c)].copy(), c
+                    ),
+                )
                 result.curves[method][channel] = curve
                 result.metrics[method][channel] = metrics
 

@@ -32,7 +32,7 @@ class MethodOutput:
     variances: dict[str, np.ndarray] = field(default_factory=dict)
     motion: np.ndarray | None = None  # (L, every channel of the file), unwrapped: the whole template
     # of a method that averages every joint (without it: the averaged channels over the per-frame
-    # circular mean of the others, SPEC §2)
+    # circular mean of the others, docs/method.md §2)
     details: dict = field(default_factory=dict)  # what a report may say about the run (JSON values)
 
 
@@ -69,11 +69,11 @@ def registered() -> dict[str, AveragingMethod]:
     return dict(_REGISTRY)
 
 
-def per_channel(average_channel: Callable[[np.ndarray, "AveragingParameters"], tuple]) -> Planner:
+def per_channel(average_channel: Callable[[np.ndarray, AveragingParameters], tuple]) -> Planner:
     """A planner for a method that averages each channel on its own: ``average_channel(rescaled
     (K, L), parameters) -> (curve, variance or None)``, one task per channel."""
 
-    def plan(prepared: "PreparedGroup", parameters: "AveragingParameters") -> list[Task]:
+    def plan(prepared: PreparedGroup, parameters: AveragingParameters) -> list[Task]:
         return [
             Task((channel,), _one_channel, (average_channel, channel, prepared.stages[channel].rescaled, parameters))
             for channel in prepared.channels

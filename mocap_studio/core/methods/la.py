@@ -1,4 +1,4 @@
-"""LA: the paper's linear averaging, a Kalman local-level fit of each channel (SPEC §4)."""
+"""LA: the paper's linear averaging, a Kalman local-level fit of each channel (docs/method.md §4)."""
 
 from __future__ import annotations
 

@@ -1,5 +1,5 @@
-"""LA-rot: the local-level model of SPEC §4 fitted to each joint's sign-aligned quaternion
-components, smoothed and renormalised (SPEC §12; ``core/la_rot.py``)."""
+"""LA-rot: the local-level model of docs/method.md §4 fitted to each joint's sign-aligned quaternion
+components, smoothed and renormalised (docs/method.md §12; ``core/la_rot.py``)."""
 
 from __future__ import annotations
 
@@ -11,7 +11,10 @@ from .rotation import whole_body
 
 def _average_body(poses, parameters):
     fit = la_rot_average(
-        poses.quaternions, poses.translations, shared_variance=parameters.shared_variance, reference=parameters.reference
+        poses.quaternions,
+        poses.translations,
+        shared_variance=parameters.shared_variance,
+        reference=parameters.reference,
     )
     return fit.quaternions, fit.translations, {"converged": bool(fit.converged.all())}
 

@@ -1,4 +1,4 @@
-"""NA: the paper's nonlinear averaging, DTW barycenter averaging of each channel (SPEC §5)."""
+"""NA: the paper's nonlinear averaging, DTW barycenter averaging of each channel (docs/method.md §5)."""
 
 from __future__ import annotations
 
@@ -24,10 +24,13 @@ def _plan(prepared, parameters):
     on every core at once, each with its own matrices)."""
     series, frames = len(prepared.input.recordings), prepared.frames
     require_dtw_memory(
-        "NA", dba_lanes_bytes(frames, frames, series), parameters.dtw_memory_budget,
-        frames=f"{series} recordings of {frames} frames", at_once=min(core_count(), len(prepared.channels)),
+        "NA",
+        dba_lanes_bytes(frames, frames, series),
+        parameters.dtw_memory_budget,
+        frames=f"{series} recordings of {frames} frames",
+        at_once=min(core_count(), len(prepared.channels)),
         group=prepared.input.path,
-    )  # fmt: skip
+    )
     return _plan_channels(prepared, parameters)
 
 

@@ -1,5 +1,5 @@
 """NA-rot: DTW barycenter averaging of whole poses, one time warp for every joint, chordal mean
-of the aligned rotations (SPEC §12; ``core/na_rot.py``)."""
+of the aligned rotations (docs/method.md §12; ``core/na_rot.py``)."""
 
 from __future__ import annotations
 
@@ -11,13 +11,20 @@ from .rotation import whole_body
 
 def _average_body(poses, parameters):
     result = na_rot_average(
-        poses.quaternions, poses.translations, poses.parents, poses.offsets,
-        max_iter=parameters.dba_iterations, tol=parameters.dba_tolerance, window=parameters.dtw_window,
-    )  # fmt: skip
+        poses.quaternions,
+        poses.translations,
+        poses.parents,
+        poses.offsets,
+        max_iter=parameters.dba_iterations,
+        tol=parameters.dba_tolerance,
+        window=parameters.dtw_window,
+    )
     details = {
-        "medoid": result.medoid, "medoid_sampled": result.medoid_sampled,
-        "iterations": result.iterations, "cost": result.cost,
-    }  # fmt: skip
+        "medoid": result.medoid,
+        "medoid_sampled": result.medoid_sampled,
+        "iterations": result.iterations,
+        "cost": result.cost,
+    }
     return result.quaternions, result.translations, details
 
 

@@ -1,6 +1,6 @@
 """What the two rotation-space methods share: one whole-body task, and its output as Euler channels.
 
-LA-rot and NA-rot (SPEC §12) average every joint of the skeleton as one rotation, so each plans
+LA-rot and NA-rot (docs/method.md §12) average every joint of the skeleton as one rotation, so each plans
 one task for the whole body and yields the template's whole motion: every Tait–Bryan joint's
 Euler channels back-converted from its quaternion track (``rotations.template_motion``: the
 branch nearest the previous frame, unwrapped, starting nearest the reference recording's first
@@ -8,7 +8,7 @@ frame so that the channel plots compare like with like), every translation chann
 with them. A joint whose rotation channels are not a full Tait–Bryan triple (one or two rotation
 channels, a repeated axis) cannot be written back from a rotation: it is averaged per channel as
 in the paper, by the paper method of the same family (LA's curve in LA-rot, NA's in NA-rot) when
-the channel set averages it, else as the per-frame circular mean (SPEC §2); the result says which
+the channel set averages it, else as the per-frame circular mean (docs/method.md §2); the result says which
 joints these are (``GroupResult.per_channel_joints``).
 """
 
