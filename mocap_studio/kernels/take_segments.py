@@ -114,8 +114,9 @@ def segment_take_kernel(x, template, filler, penalty, stay, skip, steps, phase, 
     return total
 
 
-def segment_take(features, template, *, filler: float, penalty: float = 0.0, stay: float = 0.0,
-                 skip: float = 0.0) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+def segment_take(
+    features, template, *, filler: float, penalty: float = 0.0, stay: float = 0.0, skip: float = 0.0
+) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
     """The best cut of a take (n, d) into occurrences of a template (m, d) (module docstring).
 
     Returns (total cost, phase (n,) — each frame's template frame or −1 for the filler —, each

@@ -248,13 +248,18 @@ def test_technique_errors_are_in_the_files_where_the_manifest_says(demo_dataset)
             assert np.abs(written[:start]).max() < noise
             continue
         t = np.linspace(0.0, 1.0, recording.frames) * (recording.frames - 1) * 0.01
-        profile = np.where((u > error["stretch_u"][0]) & (u < error["stretch_u"][1]),
-                           np.sin(np.pi * (u - error["stretch_u"][0]) / np.ptp(error["stretch_u"])) ** 2, 0.0)  # fmt: skip
+        profile = np.where(
+            (u > error["stretch_u"][0]) & (u < error["stretch_u"][1]),
+            np.sin(np.pi * (u - error["stretch_u"][0]) / np.ptp(error["stretch_u"])) ** 2,
+            0.0,
+        )
         late_u = np.interp(t - error["amount"] * profile, t, u)  # the phase the on-time body had then
         for axis in ("Rz", "Ry", "Rx"):
             channel = f"{error['joint']}.{axis}"
             assert angular_difference(recording.channel(channel), truth_at(entry, channel, late_u)).max() < noise
-        on_time = angular_difference(recording.channel(f"{error['joint']}.Ry"), truth_at(entry, f"{error['joint']}.Ry", u))
+        on_time = angular_difference(
+            recording.channel(f"{error['joint']}.Ry"), truth_at(entry, f"{error['joint']}.Ry", u)
+        )
         assert on_time[start:stop].max() > 2 * noise
 
 

@@ -170,8 +170,14 @@ def _settled(cut: Segmentation, factor: int, speed: np.ndarray, radius: int, fla
     return [(a, min(b, n - 1)) for a, b in out]
 
 
-def _search_template(take: Recording, signals: TakeSignals, x: np.ndarray, factor: int, template: TakeTemplate | None,
-                     parameters: CutParameters) -> tuple[np.ndarray, float]:  # fmt: skip
+def _search_template(
+    take: Recording,
+    signals: TakeSignals,
+    x: np.ndarray,
+    factor: int,
+    template: TakeTemplate | None,
+    parameters: CutParameters,
+) -> tuple[np.ndarray, float]:
     """The template to cut with, at the search rate, and the filler cost that goes with it."""
     rate = 1.0 / (take.frame_time * factor)
     if template is None:
@@ -203,8 +209,13 @@ def _check_count(count: int, take: Recording, x: np.ndarray, tau: np.ndarray, ra
         )
 
 
-def cut_take(take: Recording, *, count: int | None = None, template: TakeTemplate | None = None,
-             parameters: CutParameters = DEFAULTS) -> TakeCuts:  # fmt: skip
+def cut_take(
+    take: Recording,
+    *,
+    count: int | None = None,
+    template: TakeTemplate | None = None,
+    parameters: CutParameters = DEFAULTS,
+) -> TakeCuts:
     """The take's repetitions (module docstring)."""
     signals = take_signals(take, parameters.speed_smoothing)
     _check_take(take, signals, parameters)
@@ -225,10 +236,11 @@ def cut_take(take: Recording, *, count: int | None = None, template: TakeTemplat
     radius = max(0, int(round(parameters.settle_radius / take.frame_time)))
     spans = _settled(cut, factor, signals.speed, radius, parameters.rest_flatness)
     repetitions = tuple(
-        Repetition(a, b, float(np.clip(1.0 - np.sqrt(o.cost / background), 0.0, 1.0)),
-                   float(np.sqrt(o.cost / signals.joints)))
+        Repetition(
+            a, b, float(np.clip(1.0 - np.sqrt(o.cost / background), 0.0, 1.0)), float(np.sqrt(o.cost / signals.joints))
+        )
         for (a, b), o in zip(spans, cut.occurrences)
-    )  # fmt: skip
+    )
     return TakeCuts(
         repetitions=repetitions,
         frames=take.frames,

@@ -82,7 +82,9 @@ def join_consecutive(recordings: Sequence[Recording]) -> JoinedTake:
     return JoinedTake(take, tuple(cuts))
 
 
-def _return_frames(quaternions: tuple[np.ndarray, np.ndarray], frame_time: float, speed: float, bounds: tuple[float, float]) -> int:  # fmt: skip
+def _return_frames(
+    quaternions: tuple[np.ndarray, np.ndarray], frame_time: float, speed: float, bounds: tuple[float, float]
+) -> int:
     largest = float(geodesic_angle(quaternions[0], quaternions[1]).max(initial=0.0))  # degrees
     seconds = min(max(largest / speed, bounds[0]), bounds[1])
     return max(1, int(round(seconds / frame_time)))
@@ -107,10 +109,15 @@ def _move(recording: Recording, before: np.ndarray, after: np.ndarray, frames: i
     return out
 
 
-def join_with_blends(recordings: Sequence[Recording], *, hold_seconds: float = HOLD_SECONDS,
-                     return_speed: float = RETURN_DEGREES_PER_SECOND,
-                     return_seconds: tuple[float, float] = RETURN_SECONDS, lead_seconds: float = 0.0,
-                     noise: tuple[np.random.Generator, float] | None = None) -> JoinedTake:  # fmt: skip
+def join_with_blends(
+    recordings: Sequence[Recording],
+    *,
+    hold_seconds: float = HOLD_SECONDS,
+    return_speed: float = RETURN_DEGREES_PER_SECOND,
+    return_seconds: tuple[float, float] = RETURN_SECONDS,
+    lead_seconds: float = 0.0,
+    noise: tuple[np.random.Generator, float] | None = None,
+) -> JoinedTake:
     """A take of repetitions cut with gaps: between two, a hold of the last pose and a return to
     the next first pose, or nothing where they share their boundary frame (module docstring); ``lead_seconds`` of the first and last pose held
     before the first and after the last repetition. ``noise``: (generator, degrees) of sensor

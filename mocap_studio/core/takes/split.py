@@ -106,7 +106,7 @@ def cuts_document(take_path: Path, text: TakeText, cuts: TakeCuts, files: list[s
             **text.fingerprint(),
             "frames": cuts.frames,
             "frame_time": cuts.frame_time,
-        },  # fmt: skip
+        },
         "method": cuts.method,
         "template": template,
         "period_s": round(cuts.period, 4),
@@ -124,7 +124,7 @@ def cuts_document(take_path: Path, text: TakeText, cuts: TakeCuts, files: list[s
             }
             | ({"distance": round(r.distance, 4)} if with_distance else {})
             for file, r in zip(files, cuts.repetitions)
-        ],  # fmt: skip
+        ],
     }
 
 
@@ -164,8 +164,9 @@ def _check_folder(folder: Path, take_path: Path, force: bool) -> set[str]:
     return old
 
 
-def write_split(take_path: Path, cuts: TakeCuts, folder: Path, *, force: bool = False,
-                template: dict | None = None) -> list[Path]:  # fmt: skip
+def write_split(
+    take_path: Path, cuts: TakeCuts, folder: Path, *, force: bool = False, template: dict | None = None
+) -> list[Path]:
     """Write every repetition of the take and the cuts file into ``folder`` (module docstring);
     returns the repetition files in order."""
     take_path, folder = Path(take_path), Path(folder)

@@ -123,15 +123,21 @@ def bad_inputs(demo_dataset, tmp_path):
     renamed = other.read_text().replace("LeftLeg", "Knee_L")
     (tmp_path / "knee.bvh").write_text(renamed)
     return {
-        "short": ([_bvh(tmp_path, "short.bvh", sample)],
-                  f"lasts {sample.duration:.2f} s ({sample.frames} frames): cutting needs at least 2 s"),
-        "one": ([_bvh(tmp_path, "one.bvh", join_with_blends([sample], lead_seconds=0.6).recording)],
-                "holds one repetition only"),
+        "short": (
+            [_bvh(tmp_path, "short.bvh", sample)],
+            f"lasts {sample.duration:.2f} s ({sample.frames} frames): cutting needs at least 2 s",
+        ),
+        "one": (
+            [_bvh(tmp_path, "one.bvh", join_with_blends([sample], lead_seconds=0.6).recording)],
+            "holds one repetition only",
+        ),
         "still": ([_bvh(tmp_path, "still.bvh", Recording(sample.skeleton, 0.01, guard))], "the body hardly moves"),
-        "skeleton": ([demo_dataset / KICK_TAKE, "--template", tmp_path / "knee.bvh"],
-                     "has another skeleton than the take: joint 3 is 'Knee_L', expected 'LeftLeg'"),
+        "skeleton": (
+            [demo_dataset / KICK_TAKE, "--template", tmp_path / "knee.bvh"],
+            "has another skeleton than the take: joint 3 is 'Knee_L', expected 'LeftLeg'",
+        ),
         "count": ([demo_dataset / KICK_TAKE, "--count", "500"], "--count 500 is more than the take holds"),
-    }  # fmt: skip
+    }
 
 
 @pytest.mark.parametrize("case", ["short", "one", "still", "skeleton", "count"])
