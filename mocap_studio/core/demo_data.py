@@ -34,8 +34,9 @@ belongs in the rest between one's movement and the next one's. The ``.take.bvh``
 (``dataset.TAKE_SUFFIX``).
 
 A few repetitions also hold a known coaching error (``demo_techniques.TechniqueError``): in
-the front kick two repetitions lean the spine 20° further back during the kick, in the
-roundhouse kick one turns the hips up to 0.1 s late. The manifest's ``technique_errors`` says
+the front kick two repetitions lean the spine 20° further back during the kick, in the punch
+one pulls the other hand back with the elbow up to 0.1 s late (which the outlier rule of
+flagging rightly flags on that elbow's channels, naming that repetition). The manifest's ``technique_errors`` says
 which joint, how much and over which frames of which files: the truth the per-repetition
 feedback is tested against. Its ``truth`` stays the technique done right (the canonical
 motion), which the templates of those two groups therefore miss by a tenth or a fifth of the
@@ -63,7 +64,7 @@ from .recording import Recording
 from .skeleton import Skeleton
 from .takes.joining import join_with_blends
 
-DEMO_VERSION = 2  # 2: technique errors in a few repetitions
+DEMO_VERSION = 3  # 2: technique errors in a few repetitions; 3: the late joint is the punch's elbow
 GENERATOR = "mocap-studio demo-data"
 MANIFEST_NAME = "manifest.json"
 FRAME_TIME = 0.01  # the suit records at 100 Hz

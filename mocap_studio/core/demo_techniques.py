@@ -238,6 +238,10 @@ TECHNIQUES = (
             ),
             (1.0, {}),
         ),
+        # the pulling hand (hikite) comes back late: the left elbow bends up to 0.1 s after the punch
+        # has started, the rest of the body on time (a joint whose own motion the whole-body
+        # alignment does not follow, so the lateness stays the elbow's)
+        errors=(TechniqueError("late", "LeftForearm", 0.1, (0.1, 0.5), (6,), "later"),),
     ),
     Technique(
         path="blocks/gedan_barai_left",
@@ -461,7 +465,5 @@ TECHNIQUES = (
             ),
             (1.0, {}),
         ),
-        # the hips turn late into the kick and back out of it, while the leg keeps its timing
-        errors=(TechniqueError("late", "Hips", 0.1, (0.12, 0.72), (6,), "later"),),
     ),
 )

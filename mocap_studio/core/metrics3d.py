@@ -60,6 +60,7 @@ class PoseErrors:
     mpjpe_per_frame: np.ndarray  # (L, J) per template frame, mean over recordings (deviation colouring)
     geodesic_per_frame: np.ndarray  # (L, J) degrees, the same
     distances: np.ndarray | None = None  # (K,) symmetric1 DTW distances (aligned measures only)
+    paths: tuple[np.ndarray, ...] | None = None  # K × (P, 2) the alignments (aligned measures only)
 
     @property
     def mpjpe_per_recording(self) -> np.ndarray:
@@ -116,11 +117,11 @@ def _frame_errors(tpos, tq, rpos, rq, path):
     return err, geo
 
 
-def _collect(per_recording, distances=None) -> PoseErrors:
+def _collect(per_recording, distances=None, paths=None) -> PoseErrors:
     """PoseErrors from [(frame errors (L, J), frame geodesics (L, J)), …] in recording order."""
     err = np.stack([e for e, _ in per_recording])  # (K, L, J): K·L·J numbers, as small as the inputs' positions
     geo = np.stack([g for _, g in per_recording])
-    return PoseErrors(err.mean(axis=1), geo.mean(axis=1), err.mean(axis=0), geo.mean(axis=0), distances)
+    return PoseErrors(err.mean(axis=1), geo.mean(axis=1), err.mean(axis=0), geo.mean(axis=0), distances, paths)
 
 
 def aligned_errors(
@@ -142,11 +143,11 @@ def aligned_errors(
         rpos, rq = recordings[r]
         rflat = rpos.reshape(len(rpos), -1)
         distance, path = dtw_path_kernel(flat, flat_sq, np.ascontiguousarray(rflat.T), row_norms(rflat), windows[r])
-        return distance, _frame_errors(tpos, tq, rpos, rq, path)
+        return distance, _frame_errors(tpos, tq, rpos, rq, path), path
 
     with single_threaded_blas():
         results = parallel_map(one, range(len(recordings)), n_jobs)
-    return _collect([e for _, e in results], np.array([d for d, _ in results]))
+    return _collect([e for _, e, _ in results], np.array([d for d, _, _ in results]), tuple(p for _, _, p in results))
 
 
 def plain_errors(template_positions, template_quaternions, recording_positions, recording_quaternions) -> PoseErrors:

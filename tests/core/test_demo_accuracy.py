@@ -94,9 +94,25 @@ def test_templates_match_the_truth_where_correction_works(averaged, demo_dataset
 
 
 def test_flagging_finds_exactly_the_injected_failures(averaged, demo_dataset):
+    """Every correction failure, and besides them only the outlier rule on a joint the manifest
+    says moves late (a repetition 0.1 s late on a fast joint is an outlier there), naming
+    exactly the late repetition."""
     flagged = {(path, c) for path, r in averaged.items() for c in r.flagged_channels()}
     failures = injected_failures(demo_dataset)
-    assert flagged == failures, f"missed: {failures - flagged}; false flags: {flagged - failures}"
+    late = {
+        (g["path"], e["joint"]): {r["file"] for r in e["recordings"]}
+        for g in manifest_of(demo_dataset)["groups"]
+        for e in g["technique_errors"]
+        if e["kind"] == "late"
+    }
+    assert failures <= flagged, f"missed: {failures - flagged}"
+    for path, channel in flagged - failures:
+        joint = channel.split(".")[0]
+        assert (path, joint) in late, f"false flag: {path} {channel}"
+        result = averaged[path]
+        for flag in result.flags_of(channel):
+            named = {result.recording_names[k].rsplit("/", 1)[-1] for k in flag.recordings}
+            assert flag.kind == "outlier" and named == late[path, joint], flag
 
 
 def test_lcac_repairs_the_injected_failures(averaged, demo_dataset):

@@ -257,10 +257,13 @@ def test_technique_errors_are_in_the_files_where_the_manifest_says(demo_dataset)
         for axis in ("Rz", "Ry", "Rx"):
             channel = f"{error['joint']}.{axis}"
             assert angular_difference(recording.channel(channel), truth_at(entry, channel, late_u)).max() < noise
-        on_time = angular_difference(
-            recording.channel(f"{error['joint']}.Ry"), truth_at(entry, f"{error['joint']}.Ry", u)
-        )
-        assert on_time[start:stop].max() > 2 * noise
+        on_time = [
+            angular_difference(
+                recording.channel(f"{error['joint']}.{axis}"), truth_at(entry, f"{error['joint']}.{axis}", u)
+            )
+            for axis in ("Rz", "Ry", "Rx")
+        ]
+        assert max(d[start:stop].max() for d in on_time) > 2 * noise
 
 
 def test_the_front_kicks_lean_is_further_back(demo_dataset):

@@ -5,7 +5,7 @@ between the packages are import-linter's contracts in ``pyproject.toml``, checke
 import subprocess
 import sys
 
-QT_FREE_PACKAGES = ("kernels", "core", "review", "recognition", "archive", "render", "cli")
+QT_FREE_PACKAGES = ("kernels", "core", "review", "recognition", "coaching", "archive", "render", "cli")
 
 
 def test_importing_everything_but_the_gui_loads_no_qt():
