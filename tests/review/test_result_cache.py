@@ -72,7 +72,12 @@ def _assert_same(a, b):
             ours, theirs = vars(getattr(errors, measure)), vars(getattr(b.pose_errors[method], measure))
             assert any(isinstance(v, np.ndarray) for v in ours.values())
             for name, value in ours.items():
-                np.testing.assert_array_equal(value, theirs[name])
+                if isinstance(value, tuple):  # one array per recording (the alignment paths)
+                    assert len(value) == len(theirs[name])
+                    for mine, other in zip(value, theirs[name]):
+                        np.testing.assert_array_equal(mine, other)
+                else:
+                    np.testing.assert_array_equal(value, theirs[name])
 
 
 def test_a_reopened_dataset_has_every_result_state_flag_and_edit_without_averaging(dataset, monkeypatch):
