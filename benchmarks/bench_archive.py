@@ -149,15 +149,10 @@ def drive_oversubscribed(archive: str, out: str) -> int:
 
 def compiled_in_a_fresh_worker(group: Path) -> tuple[float, int, int]:
     """(seconds to the first averaged group, kernels compiled, kernels loaded from the cache)."""
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
-
-    from mocap_studio.archive.worker_setup import start_pool_worker
+    from mocap_studio.archive.worker_setup import worker_pool
 
     started = time.perf_counter()
-    with ProcessPoolExecutor(
-        1, mp_context=multiprocessing.get_context("spawn"), initializer=start_pool_worker, initargs=(1,)
-    ) as pool:
+    with worker_pool(1, 1) as pool:
         compiled, loaded = pool.submit(_average_and_count, str(group)).result()
     return time.perf_counter() - started, compiled, loaded
 

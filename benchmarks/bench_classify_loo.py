@@ -22,13 +22,11 @@ one, which flatters them.
 from __future__ import annotations
 
 import argparse
-import multiprocessing
 import os
 import statistics
 import sys
 import threading
 import time
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 DEFAULT = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "shorin_ryu" / "session1"
@@ -108,12 +106,10 @@ def _folds(root: str, method: str, classes: str, indices: list[int]) -> dict[str
 
 
 def distributed(root: str, method: str, classes: str, items: int, workers: int = 2):
-    from mocap_studio.archive.worker_setup import start_pool_worker
+    from mocap_studio.archive.worker_setup import worker_pool
 
     started = time.perf_counter()
-    with ProcessPoolExecutor(
-        workers, mp_context=multiprocessing.get_context("spawn"), initializer=start_pool_worker, initargs=(1,)
-    ) as pool:
+    with worker_pool(workers, 1) as pool:
         shares = [list(range(w, items, workers)) for w in range(workers)]
         futures = [pool.submit(_folds, root, method, classes, share) for share in shares]
         results = {file: decision for future in futures for file, decision in future.result().items()}

@@ -41,7 +41,7 @@ class DaskExecutor:
                 n_workers=self.workers,
                 threads_per_worker=1,
                 processes=True,
-                dashboard_address=None,
+                dashboard_address=":0",  # its HTTP server starts anyway: on a free port, not a busy 8787
                 silence_logs=logging.ERROR,
             )
             self._client = distributed.Client(self._cluster)
@@ -56,6 +56,7 @@ class DaskExecutor:
             self.description = f"the dask scheduler at {address} ({self.workers} worker threads)"
         self._client.register_plugin(dask_worker_plugin())  # workers joining later get it too
         self._distributed = distributed
+        self._paths: dict[str, str] = {}  # task key -> its group's path
 
     def run(self, tasks: Iterable[GroupTask], on_outcome: OutcomeCallback, progress=None) -> None:
         waiting = iter(tasks)
@@ -64,7 +65,7 @@ class DaskExecutor:
         finished = self._distributed.as_completed(first)
         del first
         for future in finished:
-            outcome = future.result()
+            outcome = self._outcome(future)
             future.release()
             del future
             for task in waiting:
@@ -73,7 +74,19 @@ class DaskExecutor:
             on_outcome(outcome)
 
     def _submit(self, task: GroupTask):
-        return self._client.submit(run_group_task, with_threads(task, self._threads), pure=False)
+        future = self._client.submit(run_group_task, with_threads(task, self._threads), pure=False)
+        self._paths[future.key] = task.path
+        return future
+
+    def _outcome(self, future):
+        path = self._paths.pop(future.key)
+        try:
+            return future.result()
+        except self._distributed.KilledWorker:  # the scheduler gave up after its allowed failures
+            raise MocapInputError(
+                f"the dask workers that ran {path} died (killed, or out of memory?); it and the groups not "
+                "yet written were not averaged, those written are kept: run again with --resume"
+            ) from None
 
     def close(self) -> None:
         self._client.close()

@@ -7,16 +7,15 @@ worker, so neither the queue nor the finished results grow with the archive.
 
 from __future__ import annotations
 
-import multiprocessing
 from collections.abc import Callable, Iterable
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import replace
 
 from ..core.errors import MocapInputError
 from ..kernels.parallel import core_count
 from .group_task import GroupOutcome, GroupTask, run_group_task
-from .worker_setup import start_pool_worker
+from .worker_setup import worker_pool
 
 OutcomeCallback = Callable[[GroupOutcome], None]
 IN_FLIGHT_PER_WORKER = 2  # one running, one queued: a worker never waits for the next group
@@ -59,13 +58,7 @@ class ProcessExecutor:
         self.workers = workers
         self.description = f"{workers} worker processes"
         self._threads = threads or threads_per_worker(workers)  # kernel and BLAS threads of each
-        # spawn, not fork: the parent may already run the kernels' threads, which fork cannot copy
-        self._pool = ProcessPoolExecutor(
-            max_workers=workers,
-            mp_context=multiprocessing.get_context("spawn"),
-            initializer=start_pool_worker,
-            initargs=(self._threads,),
-        )
+        self._pool = worker_pool(workers, self._threads)
 
     def run(self, tasks: Iterable[GroupTask], on_outcome: OutcomeCallback, progress=None) -> None:
         waiting = iter(tasks)

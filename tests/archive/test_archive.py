@@ -36,6 +36,7 @@ from support.archive_support import (
     threads_here,
     write_broken_dataset,
 )
+from support.processes import alive, children_of, is_pool_worker
 from support.synthetic import synthetic_group
 
 
@@ -46,28 +47,6 @@ def test_jobs_2_gives_the_templates_and_report_of_jobs_1_with_lines_in_group_ord
     assert_same_outputs(out, reference)
     assert "2 worker processes" in proc.stdout
     assert averaged_groups(proc.stdout) == [g["path"] for g in read_report(reference)["groups"]]
-
-
-def children_of(pid: int) -> list[int]:
-    try:
-        return [int(c) for c in Path(f"/proc/{pid}/task/{pid}/children").read_text().split()]
-    except OSError:
-        return []
-
-
-def is_pool_worker(pid: int) -> bool:
-    """A process of the pool (not multiprocessing's resource tracker, also a child)."""
-    try:
-        return b"spawn_main" in Path(f"/proc/{pid}/cmdline").read_bytes()
-    except OSError:
-        return False
-
-
-def alive(pid: int) -> bool:
-    try:
-        return Path(f"/proc/{pid}/stat").read_text().split(")")[-1].split()[0] != "Z"
-    except OSError:
-        return False
 
 
 def records(out: Path) -> list[str]:
@@ -274,12 +253,12 @@ def test_a_pool_worker_gets_its_share_of_the_cores_and_one_blas_thread():
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
-    from mocap_studio.archive.worker_setup import start_pool_worker
+    from mocap_studio.archive.worker_setup import worker_pool
 
     context = multiprocessing.get_context("spawn")
     with ProcessPoolExecutor(1, mp_context=context) as pool:  # without the initializer: BLAS as it comes
         untouched = pool.submit(threads_here).result()
-    with ProcessPoolExecutor(1, mp_context=context, initializer=start_pool_worker, initargs=(1,)) as pool:
+    with worker_pool(1, 1) as pool:
         assert pool.submit(threads_here).result() == (1, [1], [1])
     if (os.cpu_count() or 1) > 1:  # one core: BLAS has one thread anyway, and the check could not fail
         assert untouched[1] != [1]
@@ -317,17 +296,13 @@ def _average_and_count_compiles(group: str) -> tuple[int, int]:
 
 
 def test_a_fresh_worker_loads_every_kernel_from_numbas_cache(tmp_path):
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
-
-    from mocap_studio.archive.worker_setup import start_pool_worker
+    from mocap_studio.archive.worker_setup import worker_pool
 
     group = tmp_path / "g"
     for i, rec in enumerate(synthetic_group(4)):
         write_bvh(rec, group / f"sample{i}.bvh")
-    context = multiprocessing.get_context("spawn")
     for _ in range(2):  # the first may compile (a cold cache) and write the cache; the second must not
-        with ProcessPoolExecutor(1, mp_context=context, initializer=start_pool_worker, initargs=(1,)) as pool:
+        with worker_pool(1, 1) as pool:
             compiled, loaded = pool.submit(_average_and_count_compiles, str(group)).result()
     assert compiled == 0 and loaded > 0
 

@@ -37,7 +37,7 @@ def environment_kept():
 @pytest.fixture(scope="module")
 def scheduler():
     with distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=logging.ERROR
     ) as cluster:
         yield cluster.scheduler_address
 
@@ -85,7 +85,7 @@ def test_every_worker_of_a_cluster_gets_one_blas_thread(tmp_path, monkeypatch):
     with (
         dask.config.set({"distributed.nanny.pre-spawn-environ": environ}),
         distributed.LocalCluster(
-            n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR
+            n_workers=1, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=logging.ERROR
         ) as cluster,
     ):
         with distributed.Client(cluster.scheduler_address) as client:
