@@ -9,7 +9,10 @@ import sys
 from pathlib import Path
 
 from ..core.errors import MocapInputError
+from ..review.camera import FRAMED_PRESETS, CameraPreset
 from ..review.playback import DEFAULT_SPEED
+from ..review.scene import Arrangement, ColourMode
+from ..review.view_state import TemplateLayout
 from .parameter_options import add_parameter_options, parameters_from_args
 
 
@@ -23,19 +26,24 @@ def add_arguments(parser):
     add_parameter_options(parser, names=("methods",))  # the templates averaged and shown
     parser.add_argument("--size", default="800x600", help="WIDTHxHEIGHT in pixels (default %(default)s)")
     parser.add_argument(
-        "--camera", choices=("front", "side", "top"), default="front", help="camera preset (default front)"
+        "--camera", choices=FRAMED_PRESETS, default=CameraPreset.FRONT, help="camera preset (default front)"
     )
-    parser.add_argument("--arrangement", choices=("row", "arc"), default="row", help="how the sources stand behind")
+    parser.add_argument(
+        "--arrangement",
+        choices=(Arrangement.ROW, Arrangement.ARC),
+        default=Arrangement.ROW,
+        help="how the sources stand behind",
+    )
     parser.add_argument(
         "--compare",
-        choices=("side", "overlaid", "split"),
-        default="side",
+        choices=tuple(TemplateLayout),
+        default=TemplateLayout.SIDE,
         help="with both templates: side by side, overlaid on one spot, or split into two views (LA | NA)",
     )
     parser.add_argument(
         "--deviation",
-        choices=("off", "frame", "overall"),
-        default="off",
+        choices=tuple(ColourMode),
+        default=ColourMode.OFF,
         help="colour template joints by their deviation from the sources",
     )
     parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
@@ -64,7 +72,10 @@ def run(args) -> int:
     _say(args, f"averaging {len(group.recordings)} recordings ({', '.join(m.upper() for m in parameters.methods)}) …")
     result = average_group(group, parameters)  # refused when a file is unreadable, as `average` does
     scene = ReviewScene.from_result(
-        result, methods=parameters.methods, arrangement=args.arrangement, overlay_templates=args.compare != "side"
+        result,
+        methods=parameters.methods,
+        arrangement=args.arrangement,
+        overlay_templates=args.compare != TemplateLayout.SIDE,
     )
 
     from ..render.video import render_video
@@ -83,7 +94,7 @@ def run(args) -> int:
         size=size,
         camera=args.camera,
         deviation=args.deviation,
-        split=args.compare == "split",
+        split=args.compare == TemplateLayout.SPLIT,
         progress=None if args.quiet else progress,
     )
     if interactive:

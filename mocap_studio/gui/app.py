@@ -6,6 +6,9 @@ import sys
 import traceback
 from pathlib import Path
 
+from ..review.evented import cause_of
+from ..review.log import LogLevel
+
 APP_NAME = "MoCap Studio"
 ORGANIZATION = "MoCapStudio"
 
@@ -43,8 +46,9 @@ def _install_excepthook(window) -> None:
 
     def hook(kind, value, tb):
         try:
-            window.show_message(f"Unexpected error: {kind.__name__}: {value}")
-            window.log_pane.add("debug", "".join(traceback.format_exception(kind, value, tb)).rstrip())
+            cause = cause_of(value)  # what a model's observer raised, not the event that carried it
+            window.show_message(f"Unexpected error: {type(cause).__name__}: {cause}")
+            window.log_pane.add(LogLevel.DEBUG, "".join(traceback.format_exception(kind, value, tb)).rstrip())
         except Exception:  # noqa: BLE001 - the window may be gone already
             previous(kind, value, tb)
 

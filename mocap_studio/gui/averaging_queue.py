@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from PySide6.QtCore import QObject, Signal
 
+from ..review.log import LogLevel
 from ..review.workspace import AveragingJob, Workspace, describe_exception
 from .workers import JobRunner
 
@@ -112,7 +113,7 @@ class AveragingController(QObject):
         job = self._current(number)
         self._workspace.fail_averaging(job.group_path, message)
         if details:  # a bug, not the user's input: the traceback goes to the log
-            self._workspace.log(details.rstrip(), "debug")
+            self._workspace.log(details.rstrip(), LogLevel.DEBUG)
         self.group_failed.emit(job.group_path, message)
         self._done()
 

@@ -51,7 +51,7 @@ RECORDING_IN_REASON = re.compile(r"\bX(\d+)\b")
 class FlagsPane(QWidget):
     channelSelected = Signal(str)
     # no None travels in a signal: PySide6 on Python 3.11 loses a reference to None on the way
-    flagRequested = Signal(list, str)  # channels, "flag" | "unflag" | "automatic"
+    flagRequested = Signal(list, object)  # channels, the FlagChoice
     lcacRequested = Signal(list, str, tuple, int)  # channels, companion ("" = default), targets, median window
     undoRequested = Signal(int)  # position of the edit in result.edits
     redoRequested = Signal()
@@ -86,8 +86,8 @@ class FlagsPane(QWidget):
         self.flag_list.itemSelectionChanged.connect(self._selection_changed)
         self.flag_list.currentItemChanged.connect(self._current_changed)
         self.flag_button.clicked.connect(self._flag_current)
-        self.unflag_button.clicked.connect(lambda: self._flag_selected("unflag"))
-        self.clear_button.clicked.connect(lambda: self._flag_selected("automatic"))
+        self.unflag_button.clicked.connect(lambda: self._flag_selected(FlagChoice.UNFLAGGED))
+        self.clear_button.clicked.connect(lambda: self._flag_selected(FlagChoice.AUTOMATIC))
         self.resolve_button.clicked.connect(self._resolve)
         self.reasons.linkActivated.connect(lambda link: self.recordingFocused.emit(int(link.split(":")[1])))
         self.apply_button.clicked.connect(self._apply)
@@ -329,12 +329,12 @@ class FlagsPane(QWidget):
 
     def _flag_current(self) -> None:
         if self._current_channel:
-            self.flagRequested.emit([self._current_channel], "flag")
+            self.flagRequested.emit([self._current_channel], FlagChoice.FLAGGED)
 
-    def _flag_selected(self, flagged: str) -> None:
+    def _flag_selected(self, choice: FlagChoice) -> None:
         channels = self.selected_channels()
         if channels:
-            self.flagRequested.emit(channels, flagged)
+            self.flagRequested.emit(channels, choice)
 
     def _apply(self) -> None:
         channels = self.lcac_channels()

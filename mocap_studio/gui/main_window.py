@@ -28,8 +28,11 @@ from PySide6.QtWidgets import (
 )
 
 from ..core.errors import MocapInputError
-from ..review import workspace as events
+from ..core.results import FlagChoice
+from ..review.evented import cause_of
+from ..review.log import LogLevel
 from ..review.plot_data import channel_of_joint
+from ..review.view_state import Page
 from ..review.workspace import GroupState, Workspace, describe_exception
 from . import page_playback, runtime, window_layout
 from .averaging_queue import AveragingController
@@ -98,7 +101,7 @@ class MainWindow(QMainWindow):
         self._update_actions()
         problem = runtime.freeze_long_lived()
         if problem:
-            self.log(f"the averaging engine could not be loaded: {problem}", "error")
+            self.log(f"the averaging engine could not be loaded: {problem}", LogLevel.ERROR)
 
     # ================================================================== construction
     def _build_central(self, optional_views) -> None:
@@ -150,7 +153,7 @@ class MainWindow(QMainWindow):
             view_class = getattr(importlib.import_module(f"{__package__}.{module}"), cls)
             return (view_class(self.view) if name == "viewer3d" else view_class()), None
         except Exception as exc:  # noqa: BLE001
-            self.log(f"{name} could not be created: {describe_exception(exc)}", "warning")
+            self.log(f"{name} could not be created: {describe_exception(exc)}", LogLevel.WARNING)
             return None, describe_exception(exc)
 
     def _dock(self, title: str, widget: QWidget, area, name: str, scroll: bool = False) -> QDockWidget:
@@ -236,7 +239,17 @@ class MainWindow(QMainWindow):
 
     def _observe_models(self) -> None:
         """What the panes show, from the models' events."""
-        self._unsubscribe = self.workspace.subscribe(self._on_event)
+        events = self.workspace.events
+        self._stop_observing = [
+            observe(self, events.dataset_opened, self._dataset_opened),
+            observe(self, events.group_changed, self._group_changed),
+            observe(self, events.parameters_changed, self._parameters_changed),
+            observe(self, events.review_changed, self._review_changed),
+            observe(self, events.log, lambda level, message: self.log(message, level)),
+            observe(
+                self, events.session_saved, lambda path: self.statusBar().showMessage(f"session saved to {path}", 3000)
+            ),
+        ]
         observe(self, self.view.events.group, lambda group: self.guarded(lambda: self._group_selected(group)))
         observe(self, self.view.events.channel, self._channel_selected)
         observe(self, self.view.events.page, self._page_chosen)
@@ -249,10 +262,10 @@ class MainWindow(QMainWindow):
 
     def _pages(self) -> dict:
         pages = {
-            "review": self.stack,
-            "metrics": self.metrics_pane,
-            "recognition": self.recognition_view,
-            "compare": self.compare_view,
+            Page.REVIEW: self.stack,
+            Page.METRICS: self.metrics_pane,
+            Page.RECOGNITION: self.recognition_view,
+            Page.COMPARE: self.compare_view,
         }
         return {name: widget for name, widget in pages.items() if widget is not None}
 
@@ -263,25 +276,30 @@ class MainWindow(QMainWindow):
     def guarded(self, command):
         try:
             return command()
-        except MocapInputError as exc:
-            self.show_message(exc.describe())
-        except Exception as exc:  # noqa: BLE001 - a bug must not take the expert's work down
-            self.log(traceback.format_exc().rstrip(), "debug")
-            self.show_message(f"Unexpected error: {describe_exception(exc)}")
+        except Exception as raised:  # noqa: BLE001 - a bug must not take the expert's work down
+            exc = cause_of(raised)  # what a model's observer raised, not the event that carried it
+            if isinstance(exc, MocapInputError):
+                self.show_message(exc.describe())
+            else:
+                self.log(traceback.format_exc().rstrip(), LogLevel.DEBUG)
+                self.show_message(f"Unexpected error: {describe_exception(exc)}")
         return None
 
-    def show_message(self, text: str, level: str = "error") -> None:
+    def show_message(self, text: str, level: LogLevel = LogLevel.ERROR) -> None:
         self.last_message = text
         self.log(text, level)
         self.statusBar().showMessage(text, 10000)
         if not self.quiet:
             box = QMessageBox(
-                QMessageBox.Warning if level == "error" else QMessageBox.Information, WINDOW_TITLE, text, parent=self
+                QMessageBox.Warning if level == LogLevel.ERROR else QMessageBox.Information,
+                WINDOW_TITLE,
+                text,
+                parent=self,
             )
             box.setAttribute(Qt.WA_DeleteOnClose)
             box.open()  # not modal to the application: the window stays usable
 
-    def log(self, message: str, level: str = "info") -> None:
+    def log(self, message: str, level: LogLevel = LogLevel.INFO) -> None:
         self.log_pane.add(level, message)
 
     # ================================================================== dataset
@@ -295,7 +313,7 @@ class MainWindow(QMainWindow):
 
     def take_over_session(self) -> None:
         if not self.workspace.take_over():
-            self.show_message("the session is still open in the other window: close it there first", "info")
+            self.show_message("the session is still open in the other window: close it there first", LogLevel.INFO)
 
     def open_demo(self) -> None:
         from ..core.demo_data import ensure_demo_dataset
@@ -331,7 +349,7 @@ class MainWindow(QMainWindow):
     # ================================================================== review commands
     def open_cell(self, group: str, channel: str) -> None:
         """A metrics cell: that group and channel on the review page."""
-        self.view.set_page("review")
+        self.view.set_page(Page.REVIEW)
         self.view.select_group(group)
         self.view.select_channel(channel)
 
@@ -356,11 +374,9 @@ class MainWindow(QMainWindow):
             return
         self.controller.request(groups)
 
-    def set_flags(self, channels: list[str], choice: str) -> None:
-        """choice: "flag", "unflag" or "automatic" (forget the manual choice)."""
-        flagged = {"flag": True, "unflag": False, "automatic": None}[choice]
+    def set_flags(self, channels: list[str], choice: FlagChoice) -> None:
         for channel in channels:
-            self.workspace.set_manual_flag(channel, flagged)
+            self.workspace.set_flag_choice(channel, choice)
 
     def apply_lcac(self, channels, *, companion=None, targets=("la", "na"), median_window=None):
         edits = self.workspace.apply_lcac(channels, companion=companion, targets=targets, median_window=median_window)
@@ -386,18 +402,6 @@ class MainWindow(QMainWindow):
         page_playback.step(self, frames)
 
     # ================================================================== model events
-    def _on_event(self, event: str, **data) -> None:
-        handler = {
-            events.DATASET_OPENED: self._dataset_opened,
-            events.GROUP_CHANGED: self._group_changed,
-            events.PARAMETERS_CHANGED: self._parameters_changed,
-            events.REVIEW_CHANGED: self._review_changed,
-            events.LOG: lambda level, message: self.log(message, level),
-            events.SESSION_SAVED: lambda path: self.statusBar().showMessage(f"session saved to {path}", 3000),
-        }.get(event)
-        if handler is not None:
-            handler(**data)
-
     def _dataset_opened(self, dataset) -> None:
         self._shown_result = None
         self.review_commands.clear_review(dataset)  # nothing of the dataset before stays on screen
@@ -475,7 +479,7 @@ class MainWindow(QMainWindow):
         if group is not None and workspace.session is not None:
             self.notes_pane.set_review(group, workspace.status(group), workspace.note(group))
         else:
-            self.notes_pane.set_review(None, "", "")
+            self.notes_pane.set_review(None, None, "")
         self._update_actions()
 
     def _show_in_viewer(self, result) -> None:
@@ -534,5 +538,6 @@ class MainWindow(QMainWindow):
             if view is not None:
                 self.guarded(view.shutdown)
         self.controller.shutdown()
-        self._unsubscribe()
+        for stop in self._stop_observing:
+            stop()
         super().closeEvent(event)

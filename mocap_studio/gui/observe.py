@@ -8,10 +8,16 @@ from collections.abc import Callable
 from PySide6.QtWidgets import QWidget
 
 
-def observe(widget: QWidget, event, callback: Callable) -> None:
-    """``callback(value)`` on every ``event`` (a model field's) while ``widget`` exists."""
-    unsubscribe = event.connect(callback)
-    widget.destroyed.connect(lambda *_: unsubscribe())
+def observe(widget: QWidget, event, callback: Callable) -> Callable[[], None]:
+    """``callback(...)`` on every ``event`` (a model's psygnal signal; a field's passes the new
+    value) while ``widget`` exists; returns the function that stops it sooner."""
+    event.connect(callback)
+
+    def stop(*_) -> None:
+        event.disconnect(callback)
+
+    widget.destroyed.connect(stop)
+    return stop
 
 
 def observe_now(widget: QWidget, event, callback: Callable, value) -> None:

@@ -3,14 +3,16 @@
 
 from __future__ import annotations
 
+from ..review.view_state import Page
+
 
 def visible_playback(window):
     """The ``Playback`` of the page the user sees, or None."""
-    if window.view.page == "review":
+    if window.view.page is Page.REVIEW:
         return window.view.playback
     compare_of_page = {
-        "compare": window.compare_view,
-        "recognition": getattr(window.recognition_view, "compare_view", None),
+        Page.COMPARE: window.compare_view,
+        Page.RECOGNITION: getattr(window.recognition_view, "compare_view", None),
     }
     view = compare_of_page.get(window.view.page)
     return view.playback if view is not None else None

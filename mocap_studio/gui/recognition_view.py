@@ -38,6 +38,7 @@ from ..recognition.role_editing import RoleEditing
 from ..recognition.settings import PROTOCOL_NAMES, Recognisers, RecognitionSettings
 from ..recognition.templates import TemplateCache
 from ..render.palette import CONFUSION_COLORMAP, DARK_TEXT, HINT_TEXT, colormap_rgb
+from ..review.view_state import Page
 from .metrics_pane import VerticalHeader
 from .recognition_form import RecognitionForm, combo
 from .recording_ranking import RecordingRanking
@@ -397,7 +398,7 @@ class RecognitionView(QWidget):
             scene, template_name=pair.template_name, recording_name=pair.recording_name, method=pair.method
         )
         if self._view_model is not None:
-            self._view_model.set_page("compare")
+            self._view_model.set_page(Page.COMPARE)
 
     def _open_roles_editor(self, editing: RoleEditing) -> None:
         from .roles_editor import RolesEditor

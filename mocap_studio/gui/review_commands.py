@@ -13,7 +13,8 @@ from PySide6.QtWidgets import QInputDialog, QLineEdit
 
 from ..core.edits import ExcludeRecordingEdit, ResolveFlagEdit, resolution_of
 from ..core.errors import MocapInputError
-from ..review.session import REVIEW_STATUSES
+from ..review.log import LogLevel
+from ..review.session import ReviewStatus
 from ..review.workspace import GroupState
 from .observe import observe
 from .recording_bar import NO_FOCUS
@@ -47,7 +48,7 @@ class ReviewCommands:
         if window.viewer is not None:
             window.guarded(lambda: window.viewer.show_result(None))
         if not dataset.groups:
-            window.show_message(nothing_to_draw(window.workspace, None).replace("\n", " "), "info")
+            window.show_message(nothing_to_draw(window.workspace, None).replace("\n", " "), LogLevel.INFO)
 
     def _preparing_changed(self, preparing: bool) -> None:
         window = self.window
@@ -115,7 +116,7 @@ class ReviewCommands:
         view.select_group(target[0])
         view.select_channel(target[1])
 
-    def set_status(self, status: str) -> None:
+    def set_status(self, status: ReviewStatus) -> None:
         workspace = self.window.workspace
         if workspace.current_group is None:
             raise MocapInputError("select a technique group first")
@@ -123,7 +124,7 @@ class ReviewCommands:
         self.window.statusBar().showMessage(f"{workspace.current_group}: {status}", 4000)
 
 
-STATUS_KEYS = dict(zip(REVIEW_STATUSES, ("T", "A", "W")))  # to review, approved, needs work
+STATUS_KEYS = {ReviewStatus.TO_REVIEW: "T", ReviewStatus.APPROVED: "A", ReviewStatus.NEEDS_WORK: "W"}
 
 
 def nothing_to_draw(workspace, group: str | None, preparing: bool = False) -> str:

@@ -12,14 +12,14 @@ from __future__ import annotations
 from PySide6.QtCore import QTimer, Signal
 from PySide6.QtWidgets import QButtonGroup, QHBoxLayout, QLabel, QPlainTextEdit, QRadioButton, QVBoxLayout, QWidget
 
-from ..review.session import REVIEW_STATUSES
+from ..review.session import ReviewStatus
 
 NOTE_SAVE_DELAY_MS = 400  # typing is saved this long after the last key, and on leaving the field
 
 
 class ReviewNotesPane(QWidget):
     # with the group they belong to: typing saved late lands on its own group after a switch
-    statusChosen = Signal(str, str)  # group, status
+    statusChosen = Signal(str, object)  # group, the ReviewStatus
     noteEdited = Signal(str, str)  # group, note
 
     def __init__(self, parent: QWidget | None = None):
@@ -27,8 +27,8 @@ class ReviewNotesPane(QWidget):
         self.group_label = QLabel("No group selected")
         self.buttons = QButtonGroup(self)
         row = QHBoxLayout()
-        self.status_buttons: dict[str, QRadioButton] = {}
-        for status in REVIEW_STATUSES:
+        self.status_buttons: dict[ReviewStatus, QRadioButton] = {}
+        for status in ReviewStatus:
             button = QRadioButton(status)
             self.buttons.addButton(button)
             self.status_buttons[status] = button
@@ -54,7 +54,7 @@ class ReviewNotesPane(QWidget):
         self.note.installEventFilter(self)
         self.setEnabled(False)
 
-    def set_review(self, group: str | None, status: str, note: str) -> None:
+    def set_review(self, group: str | None, status: ReviewStatus | None, note: str) -> None:
         typed = self._pending and group == self._group  # ``note`` was read before this typing was handed over
         self.flush()
         self._loading = True
@@ -78,7 +78,7 @@ class ReviewNotesPane(QWidget):
 
     def _status_clicked(self, button) -> None:
         if self._group is not None:
-            self.statusChosen.emit(self._group, button.text())
+            self.statusChosen.emit(self._group, ReviewStatus(button.text()))
 
     def _typed(self) -> None:
         if not self._loading:

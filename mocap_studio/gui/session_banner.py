@@ -9,7 +9,8 @@ from PySide6.QtCore import Qt, Signal
 from PySide6.QtWidgets import QFrame, QHBoxLayout, QLabel, QPushButton
 
 from ..render.palette import BANNER_COLORS
-from ..review import workspace as events
+from ..review.log import LogLevel
+from .observe import observe
 
 
 class SessionBanner(QFrame):
@@ -33,18 +34,21 @@ class SessionBanner(QFrame):
         self.edit_here.clicked.connect(self.takeOverRequested)
         self.dismiss.clicked.connect(self._dismiss)
         self._lines: list[tuple[str, str]] = []
-        self._unsubscribe = workspace.subscribe(self._on_event)
-        self.destroyed.connect(lambda *_: self._unsubscribe())
+        observe(self, workspace.events.dataset_opened, self._new_session)
+        observe(self, workspace.events.read_only_changed, self._new_session)
+        observe(self, workspace.events.session_notice, self._notice)
         self._show()
 
-    def _on_event(self, event: str, **data) -> None:
-        if event in (events.DATASET_OPENED, events.READ_ONLY_CHANGED):  # a new session: its notices
-            read_only = self._workspace.read_only
-            self._lines = [(n.level, n.message) for n in self._workspace.session_notices if n.message != read_only]
-            self._show()
-            self.readOnlyChanged.emit(read_only)
-        elif event == events.SESSION_NOTICE and data["message"] != self._workspace.read_only:
-            self._lines.append((data["level"], data["message"]))
+    def _new_session(self) -> None:
+        """A dataset opened, or the session taken over: its notices."""
+        read_only = self._workspace.read_only
+        self._lines = [(n.level, n.message) for n in self._workspace.session_notices if n.message != read_only]
+        self._show()
+        self.readOnlyChanged.emit(read_only)
+
+    def _notice(self, level: LogLevel, message: str) -> None:
+        if message != self._workspace.read_only:
+            self._lines.append((level, message))
             self._show()
 
     def lines(self) -> list[str]:
@@ -58,7 +62,9 @@ class SessionBanner(QFrame):
         self.setVisible(bool(lines))
         if not lines:
             return
-        level = "read-only" if read_only else ("error" if any(lv == "error" for lv, _ in self._lines) else "warning")
+        level = (
+            "read-only" if read_only else ("error" if any(lv == LogLevel.ERROR for lv, _ in self._lines) else "warning")
+        )
         background, text = BANNER_COLORS[level]
         style = f"background: {background}; color: {text};"
         self.setStyleSheet(f"SessionBanner {{ {style} }} QLabel {{ {style} }}")

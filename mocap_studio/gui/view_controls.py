@@ -8,10 +8,12 @@ from collections.abc import Callable
 from PySide6.QtGui import QAction
 from PySide6.QtWidgets import QButtonGroup, QComboBox, QHBoxLayout, QLabel, QMenu, QPushButton, QToolButton, QWidget
 
-from ..review.view_state import ReviewView
+from ..review.camera import CameraPreset
+from ..review.scene import Arrangement, ColourMode
+from ..review.view_state import ReviewView, TemplateLayout
 from .observe import observe, quietly
 
-CAMERA_CHOICES = (("Front", "front"), ("Side", "side"), ("Top", "top"), ("Free", "free"))
+CAMERA_CHOICES = tuple((preset.value.capitalize(), preset) for preset in CameraPreset)
 LABELS = {"la": "LA", "na": "NA", "la-rot": "LA-rot", "na-rot": "NA-rot"}
 
 
@@ -21,26 +23,26 @@ def _template_choices():
     choices = []
     for a, b in (("la", "na"), ("la-rot", "na-rot")):
         choices += [
-            (f"{LABELS[a]} and {LABELS[b]} side by side", ((a, b), "side")),
-            (f"{LABELS[a]} and {LABELS[b]} overlaid", ((a, b), "overlaid")),
-            (f"{LABELS[a]} | {LABELS[b]} in two views", ((a, b), "split")),
+            (f"{LABELS[a]} and {LABELS[b]} side by side", ((a, b), TemplateLayout.SIDE)),
+            (f"{LABELS[a]} and {LABELS[b]} overlaid", ((a, b), TemplateLayout.OVERLAID)),
+            (f"{LABELS[a]} | {LABELS[b]} in two views", ((a, b), TemplateLayout.SPLIT)),
         ]
     for a, b in (("la", "la-rot"), ("na", "na-rot"), ("la", "na-rot"), ("na", "la-rot")):
-        choices.append((f"{LABELS[a]} and {LABELS[b]} side by side", ((a, b), "side")))
-    return tuple(choices) + tuple((f"{LABELS[m]} only", ((m,), "side")) for m in LABELS)
+        choices.append((f"{LABELS[a]} and {LABELS[b]} side by side", ((a, b), TemplateLayout.SIDE)))
+    return tuple(choices) + tuple((f"{LABELS[m]} only", ((m,), TemplateLayout.SIDE)) for m in LABELS)
 
 
 TEMPLATE_CHOICES = _template_choices()  # text, (templates shown, layout)
 ARRANGEMENT_CHOICES = (
-    ("Sources: automatic", "auto"),
-    ("Sources in a row", "row"),
-    ("Sources in an arc", "arc"),
-    ("Sources in a grid", "grid"),
+    ("Sources: automatic", Arrangement.AUTO),
+    ("Sources in a row", Arrangement.ROW),
+    ("Sources in an arc", Arrangement.ARC),
+    ("Sources in a grid", Arrangement.GRID),
 )
 COLOUR_CHOICES = (
-    ("Skeleton colours", "off"),
-    ("Deviation at this frame", "frame"),
-    ("Deviation over all frames", "overall"),
+    ("Skeleton colours", ColourMode.OFF),
+    ("Deviation at this frame", ColourMode.FRAME),
+    ("Deviation over all frames", ColourMode.OVERALL),
 )
 
 
@@ -89,7 +91,9 @@ class CameraButtons(QWidget):
             button = QPushButton(text, checkable=True)
             button.setProperty("preset", preset)
             button.setMaximumWidth(56)
-            button.setToolTip("Orbit with the mouse" if preset == "free" else f"{text} view of the whole scene")
+            button.setToolTip(
+                "Orbit with the mouse" if preset is CameraPreset.FREE else f"{text} view of the whole scene"
+            )
             self.group.addButton(button)
             row.addWidget(button)
         self.group.buttonClicked.connect(lambda b: view.set_camera(b.property("preset")))
@@ -99,7 +103,7 @@ class CameraButtons(QWidget):
     def buttons(self) -> list[QPushButton]:
         return self.group.buttons()
 
-    def _show(self, preset: str) -> None:
+    def _show(self, preset: CameraPreset) -> None:
         for button in self.group.buttons():
             button.setChecked(button.property("preset") == preset)
 

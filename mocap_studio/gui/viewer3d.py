@@ -20,7 +20,8 @@ from PySide6.QtWidgets import QVBoxLayout, QWidget
 
 from ..core.results import GroupResult
 from ..render.stage import RendererStage
-from ..review.scene import ReviewScene, available_templates
+from ..review.camera import CameraPreset
+from ..review.scene import ColourMode, ReviewScene, available_templates
 from ..review.view_state import ReviewView
 from .gl_canvas import is_software_renderer, make_canvas, release_canvas
 from .observe import observe
@@ -42,7 +43,9 @@ class SkeletonViewer(QWidget):
         self._result: GroupResult | None = None
         self._scene: ReviewScene | None = None
         self._camera_placed = False
-        self._profile = self.view.camera == "side"  # the last preset's placement stays while the camera is free
+        self._profile = (
+            self.view.camera is CameraPreset.SIDE
+        )  # the last preset's placement stays while the camera is free
         self._drawing_prepared = False
         self._installing = False  # the switch to a new scene renders once, after it
         canvas, self._plotter, self.unavailable_reason, self.gl_renderer = make_canvas(self)  # reason: why no 3D
@@ -61,7 +64,7 @@ class SkeletonViewer(QWidget):
         layout.addWidget(self.options)
         if self._plotter is not None:
             # orbiting with the mouse leaves the preset: the Free button lights up
-            self._plotter.iren.add_observer("StartInteractionEvent", lambda *_: self.view.set_camera("free"))
+            self._plotter.iren.add_observer("StartInteractionEvent", lambda *_: self.view.set_camera(CameraPreset.FREE))
             self.pointer = SkeletonPointer(self._plotter, lambda: self.renderer, self.view, self)
         events = self.view.events
         observe(self, self.playback.events.position, self._show_position)
@@ -197,13 +200,13 @@ class SkeletonViewer(QWidget):
         self.stage.show(renderer)
         renderer.set_focus(self.view.focus, self.view.solo)
         renderer.set_split(self.view.split and sum(t.visible for t in self._scene.templates) > 1)
-        renderer.set_deviation_mode(self.view.colour_mode if self._scene.templates else "off")
+        renderer.set_deviation_mode(self.view.colour_mode if self._scene.templates else ColourMode.OFF)
         camera = self.stage.last_camera
-        if self.view.camera == "free" and self._camera_placed and camera is not None:
+        if self.view.camera is CameraPreset.FREE and self._camera_placed and camera is not None:
             renderer.restore_camera(camera)  # where the user orbited to stays from group to group
         else:
             renderer.apply_camera(
-                self.view.camera if self.view.camera != "free" else "front"
+                self.view.camera if self.view.camera is not CameraPreset.FREE else CameraPreset.FRONT
             )  # a preset frames every new scene
             self._camera_placed = True
 
@@ -228,19 +231,19 @@ class SkeletonViewer(QWidget):
                 renderer.set_visible(template.key, template.visible)
             renderer.set_split(self.view.split and sum(t.visible for t in self._scene.templates) > 1)
             renderer.move_to_places()
-            if self.view.camera != "free":
+            if self.view.camera is not CameraPreset.FREE:
                 renderer.apply_camera(self.view.camera)  # a preset frames the new layout
         self._render()
 
-    def _colour_mode_changed(self, mode: str) -> None:
+    def _colour_mode_changed(self, mode: ColourMode) -> None:
         if self.renderer is not None:
             self.renderer.set_deviation_mode(mode)
             self._render()
 
-    def _camera_changed(self, preset: str) -> None:
-        if preset == "free":
+    def _camera_changed(self, preset: CameraPreset) -> None:
+        if preset is CameraPreset.FREE:
             return
-        profile = preset == "side"
+        profile = preset is CameraPreset.SIDE
         if profile != self._profile:
             self._profile = profile
             self._relayout()  # frames the new places too
@@ -312,8 +315,8 @@ class SkeletonViewer(QWidget):
         if self._scene is None:
             raise MocapInputError("no group to export: average one first")
         camera = self.view.camera
-        if camera == "free":
-            camera = self.renderer.camera_state() if self.renderer is not None else "front"
+        if camera is CameraPreset.FREE:
+            camera = self.renderer.camera_state() if self.renderer is not None else CameraPreset.FRONT
         hidden = tuple(s.key for s in self._scene.sources if not s.visible)
         return VideoRequest(
             path=path,

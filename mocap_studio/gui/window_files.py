@@ -10,6 +10,7 @@ from PySide6.QtWidgets import QApplication, QFileDialog, QWidget
 
 from ..core.atomic import atomic_write_bytes, atomic_write_text
 from ..core.errors import MocapInputError
+from ..review.log import LogLevel
 from .export_image import save_widget_png, widget_png_bytes
 
 MAX_RECENT = 10
@@ -113,7 +114,7 @@ class WindowExports:
             path = path.with_suffix(".html")
         QApplication.setOverrideCursor(Qt.WaitCursor)
         try:
-            text = review_report_text(self._workspace, on_problem=lambda m: self._workspace.log(m, "warning"))
+            text = review_report_text(self._workspace, on_problem=lambda m: self._workspace.log(m, LogLevel.WARNING))
             html_to_pdf(text, path) if path.suffix.lower() == ".pdf" else atomic_write_text(path, text)
         finally:
             QApplication.restoreOverrideCursor()

@@ -10,7 +10,7 @@ from PySide6.QtGui import QAction, QKeySequence, QShortcut
 from PySide6.QtWidgets import QMessageBox
 
 from .. import __version__
-from ..review.session import REVIEW_STATUSES
+from ..review.session import ReviewStatus
 from .review_commands import STATUS_KEYS
 
 
@@ -98,7 +98,7 @@ def _review_menu(window, review_menu, a: SimpleNamespace) -> None:
         review_menu.addAction(action)
     review_menu.addSeparator()
     a.status = {}
-    for status in REVIEW_STATUSES:
+    for status in ReviewStatus:
         a.status[status] = _action(
             window, f"Mark the group “{status}”", lambda s=status: commands.set_status(s), STATUS_KEYS[status]
         )

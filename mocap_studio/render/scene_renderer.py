@@ -14,9 +14,9 @@ from __future__ import annotations
 import numpy as np
 import pyvista as pv
 
-from ..review.camera import frame_scene
-from ..review.scene import DEVIATION_MODES, ReviewScene
-from ..review.view_state import CAMERA_PRESETS
+from ..review.camera import CameraPreset, frame_scene
+from ..review.evented import choose
+from ..review.scene import ColourMode, ReviewScene
 from .floor import add_floor, move_floor
 from .labels import LabelPlacer
 from .palette import (
@@ -69,7 +69,7 @@ class SceneRenderer:
         self.position = 0.0  # fractional frame: between two frames the poses are slerped (slow motion)
         self.focus: int | None = None  # the source recording in focus (X1 = 0)
         self.solo = False  # only the source in focus is drawn
-        self.deviation_mode = "off"
+        self.deviation_mode = ColourMode.OFF
         self.size = _performer_size(scene)  # sets tube and sphere sizes
         self.floor_actors = []
         self.legend_actors = []
@@ -161,7 +161,7 @@ class SceneRenderer:
             actor.SetVisibility(self.shown)
         self._update_legend()
         if self.scalar_bar is not None:
-            self.scalar_bar.SetVisibility(self.shown and self.deviation_mode != "off")
+            self.scalar_bar.SetVisibility(self.shown and self.deviation_mode is not ColourMode.OFF)
         if self.shown:
             self._update_visible_poses()
 
@@ -190,7 +190,7 @@ class SceneRenderer:
         frame = int(np.floor(position + 1e-9))
         changed = frame != self.frame
         self.frame, self.position = frame, (float(frame) if position - frame < 1e-9 else position)
-        if self.deviation_mode == "frame" and changed:
+        if self.deviation_mode is ColourMode.FRAME and changed:
             self._apply_deviation()  # new colours, and the poses
         else:
             self._update_visible_poses()
@@ -250,7 +250,7 @@ class SceneRenderer:
             move_label(actors.label_actor, actors.skeleton.label_position())
             align_label(actors.label_actor, actors.skeleton.label, actors.skeleton.label_align)
         self._update_legend()
-        if self.deviation_mode != "off":
+        if self.deviation_mode is not ColourMode.OFF:
             self._apply_deviation()  # the scale is the shown templates'
         else:
             self._update_visible_poses()
@@ -273,21 +273,20 @@ class SceneRenderer:
     def refresh_template(self, method: str) -> None:
         """Re-read a template skeleton's pose from the scene (after ReviewScene.replace_template)."""
         self._update_visible_poses()
-        if self.deviation_mode != "off":
+        if self.deviation_mode is not ColourMode.OFF:
             self._apply_deviation()
 
     # ----- deviation colouring --------------------------------------------------------------
-    def set_deviation_mode(self, mode: str) -> None:
-        if mode not in DEVIATION_MODES:
-            raise ValueError(f"deviation mode must be one of {DEVIATION_MODES}, got {mode!r}")
-        if mode == self.deviation_mode == "off":
+    def set_deviation_mode(self, mode: ColourMode) -> None:
+        mode = choose(ColourMode, mode, "deviation mode")
+        if mode is self.deviation_mode is ColourMode.OFF:
             return  # nothing coloured, nothing to undo
         self.deviation_mode = mode
         self._apply_deviation()
 
     def _apply_deviation(self) -> None:
         templates = [self.skeletons[t.key] for t in self.scene.templates]
-        if self.deviation_mode == "off":
+        if self.deviation_mode is ColourMode.OFF:
             for actors in templates:
                 actors.set_deviation(None)
             if self.scalar_bar is not None:
@@ -295,7 +294,7 @@ class SceneRenderer:
             self._update_visible_poses()  # the spheres take their new size with the next pose
             return
         limits = self.scene.deviation_range(self.deviation_mode)
-        frame = self.frame if self.deviation_mode == "frame" else None
+        frame = self.frame if self.deviation_mode is ColourMode.FRAME else None
         for actors in templates:
             actors.set_deviation(self.scene.joint_deviation(actors.skeleton.key, frame), limits)
         self._update_visible_poses()
@@ -304,7 +303,7 @@ class SceneRenderer:
 
     def _show_scalar_bar(self, mapper) -> None:
         title = DEVIATION_TITLE_3D if self.scene.deviation_in_3d else DEVIATION_TITLE
-        title += ", this frame" if self.deviation_mode == "frame" else ", all frames"
+        title += ", this frame" if self.deviation_mode is ColourMode.FRAME else ", all frames"
         if self.scalar_bar is None:
             self.scalar_bar = self.plotter.add_scalar_bar(
                 title=title,
@@ -344,11 +343,10 @@ class SceneRenderer:
         return nearest_skeleton(renderers, self.plotter.window_size, candidates, x, y)
 
     # ----- cameras ---------------------------------------------------------------------------
-    def apply_camera(self, preset: str) -> None:
-        """Frame the whole take from a preset (``review.camera``); "free" leaves the camera alone."""
-        if preset not in CAMERA_PRESETS:
-            raise ValueError(f"camera preset must be one of {CAMERA_PRESETS}, got {preset!r}")
-        if preset == "free":
+    def apply_camera(self, preset: CameraPreset) -> None:
+        """Frame the whole take from a preset (``review.camera``); FREE leaves the camera alone."""
+        preset = choose(CameraPreset, preset, "camera preset")
+        if preset is CameraPreset.FREE:
             return
         # the renderer's camera, not plotter.camera: on first use that one frames the scene its
         # own way first, with two renders of the whole scene

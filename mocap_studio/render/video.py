@@ -15,8 +15,9 @@ from pathlib import Path
 import numpy as np
 
 from ..core.errors import MocapInputError
+from ..review.camera import CameraPreset
 from ..review.playback import MAX_SPEED, MIN_SPEED, output_frame_schedule
-from ..review.scene import ReviewScene
+from ..review.scene import ColourMode, ReviewScene
 
 VIDEO_FORMATS = {".mp4": "FFMPEG", ".gif": "GIF"}
 DEFAULT_SIZE = (800, 600)
@@ -59,15 +60,15 @@ def render_video(
     speed: float = 0.25,
     fps: float = 30,
     size: tuple[int, int] = DEFAULT_SIZE,
-    camera="front",
-    deviation: str = "off",
+    camera: CameraPreset | tuple = CameraPreset.FRONT,
+    deviation: ColourMode = ColourMode.OFF,
     split: bool = False,
     progress: Callable[[int, int], None] | None = None,
     cancel: Callable[[], bool] | None = None,
 ) -> int:
     """Render every scheduled frame off screen and encode it; returns the number of frames written.
 
-    ``camera`` is a preset ("front", "side", "top") or a camera position as the viewer holds it
+    ``camera`` is a preset (front, side or top) or a camera position as the viewer holds it
     (position, focal point, view up), so a video can show exactly the view the user orbited to.
     Safe on a worker thread: it draws on a plotter of its own. ``cancel()`` true stops it with
     VideoCancelled and no file.

@@ -10,12 +10,23 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from enum import StrEnum
 
 import numpy as np
 
 from .scene import UP, ReviewScene
 
-PRESET_DIRECTIONS = ("front", "side", "top")
+
+class CameraPreset(StrEnum):
+    """A preset frames the whole scene from the front, side or top; FREE is wherever the user orbited to."""
+
+    FRONT = "front"
+    SIDE = "side"
+    TOP = "top"
+    FREE = "free"
+
+
+FRAMED_PRESETS = (CameraPreset.FRONT, CameraPreset.SIDE, CameraPreset.TOP)
 MARGIN = 1.08  # a little air around the scene
 FRAMING_SAMPLES = 40  # frames of the take looked at (every few frames is enough to frame it)
 
@@ -27,17 +38,18 @@ class CameraPose:
     up: tuple[float, float, float]
 
 
-def preset_axes(scene: ReviewScene, preset: str) -> tuple[np.ndarray, np.ndarray]:
+def preset_axes(scene: ReviewScene, preset: CameraPreset) -> tuple[np.ndarray, np.ndarray]:
     """(unit direction from the scene to the camera, unit up) of a preset."""
     forward, across = scene.facing, scene.across
-    if preset == "front":
+    if preset == CameraPreset.FRONT:
         direction, up = forward + 0.42 * UP, UP
-    elif preset == "side":
+    elif preset == CameraPreset.SIDE:
         direction, up = across + 0.2 * UP, UP
-    elif preset == "top":
+    elif preset == CameraPreset.TOP:
         direction, up = UP, -forward
     else:
-        raise ValueError(f"a camera preset to frame is one of {', '.join(PRESET_DIRECTIONS)}, got {preset!r}")
+        framed = ", ".join(p.value for p in FRAMED_PRESETS)
+        raise ValueError(f"a camera preset to frame is one of {framed}, got {preset!r}")
     direction = direction / np.linalg.norm(direction)
     up = up - (up @ direction) * direction
     return direction, up / np.linalg.norm(up)
@@ -52,7 +64,7 @@ def framing_points(scene: ReviewScene) -> np.ndarray:
     )
 
 
-def frame_scene(scene: ReviewScene, preset: str, *, view_angle: float, aspect: float) -> CameraPose:
+def frame_scene(scene: ReviewScene, preset: CameraPreset, *, view_angle: float, aspect: float) -> CameraPose:
     """The camera of ``preset`` that shows the whole take (``view_angle``: vertical, degrees;
     ``aspect``: the viewport's width / height)."""
     direction, up = preset_axes(scene, preset)

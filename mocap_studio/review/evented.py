@@ -1,74 +1,36 @@
-"""Models with one event per field, as napari's components have: widgets subscribe and never write.
+"""The one event system of the models: psygnal's evented dataclasses, as napari's components are.
 
-A field is read as an attribute (``view.group``) and changed only by the model's commands, which
-call ``_set``; assigning it from outside raises, so a widget cannot bypass what a command does
-besides storing the value (validation, persistence). Subscribers get the new value:
-``view.events.group.connect(callback)``; ``events.connect_any(callback)`` gets ``(name, value)``
-for every field.
+A model is a dataclass deriving from :class:`EventedModel`. Every field has a typed event,
+``model.events.<field>``, emitted with ``(new, old)`` after a change (a callback that takes one
+argument gets the new value); ``model.events.all`` relays every field's change as psygnal's
+``EmissionInfo``. A field is read as an attribute and changed only by the model's commands
+(through ``_set``): assigning it from outside raises, so a widget cannot skip what a command does
+besides storing the value (validation, persistence). Events that are not a field's change (a
+dataset opened, a log line) are psygnal ``Signal``s of the model's own ``SignalGroup``. Every
+choice a command takes is an enum, read with :func:`choose`.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from enum import Enum
+from typing import TypeVar
 
+from psygnal import EmitLoopError, SignalGroupDescriptor
 
-class Event:
-    """One field's event: callbacks called with the new value, in the order they connected."""
-
-    def __init__(self, name: str):
-        self.name = name
-        self._callbacks: list[Callable] = []
-
-    def connect(self, callback: Callable) -> Callable[[], None]:
-        """Subscribe; returns the function that unsubscribes."""
-        self._callbacks.append(callback)
-        return lambda: self.disconnect(callback)
-
-    def disconnect(self, callback: Callable) -> None:
-        if callback in self._callbacks:
-            self._callbacks.remove(callback)
-
-    def emit(self, value) -> None:
-        for callback in list(self._callbacks):
-            callback(value)
-
-
-class Events:
-    """The events of a model, one attribute per field."""
-
-    def __init__(self, names: tuple[str, ...]):
-        self._names = names
-        self._any: list[Callable] = []
-        for name in names:
-            setattr(self, name, Event(name))
-
-    def connect_any(self, callback: Callable[[str, object], None]) -> Callable[[], None]:
-        self._any.append(callback)
-        return lambda: self._any.remove(callback) if callback in self._any else None
-
-    def emit(self, name: str, value) -> None:
-        getattr(self, name).emit(value)
-        for callback in list(self._any):
-            callback(name, value)
+Choice = TypeVar("Choice", bound=Enum)
 
 
 class EventedModel:
-    """Base of the Qt-free view models: ``FIELDS`` with their defaults, read-only from outside."""
+    """Base of the Qt-free models (subclasses are dataclasses): one event per field, read-only from outside."""
 
-    FIELDS: dict[str, object] = {}
-
-    def __init__(self):
-        object.__setattr__(self, "_values", dict(self.FIELDS))
-        object.__setattr__(self, "events", Events(tuple(self.FIELDS)))
-
-    def __getattr__(self, name: str):
-        values = self.__dict__.get("_values", {})
-        if name in values:
-            return values[name]
-        raise AttributeError(f"{type(self).__name__} has no attribute {name!r}")
+    events = SignalGroupDescriptor()
 
     def __setattr__(self, name: str, value) -> None:
-        if name in self.FIELDS:
+        if (
+            name in self.__dict__
+            and name in getattr(self, "__dataclass_fields__", ())
+            and not self.__dict__.get("_commanding")
+        ):
             raise AttributeError(
                 f"{type(self).__name__}.{name} changes through the model's commands, not by assignment"
             )
@@ -76,8 +38,28 @@ class EventedModel:
 
     def _set(self, name: str, value) -> bool:
         """Store ``value`` and emit the field's event; False (and no event) when nothing changed."""
-        if self._values[name] == value:
+        if getattr(self, name) == value:
             return False
-        self._values[name] = value
-        self.events.emit(name, value)
+        depth = self.__dict__.get("_commanding", 0)
+        object.__setattr__(self, "_commanding", depth + 1)  # a callback may run another command
+        try:
+            setattr(self, name, value)
+        finally:
+            object.__setattr__(self, "_commanding", depth)
         return True
+
+
+def choose(kind: type[Choice], value, what: str) -> Choice:
+    """``value`` as a member of the enum ``kind``; a ValueError naming the choices otherwise."""
+    try:
+        return kind(value)
+    except ValueError:
+        choices = ", ".join(str(member.value) for member in kind)
+        raise ValueError(f"{what} must be one of {choices}, got {value!r}") from None
+
+
+def cause_of(exc: BaseException) -> BaseException:
+    """The error a callback raised, out of psygnal's ``EmitLoopError`` wrappers around it."""
+    while isinstance(exc, EmitLoopError) and exc.__cause__ is not None:
+        exc = exc.__cause__
+    return exc

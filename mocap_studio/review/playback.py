@@ -11,6 +11,7 @@ real time everywhere.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -106,6 +107,7 @@ class PlaybackClock:
         return self.frame
 
 
+@dataclass(eq=False)
 class Playback(EventedModel):
     """The evented playback of one view: frame, fractional position, playing, speed, loop and
     the time axis (``frames`` 0: no group yet).
@@ -116,18 +118,15 @@ class Playback(EventedModel):
     is kept and clamped once the axis comes.
     """
 
-    FIELDS = {
-        "frame": 0,
-        "position": 0.0,
-        "playing": False,
-        "speed": DEFAULT_SPEED,
-        "loop": True,
-        "frames": 0,
-        "frame_time": 0.01,
-    }
+    frame: int = 0
+    position: float = 0.0
+    playing: bool = False
+    speed: float = DEFAULT_SPEED
+    loop: bool = True
+    frames: int = 0
+    frame_time: float = 0.01
 
-    def __init__(self):
-        super().__init__()
+    def __post_init__(self):
         self._clock: PlaybackClock | None = None
 
     def set_time_axis(self, frames: int, frame_time: float) -> None:

@@ -20,6 +20,7 @@ palette) and the widget read this model.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from enum import StrEnum
 
 import numpy as np
 
@@ -31,9 +32,17 @@ from ..core.results import METHOD_LABELS, GroupResult
 from ..core.skeleton import ROTATION_SUFFIXES
 from . import scene_layout as layout
 from .pose_interpolation import PoseTracks, split_position
-from .scene_layout import ARRANGEMENTS, UP, Footprint, estimate_facing  # noqa: F401 - the scene's vocabulary
+from .scene_layout import UP, Arrangement, Footprint, estimate_facing  # noqa: F401 - the scene's vocabulary
 
-DEVIATION_MODES = ("off", "frame", "overall")
+
+class ColourMode(StrEnum):
+    """The skeletons' colours, or their joints' deviation at the shown frame, or over all frames."""
+
+    OFF = "off"
+    FRAME = "frame"
+    OVERALL = "overall"
+
+
 FRAME_SCALE_PERCENTILE = 99.0
 TRAVEL_IN_PLACE = 1.0  # a take whose body travels further than the performer is tall is shown in place
 ATTACHED_TOLERANCE = 0.01  # of the performer's height: translation channels this close to OFFSET hold a bone
@@ -137,7 +146,7 @@ class ReviewScene:
         sources: list[Recording],
         templates: dict[str, Recording],
         *,
-        arrangement: str = "auto",
+        arrangement: Arrangement = Arrangement.AUTO,
         gap_ratio: float = 0.15,
         row_gap_ratio: float = 0.6,
         overlay_templates: bool = False,
@@ -153,7 +162,7 @@ class ReviewScene:
         self.frames = lengths.pop()
         first = sources[0] if sources else next(iter(templates.values()))
         self.frame_time = first.frame_time
-        self.arrangement = arrangement
+        self.arrangement = Arrangement(arrangement)
         self.overlay_templates = overlay_templates  # LA and NA on one spot, to see where they part
         self.profile = profile  # rows along the performers' facing, for a camera at their side
         self.gap_ratio = gap_ratio
@@ -279,8 +288,8 @@ class ReviewScene:
         return layout.placement_axes(self.facing, self.profile)
 
     @property
-    def placed_arrangement(self) -> str:
-        """The arrangement in use ("auto" resolved for the number of sources)."""
+    def placed_arrangement(self) -> Arrangement:
+        """The arrangement in use (AUTO resolved for the number of sources)."""
         return layout.resolve_arrangement(self.arrangement, len(self.sources))
 
     def footprint(self, skeleton: SceneSkeleton, placed: bool = True) -> Footprint:
@@ -293,7 +302,7 @@ class ReviewScene:
     def set_layout(
         self,
         *,
-        arrangement: str | None = None,
+        arrangement: Arrangement | None = None,
         overlay_templates: bool | None = None,
         shown=None,
         profile: bool | None = None,
@@ -302,7 +311,7 @@ class ReviewScene:
         (hidden ones take no room) or the profile placement, and re-place everything."""
         if arrangement is not None:
             layout.resolve_arrangement(arrangement, len(self.sources))
-            self.arrangement = arrangement
+            self.arrangement = Arrangement(arrangement)
         if overlay_templates is not None:
             self.overlay_templates = bool(overlay_templates)
         if profile is not None:
@@ -331,10 +340,10 @@ class ReviewScene:
         for s in self.templates:
             targets.setdefault(s.key, (0.0, -front_depth / 2))  # hidden: parked in the middle
         back, arrangement = self.sources, self.placed_arrangement
-        if back and (arrangement == "arc" and front):
+        if back and (arrangement is Arrangement.ARC and front):
             targets.update(layout.place_arc(back, raw, gap, row_gap, front_width, front_depth))
         elif back:
-            place = layout.place_grid if arrangement == "grid" else layout.place_row
+            place = layout.place_grid if arrangement is Arrangement.GRID else layout.place_row
             targets.update(place(back, raw, gap, -front_depth - row_gap))
         lowest = min(float(s.track(placed=False)[..., 1].min()) for s in self.skeletons)
         row, toward = self.placement_axes
@@ -387,26 +396,27 @@ class ReviewScene:
             return curves.mean(axis=0)
         return curves[min(max(int(frame), 0), self.frames - 1)]
 
-    def deviation_range(self, mode: str) -> tuple[float, float]:
+    def deviation_range(self, mode: ColourMode) -> tuple[float, float]:
         """One colour scale for the templates shown and every frame, so colours compare across them.
 
         Per frame the top is the 99th percentile of all joints × frames: one glitching frame
         saturates (still the brightest) instead of turning every other frame dark.
         """
-        if mode not in ("frame", "overall"):
+        if mode not in (ColourMode.FRAME, ColourMode.OVERALL):
             raise ValueError(f"deviation mode must be 'frame' or 'overall', got {mode!r}")
+        per_frame = mode == ColourMode.FRAME
         shown = [t for t in self.templates if t.visible] or self.templates
-        values = [self.joint_deviation_curves(t.key) if mode == "frame" else self.joint_deviation(t.key) for t in shown]
+        values = [self.joint_deviation_curves(t.key) if per_frame else self.joint_deviation(t.key) for t in shown]
         finite = np.concatenate([v.ravel() for v in values]) if values else np.array([])
         finite = finite[np.isfinite(finite)]
         if not finite.size:
             return 0.0, 1e-6
-        top = float(np.percentile(finite, FRAME_SCALE_PERCENTILE)) if mode == "frame" else float(finite.max())
+        top = float(np.percentile(finite, FRAME_SCALE_PERCENTILE)) if per_frame else float(finite.max())
         return 0.0, max(top, 1e-6)
 
 
 def compose_scene(
-    sources, templates, *, arrangement: str, overlay_templates: bool, shown, profile: bool = False, errors=None
+    sources, templates, *, arrangement: Arrangement, overlay_templates: bool, shown, profile: bool = False, errors=None
 ) -> ReviewScene:
     """A group's scene placed for the templates ``shown``, ready to play between frames (safe on a
     worker thread: it reads only the recordings and arrays it is given)."""

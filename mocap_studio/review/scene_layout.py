@@ -13,20 +13,32 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from enum import StrEnum
 
 import numpy as np
 
+from .evented import choose
+
 UP = np.array([0.0, 1.0, 0.0])  # BVH convention: Y up
-ARRANGEMENTS = ("auto", "row", "arc", "grid")
+
+
+class Arrangement(StrEnum):
+    """How the sources stand behind the templates; AUTO is a grid from GRID_FROM sources on, else a row."""
+
+    AUTO = "auto"
+    ROW = "row"
+    ARC = "arc"
+    GRID = "grid"
+
+
 GRID_FROM = 20  # sources from which "auto" stands them in a grid
 GRID_ASPECT = 2.0  # columns / rows of a grid: wider than deep, as a front camera sees it from above
 
 
-def resolve_arrangement(arrangement: str, sources: int) -> str:
-    if arrangement not in ARRANGEMENTS:
-        raise ValueError(f"arrangement must be one of {', '.join(ARRANGEMENTS)}, got {arrangement!r}")
-    if arrangement == "auto":
-        return "grid" if sources >= GRID_FROM else "row"
+def resolve_arrangement(arrangement: Arrangement, sources: int) -> Arrangement:
+    arrangement = choose(Arrangement, arrangement, "arrangement")
+    if arrangement is Arrangement.AUTO:
+        return Arrangement.GRID if sources >= GRID_FROM else Arrangement.ROW
     return arrangement
 
 

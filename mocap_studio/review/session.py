@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass, field
+from enum import StrEnum
 from pathlib import Path
 
 from ..core.atomic import atomic_write_text
@@ -29,15 +30,28 @@ from ..core.parameters import AveragingParameters
 SESSION_FILENAME = ".mocap-studio-session.json"
 SESSION_FORMAT = "mocap-studio-session"
 SESSION_VERSION = 2
-REVIEW_STATUSES = ("to review", "approved", "needs work")
-DEFAULT_STATUS = REVIEW_STATUSES[0]
+
+
+class ReviewStatus(StrEnum):
+    """Where the expert's review of a group stands (saved by value)."""
+
+    TO_REVIEW = "to review"
+    APPROVED = "approved"
+    NEEDS_WORK = "needs work"
+
+
+REVIEW_STATUSES = tuple(ReviewStatus)
+DEFAULT_STATUS = ReviewStatus.TO_REVIEW
 
 
 @dataclass
 class GroupReview:
-    status: str = DEFAULT_STATUS
+    status: ReviewStatus = DEFAULT_STATUS
     note: str = ""
     history: EditHistory = field(default_factory=EditHistory)  # the undone edits are not saved
+
+    def __post_init__(self):
+        self.status = ReviewStatus(self.status)
 
     @property
     def edits(self) -> list[Edit]:

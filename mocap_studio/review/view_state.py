@@ -14,16 +14,36 @@ frame is saved with the next save, at the latest when the window closes).
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
+from enum import Enum, StrEnum
 
-from .evented import EventedModel
+from psygnal import EmissionInfo
+
+from .camera import CameraPreset
+from .evented import EventedModel, choose
 from .playback import DEFAULT_SPEED, Playback
-from .scene import ARRANGEMENTS
-from .scene import DEVIATION_MODES as COLOUR_MODES  # skeleton colours, deviation at this frame, over all frames
+from .scene import Arrangement, ColourMode
 
 TEMPLATE_METHODS = ("la", "na", "la-rot", "na-rot")  # what the 3D view can stand in front
-TEMPLATE_LAYOUTS = ("side", "overlaid", "split")  # side by side, on one spot, in two viewports
-CAMERA_PRESETS = ("front", "side", "top", "free")
-PAGES = ("review", "metrics", "recognition", "compare")
+
+
+class TemplateLayout(StrEnum):
+    """How two templates stand in front: side by side, on one spot, in two viewports."""
+
+    SIDE = "side"
+    OVERLAID = "overlaid"
+    SPLIT = "split"
+
+
+class Page(StrEnum):
+    """The window's pages, one tab each."""
+
+    REVIEW = "review"
+    METRICS = "metrics"
+    RECOGNITION = "recognition"
+    COMPARE = "compare"
+
+
 SAVED_AT_ONCE = ("group", "channel", "camera", "templates", "template_layout", "arrangement", "colour_mode", "speed")
 
 
@@ -34,28 +54,26 @@ def _valid_templates(value) -> tuple[str, ...] | None:
     return methods
 
 
+@dataclass(eq=False)
 class ReviewView(EventedModel):
-    FIELDS = {
-        "group": None,
-        "channel": None,
-        "camera": "front",
-        "templates": ("la", "na"),
-        "template_layout": "side",
-        "arrangement": "auto",  # row, arc or grid; auto: a grid from scene_layout.GRID_FROM sources on, else a row
-        "colour_mode": "off",
-        "focus": None,  # index of the recording in focus (X1 = 0), or None
-        "solo": False,  # only the recording in focus is drawn
-        "page": "review",
-    }
+    group: str | None = None
+    channel: str | None = None
+    camera: CameraPreset = CameraPreset.FRONT
+    templates: tuple[str, ...] = ("la", "na")
+    template_layout: TemplateLayout = TemplateLayout.SIDE
+    arrangement: Arrangement = Arrangement.AUTO  # AUTO: a grid from scene_layout.GRID_FROM sources on, else a row
+    colour_mode: ColourMode = ColourMode.OFF
+    focus: int | None = None  # index of the recording in focus (X1 = 0), or None
+    solo: bool = False  # only the recording in focus is drawn
+    page: Page = Page.REVIEW
 
-    def __init__(self):
-        super().__init__()
+    def __post_init__(self):
         self.playback = Playback()
         self._groups: tuple[str, ...] = ()
         self._ui: dict | None = None
         self._save: Callable[[], None] | None = None
-        self.events.connect_any(self._persist)
-        self.playback.events.connect_any(self._persist)
+        self.events.all.connect(self._persist)
+        self.playback.events.all.connect(self._persist)
 
     # ----- the dataset ----------------------------------------------------------------------------
     def open(self, groups, ui: dict, save: Callable[[], None] | None = None) -> None:
@@ -69,20 +87,20 @@ class ReviewView(EventedModel):
         ui["group"] = self.group
 
     def _restore(self, ui: dict) -> None:
-        def valid(key, choices, default):
-            return ui.get(key) if ui.get(key) in choices else default
+        def valid(key, kind: type[Enum], default):
+            return next((member for member in kind if member.value == ui.get(key)), default)
 
-        self._set("camera", valid("camera", CAMERA_PRESETS, "front"))
-        self._set("arrangement", valid("arrangement", ARRANGEMENTS, "auto"))
-        self._set("colour_mode", valid("colour_mode", COLOUR_MODES, "off"))
-        self.show_templates(
-            _valid_templates(ui.get("templates")) or ("la", "na"), valid("template_layout", TEMPLATE_LAYOUTS, "side")
-        )
+        self._set("camera", valid("camera", CameraPreset, CameraPreset.FRONT))
+        self._set("arrangement", valid("arrangement", Arrangement, Arrangement.AUTO))
+        self._set("colour_mode", valid("colour_mode", ColourMode, ColourMode.OFF))
+        layout = valid("template_layout", TemplateLayout, TemplateLayout.SIDE)
+        self.show_templates(_valid_templates(ui.get("templates")) or ("la", "na"), layout)
         speed, frame = ui.get("speed"), ui.get("frame")
         number = isinstance(speed, (int, float)) and not isinstance(speed, bool)
         self.playback.set_speed(float(speed) if number else DEFAULT_SPEED)
         self.playback.set_frame(frame if isinstance(frame, int) and not isinstance(frame, bool) else 0)
-        self.select_group(valid("group", self._groups, self._groups[0] if self._groups else None))
+        group = ui.get("group")
+        self.select_group(group if group in self._groups else self._groups[0] if self._groups else None)
         channel = ui.get("channel")
         self.select_channel(channel if isinstance(channel, str) else None)
 
@@ -108,32 +126,24 @@ class ReviewView(EventedModel):
     def select_channel(self, channel: str | None) -> None:
         self._set("channel", channel)
 
-    def set_camera(self, preset: str) -> None:
-        """A preset frames the whole scene from the front, side or top; "free" is wherever the user orbited to."""
-        if preset not in CAMERA_PRESETS:
-            raise ValueError(f"camera preset must be one of {', '.join(CAMERA_PRESETS)}, got {preset!r}")
-        self._set("camera", preset)
+    def set_camera(self, preset: CameraPreset) -> None:
+        self._set("camera", choose(CameraPreset, preset, "camera preset"))
 
-    def show_templates(self, methods, layout: str = "side") -> None:
+    def show_templates(self, methods, layout: TemplateLayout = TemplateLayout.SIDE) -> None:
         """One or two of TEMPLATE_METHODS in front, side by side, overlaid or in two viewports
-        (one template is always "side")."""
+        (one template is always side by side)."""
         methods = _valid_templates(methods)
         if methods is None:
             raise ValueError(f"show one or two of {', '.join(TEMPLATE_METHODS)}")
-        if layout not in TEMPLATE_LAYOUTS:
-            raise ValueError(f"template layout must be one of {', '.join(TEMPLATE_LAYOUTS)}, got {layout!r}")
+        layout = choose(TemplateLayout, layout, "template layout")
         self._set("templates", methods)
-        self._set("template_layout", layout if len(methods) == 2 else "side")
+        self._set("template_layout", layout if len(methods) == 2 else TemplateLayout.SIDE)
 
-    def set_arrangement(self, arrangement: str) -> None:
-        if arrangement not in ARRANGEMENTS:
-            raise ValueError(f"arrangement must be one of {', '.join(ARRANGEMENTS)}, got {arrangement!r}")
-        self._set("arrangement", arrangement)
+    def set_arrangement(self, arrangement: Arrangement) -> None:
+        self._set("arrangement", choose(Arrangement, arrangement, "arrangement"))
 
-    def set_colour_mode(self, mode: str) -> None:
-        if mode not in COLOUR_MODES:
-            raise ValueError(f"colour mode must be one of {', '.join(COLOUR_MODES)}, got {mode!r}")
-        self._set("colour_mode", mode)
+    def set_colour_mode(self, mode: ColourMode) -> None:
+        self._set("colour_mode", choose(ColourMode, mode, "colour mode"))
 
     def focus_recording(self, index: int | None) -> None:
         """Bring recording X(index + 1) forward in every view (None: no focus, and no solo)."""
@@ -147,19 +157,17 @@ class ReviewView(EventedModel):
         """Draw only the recording in focus (needs one)."""
         self._set("solo", bool(solo) and self.focus is not None)
 
-    def set_page(self, page: str) -> None:
-        if page not in PAGES:
-            raise ValueError(f"page must be one of {', '.join(PAGES)}, got {page!r}")
-        self._set("page", page)
+    def set_page(self, page: Page) -> None:
+        self._set("page", choose(Page, page, "page"))
 
     # ----- derived ----------------------------------------------------------------------------
     @property
     def overlaid(self) -> bool:
-        return self.template_layout in ("overlaid", "split")
+        return self.template_layout in (TemplateLayout.OVERLAID, TemplateLayout.SPLIT)
 
     @property
     def split(self) -> bool:
-        return self.template_layout == "split"
+        return self.template_layout is TemplateLayout.SPLIT
 
     def templates_to_show(self, available) -> tuple[str, ...]:
         """The chosen templates a result has, in the chosen order; all it has when it has none of them."""
@@ -168,9 +176,10 @@ class ReviewView(EventedModel):
         return shown or available
 
     # ----- persistence ------------------------------------------------------------------------
-    def _persist(self, name: str, value) -> None:
+    def _persist(self, change: EmissionInfo) -> None:
+        name, value = change.signal.name, change.args[0]
         if self._ui is None or name not in SAVED_AT_ONCE + ("frame",):
             return
-        self._ui[name] = list(value) if isinstance(value, tuple) else value
+        self._ui[name] = list(value) if isinstance(value, tuple) else value.value if isinstance(value, Enum) else value
         if name in SAVED_AT_ONCE and self._save is not None:
             self._save()

@@ -4,7 +4,7 @@ It owns the open dataset and its tree (``tree.py``), the averaging parameters, t
 (cached per group, parameter set and the edits that change what is averaged), the edits of every
 group with undo and redo (``core/edits``), the review status and note of every group, and the
 session file that keeps all of that (``session.py``). The GUI calls its commands and listens to
-its events (plain callbacks ``callback(event, **data)``); it holds no algorithm: the engine
+its ``events`` (:class:`WorkspaceEvents`, typed psygnal signals); it holds no algorithm: the engine
 averages (``averaging_jobs.py`` runs it off the GUI thread), the edits apply themselves.
 Dataset-wide metrics and exports are in ``dataset_metrics.py`` and ``export.py``. What the
 window shows (current group and channel, frame, camera, ...) is its ``view``
@@ -13,11 +13,11 @@ window shows (current group and channel, frame, camera, ...) is its ``view``
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from enum import Enum
 from pathlib import Path
 
 import numpy as np
+from psygnal import Signal, SignalGroup
 
 from ..core.dataset import Dataset, TechniqueGroup, scan_dataset
 from ..core.edits import (
@@ -38,33 +38,29 @@ from ..core.parameters import AveragingParameters
 from ..core.results import FlagChoice, GroupResult
 from . import dataset_metrics, export
 from .averaging_jobs import AveragingJob, describe_exception, result_key, run_job
+from .evented import choose
+from .log import LogLevel
 from .result_cache import ResultCache, session_cache_folder
-from .session import REVIEW_STATUSES, Session
+from .session import DEFAULT_STATUS, ReviewStatus, Session
 from .tree import TreeNode, build_tree
 from .view_state import ReviewView
-from .workspace_session import READ_ONLY_CHANGED, SESSION_NOTICE, WorkspaceSession
+from .workspace_session import WorkspaceSession
 
-Observer = Callable[..., None]
+__all__ = ["AveragingJob", "GroupState", "TreeNode", "Workspace", "WorkspaceEvents", "describe_exception"]
 
-# events a workspace emits (the keyword data each carries in brackets)
-DATASET_OPENED = "dataset_opened"  # (dataset)
-GROUP_CHANGED = "group_changed"  # (group) state, result, flags or edits of a group changed
-PARAMETERS_CHANGED = "parameters_changed"  # (parameters)
-REVIEW_CHANGED = "review_changed"  # (group) status or note
-PROGRESS = "progress"  # (group, done, total, message)
-LOG = "log"  # (level, message)
-SESSION_SAVED = "session_saved"  # (path)
-# and from workspace_session.py: SESSION_NOTICE (level, message), READ_ONLY_CHANGED (reason)
 
-__all__ = [
-    "READ_ONLY_CHANGED",
-    "SESSION_NOTICE",
-    "AveragingJob",
-    "GroupState",
-    "TreeNode",
-    "Workspace",
-    "describe_exception",
-]
+class WorkspaceEvents(SignalGroup):
+    """What a workspace announces besides its view's fields."""
+
+    dataset_opened = Signal(Dataset)
+    group_changed = Signal(str)  # the group whose state, result, flags or edits changed
+    parameters_changed = Signal(AveragingParameters)
+    review_changed = Signal(str)  # the group whose review status or note changed
+    progress = Signal(str, int, int, str)  # group, done, total, message
+    log = Signal(LogLevel, str)  # level, message
+    session_saved = Signal(Path)
+    session_notice = Signal(LogLevel, str)  # what the window should show, not only log
+    read_only_changed = Signal(object)  # why the window may not edit (str), None once it may
 
 
 class GroupState(str, Enum):
@@ -78,7 +74,7 @@ class GroupState(str, Enum):
 
 class Workspace(WorkspaceSession):
     def __init__(self):
-        self._observers: list[Observer] = []
+        self.events = WorkspaceEvents()
         self.dataset: Dataset | None = None
         self.tree: TreeNode | None = None
         self.session: Session | None = None
@@ -99,16 +95,8 @@ class Workspace(WorkspaceSession):
         return self.view.channel
 
     # ----------------------------------------------------------------- plumbing
-    def subscribe(self, observer: Observer) -> Callable[[], None]:
-        self._observers.append(observer)
-        return lambda: self._observers.remove(observer) if observer in self._observers else None
-
-    def _emit(self, event: str, **data) -> None:
-        for observer in list(self._observers):
-            observer(event, **data)
-
-    def log(self, message: str, level: str = "info") -> None:
-        self._emit(LOG, level=level, message=message)
+    def log(self, message: str, level: LogLevel = LogLevel.INFO) -> None:
+        self.events.log.emit(LogLevel(level), message)
 
     def _require_session(self) -> Session:
         if self.session is None:
@@ -134,15 +122,15 @@ class Workspace(WorkspaceSession):
         self.log(f"opened {printable(dataset.root)}: {len(dataset.groups)} technique groups, {recordings} recordings")
         for group in dataset.groups:
             for error in group.errors:
-                self.log(error.describe(), "error")
+                self.log(error.describe(), LogLevel.ERROR)
             for warning in group.warnings:
-                self.log(warning, "warning")
+                self.log(warning, LogLevel.WARNING)
         if broken:
-            self.log(f"{broken} file(s) could not be used; they are listed in the tree", "warning")
+            self.log(f"{broken} file(s) could not be used; they are listed in the tree", LogLevel.WARNING)
         self._report_session()
         if restored:
             self.log(f"{len(restored)} averaged group(s) shown from {self._cache.folder}, without averaging again")
-        self._emit(DATASET_OPENED, dataset=dataset)
+        self.events.dataset_opened.emit(dataset)
         self.view.open(self.group_paths(), session.ui, self._save)
         return dataset
 
@@ -174,9 +162,9 @@ class Workspace(WorkspaceSession):
             if made is not None and made != self.history(group_path).edits:
                 self._replay(group_path, result)
         self._save()
-        self._emit(PARAMETERS_CHANGED, parameters=parameters)
+        self.events.parameters_changed.emit(parameters)
         for group_path in self.group_paths():
-            self._emit(GROUP_CHANGED, group=group_path)
+            self.events.group_changed.emit(group_path)
 
     # ----------------------------------------------------------------- results and states
     def result(self, group_path: str | None = None) -> GroupResult | None:
@@ -262,10 +250,10 @@ class Workspace(WorkspaceSession):
     def begin_averaging(self, group_path: str) -> None:
         self._running.add(group_path)
         self._errors.pop(group_path, None)
-        self._emit(GROUP_CHANGED, group=group_path)
+        self.events.group_changed.emit(group_path)
 
     def report_progress(self, group_path: str, done: int, total: int, message: str = "") -> None:
-        self._emit(PROGRESS, group=group_path, done=done, total=total, message=message)
+        self.events.progress.emit(group_path, done, total, message)
 
     def finish_averaging(self, job: AveragingJob, result: GroupResult) -> GroupResult:
         group_path = job.group_path
@@ -273,7 +261,7 @@ class Workspace(WorkspaceSession):
         self.history(group_path).undone.clear()  # undone edits belonged to the previous result
         self._results[(group_path, job.key)] = result
         for warning in result.warnings:
-            self.log(f"{group_path}: {warning}", "warning")
+            self.log(f"{group_path}: {warning}", LogLevel.WARNING)
         if job.key == self._key(group_path) and list(job.edits) != self.history(group_path).edits:
             self._replay(group_path, result)  # edits made while the job ran are not in its result yet
         edits = sum(not r.automatic for r in result.applied)
@@ -281,19 +269,19 @@ class Workspace(WorkspaceSession):
             f"averaged {group_path}: {len(result.recording_names)} recordings, {result.frames} frames, "
             f"{len(result.channels)} channels, {len(result.flagged_channels())} flagged, {edits} edit(s)"
         )
-        self._emit(GROUP_CHANGED, group=group_path)
+        self.events.group_changed.emit(group_path)
         return result
 
     def fail_averaging(self, group_path: str, message: str) -> None:
         self._running.discard(group_path)
         self._errors[group_path] = message
-        self.log(f"{group_path}: averaging failed: {message}", "error")
-        self._emit(GROUP_CHANGED, group=group_path)
+        self.log(f"{group_path}: averaging failed: {message}", LogLevel.ERROR)
+        self.events.group_changed.emit(group_path)
 
     def cancel_averaging(self, group_path: str) -> None:
         self._running.discard(group_path)
         self.log(f"{group_path}: averaging cancelled")
-        self._emit(GROUP_CHANGED, group=group_path)
+        self.events.group_changed.emit(group_path)
 
     def average_now(self, group_path: str | None = None, progress=None, cancel=None) -> GroupResult:
         """Average on the calling thread (tests, the smoke mode); failures are recorded and re-raised."""
@@ -371,7 +359,7 @@ class Workspace(WorkspaceSession):
         if replay and result is not None:
             self._replay(group_path, result)
         self._save()
-        self._emit(GROUP_CHANGED, group=group_path)
+        self.events.group_changed.emit(group_path)
 
     def can_undo(self, group_path: str | None = None) -> bool:
         result = self.result(group_path)
@@ -382,7 +370,7 @@ class Workspace(WorkspaceSession):
 
     def _replay(self, group_path: str, result: GroupResult) -> None:
         for problem in apply_edits(result, self.history(group_path).edits):
-            self.log(f"{group_path}: {problem}", "warning")
+            self.log(f"{group_path}: {problem}", LogLevel.WARNING)
 
     def _require_result(self, group_path: str | None) -> GroupResult:
         result = self.result(group_path)
@@ -396,7 +384,11 @@ class Workspace(WorkspaceSession):
 
     def set_manual_flag(self, channel: str, flagged: bool | None, group_path: str | None = None) -> None:
         """True flags by hand, False unflags (hides an automatic flag), None leaves it to the rules."""
-        choice = FlagChoice.from_bool(flagged)
+        self.set_flag_choice(channel, FlagChoice.from_bool(flagged), group_path)
+
+    def set_flag_choice(self, channel: str, choice: FlagChoice, group_path: str | None = None) -> None:
+        """The expert's choice for the channel's flag, one undoable edit when it changes."""
+        choice = FlagChoice(choice)
         if flag_choice_in(self.history(group_path).edits, channel) is not choice:
             self.add_edits([FlagEdit(channel, choice)], group_path)
 
@@ -429,11 +421,10 @@ class Workspace(WorkspaceSession):
         session = self._require_session()
         group_path = group_path or self.current_group
         review = session.groups.get(group_path)
-        return review.status if review else REVIEW_STATUSES[0]
+        return review.status if review else DEFAULT_STATUS
 
     def set_status(self, status: str, group_path: str | None = None) -> None:
-        if status not in REVIEW_STATUSES:
-            raise ValueError(f"status must be one of {', '.join(REVIEW_STATUSES)}")
+        status = choose(ReviewStatus, status, "status")
         group_path = group_path or self.current_group
         review = self._require_session().review(group_path)
         if review.status == status:
@@ -442,7 +433,7 @@ class Workspace(WorkspaceSession):
         review.status = status
         self._save()
         self.log(f"{group_path}: marked {status}")
-        self._emit(REVIEW_CHANGED, group=group_path)
+        self.events.review_changed.emit(group_path)
 
     def note(self, group_path: str | None = None) -> str:
         review = self._require_session().groups.get(group_path or self.current_group)
@@ -456,7 +447,7 @@ class Workspace(WorkspaceSession):
         self._require_writable()
         review.note = text
         self._save()
-        self._emit(REVIEW_CHANGED, group=group_path)
+        self.events.review_changed.emit(group_path)
 
     # ----------------------------------------------------------------- dataset-wide metrics and export
     def _current_results(self) -> dict[str, GroupResult]:

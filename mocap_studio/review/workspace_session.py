@@ -12,17 +12,14 @@ from pathlib import Path
 
 from ..core.dataset import Dataset
 from ..core.errors import MocapInputError, printable
+from .log import LogLevel
 from .session import Session
 from .session_places import dataset_fingerprint
 from .session_store import Notice, SessionStore
 
-# events (the keyword data in brackets), besides those of workspace.py
-SESSION_NOTICE = "session_notice"  # (level, message): what the window should show, not only log
-READ_ONLY_CHANGED = "read_only_changed"  # (reason): None once the window may edit
-
 
 class WorkspaceSession:
-    """Mixin of Workspace: needs ``_emit``, ``log``, ``session``, ``dataset``, ``autosave``."""
+    """Mixin of Workspace: needs ``events``, ``log``, ``session``, ``dataset``, ``autosave``."""
 
     _store: SessionStore | None = None
     session: Session | None
@@ -42,10 +39,11 @@ class WorkspaceSession:
     def _report_session(self) -> None:
         """The store's notices go to the log; warnings and errors also to the window."""
         for notice in self._store.take_notices():
-            self.log(notice.message, notice.level)
-            if notice.level != "info":
+            level = LogLevel(notice.level)
+            self.log(notice.message, level)
+            if level is not LogLevel.INFO:
                 self.session_notices.append(notice)
-                self._emit("session_notice", level=notice.level, message=notice.message)
+                self.events.session_notice.emit(level, notice.message)
 
     def _require_writable(self) -> Session:
         session = self._require_session()
@@ -67,12 +65,14 @@ class WorkspaceSession:
             saved = self._store.save(session)
         except OSError as exc:
             message = f"could not save the session: {printable(exc.strerror or str(exc))}"
-            self.log(f"{message}; the edits stay in this window and are saved with the next save that works", "error")
+            self.log(
+                f"{message}; the edits stay in this window and are saved with the next save that works", LogLevel.ERROR
+            )
             raise MocapInputError(message, getattr(exc, "filename", None) or session.path) from None
         finally:
             self._report_session()
             self._take_merged_changes()
-        self._emit("session_saved", path=saved)
+        self.events.session_saved.emit(saved)
         return saved
 
     def _save_copy(self, session: Session, path: Path) -> Path:
@@ -89,12 +89,12 @@ class WorkspaceSession:
             result = self.result(group_path)
             if result is not None:
                 self._replay(group_path, result)
-            self._emit("review_changed", group=group_path)
-            self._emit("group_changed", group=group_path)
+            self.events.review_changed.emit(group_path)
+            self.events.group_changed.emit(group_path)
         if changes.parameters:
-            self._emit("parameters_changed", parameters=self.session.parameters)
+            self.events.parameters_changed.emit(self.session.parameters)
             for group_path in self.group_paths():
-                self._emit("group_changed", group=group_path)
+                self.events.group_changed.emit(group_path)
 
     def take_over(self) -> bool:
         """In a read-only window, once the other window closed: open the session for editing
@@ -105,7 +105,7 @@ class WorkspaceSession:
         session = store.open()
         if store.read_only:
             store.close()
-            self.log(store.read_only, "warning")
+            self.log(store.read_only, LogLevel.WARNING)
             return False
         self._store.close()
         session.ui = self.session.ui  # the window's view keeps its selection (and writes into this dict)
@@ -116,10 +116,10 @@ class WorkspaceSession:
             result = self.result(group_path)
             if result is not None:
                 self._replay(group_path, result)
-            self._emit("review_changed", group=group_path)
-            self._emit("group_changed", group=group_path)
-        self._emit("parameters_changed", parameters=session.parameters)
-        self._emit(READ_ONLY_CHANGED, reason=None)
+            self.events.review_changed.emit(group_path)
+            self.events.group_changed.emit(group_path)
+        self.events.parameters_changed.emit(session.parameters)
+        self.events.read_only_changed.emit(None)
         return True
 
     def close_session(self) -> None:

@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 
 from mocap_studio.core.edits import ExcludeRecordingEdit
-from mocap_studio.review import workspace as events
 from mocap_studio.review.workspace import GroupState, Workspace
 from support.review_datasets import write_small_dataset
 
@@ -143,7 +142,7 @@ def test_parameters_and_left_out_recordings_have_entries_of_their_own(dataset):
     assert reopened.result(GROUP) is not None and reopened.result(GROUP).recording_names == names
     reopened.set_parameters(replace(reopened.parameters, outlier_factor=4.0))
     assert reopened.result(GROUP) is None
-    seen = []
-    reopened.subscribe(lambda event, **data: seen.append(event))
+    changed = []
+    reopened.events.group_changed.connect(changed.append)
     reopened.set_parameters(replace(reopened.parameters, outlier_factor=3.0))
-    assert reopened.result(GROUP) is not None and events.GROUP_CHANGED in seen
+    assert reopened.result(GROUP) is not None and GROUP in changed

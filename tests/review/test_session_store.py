@@ -286,7 +286,7 @@ def test_a_disk_that_fills_up_mid_session_loses_nothing(tmp_path):
         dataset = write_small_dataset(tmp_path / "mount" / "ds")
         workspace = Workspace()
         log = []
-        workspace.subscribe(lambda event, **data: log.append(data.get("message", "")))
+        workspace.events.log.connect(lambda level, message: log.append(message))
         workspace.open_dataset(dataset)
         workspace.set_note("before the disk filled", group)
         fill(dataset)

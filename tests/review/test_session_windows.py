@@ -14,6 +14,7 @@ import pytest
 
 from mocap_studio.core.errors import MocapInputError
 from mocap_studio.review import session_store
+from mocap_studio.review.log import LogLevel
 from mocap_studio.review.session import SESSION_FILENAME
 from mocap_studio.review.session_lock import LockRefused
 from mocap_studio.review.session_merge import NOTE_SEPARATOR
@@ -37,8 +38,8 @@ def dataset(tmp_path):
 
 def window(dataset) -> tuple[Workspace, list]:
     workspace = Workspace()
-    said = []
-    workspace.subscribe(lambda event, **data: said.append((event, data)))
+    said = []  # (the event's signal, its arguments)
+    workspace.events.all.connect(lambda change: said.append((change.signal, change.args)))
     workspace.open_dataset(dataset)
     return workspace, said
 
@@ -48,8 +49,9 @@ def test_a_second_window_opens_read_only_says_so_and_refuses_edits(dataset):
     first.set_note("the first window's note", GROUP)
     second, said = window(dataset)
     assert second.read_only and "another window" in second.read_only and f"process {os.getpid()}" in second.read_only
-    assert any(e == "session_notice" and "read-only" in d["message"] for e, d in said)
-    assert any(e == "log" and d["level"] == "warning" and "read-only" in d["message"] for e, d in said)
+    events = second.events
+    assert any(e is events.session_notice and "read-only" in message for e, (_, message) in said)
+    assert any(e is events.log and level is LogLevel.WARNING and "read-only" in message for e, (level, message) in said)
     assert second.note(GROUP) == "the first window's note"
     for edit in (
         lambda: second.set_note("lost?", GROUP),
@@ -125,7 +127,7 @@ def test_without_locks_two_windows_merge_instead_of_discarding_edits(dataset, no
     first.set_manual_flag("Chest.Rz", True, GROUP)
     second.set_status("approved", OTHER)  # finds the first window's saves: merges them in
     assert second.note(GROUP) == "first: hips" and "Chest.Rz" in second.flagged_channels(GROUP)
-    assert any(e == "session_notice" and "saved this session too" in d["message"] for e, d in said)
+    assert any(e is second.events.session_notice and "saved this session too" in args[1] for e, args in said)
     second.set_manual_flag("Head.Rx", True, GROUP)
     first.set_note("first: hips, and the arm", GROUP)  # both changed the group: nothing is dropped
     saved = load_session(dataset / SESSION_FILENAME)

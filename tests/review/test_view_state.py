@@ -9,6 +9,7 @@ import sys
 
 import pytest
 
+from mocap_studio.review.camera import CameraPreset
 from mocap_studio.review.playback import DEFAULT_SPEED, MAX_SPEED, Playback
 from mocap_studio.review.session import SESSION_FILENAME
 from mocap_studio.review.view_state import TEMPLATE_METHODS, ReviewView
@@ -34,11 +35,13 @@ def test_every_field_has_an_event_and_cannot_be_assigned():
     seen = []
     view.events.group.connect(lambda g: seen.append(("group", g)))
     view.events.camera.connect(lambda c: seen.append(("camera", c)))
-    view.events.connect_any(lambda name, value: seen.append(("any", name)))
+    any_field = []
+    view.events.all.connect(lambda change: any_field.append((change.signal.name, change.args)))
     view.select_group("s2/kick")
     view.set_camera("top")
     view.set_camera("top")  # no change, no event
-    assert seen == [("group", "s2/kick"), ("any", "group"), ("camera", "top"), ("any", "camera")]
+    assert seen == [("group", "s2/kick"), ("camera", CameraPreset.TOP)]
+    assert any_field == [("group", ("s2/kick", "s1/kick")), ("camera", (CameraPreset.TOP, CameraPreset.FRONT))]
     with pytest.raises(AttributeError, match="commands"):
         view.group = "s1/punch"
     with pytest.raises(AttributeError, match="commands"):

@@ -14,11 +14,7 @@ from mocap_studio.core.group_input import GroupInput
 from mocap_studio.core.parameters import AveragingParameters
 from mocap_studio.review.session import SESSION_FILENAME
 from mocap_studio.review.session_reader import load_session
-from mocap_studio.review.workspace import (
-    GROUP_CHANGED,
-    GroupState,
-    Workspace,
-)
+from mocap_studio.review.workspace import GroupState, Workspace
 from support.review_datasets import write_broken_dataset, write_small_dataset
 
 GROUP = "session1/kick_left"
@@ -74,8 +70,8 @@ def test_tree_of_nested_folders(workspace):
 
 
 def test_states_cache_and_stale_results(workspace):
-    events = []
-    workspace.subscribe(lambda event, **data: events.append((event, data.get("group"))))
+    changed = []
+    workspace.events.group_changed.connect(changed.append)
     assert workspace.group_state(GROUP) is GroupState.NOT_AVERAGED
     job = workspace.averaging_job(GROUP)
     workspace.begin_averaging(GROUP)
@@ -84,7 +80,7 @@ def test_states_cache_and_stale_results(workspace):
     result = workspace.finish_averaging(job, outcome)
     assert workspace.result(GROUP) is result
     assert workspace.group_state(GROUP) in (GroupState.AVERAGED, GroupState.FLAGGED)
-    assert (GROUP_CHANGED, GROUP) in events
+    assert GROUP in changed
     assert GROUP not in workspace.groups_to_average()
     assert len(workspace.groups_to_average()) == 2
 
