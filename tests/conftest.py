@@ -10,14 +10,29 @@ from support.paths import REAL_SESSION1, REAL_SESSION2, SHARED_DATA
 
 TESTS = Path(__file__).resolve().parent
 GUI_FOLDERS = {"gui", "packaging"}  # tests that need a screen (Xvfb) or build the application
+# whole processes (the CLI, worker pools, kills, fuzzing): seconds each
+SLOW_FOLDERS = {"archive", "cli", "reliability", "packaging"}
+# fixtures that read the real recordings or generate and average the demo dataset
+SLOW_FIXTURES = {
+    "shared_data",
+    "real_session1",
+    "real_session2",
+    "demo_dataset",
+    "demo_seed1",
+    "demo_any",
+    "demo_average",
+}
 
 
 def pytest_collection_modifyitems(config, items):
-    """Markers by folder, so that `-m "not slow and not gui"` is the quick loop."""
+    """Markers by folder and fixture, so that `-m "not slow and not gui"` is the quick loop: unit
+    tests on small synthetic data. A slow test elsewhere says so with @pytest.mark.slow."""
     for item in items:
         folder = Path(str(item.fspath)).resolve().relative_to(TESTS).parts[0]
         if folder in GUI_FOLDERS:
             item.add_marker(pytest.mark.gui)
+        if folder in SLOW_FOLDERS or SLOW_FIXTURES & set(getattr(item, "fixturenames", ())):
+            item.add_marker(pytest.mark.slow)
 
 
 @pytest.fixture(autouse=True)

@@ -34,6 +34,7 @@ def test_tolerances_are_the_papers():
 # ---- Alg. 1 -------------------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 @fixed_examples(150)
 @given(st.lists(grid_angle, min_size=1, max_size=30))
 def test_wrap_equals_alg1(values):
@@ -48,6 +49,7 @@ def test_wrap_of_scalars_and_the_edges():
     assert wrap(-720.0) == 0.0 and wrap(1000.0) == naive.wrap(1000.0)
 
 
+@pytest.mark.slow
 @fixed_examples(100)
 @given(st.lists(st.floats(-1e4, 1e4, allow_nan=False), min_size=1, max_size=30))
 def test_wrap_of_any_float_is_alg1_up_to_rounding(values):
@@ -69,6 +71,7 @@ def test_wrap_stays_below_180_a_hair_under_minus_180():
 # ---- Alg. 2 -------------------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 @fixed_examples(200)
 @given(grid_series, st.sampled_from([CORRECTION_TOLERANCE, 90.0, 150.0]))
 def test_correct_equals_alg2_literally(values, tolerance):
@@ -76,6 +79,7 @@ def test_correct_equals_alg2_literally(values, tolerance):
     np.testing.assert_array_equal(ours, naive.correct(values, tolerance))
 
 
+@pytest.mark.slow
 @fixed_examples(60)
 @given(grid_groups(min_k=1))
 def test_correct_works_along_the_last_axis_of_a_stack(group):
@@ -119,6 +123,7 @@ def test_correct_unwraps_real_crossings():
 # ---- Alg. 3 -------------------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 @fixed_examples(200)
 @given(grid_groups(), st.sampled_from([RESCALING_TOLERANCE, 200.0]))
 def test_rescale_equals_alg3(group, tolerance):
@@ -154,6 +159,7 @@ def test_rescale_toward_another_reference_and_leaves_the_input():
 # ---- eq. 6 and the circular mean ----------------------------------------------------------------
 
 
+@pytest.mark.slow
 @fixed_examples(150)
 @given(st.lists(st.tuples(grid_angle, grid_angle), min_size=1, max_size=30))
 def test_angular_difference_equals_eq6(pairs):
@@ -179,6 +185,7 @@ def _naive_circular_mean(column):
     return naive.wrap(math.degrees(math.atan2(s, c))), math.hypot(s, c)
 
 
+@pytest.mark.slow
 @fixed_examples(100)
 @given(grid_groups(min_k=1))
 def test_circular_mean_is_the_mean_direction(group):

@@ -88,6 +88,7 @@ def test_specific_messages():
         assert info.value.line == line, (case, info.value.line)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", sorted(MALFORMED))
 def test_cli_info_exit_2_one_line_no_traceback(case, tmp_path):
     path = tmp_path / "bad.bvh"

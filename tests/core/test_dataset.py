@@ -157,6 +157,7 @@ def test_non_utf8_folder_and_file_names_are_shown_with_escaped_bytes(tmp_path):
     assert dataset.group("caf\\xe9 kick") is group
 
 
+@pytest.mark.slow
 def test_non_utf8_dataset_scanned_listed_and_averaged_by_the_cli(tmp_path):
     root = _non_utf8_dataset(tmp_path)
     (root / "caf\udce9 kick" / "bad.bvh").unlink()
@@ -187,6 +188,7 @@ def test_non_utf8_dataset_scanned_listed_and_averaged_by_the_cli(tmp_path):
     assert cli("evaluate", "r.json", "--figures", "figs").returncode == 0
 
 
+@pytest.mark.slow
 def test_average_one_value_of_1e100_fails_only_its_group_naming_file_line_and_channel(tmp_path, capsys):
     from mocap_studio.cli.main import main
 
@@ -217,6 +219,7 @@ def test_average_one_value_of_1e100_fails_only_its_group_naming_file_line_and_ch
     assert [g["path"] for g in report["groups"]] == ["a", "b"]
 
 
+@pytest.mark.slow
 def test_average_a_skeleton_nested_a_thousand_joints_deep(tmp_path, capsys):
     from mocap_studio.cli.main import main
     from mocap_studio.core.bvh import read_bvh
@@ -237,6 +240,7 @@ def test_average_a_skeleton_nested_a_thousand_joints_deep(tmp_path, capsys):
 STRICT_STDOUT = {**os.environ, "PYTHONIOENCODING": "utf-8"}
 
 
+@pytest.mark.slow
 def test_average_with_a_non_utf8_out_folder_prints_it(tmp_path):
     root = _non_utf8_dataset(tmp_path)
     (root / "caf\udce9 kick" / "bad.bvh").unlink()
@@ -286,6 +290,7 @@ def test_average_report_root_of_a_non_utf8_dataset_is_valid_unicode(tmp_path):
     report["root"].encode("utf-8")
 
 
+@pytest.mark.slow
 def test_compare_non_utf8_file_names(tmp_path):
     root = _non_utf8_dataset(tmp_path)
     group = root / "caf\udce9 kick"
@@ -308,6 +313,7 @@ def test_review_tree_names_of_a_non_utf8_dataset_are_valid_unicode(tmp_path):
         node.path.encode("utf-8")
 
 
+@pytest.mark.slow
 def test_info_text_lists_the_folders_not_scanned(tmp_path):
     write(tmp_path / "punch" / "p0.bvh", VALID)
     (tmp_path / "punch" / "again").symlink_to(tmp_path / "punch", target_is_directory=True)

@@ -54,6 +54,7 @@ def raw_channel(root: Path, entry: dict, channel: str) -> np.ndarray:
 # --- determinism and layout -------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_same_seed_same_bytes_in_every_file(tmp_path):
     first = all_files(write_demo_dataset(tmp_path / "a", seed=5))
     second = all_files(write_demo_dataset(tmp_path / "b", seed=5))
@@ -362,6 +363,7 @@ def test_stance_lowers_the_hips_and_keeps_the_feet_down(demo_dataset):
 # --- writing, refusing, caching, CLI ------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_refuses_a_folder_that_is_not_a_demo_dataset(tmp_path):
     foreign = tmp_path / "mine"
     foreign.mkdir()
@@ -378,6 +380,7 @@ def test_refuses_a_folder_that_is_not_a_demo_dataset(tmp_path):
         write_demo_dataset(tmp_path / "new", seed=-1)
 
 
+@pytest.mark.slow
 def test_replaces_a_previous_demo_dataset_and_leaves_no_temporary_folder(tmp_path):
     out = write_demo_dataset(tmp_path / "demo", seed=2)
     (out / "kicks" / "stale.bvh").write_text("from an older run")
@@ -390,6 +393,7 @@ def test_replaces_a_previous_demo_dataset_and_leaves_no_temporary_folder(tmp_pat
     assert manifest_of(write_demo_dataset(empty, seed=2))["seed"] == 2
 
 
+@pytest.mark.slow
 def test_an_interrupted_run_leaves_no_half_dataset(tmp_path, monkeypatch):
     written = []
     real_write = demo_data._write_file
@@ -414,6 +418,7 @@ def test_an_interrupted_run_leaves_no_half_dataset(tmp_path, monkeypatch):
     assert [p.name for p in tmp_path.iterdir()] == ["demo"]
 
 
+@pytest.mark.slow
 def test_ensure_demo_dataset_uses_the_cache_folder_and_generates_only_when_missing(tmp_path, monkeypatch):
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
     folder = ensure_demo_dataset(seed=0)
@@ -431,6 +436,7 @@ def test_ensure_demo_dataset_uses_the_cache_folder_and_generates_only_when_missi
     )
 
 
+@pytest.mark.slow
 def test_cli_writes_and_info_reads_it(tmp_path, capsys):
     out = tmp_path / "demo"
     assert main(["demo-data", str(out), "--seed", "2"]) == 0
@@ -454,6 +460,7 @@ def test_cli_refusal_is_one_line_and_exit_2(tmp_path, capsys):
     assert err.count("\n") == 1 and str(foreign) in err and "Traceback" not in err
 
 
+@pytest.mark.slow
 def test_generator_does_not_load_qt():
     code = "import sys, mocap_studio.core.demo_data, mocap_studio.cli.demo_data; print('PySide6' in sys.modules)"
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

@@ -42,6 +42,7 @@ def long_groups(root: Path, groups: int = 1) -> Path:
     return root
 
 
+@pytest.mark.slow
 def test_a_group_over_a_small_budget_fails_with_a_clear_message_and_la_still_averages(tmp_path):
     from mocap_studio.core.dataset import scan_dataset
     from mocap_studio.core.group_input import GroupInput
@@ -64,6 +65,7 @@ def test_a_group_over_a_small_budget_fails_with_a_clear_message_and_la_still_ave
     ).methods
 
 
+@pytest.mark.slow
 def test_average_over_the_budget_is_one_line_per_group_exit_1_and_a_report(tmp_path, capsys):
     from mocap_studio.cli.main import main
 
@@ -110,6 +112,7 @@ LIMITED = textwrap.dedent("""
 """)
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="needs Linux's /proc for the process size")
 def test_the_estimate_is_what_the_dba_kernel_allocates():
     env = {**os.environ, "PYTHONPATH": str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", "")}

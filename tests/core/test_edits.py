@@ -313,6 +313,7 @@ def test_the_rotation_space_repair_round_trips_through_json_and_the_session(tmp_
     assert back.groups["kicks/front"].edits == [edit, LcacEdit("Arm.Rz", "Arm.Ry", ("la",), 5)]
 
 
+@pytest.mark.slow
 def test_the_workspace_makes_undoes_and_restores_the_rotation_space_repair(tmp_path, monkeypatch):
     from mocap_studio.review.workspace import Workspace
     from support.review_datasets import write_small_dataset

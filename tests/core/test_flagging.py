@@ -9,6 +9,7 @@ from __future__ import annotations
 import re
 
 import numpy as np
+import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -60,6 +61,7 @@ def templates(draw, length):
     return {m: np.array(draw(st.lists(grid_angle, min_size=length, max_size=length))) for m in methods}
 
 
+@pytest.mark.slow
 @fixed_examples(150)
 @given(grid_groups(max_length=12), st.sampled_from([120.0, 60.0, 200.0]), st.data())
 def test_residual_jump_finds_the_recordings_and_templates_that_still_jump(group, tolerance, data):
@@ -109,6 +111,7 @@ def test_residual_jump_of_a_single_frame_group_finds_nothing():
 # ---- period disagreement ----------------------------------------------------------------------
 
 
+@pytest.mark.slow
 @fixed_examples(150)
 @given(grid_groups(max_length=12))
 def test_period_disagreement_finds_samples_far_from_the_median(group):
@@ -141,6 +144,7 @@ def test_period_disagreement_uses_the_median_of_an_even_group_and_is_strict():
 # ---- outlier ----------------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 @fixed_examples(150)
 @given(
     st.lists(st.lists(st.floats(0.0, 60.0, allow_nan=False), min_size=2, max_size=8), min_size=1, max_size=2),

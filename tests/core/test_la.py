@@ -51,6 +51,7 @@ def _check_against_statsmodels(z, shared):
     return fit
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("shared", [True, False])
 @pytest.mark.parametrize("seed,length,k", [(0, 100, 5), (1, 150, 10), (2, 60, 3)])
 def test_fit_matches_statsmodels(shared, seed, length, k):

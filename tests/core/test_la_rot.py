@@ -69,6 +69,7 @@ def randomly_flipped(quaternions, seed):
     return quaternions * rng.choice([-1.0, 1.0], quaternions.shape[:-1] + (1,))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("shared_variance", [True, False])
 def test_la_rot_is_section4_on_each_aligned_component(group, shared_variance):
     quaternions, translations = la_rot_inputs(group)
@@ -83,6 +84,7 @@ def test_la_rot_is_section4_on_each_aligned_component(group, shared_variance):
     assert result.converged.all()
 
 
+@pytest.mark.slow
 def test_hemisphere_alignment_equals_the_definition(group):
     quaternions = randomly_flipped(la_rot_inputs(group)[0], 2)
     for reference in (0, 3):
@@ -105,6 +107,7 @@ def test_inputs_are_slerp_time_normalised_to_the_longest_recording(group):
         )
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("shared_variance", [True, False])
 def test_flipping_signs_on_random_frames_leaves_the_template_unchanged(group, shared_variance):
     quaternions, translations = la_rot_inputs(group)
@@ -122,6 +125,7 @@ def rewritten_on_the_other_branch(recording, frames):
     return recording.with_motion(motion)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("shared_variance", [True, False])
 def test_a_stretch_on_the_other_euler_branch_leaves_the_template_unchanged(group, shared_variance):
     """The same rotations from other file values. With per-recording variances the ML fit (K + 1
@@ -143,6 +147,7 @@ def test_identical_recordings_give_themselves(group):
     assert np.max(np.abs(align_to_hemisphere(result.quaternions, own) - own)) < 1e-9
 
 
+@pytest.mark.slow
 def test_the_reference_chooses_only_the_hemisphere(group):
     """With one shared variance the model does not care about the order of the recordings."""
     order = [2] + [i for i in range(len(group)) if i != 2]

@@ -97,6 +97,7 @@ def test_companion_looks_at_the_sine_not_the_angle():
 # ---- step 4: LA of the warped sines and cosines ---------------------------------------------------
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("shared", [True, False])
 def test_la_of_the_warped_sines_is_the_maximum_likelihood_smoothed_state(shared):
     channel, companion = repetitions(seed=11, k=4, length=25)
@@ -128,6 +129,7 @@ def test_lcac_equals_alg4(group, data):
     assert circle_distance(ours, expected) < ROUNDING
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("shared", [True, False])
 def test_lcac_equals_alg4_with_its_own_maximum_likelihood(shared):
     channel, companion = repetitions(seed=5, k=4, length=24)

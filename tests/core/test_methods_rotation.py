@@ -47,6 +47,7 @@ def averaged(group):
     return group, average_group(group, ROTATIONS, group_path="g")
 
 
+@pytest.mark.slow
 def test_the_methods_are_the_algorithms_on_the_groups_slerp_inputs(averaged):
     recordings, result = averaged
     skeleton = recordings[0].skeleton
@@ -85,6 +86,7 @@ def test_their_channels_are_the_templates_euler_curves_measured_as_la_and_nas(av
         assert np.all(np.abs(np.diff(result.template_curve(method, result.channels[0]))) < 180.0)
 
 
+@pytest.mark.slow
 def test_written_templates_read_back_to_the_same_rotations(tmp_path):
     """Bandai Namco's walk is where six decimals were not enough (1.1e-6°)."""
     recordings = real_group("bandai_namco_1/walk")
@@ -112,6 +114,7 @@ def test_the_3d_flag_runs_the_twins_of_the_paper_methods_chosen():
     np.testing.assert_array_equal(chosen.rotation_motion["la-rot"], default.rotation_motion["la-rot"])
 
 
+@pytest.mark.slow
 def test_a_stretch_on_the_other_euler_branch_leaves_both_templates_unchanged(group):
     recordings = list(group)
     skeleton = recordings[0].skeleton

@@ -50,6 +50,7 @@ def template_and_recordings(draw, same_length=False):
 # ---- per recording ----------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 @fixed_examples(120)
 @given(template_and_recordings(same_length=True))
 def test_rmsd_is_the_root_mean_square_of_eq6(pair):
@@ -68,6 +69,7 @@ def test_rmsd_by_hand():
     )
 
 
+@pytest.mark.slow
 @fixed_examples(120)
 @given(template_and_recordings(), st.sampled_from([None, 0, 2, 6]))
 def test_dtwn_is_symmetric2_dtw_over_n_plus_m(pair, window):
@@ -91,6 +93,7 @@ def test_dtwn_by_hand_uses_the_angular_cost():
     assert expected == [0.0, (180 + 180 + 2 * 90) / 5]
 
 
+@pytest.mark.slow
 @fixed_examples(60)
 @given(template_and_recordings(same_length=True))
 def test_channel_metrics_are_the_means_over_recordings(pair):
@@ -148,6 +151,7 @@ cells = st.lists(
 )
 
 
+@pytest.mark.slow
 @fixed_examples(150)
 @given(cells)
 def test_summarize_equals_the_naive_statistics(values):

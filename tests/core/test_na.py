@@ -141,6 +141,7 @@ def test_shapes_are_checked():
         na_average_many(np.zeros((3, 5)))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", [SHORIN_CROSSING, BANDAI_CROSSING], ids=["shorin_ryu", "bandai_namco_1"])
 def test_na_of_real_preprocessed_channels(case):
     group, channel, companion = case

@@ -122,6 +122,7 @@ def test_threads_do_not_change_the_result():
     np.testing.assert_array_equal(one.costs, many.costs)
 
 
+@pytest.mark.slow
 def test_large_groups_take_the_medoid_of_a_seeded_sample():
     skeleton, q, t = warped_group(17, k=34, length=8, joints=3)
     parents, offsets = skeleton_arrays(skeleton)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -15,6 +16,7 @@ from support.strategies import grid_groups
 # ---- step 1: nearest-neighbour resampling --------------------------------------------------------
 
 
+@pytest.mark.slow
 @fixed_examples(200)
 @given(st.integers(1, 400), st.integers(1, 400))
 def test_resample_indices_equal_the_rule(source, target):
@@ -49,6 +51,7 @@ def _naive_stages(raw, correction_tolerance=120.0, rescaling_tolerance=300.0, re
     return corrected, naive.rescale(corrected, reference, rescaling_tolerance)
 
 
+@pytest.mark.slow
 @fixed_examples(120)
 @given(grid_groups(), st.sampled_from([(120.0, 300.0), (90.0, 250.0)]))
 def test_stages_equal_alg2_then_alg3(group, tolerances):

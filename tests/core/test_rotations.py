@@ -155,6 +155,7 @@ def test_start_angles_choose_the_first_frames_branch_and_turn(order):
         quaternion_to_euler(q, order, start=[0.0, np.nan, 0.0])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("order", TAIT_BRYAN_ORDERS)
 def test_smooth_tracks_through_gimbal_lock_stay_continuous(order):
     """Smooth random rotation paths that pass at 1e-9..1e-1 rad from a lock, or through it."""

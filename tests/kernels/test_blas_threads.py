@@ -7,6 +7,8 @@ import os
 import subprocess
 import sys
 
+import pytest
+
 CODE = """
 import threading
 import scipy.linalg.cython_blas
@@ -28,6 +30,7 @@ print(counts(), submit(counts).result(), seen[0])
 """
 
 
+@pytest.mark.slow
 def test_the_limit_taken_on_the_main_thread_holds_on_every_thread():
     proc = subprocess.run([sys.executable, "-c", CODE], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
@@ -36,6 +39,7 @@ def test_the_limit_taken_on_the_main_thread_holds_on_every_thread():
     assert proc.stdout.splitlines()[1] == "[1] [1] [1]"
 
 
+@pytest.mark.slow
 def test_the_entry_point_takes_it_for_commands_that_average(tmp_path):
     def blas_threads_after(command: str) -> str:
         code = (

@@ -110,6 +110,7 @@ def _tslearn_cost(x, init):
     return _total_cost(x, b[:, 0])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", [4, 5, 6])
 def test_dba_no_worse_than_tslearn_random(seed):
     x = _random_group(seed, k=5, length=30)
@@ -118,6 +119,7 @@ def test_dba_no_worse_than_tslearn_random(seed):
     assert cost <= _tslearn_cost(x, init) * (1 + 1e-9)
 
 
+@pytest.mark.slow
 @pytest.mark.real_data
 def test_dba_no_worse_than_tslearn_real():
     stack = _real_group()

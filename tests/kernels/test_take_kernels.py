@@ -20,6 +20,7 @@ def test_lag_profile_is_the_mean_squared_distance_at_every_lag():
         lag_profile(x, 60)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", range(40))
 def test_the_cut_is_the_cheapest_of_every_possible_cut(seed):
     rng = np.random.default_rng(seed)

@@ -5,9 +5,12 @@ between the packages are import-linter's contracts in ``pyproject.toml``, checke
 import subprocess
 import sys
 
+import pytest
+
 QT_FREE_PACKAGES = ("kernels", "core", "review", "recognition", "coaching", "archive", "render", "cli")
 
 
+@pytest.mark.slow
 def test_importing_everything_but_the_gui_loads_no_qt():
     code = f"""
 import importlib, pkgutil, sys

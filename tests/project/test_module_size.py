@@ -20,6 +20,7 @@ def python_files():
     return sorted(p for folder in FOLDERS for p in (REPO / folder).rglob("*.py") if "__pycache__" not in p.parts)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", python_files(), ids=lambda p: str(p.relative_to(REPO)))
 def test_module_size(path):
     lines = path.read_text(encoding="utf-8").count("\n")

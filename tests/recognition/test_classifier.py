@@ -54,6 +54,7 @@ def naive_dtwn(x, y) -> float:
     return dtw(x, y, step_pattern="symmetric2", distance_only=True).normalizedDistance
 
 
+@pytest.mark.slow
 def test_leave_one_out_rebuilds_the_own_class_template_without_the_recording(two_sets, monkeypatch):
     built = []
     original = templates_module.averaged_template
@@ -132,6 +133,7 @@ def test_a_common_frame_rate_resamples_by_linear_interpolation():
     np.testing.assert_allclose(features[:, 0], np.interp(t, np.linspace(0, 1, 101), measured[:, 0]), atol=1e-12)
 
 
+@pytest.mark.slow
 def test_set_mode_makes_one_template_per_class_and_set_and_class_mode_one_per_class(two_sessions):
     data = load_labelled_set(two_sessions)
     assert data.sets == ["session1", "session2"] and data.classes == sorted(BODY_MOVES)
@@ -150,6 +152,7 @@ def test_set_mode_makes_one_template_per_class_and_set_and_class_mode_one_per_cl
             assert name == f"{label}: LA of {7 if label == item.true else 8}"
 
 
+@pytest.mark.slow
 def test_the_arms_tell_a_punch_from_a_block_and_the_paper_features_barely_do(two_sessions):
     data = load_labelled_set(two_sessions)
     body = leave_one_set_out(data, feature_set("body"))
@@ -198,6 +201,7 @@ def test_a_class_absent_from_training_is_reported_apart_and_not_counted(two_sets
     assert evaluation.to_json()["absent"][0]["true"] == "knee_bend"
 
 
+@pytest.mark.slow
 def test_a_class_with_one_recording_is_its_own_template_and_said_so(two_sets, tmp_path):
     import shutil
 
@@ -218,6 +222,7 @@ def test_a_class_with_one_recording_is_its_own_template_and_said_so(two_sets, tm
     assert [i.file for i in loo.absent] == ["knee_bend/sample0.bvh"] and len(loo.items) == 8
 
 
+@pytest.mark.slow
 def test_leave_one_set_out_is_cross_set_both_ways(two_sessions):
     options = feature_set("paper")
     data = load_labelled_set(two_sessions)
@@ -245,6 +250,7 @@ def test_sets_from_a_file_name_pattern(two_sessions):
         load_labelled_set(two_sessions, sets=r"take(\d+)")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("features", ["paper", "legs", "body"])
 def test_mixed_skeletons_are_classified_through_roles(two_sessions, tmp_path, features):
     other = write_bandai_like(two_sessions / "session2", tmp_path / "bandai_like")
@@ -348,6 +354,7 @@ def test_classify_command_text_and_errors(two_sets, capsys):
     assert "--k must be ≥ 1" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_classify_command_leave_one_set_out_knn_and_absent_classes(two_sessions, capsys):
     args = ["classify", "--train", str(two_sessions), "--loso", "--features", "body", "--templates", "knn"]
     assert main(args) == 0
@@ -372,6 +379,7 @@ def test_classify_command_leave_one_set_out_knn_and_absent_classes(two_sessions,
     assert "accuracy 100.0%" in capsys.readouterr().out
 
 
+@pytest.mark.slow
 def test_classify_command_with_a_roles_file_and_auto_features(two_sessions, tmp_path, capsys):
     roles = tmp_path / "roles.json"
     roles.write_text(json.dumps({"roles": {"chest": "SpineMid"}}))

@@ -164,6 +164,7 @@ def test_compare_scene_places_the_figures_apart_and_follows_the_warp():
         assert low[1] == pytest.approx(0.0)  # feet on the floor line
 
 
+@pytest.mark.slow
 def test_recognition_core_does_not_load_qt():
     import subprocess
     import sys

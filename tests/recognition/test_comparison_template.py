@@ -28,6 +28,7 @@ def expected_template(recordings, method):
     return average_group(list(recordings), AveragingParameters(methods=(method,))).template(method)
 
 
+@pytest.mark.slow
 def test_leave_one_out_shows_the_own_class_averaged_without_the_recording(loo_run):
     item = loo_run.train.items[0]
     others = [m for m in loo_run.train.of_class(item.label) if m.file != item.file]
@@ -83,6 +84,7 @@ def test_an_unknown_recording_is_a_key_error(loo_run):
         ComparisonTemplates().pair(loo_run, "nowhere.bvh", loo_run.train.classes[0])
 
 
+@pytest.mark.slow
 def test_heading_frame_features_show_the_members_turned_to_face_one_way(sets):
     """The classifier turned them before averaging (``legs``, ``body``); so does the template shown."""
     from mocap_studio.recognition.facing import face_forward

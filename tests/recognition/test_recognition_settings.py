@@ -55,6 +55,7 @@ def test_a_run_from_settings_is_the_protocol_run_on_the_same_data(sets):
     assert run.evaluation.accuracy == oracle.accuracy
 
 
+@pytest.mark.slow
 def test_a_file_is_classified_as_the_recogniser_classifies_it(sets):
     settings = RecognitionSettings(str(sets[0]), features="legs")
     path = sets[1] / "side_kick" / "sample1.bvh"
@@ -93,6 +94,7 @@ def test_the_recogniser_is_kept_while_the_training_settings_stay(sets, monkeypat
     assert len(made) == 4
 
 
+@pytest.mark.slow
 def test_a_run_of_the_same_training_set_is_reused_not_loaded_again(sets, monkeypatch):
     settings = RecognitionSettings(str(sets[0]), features="legs")
     run = settings.run()

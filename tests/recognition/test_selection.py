@@ -30,6 +30,7 @@ def test_candidates_over_several_methods_name_each_and_the_nearest_recording_onc
     assert default_candidates(methods=("la", "na"), modes=("class",))["body/class/na"].templates == "class"
 
 
+@pytest.mark.slow
 def test_each_held_out_set_is_classified_with_the_settings_chosen_on_the_others(three_sessions):
     data = load_labelled_set(three_sessions)
     candidates = {name: default_candidates()[name] for name in ("paper/knn", "legs/knn", "body/knn", "body")}
@@ -73,6 +74,7 @@ def test_runs_sharing_a_cache_share_their_distances_and_get_the_same_figures(thr
     assert len(calls) > 2 * once and windowed.options.window == 5  # another band: other distances
 
 
+@pytest.mark.slow
 def test_classify_leave_one_set_out_with_auto_settings_chooses_per_held_out_set(three_sessions, capsys):
     args = ["classify", "--train", str(three_sessions), "--loso", "--features", "auto", "--templates", "knn"]
     assert main(args) == 0

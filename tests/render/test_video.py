@@ -32,6 +32,7 @@ def read_back(path):
     return frames
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "suffix,speed,fps,size",
     [(".mp4", 0.25, 30, (320, 240)), (".gif", 1.0, 20, (200, 150))],
@@ -164,6 +165,7 @@ def test_video_of_a_demo_group(demo_dataset, tmp_path):
     assert images[0].shape[:2] == (240, 320)
 
 
+@pytest.mark.slow
 def test_video_job_never_loads_qt(group_dir, tmp_path):
     import subprocess
     import sys

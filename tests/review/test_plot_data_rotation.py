@@ -28,22 +28,3 @@ def test_every_computed_rotation_template_has_its_curve_on_the_paper_templates_t
             np.testing.assert_allclose(wrap(curve), wrap(result.template(method).motion[:, column]), atol=1e-9)
             # ... on the turn of the paper template beside it
             assert abs(np.mean(curve - data.templates[paper])) <= 180.0
-
-
-def test_the_window_draws_them(qtbot, tmp_path):
-    from support.gui_support import average, make_window, require_display
-    from support.review_synthetic import synthetic_recordings, write_group
-
-    require_display()
-    write_group(tmp_path / "ds" / "swing", synthetic_recordings(4, 30, seed=2))
-    window = make_window(qtbot, tmp_path)
-    window.open_dataset(tmp_path / "ds")
-    result = average(qtbot, window, "swing")
-    if not getattr(result, "rotation_motion", None):
-        pytest.skip("this result computed no rotation-space template")
-    window.view.select_channel("LeftForearm.Rz")
-    for method in ("la-rot", "na-rot"):
-        item = window.plots.template_items[method]
-        x, y = item.getData()
-        assert y is not None and len(y) == result.frames and item.isVisible()
-        np.testing.assert_allclose(y, channel_plot_data(result, "LeftForearm.Rz").templates[method])

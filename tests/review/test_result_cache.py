@@ -79,6 +79,7 @@ def _assert_same(a, b):
                     np.testing.assert_array_equal(value, theirs[name])
 
 
+@pytest.mark.slow
 def test_a_reopened_dataset_has_every_result_state_flag_and_edit_without_averaging(dataset, monkeypatch):
     first = _averaged(dataset)
     channel = first.result(GROUP).channels[3]
@@ -104,6 +105,7 @@ def test_a_reopened_dataset_has_every_result_state_flag_and_edit_without_averagi
     assert second.table1() == first.table1()
 
 
+@pytest.mark.slow
 def test_a_changed_recording_a_changed_parameter_or_a_damaged_file_is_averaged_again(dataset):
     first = _averaged(dataset)
     cache = first._cache.folder

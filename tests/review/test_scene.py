@@ -175,6 +175,7 @@ def test_scene_needs_one_time_axis():
         ReviewScene([a, b.with_motion(b.motion[:10])], {})
 
 
+@pytest.mark.slow
 def test_review_models_do_not_load_qt_or_vtk():
     code = (
         "import sys, mocap_studio.review.scene, mocap_studio.review.playback, mocap_studio.review.view_state,"

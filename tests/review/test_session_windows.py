@@ -82,6 +82,7 @@ HOLDER = textwrap.dedent("""
 """)
 
 
+@pytest.mark.slow
 def test_another_process_holds_the_lock_until_it_is_killed(dataset, tmp_path):
     env = {**os.environ, "PYTHONPATH": str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", "")}
     holder = subprocess.Popen(

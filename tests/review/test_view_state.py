@@ -243,6 +243,7 @@ def test_reopening_a_dataset_brings_back_group_channel_frame_camera_and_template
     assert (view.camera, view.templates, view.playback.frame) == ("top", ("na",), 17)
 
 
+@pytest.mark.slow
 def test_the_view_models_load_no_qt():
     code = "import sys, mocap_studio.review.view_state; print(any(m.startswith(('PySide6', 'vtk', 'pyvista')) for m in sys.modules))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

@@ -38,6 +38,7 @@ def workspace(dataset):
     return ws
 
 
+@pytest.mark.slow
 def test_the_review_model_does_not_load_qt():
     code = "import sys, mocap_studio.review.workspace, mocap_studio.review.session; print('PySide6' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
