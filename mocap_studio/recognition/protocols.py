@@ -14,6 +14,7 @@ in ``Evaluation.notes``.
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 
 from ..core.errors import MocapInputError
 from ..core.recording import Recording
@@ -84,6 +85,43 @@ def usable_items(data: LabelledSet, options: ClassifierOptions) -> tuple[list[La
     return items, reasons
 
 
+@dataclass
+class _Fold:
+    """Templates trained on ``units`` classify ``test``; ``leave_out``: a tested recording's own
+    templates are rebuilt without it (leave-one-out). A named fold is reported in ``folds``."""
+
+    units: list[Unit]
+    test: list[LabelledRecording]
+    name: str | None = None
+    leave_out: bool = False
+
+
+def _evaluate(protocol: str, folds: list[_Fold], options, cache, progress, cancel, **where) -> Evaluation:
+    """The one loop of every protocol: per fold its templates, then its recordings against them."""
+    steps = _Steps(sum(len(fold.units) + len(fold.test) for fold in folds), progress, cancel)
+    builder = _Builder(options, cache)
+    classes = sorted({unit.label for fold in folds for unit in fold.units})
+    evaluation = Evaluation(protocol, options, classes, [], **where)
+    for fold in folds:
+        full = builder.templates(fold.units, steps)
+        counted, absent = len(evaluation.items), len(evaluation.absent)
+        for item in fold.test:
+            templates = templates_without(item, fold.units, full, builder) if fold.leave_out else list(full.values())
+            _classify(item, templates, builder, evaluation, steps)
+        if fold.name is not None:
+            fold_items = evaluation.items[counted:]
+            evaluation.folds.append(
+                {
+                    "set": fold.name,
+                    "recordings": len(fold_items),
+                    "correct": sum(i.correct for i in fold_items),
+                    "absent": len(evaluation.absent) - absent,
+                }
+            )
+    evaluation.notes = list(builder.notes)
+    return evaluation
+
+
 def _classify(
     item: LabelledRecording, templates: list[Template], builder: _Builder, evaluation: Evaluation, steps: _Steps
 ):
@@ -106,16 +144,10 @@ def leave_one_out(
 ) -> Evaluation:
     """Each recording against every template, the ones it was part of rebuilt without it."""
     items, reasons = usable_items(data, options)
-    units = template_units(items, options.templates, options.base)
-    steps = _Steps(len(units) + len(items), progress, cancel)
-    builder = _Builder(options, cache)
-    full = builder.templates(units, steps)
-    classes = sorted({unit.label for unit in units})
-    evaluation = Evaluation("loo", options, classes, [], train=str(data.root), skipped=data.skipped + reasons)
-    for item in items:
-        _classify(item, templates_without(item, units, full, builder), builder, evaluation, steps)
-    evaluation.notes = list(builder.notes)
-    return evaluation
+    fold = _Fold(template_units(items, options.templates, options.base), items, leave_out=True)
+    return _evaluate(
+        "loo", [fold], options, cache, progress, cancel, train=str(data.root), skipped=data.skipped + reasons
+    )
 
 
 def templates_without(item, units, full: dict, builder) -> list:
@@ -141,19 +173,19 @@ def cross_set(
     """Templates from ``train`` classify every recording of ``test``."""
     train_items, train_reasons = usable_items(train, options)
     test_items, test_reasons = usable_items(test, options)
-    units = template_units(train_items, options.templates, options.base)
-    steps = _Steps(len(units) + len(test_items), progress, cancel)
-    builder = _Builder(options, cache)
-    templates = list(builder.templates(units, steps).values())
-    classes = sorted({unit.label for unit in units})
+    fold = _Fold(template_units(train_items, options.templates, options.base), test_items)
     skipped = train.skipped + train_reasons + test.skipped + test_reasons
-    evaluation = Evaluation(
-        "cross-set", options, classes, [], train=str(train.root), test=str(test.root), skipped=skipped
+    return _evaluate(
+        "cross-set",
+        [fold],
+        options,
+        cache,
+        progress,
+        cancel,
+        train=str(train.root),
+        test=str(test.root),
+        skipped=skipped,
     )
-    for item in test_items:
-        _classify(item, templates, builder, evaluation, steps)
-    evaluation.notes = list(builder.notes)
-    return evaluation
 
 
 def leave_one_set_out(
@@ -173,28 +205,17 @@ def leave_one_set_out(
             f"say how to find the sets with --sets",
             data.root,
         )
-    folds = [(s, [i for i in items if i.set != s], [i for i in items if i.set == s]) for s in sets]
-    plans = [(s, template_units(train, options.templates, options.base), test) for s, train, test in folds]
-    steps = _Steps(sum(len(units) + len(test) for _, units, test in plans), progress, cancel)
-    builder = _Builder(options, cache)
-    classes = sorted({unit.label for _, units, _ in plans for unit in units})
-    evaluation = Evaluation("loso", options, classes, [], train=str(data.root), skipped=data.skipped + reasons)
-    for held_out, units, test in plans:
-        templates = list(builder.templates(units, steps).values())
-        counted, absent = len(evaluation.items), len(evaluation.absent)
-        for item in test:
-            _classify(item, templates, builder, evaluation, steps)
-        fold_items = evaluation.items[counted:]
-        evaluation.folds.append(
-            {
-                "set": held_out,
-                "recordings": len(fold_items),
-                "correct": sum(i.correct for i in fold_items),
-                "absent": len(evaluation.absent) - absent,
-            }
+    folds = [
+        _Fold(
+            template_units([i for i in items if i.set != held_out], options.templates, options.base),
+            [i for i in items if i.set == held_out],
+            name=held_out,
         )
-    evaluation.notes = list(builder.notes)
-    return evaluation
+        for held_out in sets
+    ]
+    return _evaluate(
+        "loso", folds, options, cache, progress, cancel, train=str(data.root), skipped=data.skipped + reasons
+    )
 
 
 class Recogniser:
