@@ -1,8 +1,9 @@
 """The one place the archive runner calls the engine and the report builder.
 
 ``average_one`` averages one loaded group with the CLI's policy for bad files and gives back what
-the output step needs: the group's part of the JSON report and its templates. ``report_frame`` is
-the report's top level without its groups. When the engine's API changes, only this module does.
+the output step needs: the group's part of the JSON report (with the feedback per repetition,
+``coaching.feedback``) and its templates. ``report_frame`` is the report's top level without its
+groups. When the engine's API changes, only this module does.
 """
 
 from __future__ import annotations
@@ -10,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ..coaching.feedback import feedback_report
 from ..core.dataset import TechniqueGroup
 from ..core.engine import average_group
 from ..core.errors import MocapInputError, printable
@@ -17,6 +19,8 @@ from ..core.group_input import GroupInput
 from ..core.parameters import AveragingParameters
 from ..core.recording import Recording
 from ..core.report import build_report, failed_group_report, group_report
+
+FEEDBACK_AUTO = "auto"  # NA-rot, or the best template the group measured in 3D
 
 
 @dataclass
@@ -30,7 +34,12 @@ class GroupProduct:
 
 
 def average_one(
-    group: TechniqueGroup, parameters: AveragingParameters, *, skip_bad_files: bool, progress=None
+    group: TechniqueGroup,
+    parameters: AveragingParameters,
+    *,
+    skip_bad_files: bool,
+    progress=None,
+    feedback: str | None = FEEDBACK_AUTO,
 ) -> GroupProduct:
     """Average a group; a user's mistake (bad file, too few recordings) becomes the part's errors.
     A group with unreadable or mismatched files fails unless ``skip_bad_files``, when they are
@@ -48,6 +57,8 @@ def average_one(
         return GroupProduct(failed_group_report(group, [*errors, {"file": None, "line": None, "message": message}]))
     part = group_report(result)
     part["warnings"] = [*group.warnings, *part["warnings"]]  # the scan's (a duplicate), as a failed group has them
+    if feedback is not None:
+        part["feedback"] = feedback_report(result, None if feedback == FEEDBACK_AUTO else feedback)
     return GroupProduct(part, {method: result.template(method) for method in result.methods})
 
 

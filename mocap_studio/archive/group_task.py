@@ -20,7 +20,7 @@ from ..core.dataset import TechniqueGroup, load_group
 from ..core.methods import TEMPLATE_DECIMALS, template_file_name
 from ..core.parameters import AveragingParameters
 from ..core.recording import Recording
-from .engine_adapter import average_one
+from .engine_adapter import FEEDBACK_AUTO, average_one
 from .fingerprint import group_fingerprint
 from .worker_setup import use_threads
 
@@ -34,6 +34,7 @@ class GroupTask:
     csv: bool = False
     skip_bad_files: bool = False
     threads: int | None = None  # kernel and BLAS threads in the worker; None: as the worker decides
+    feedback: str | None = FEEDBACK_AUTO  # the template the report's feedback is against; None: none
 
     @property
     def path(self) -> str:
@@ -66,7 +67,9 @@ def run_group_task(task: GroupTask, progress=None) -> GroupOutcome:
     use_threads(task.threads)
     inputs = group_fingerprint(task.directory, task.root)
     group = load_group(task.directory, task.root)
-    product = average_one(group, task.parameters, skip_bad_files=task.skip_bad_files, progress=progress)
+    product = average_one(
+        group, task.parameters, skip_bad_files=task.skip_bad_files, progress=progress, feedback=task.feedback
+    )
     files = {}
     for method, template in product.templates.items():
         files.update(template_files(method, template, task.csv))

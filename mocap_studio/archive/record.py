@@ -16,6 +16,7 @@ from pathlib import Path
 from .. import __version__
 from ..core.atomic import atomic_write_bytes, atomic_write_text
 from ..core.parameters import AveragingParameters
+from .engine_adapter import FEEDBACK_AUTO
 from .fingerprint import same_inputs
 from .group_task import GroupOutcome
 
@@ -23,13 +24,16 @@ RECORD_NAME = "group_record.json"
 RECORD_FORMAT = 1
 
 
-def output_settings(parameters: AveragingParameters, *, csv: bool, skip_bad_files: bool) -> dict:
+def output_settings(
+    parameters: AveragingParameters, *, csv: bool, skip_bad_files: bool, feedback: str | None = FEEDBACK_AUTO
+) -> dict:
     """Everything besides the recordings that decides what a group's outputs are."""
     return {
         "program": f"mocap-studio {__version__}",
         "parameters": parameters.to_json(),
         "csv": csv,
         "skip_bad_files": skip_bad_files,
+        "feedback": feedback,
     }
 
 

@@ -12,6 +12,7 @@ from pathlib import Path
 from ..core.dataset import find_group_directories
 from ..core.errors import MocapInputError
 from ..core.parameters import AveragingParameters
+from .engine_adapter import FEEDBACK_AUTO
 from .fingerprint import group_fingerprint, input_bytes
 from .group_task import GroupOutcome, GroupTask, group_path
 from .record import kept_part, output_settings, write_group
@@ -29,9 +30,12 @@ class ArchiveOptions:
     csv: bool = False
     skip_bad_files: bool = False
     resume: bool = False
+    feedback: str | None = FEEDBACK_AUTO  # the template to give feedback against; None: no feedback
 
     def settings(self) -> dict:
-        return output_settings(self.parameters, csv=self.csv, skip_bad_files=self.skip_bad_files)
+        return output_settings(
+            self.parameters, csv=self.csv, skip_bad_files=self.skip_bad_files, feedback=self.feedback
+        )
 
 
 class ArchiveRun:
@@ -134,7 +138,17 @@ def _keep_or_queue(root: Path, options: ArchiveOptions, settings: dict, run: Arc
         if options.resume and options.out is not None:
             part = kept_part(options.out, path, group_fingerprint(directory, absolute), settings)
         if part is None:
-            tasks.append(GroupTask(index, absolute, directory, options.parameters, options.csv, options.skip_bad_files))
+            tasks.append(
+                GroupTask(
+                    index,
+                    absolute,
+                    directory,
+                    options.parameters,
+                    options.csv,
+                    options.skip_bad_files,
+                    feedback=options.feedback,
+                )
+            )
             continue
         run.parts.add(index, part)
         run.kept.append(path)

@@ -13,7 +13,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from ..archive.engine_adapter import report_frame
+from ..archive.engine_adapter import FEEDBACK_AUTO, report_frame
 from ..archive.executors import SerialExecutor, choose_executor
 from ..archive.runner import ArchiveOptions, ArchiveRun, average_archive
 from ..core.atomic import atomic_write_text
@@ -21,6 +21,7 @@ from ..core.dataset import OUTPUT_MARKER
 from ..core.errors import MocapInputError, printable
 from ..core.metrics import format_table1
 from ..core.parameters import AveragingParameters
+from .feedback_option import add_feedback_argument, feedback_from_args
 from .parameter_options import add_parameter_options, parameters_from_args
 from .progress import ProgressBar
 
@@ -43,6 +44,7 @@ def add_arguments(parser):
         "(by default such a group fails, so no template silently leaves a recording out)",
     )
     parser.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    add_feedback_argument(parser)
     add_archive_arguments(parser)
     add_parameter_options(parser)
 
@@ -79,10 +81,10 @@ def _positive(text: str) -> int:
 
 
 def average_dataset(
-    path: Path, parameters: AveragingParameters, *, skip_bad_files=False, progress=None
+    path: Path, parameters: AveragingParameters, *, skip_bad_files=False, progress=None, feedback=FEEDBACK_AUTO
 ) -> tuple[list[dict], dict]:
     """Average every group in this process and write nothing: (group reports in order, timing)."""
-    options = ArchiveOptions(parameters, out=None, skip_bad_files=skip_bad_files)
+    options = ArchiveOptions(parameters, out=None, skip_bad_files=skip_bad_files, feedback=feedback)
     run = average_archive(path, options, lambda tasks: SerialExecutor(), progress=progress)
     try:
         return [run.parts.part(index) for index in range(run.groups)], run.timing
@@ -97,9 +99,12 @@ def run(args) -> int:
     if args.scheduler not in (None, "local") and args.jobs is not None:
         raise MocapInputError("--jobs is for this machine; with --scheduler ADDRESS the cluster's workers decide")
     parameters = parameters_from_args(args)
+    feedback = feedback_from_args(args, parameters)
     out = Path(args.out)
     prepare_outputs(out, args.report, path)
-    options = ArchiveOptions(parameters, out, csv=args.csv, skip_bad_files=args.skip_bad_files, resume=args.resume)
+    options = ArchiveOptions(
+        parameters, out, csv=args.csv, skip_bad_files=args.skip_bad_files, resume=args.resume, feedback=feedback
+    )
     run = ArchiveRun(path, options)
     bar = ProgressBar("averaging")
 

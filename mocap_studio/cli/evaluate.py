@@ -1,15 +1,18 @@
 """`mocap-studio evaluate PATH|REPORT --figures DIR`: Table 1 beside the paper's, and Figs. 11–14;
-the 3D measures per template (docs/method.md §13) and their techniques × joints heatmaps."""
+the 3D measures per template (docs/method.md §13) and their techniques × joints heatmaps; and per
+group the feedback on every repetition (ranking, the moments it departs, consistency)."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
+from ..coaching.report_text import format_feedback
 from ..core.errors import MocapInputError
 from ..core.figures import write_heatmaps
 from ..core.metrics import format_table1
 from ..core.report import format_summary_3d, read_report, summary, summary_3d
 from .average import average_dataset
+from .feedback_option import NONE, add_feedback_argument, feedback_from_args
 from .parameter_options import add_parameter_options, parameters_from_args
 
 
@@ -25,6 +28,7 @@ def add_arguments(parser):
         help="write the four techniques × channels heatmaps here, and "
         "techniques × joints heatmaps of the 3D position errors of every template",
     )
+    add_feedback_argument(parser)
     # when SOURCE is a folder; its channels are the paper's by default, as Table 1 is
     add_parameter_options(parser, names=("channel_set",), defaults={"channel_set": "paper16"})
 
@@ -34,7 +38,8 @@ def run(args) -> int:
     if source.is_file():
         groups = read_report(source)["groups"]
     elif source.is_dir():
-        groups, _ = average_dataset(source, parameters_from_args(args, names=("channel_set",)))
+        parameters = parameters_from_args(args, names=("channel_set",))
+        groups, _ = average_dataset(source, parameters, feedback=feedback_from_args(args, parameters))
     else:
         raise MocapInputError("no such report or folder", source)
     averaged = [g for g in groups if g["channels"]]
@@ -51,6 +56,10 @@ def run(args) -> int:
             "(cm on the suit), geodesic in degrees; medoid: NA-rot's medoid recording as the template"
         )
         print(format_summary_3d(measured))
+    if args.feedback != NONE:
+        print("\nFeedback per repetition (docs/user-guide.md): scores in the files' units (cm on the suit)")
+        for group in averaged:
+            print(format_feedback(group["path"], group.get("feedback")))
     if args.figures:
         for path in write_heatmaps(averaged, args.figures):
             print(f"wrote {path}")

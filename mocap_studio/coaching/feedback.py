@@ -38,6 +38,8 @@ __all__ = [
     "GroupFeedback",
     "JointConsistency",
     "RepetitionFeedback",
+    "consistency_of",
+    "feedback_report",
     "feedback_template",
     "group_feedback",
 ]
@@ -121,6 +123,7 @@ class GroupFeedback:
     consistency: Consistency
     frame_time: float
     naming: str  # how the joints were read (the roles' naming)
+    floor: float  # degrees: smaller departures are not said
 
     @property
     def ranking(self) -> list[RepetitionFeedback]:
@@ -135,6 +138,7 @@ class GroupFeedback:
             "template": self.template,
             "measure": "aligned MPJPE (docs/method.md §13)",
             "naming": self.naming,
+            "floor_degrees": self.floor,
             "ranking": [
                 {"rank": r.rank, "label": r.label, "recording": r.name, "score": round(r.score, 5)}
                 for r in self.ranking
@@ -142,6 +146,15 @@ class GroupFeedback:
             "repetitions": [r.to_json() for r in self.repetitions],
             "consistency": self.consistency.to_json(),
         }
+
+
+def feedback_report(result: GroupResult, template: str | None = None) -> dict:
+    """The group's feedback as the reports hold it (``GroupFeedback.to_json``), or why there is
+    none: ``{"template", "error"}``."""
+    try:
+        return group_feedback(result, template).to_json()
+    except MocapInputError as exc:
+        return {"template": template, "error": exc.message}
 
 
 def feedback_template(result: GroupResult, requested: str | None = None) -> str:
@@ -193,7 +206,7 @@ def _moment(k: int, pick, size, found, matched, frame_time: float, body: Body, l
     )
 
 
-def _consistency(result: GroupResult, template: str, body: Body) -> Consistency:
+def consistency_of(result: GroupResult, template: str, body: Body) -> Consistency:
     errors = result.pose_errors[template].aligned
     ddof = 1 if len(errors.mpjpe_per_joint) > 1 else 0
     per_joint = errors.mpjpe_per_joint
@@ -253,6 +266,5 @@ def group_feedback(
         repetitions.append(
             RepetitionFeedback(k, result.recording_names[k], float(scores[k]), int(ranks[k]), tuple(said), floor)
         )
-    return GroupFeedback(
-        result.group_path, template, tuple(repetitions), _consistency(result, template, body), frame_time, body.naming
-    )
+    consistency = consistency_of(result, template, body)
+    return GroupFeedback(result.group_path, template, tuple(repetitions), consistency, frame_time, body.naming, floor)

@@ -21,8 +21,10 @@ def template_still_png(result: GroupResult, size: tuple[int, int] = STILL_SIZE, 
     import imageio.v2 as imageio
     import pyvista as pv
 
+    from .offscreen import prefer_headless_gl
     from .scene_renderer import SceneRenderer
 
+    prefer_headless_gl()
     plotter = pv.Plotter(off_screen=True, window_size=list(size))
     try:
         renderer = SceneRenderer(plotter, ReviewScene.from_result(result))

@@ -2,8 +2,9 @@
 ``data:`` URIs), which Qt can also print to PDF (``gui/report_pdf.py``).
 
 Per technique group: its review status and note, the recordings left out and why, every flagged
-channel with its reasons and resolution, every edit with its metrics before → after, and a still
-of the templates beside their sources; for the dataset: Table 1 and the techniques × channels
+channel with its reasons and resolution, every edit with its metrics before → after, a still of
+the templates beside their sources, and the feedback per repetition (ranking, moments,
+consistency per joint: ``feedback_html``); for the dataset: Table 1 and the techniques × channels
 heatmaps. The still and heatmap pictures are made by the caller (they need a renderer and
 matplotlib) and handed in as PNG bytes, so this module stays plain text over the models.
 """
@@ -15,9 +16,11 @@ import datetime
 import html
 from dataclasses import dataclass, field
 
+from ..coaching.feedback import feedback_report
 from ..core.edits import excluded_recordings, resolution_of
 from ..core.figures import HEATMAPS
 from ..core.results import METHOD_LABELS, FlagChoice, GroupResult
+from .feedback_html import feedback_section
 from .palette import DARK_TEXT, HINT_TEXT, REPORT_LINES, REPORT_NOTE_BACKGROUND, REPORT_SHADE, REVIEW_STATUS_COLORS
 
 STATUS_COLOURS = REVIEW_STATUS_COLORS
@@ -45,20 +48,23 @@ class GroupReview:
     edits: list = field(default_factory=list)  # the session's edits (kept even when not averaged)
     errors: list[str] = field(default_factory=list)
     still_png: bytes | None = None
+    feedback: dict | None = None  # the feedback per repetition (``coaching.feedback.feedback_report``)
 
 
 def gather(workspace, stills: dict[str, bytes] | None = None) -> list[GroupReview]:
     stills = stills or {}
+    results = {g: workspace.result(g) for g in workspace.group_paths()}
     return [
         GroupReview(
             path=g,
             state=workspace.group_state_label(g),
             status=workspace.status(g),
             note=workspace.note(g),
-            result=workspace.result(g),
+            result=results[g],
             edits=list(workspace.history(g).edits),
             errors=[e.describe() for e in workspace.group(g).errors],
             still_png=stills.get(g),
+            feedback=None if results[g] is None else feedback_report(results[g]),
         )
         for g in workspace.group_paths()
     ]
@@ -133,6 +139,8 @@ def group_section(group: GroupReview) -> str:
     if group.still_png:
         parts.append(f"<h3>Templates beside their sources</h3>{_image(group.still_png, group.path)}")
     parts.append("</div>")
+    if group.feedback:  # beside the group's block, which is kept on one page: this part may run onto the next
+        parts.append(f"<div class='feedback'>{feedback_section(group.feedback)}</div>")
     return "".join(parts)
 
 

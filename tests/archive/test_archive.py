@@ -310,6 +310,7 @@ def test_a_fresh_worker_loads_every_kernel_from_numbas_cache(tmp_path):
 def test_every_method_and_lcac_auto_on_workers_give_the_engines_own_templates_and_report(demo_dataset, tmp_path):
     """The yardstick is the engine called here, not the archive: each group's report part and
     template files as `core.engine` and `core.report` make them in this process."""
+    from mocap_studio.coaching.feedback import feedback_report
     from mocap_studio.core.dataset import load_group
     from mocap_studio.core.engine import average_group
     from mocap_studio.core.group_input import GroupInput
@@ -328,6 +329,7 @@ def test_every_method_and_lcac_auto_on_workers_give_the_engines_own_templates_an
     for part in report["groups"]:
         result = average_group(GroupInput.from_group(load_group(data / part["path"], data)), parameters)
         expected = {k: v for k, v in group_report(result).items() if k != "timing"}
+        expected["feedback"] = feedback_report(result)  # against NA-rot, the default
         assert part == json.loads(json.dumps(expected)), part["path"]
         for method in result.methods:
             written = out / part["path"] / template_file_name(method, "bvh")
