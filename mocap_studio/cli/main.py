@@ -20,6 +20,7 @@ SUBCOMMANDS = {
     "compare": ("compare", "compare a recording with a template, joint by joint"),
     "video": ("video", "render a group's sources and templates to MP4 or GIF"),
     "report": ("report", "the printable review report of a dataset (HTML or PDF)"),
+    "progress": ("athlete_progress", "one athlete's progress across sessions, technique by technique (HTML)"),
     "split": ("split", "cut a continuous take into its repetitions, one BVH file each"),
 }
 
