@@ -18,14 +18,20 @@ def format_feedback(path: str, feedback: dict | None) -> str:
     name_width = max(len(r["recording"]) for r in ranking)
     lines = [f"{path}: feedback against the {short_label(feedback['template'])} template (score: aligned MPJPE)"]
     lines += [f"  {r['rank']:>3}  {r['label']:<4} {r['recording']:<{name_width}}  {r['score']:.2f}" for r in ranking]
-    by_label = {r["label"]: r for r in feedback["repetitions"]}
-    quiet = [entry["label"] for entry in ranking if not by_label[entry["label"]]["moments"]]
-    for entry in ranking:
-        lines += [f"  {sentence}" for sentence in by_label[entry["label"]]["sentences"] if entry["label"] not in quiet]
-    if quiet:
-        lines.append(f"  {', '.join(quiet)}: within {feedback['floor_degrees']:g}° of the template throughout")
+    lines += [f"  {sentence}" for sentence in sentences(feedback)]
     lines.append(f"  {consistency_line(feedback['consistency'])}")
     return "\n".join(lines)
+
+
+def sentences(feedback: dict) -> list[str]:
+    """Every moment's sentence, the repetitions best first; those with nothing to say on one line."""
+    by_label = {r["label"]: r for r in feedback["repetitions"]}
+    ranked = [by_label[r["label"]] for r in feedback["ranking"]]
+    out = [m["sentence"] for r in ranked for m in r["moments"]]
+    quiet = [r["label"] for r in ranked if not r["moments"]]
+    if quiet:
+        out.append(f"{', '.join(quiet)}: within {feedback['floor_degrees']:g}° of the template throughout")
+    return out
 
 
 def consistency_line(consistency: dict) -> str:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import html
 
+from ..coaching.report_text import sentences
 from ..core.methods import short_label
 
 
@@ -23,11 +24,7 @@ def ranking_table(feedback: dict) -> str:
 
 
 def sentences_list(feedback: dict) -> str:
-    by_label = {r["label"]: r for r in feedback["repetitions"]}
-    items = "".join(
-        f"<li>{_e(sentence)}</li>" for r in feedback["ranking"] for sentence in by_label[r["label"]]["sentences"]
-    )
-    return f"<ul>{items}</ul>"
+    return "<ul>" + "".join(f"<li>{_e(sentence)}</li>" for sentence in sentences(feedback)) + "</ul>"
 
 
 def consistency_table(consistency: dict) -> str:

@@ -28,8 +28,10 @@ def test_the_review_report_says_each_groups_feedback(demo_dataset, tmp_path):
     for repetition in feedback.ranking:  # the ranking table, best first, X-number beside its file
         row = f"<tr><td>{repetition.rank}</td><td>{repetition.label}</td><td>{html.escape(repetition.name)}</td>"
         assert row in section
-    positions = [section.index(html.escape(s)) for r in feedback.ranking for s in r.sentences]
+    positions = [section.index(html.escape(m.sentence)) for r in feedback.ranking for m in r.moments]
     assert positions == sorted(positions)  # the sentences in rank order
+    quiet = ", ".join(r.label for r in feedback.ranking if not r.moments)  # the others on one line
+    assert f"<li>{quiet}: within 10° of the template throughout</li>" in section
     assert any("left elbow moves" in s for r in feedback.repetitions for s in r.sentences)
     for joint in feedback.consistency.joints:
         assert f"<td>{html.escape(joint.words)}</td><td>{joint.joint}</td><td>{joint.mean:.2f}</td>" in section
