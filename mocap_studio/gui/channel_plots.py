@@ -63,6 +63,9 @@ class ChannelPlots(QWidget):
     channelSelected = Signal(str)  # the user picked a channel here
     frameChanged = Signal(int)  # the user dragged the time cursor
     recordingClicked = Signal(int)  # a recording's curve or legend entry was clicked (its index)
+    focusChosen = Signal(int)  # the recording bar: a recording index, or recording_bar.NO_FOCUS
+    soloToggled = Signal(bool)
+    excludeRequested = Signal(int)  # leave this recording out of the average
 
     def __init__(self, parent: QWidget | None = None):
         super().__init__(parent)
@@ -118,6 +121,9 @@ class ChannelPlots(QWidget):
         picker.addWidget(self.axis_box)
         picker.addSpacing(16)
         self.recording_bar = RecordingBar()
+        self.recording_bar.focusChosen.connect(self.focusChosen)
+        self.recording_bar.soloToggled.connect(self.soloToggled)
+        self.recording_bar.excludeRequested.connect(self.excludeRequested)
         picker.addWidget(self.recording_bar)
         picker.addStretch(1)
         self.message = QLabel("")

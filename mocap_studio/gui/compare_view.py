@@ -11,8 +11,6 @@ dragged, and the moments of largest deviation marked. Aligning two files runs as
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pyqtgraph as pg
 from PySide6.QtCore import Qt, Signal
@@ -31,9 +29,7 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
-from ..core.bvh import read_bvh
-from ..core.recording import Recording
-from ..recognition.compare_scene import VIEWS, CompareScene
+from ..recognition.compare_scene import CompareScene, Viewpoint
 from ..render.palette import (
     BACKGROUND_BOTTOM,
     DEVIATION_COLORMAP,
@@ -45,10 +41,13 @@ from ..render.palette import (
     deviation_colors,
     rgb255,
 )
-from ..review.playback import Playback
+from ..review.background import RunNow
+from ..review.compare_model import CompareModel, CompareSide
 from .observe import observe, quietly
 from .transport import TransportBar
 from .workers import JobRunner
+
+NOTHING_COMPARED = "Open a template and a recording, or pick a recording in the recognition tab."
 
 
 def gradient_stylesheet(colormap: str = DEVIATION_COLORMAP, stops: int = 8) -> str:
@@ -93,20 +92,16 @@ class CurveLegend(QWidget):
 
 
 class CompareView(QWidget):
-    comparisonShown = Signal()  # a new comparison is on screen (``scene``)
+    """The Compare page over its ``CompareModel``: it draws the model's pair and sends it commands."""
 
-    def __init__(self, parent: QWidget | None = None):
+    comparisonShown = Signal()  # a new comparison is on screen (the model's ``scene``)
+
+    def __init__(self, model: CompareModel | None = None, parent: QWidget | None = None):
         super().__init__(parent)
-        self._scene: CompareScene | None = None
-        self._dataset_root: Path | None = None
-        self._files: dict[str, str] = {}  # "template" / "recording" -> the path chosen
-        self._highlighted: str | None = None
-        self._method = "la"
-        self._job: int | None = None
-        self.playback = Playback()
+        self.model = model or CompareModel()
+        self.playback = self.model.playback
         self.jobs = JobRunner("compare", self)
-        self.jobs.finished.connect(self._aligned)
-        self.jobs.failed.connect(self._align_failed)
+        self.model.set_background(self.jobs)
 
         layout = QVBoxLayout(self)
         layout.setContentsMargins(4, 4, 4, 4)
@@ -125,17 +120,24 @@ class CompareView(QWidget):
         self.transport = TransportBar(self.playback, self._describe_frame, steps=False, loop=False)
         self.transport.frame_label.setMinimumWidth(230)
         layout.addWidget(self.transport)
+        events = self.model.events
         observe(self, self.playback.events.frame, self._show_frame)
+        observe(self, events.scene, lambda _scene: self._show_scene())
+        observe(self, events.status, lambda text: self.status.setText(text))
+        observe(self, events.viewpoint, self._viewpoint_changed)
+        observe(self, events.joint, lambda _joint: self._show_joint())
+        for event in (events.template_file, events.recording_file):
+            observe(self, event, lambda _path: self._say_chosen())
         self._update_enabled()
 
     # ----- construction -------------------------------------------------------------------------
     def _create_header(self) -> QHBoxLayout:
         row = QHBoxLayout()
         self.open_template_button = QPushButton("Template…", toolTip="The master's template or recording (BVH)")
-        self.open_template_button.clicked.connect(lambda: self._ask_file("template"))
+        self.open_template_button.clicked.connect(lambda: self._ask_file(CompareSide.TEMPLATE))
         self.open_recording_button = QPushButton("Recording…", toolTip="The student's recording (BVH)")
-        self.open_recording_button.clicked.connect(lambda: self._ask_file("recording"))
-        self.title = QLabel("Open a template and a recording, or pick a recording in the recognition tab.")
+        self.open_recording_button.clicked.connect(lambda: self._ask_file(CompareSide.RECORDING))
+        self.title = QLabel(NOTHING_COMPARED)
         self.title.setObjectName("compareTitle")
         self.status = QLabel("")
         self.status.setObjectName("compareStatus")
@@ -173,9 +175,9 @@ class CompareView(QWidget):
         legend.addSpacing(16)
         legend.addWidget(QLabel("View"))
         self.view_box = QComboBox()
-        for view in VIEWS:
-            self.view_box.addItem(view.capitalize(), view)
-        self.view_box.currentIndexChanged.connect(lambda i: self.set_view(self.view_box.itemData(i)))
+        for viewpoint in Viewpoint:
+            self.view_box.addItem(viewpoint.value.capitalize(), viewpoint)
+        self.view_box.currentIndexChanged.connect(lambda i: self.model.set_viewpoint(self.view_box.itemData(i)))
         legend.addWidget(self.view_box)
         col.addLayout(legend)
         return box
@@ -191,7 +193,7 @@ class CompareView(QWidget):
         header.setSectionResizeMode(0, QHeaderView.Stretch)
         header.setSectionResizeMode(1, QHeaderView.ResizeToContents)
         header.setSectionResizeMode(2, QHeaderView.ResizeToContents)
-        self.ranking_table.itemSelectionChanged.connect(self._on_joint_selected)
+        self.ranking_table.itemSelectionChanged.connect(self._joint_selected)
         self.ranking_table.setToolTip("Joint angles by mean deviation after alignment; select one to plot it")
         self.moments_label = QLabel("")
         self.moments_label.setWordWrap(True)
@@ -235,91 +237,56 @@ class CompareView(QWidget):
         col.addWidget(self.time_plot, 1)
         return box
 
-    # ----- public API ---------------------------------------------------------------------------
-    def set_dataset_root(self, path) -> None:
-        """Where the file dialogs start."""
-        self._dataset_root = Path(path) if path else None
-
+    # ----- what the model says -----------------------------------------------------------------
     @property
     def scene(self) -> CompareScene | None:
-        return self._scene
+        return self.model.scene
 
-    def compare(
-        self, template: Recording, recording: Recording, *, template_name=None, recording_name=None, method="la"
-    ) -> int:
-        """Align the two on the worker and show them; on bad input the status says why and what
-        was shown stays. Returns the job number."""
-        names = (template_name or template.name, recording_name or recording.name)
-        view = self.view_box.currentData()
-        self.status.setText("Aligning…")
-        self._job = self.jobs.submit(
-            lambda progress, cancel: (CompareScene.build(template, recording, view=view), names, method)
-        )
-        return self._job
-
-    def compare_files(self, template_path, recording_path) -> int:
-        """As ``compare``, reading the two BVH files on the worker too."""
-        view = self.view_box.currentData()
-
-        def work(progress, cancel):
-            template, recording = read_bvh(template_path), read_bvh(recording_path)
-            return CompareScene.build(template, recording, view=view), (template.name, recording.name), "la"
-
-        self.status.setText("Aligning…")
-        self._job = self.jobs.submit(work)
-        return self._job
-
-    def _aligned(self, job: int) -> None:
-        outcome = self.jobs.take(job)
-        if job == self._job:
-            scene, (template_name, recording_name), method = outcome
-            self.show_scene(scene, template_name=template_name, recording_name=recording_name, method=method)
-
-    def _align_failed(self, job: int, message: str, _details: str) -> None:
-        if job == self._job:
-            self.status.setText(message)
-
-    def show_scene(self, scene: CompareScene, *, template_name: str, recording_name: str, method: str = "la") -> None:
-        """Show an aligned pair (the template drawn in ``method``'s colour)."""
-        self.playback.pause()
-        self._scene, self._method = scene, method
-        self.status.setText("")
+    def _show_scene(self) -> None:
+        """A new aligned pair: every part of the page drawn again (the figures from its first frame)."""
+        model, scene = self.model, self.model.scene
         self.title.setText(
-            f"<b>{recording_name}</b> against <b>{template_name}</b> — "
+            f"<b>{model.recording_name}</b> against <b>{model.template_name}</b> — "
             f"{scene.comparison.frames} frames, aligned by DTW over the joint rotations"
         )
         self.high_label.setText(f"{scene.limits[1]:.0f}°")
         self._fill_ranking()
         self._fill_time_plot()
         self._set_figures()
-        self.playback.set_time_axis(scene.frames, scene.recording.frame_time)
-        self.playback.set_frame(0)
         self.transport.refresh()
-        self._show_frame(0)
+        self._show_frame(self.playback.frame)
         self._update_enabled()
         self.comparisonShown.emit()
 
-    def set_view(self, view: str) -> None:
-        if self._scene is not None and view in VIEWS:
-            self._scene.set_view(view)
+    def _viewpoint_changed(self, viewpoint: Viewpoint) -> None:
+        quietly(self.view_box, lambda: self.view_box.setCurrentIndex(self.view_box.findData(viewpoint)))
+        if self.scene is not None:
             self._set_figures()
             self._show_frame(self.playback.frame)
 
-    def highlight_joint(self, joint: str | None) -> None:
-        """Plot one joint's deviation dashed and enlarge its dot."""
-        self._highlighted = joint
-        if self._scene is None or joint not in self._scene.comparison.joints:
+    def _show_joint(self) -> None:
+        """The joint picked in the ranking plotted dashed, its dot enlarged."""
+        joint, scene = self.model.joint, self.scene
+        if scene is None or joint not in scene.comparison.joints:
             self.selected_curve.setData([], [])
             self.legend.set_entry(len(RANKED_JOINT_COLORS) + 1, None)
         else:
-            c = self._scene.comparison
+            c = scene.comparison
             self.selected_curve.setData(self._times(), c.deviation[:, c.joints.index(joint)])
             self.legend.set_entry(len(RANKED_JOINT_COLORS) + 1, f"{joint} (selected)")
         self._show_frame(self.playback.frame)
 
+    def _say_chosen(self) -> None:
+        """One of the two files chosen: which, and that the other is missing."""
+        chosen = {CompareSide.TEMPLATE: self.model.template_file, CompareSide.RECORDING: self.model.recording_file}
+        if sum(path is not None for path in chosen.values()) == 1:
+            side, path = next((side, path) for side, path in chosen.items() if path is not None)
+            self.title.setText(f"{side.value.capitalize()} {path.name} chosen; now open the other file.")
+
     def shutdown(self) -> None:
         self.playback.pause()
         self.jobs.shutdown()
+        self.model.set_background(RunNow())  # the model outlives this page and its thread
         if self.figures3d is not None:
             from .gl_canvas import release_canvas
 
@@ -331,10 +298,10 @@ class CompareView(QWidget):
 
     # ----- drawing ------------------------------------------------------------------------------
     def _times(self) -> np.ndarray:
-        return np.arange(self._scene.frames) * self._scene.recording.frame_time
+        return np.arange(self.scene.frames) * self.scene.recording.frame_time
 
     def _describe_frame(self, frame: int) -> str:
-        scene = self._scene
+        scene = self.scene
         if scene is None:
             return "—"
         return (
@@ -344,15 +311,15 @@ class CompareView(QWidget):
 
     def _set_figures(self) -> None:
         if self.figures3d is not None:
-            self.figures3d.set_scene(self._scene, self._method)
+            self.figures3d.set_scene(self.scene, self.model.method)
         else:
-            self.figure_plot.set_method(self._method)
-            self.figure_plot.fit(self._scene)
+            self.figure_plot.set_method(self.model.method)
+            self.figure_plot.fit(self.scene)
 
     def _fill_ranking(self) -> None:
-        c = self._scene.comparison
+        c = self.scene.comparison
         ranking = c.ranking()
-        colours = deviation_colors(np.array([v for _, v in ranking]), self._scene.limits)
+        colours = deviation_colors(np.array([v for _, v in ranking]), self.scene.limits)
 
         def fill():
             self.ranking_table.setRowCount(len(ranking))
@@ -376,7 +343,7 @@ class CompareView(QWidget):
         self.moments_label.setText("<br>".join(lines))
 
     def _fill_time_plot(self) -> None:
-        c = self._scene.comparison
+        c = self.scene.comparison
         t = self._times()
         self.mean_curve.setData(t, c.over_time)
         top = c.ranking()[:3]
@@ -394,44 +361,36 @@ class CompareView(QWidget):
         self.time_plot.enableAutoRange(axis="y")
 
     def _show_frame(self, frame: int) -> None:
-        scene = self._scene
+        scene = self.scene
         if scene is None:
             return
         frame = min(frame, scene.frames - 1)
         values = scene.point_deviation(frame)
         names = list(scene.student_pose.names)
-        highlighted = (
-            names.index(self._highlighted)
-            if self._highlighted in names and self._highlighted in scene.comparison.joints
-            else None
-        )
+        joint = self.model.joint
+        highlighted = names.index(joint) if joint in names and joint in scene.comparison.joints else None
         figures = self.figures3d or self.figure_plot
         figures.show_frame(scene, frame, values, highlighted)
         quietly(self.cursor, lambda: self.cursor.setValue(frame * scene.recording.frame_time))
 
     # ----- events -------------------------------------------------------------------------------
     def _on_cursor_moved(self) -> None:
-        if self._scene is not None:
-            frame = int(round(self.cursor.value() / self._scene.recording.frame_time))
-            self.playback.set_frame(min(max(frame, 0), self._scene.frames - 1))
+        if self.scene is not None:
+            frame = int(round(self.cursor.value() / self.scene.recording.frame_time))
+            self.playback.set_frame(min(max(frame, 0), self.scene.frames - 1))
 
-    def _on_joint_selected(self) -> None:
+    def _joint_selected(self) -> None:
         rows = {i.row() for i in self.ranking_table.selectedItems()}
-        self.highlight_joint(self.ranking_table.item(min(rows), 0).text() if rows else None)
+        self.model.select_joint(self.ranking_table.item(min(rows), 0).text() if rows else None)
 
-    def _ask_file(self, which: str) -> None:
-        start = str(self._dataset_root) if self._dataset_root else ""
-        path, _ = QFileDialog.getOpenFileName(self, f"Open the {which}", start, "BVH files (*.bvh);;All files (*)")
-        if not path:
-            return
-        self._files[which] = path
-        if len(self._files) == 2:
-            self.compare_files(self._files["template"], self._files["recording"])
-        else:
-            self.title.setText(f"{which.capitalize()} {Path(path).name} chosen; now open the other file.")
+    def _ask_file(self, side: CompareSide) -> None:
+        start = str(self.model.folder) if self.model.folder else ""
+        path, _ = QFileDialog.getOpenFileName(self, f"Open the {side.value}", start, "BVH files (*.bvh);;All files (*)")
+        if path:
+            self.model.choose_file(side, path)
 
     def _update_enabled(self) -> None:
-        has = self._scene is not None
+        has = self.scene is not None
         for widget in (self.transport, self.view_box):
             widget.setEnabled(has)
 

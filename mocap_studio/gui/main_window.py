@@ -10,7 +10,6 @@ input or a failing job ends as a message and a log line, never as a crash.
 
 from __future__ import annotations
 
-import importlib
 import traceback
 from pathlib import Path
 
@@ -31,10 +30,10 @@ from ..core.errors import MocapInputError
 from ..core.results import FlagChoice
 from ..review.evented import cause_of
 from ..review.log import LogLevel
-from ..review.plot_data import channel_of_joint
+from ..review.plot_data import channel_of_joint, channel_to_show
 from ..review.view_state import Page
 from ..review.workspace import GroupState, Workspace, describe_exception
-from . import page_playback, runtime, window_layout
+from . import runtime, window_layout
 from .averaging_queue import AveragingController
 from .averaging_status import AveragingStatus, EngineWarmUp
 from .channel_plots import ChannelPlots
@@ -53,7 +52,28 @@ from .window_files import RecentDatasets, WindowExports, dropped_folder
 from .window_menus import build_menus, fill_recent_menu
 
 WINDOW_TITLE = "MoCap Studio"
-OPTIONAL_VIEWS = ("viewer3d", "recognition_view", "compare_view")
+
+
+def _viewer(window):
+    from .viewer3d import SkeletonViewer  # pyvista and VTK load with the view that needs them
+
+    return SkeletonViewer(window.view)
+
+
+def _recognition_view(window):
+    from .recognition_view import RecognitionView
+
+    return RecognitionView(window.workspace.recognition)
+
+
+def _compare_view(window):
+    from .compare_view import CompareView
+
+    return CompareView(window.workspace.compare)
+
+
+VIEW_MAKERS = {"viewer3d": _viewer, "recognition_view": _recognition_view, "compare_view": _compare_view}
+OPTIONAL_VIEWS = tuple(VIEW_MAKERS)
 
 
 def make_settings() -> QSettings:
@@ -107,7 +127,7 @@ class MainWindow(QMainWindow):
     def _build_central(self, optional_views) -> None:
         self.welcome = WelcomePane()
         self.plots = ChannelPlots()
-        self.viewer, problem = self._optional(optional_views, "viewer3d", "viewer3d.SkeletonViewer")
+        self.viewer, problem = self._optional(optional_views, "viewer3d")
         self.review_splitter = QSplitter(Qt.Vertical)
         self.review_splitter.addWidget(self.plots)
         if self.viewer is not None:
@@ -124,17 +144,12 @@ class MainWindow(QMainWindow):
         self.tabs = QTabWidget()
         self.tabs.addTab(self.stack, "Review")
         self.tabs.addTab(self.metrics_pane, "Metrics")
-        self.recognition_view, _ = self._optional(
-            optional_views, "recognition_view", "recognition_view.RecognitionView"
-        )
-        self.compare_view, _ = self._optional(optional_views, "compare_view", "compare_view.CompareView")
+        self.recognition_view, _ = self._optional(optional_views, "recognition_view")
+        self.compare_view, _ = self._optional(optional_views, "compare_view")
         for view, title in ((self.recognition_view, "Recognition"), (self.compare_view, "Compare")):
             if view is not None:
                 keep_opengl_to_itself(view)  # in no scroll area: a native window in one is never painted again
                 self.tabs.addTab(view, title)
-        self.recognition_view and self.recognition_view.show_comparisons_in(
-            self.compare_view, self.view
-        )  # None: said so
         self.session_banner = SessionBanner(self.workspace)
         central = QWidget()
         layout = QVBoxLayout(central)
@@ -143,15 +158,13 @@ class MainWindow(QMainWindow):
         layout.addWidget(self.tabs, 1)
         self.setCentralWidget(central)
 
-    def _optional(self, wanted, name: str, where: str):
+    def _optional(self, wanted, name: str):
         """(a view that may be left out (``optional_views``) or fail to build, why it failed);
-        the rest of the window works without it. The 3D viewer shows the window's view model."""
+        the rest of the window works without it."""
         if name not in wanted:
             return None, None
         try:
-            module, cls = where.split(".")
-            view_class = getattr(importlib.import_module(f"{__package__}.{module}"), cls)
-            return (view_class(self.view) if name == "viewer3d" else view_class()), None
+            return VIEW_MAKERS[name](self), None
         except Exception as exc:  # noqa: BLE001
             self.log(f"{name} could not be created: {describe_exception(exc)}", LogLevel.WARNING)
             return None, describe_exception(exc)
@@ -396,10 +409,18 @@ class MainWindow(QMainWindow):
         self.workspace.redo()
 
     def toggle_play(self) -> None:
-        page_playback.toggle_play(self)
+        """Space: play or pause the page on top (on the review page only once a 3D scene is there)."""
+        playback, viewer = self.workspace.playback_on_top(), self.viewer
+        if playback is self.view.playback and not (viewer is not None and viewer.available() and viewer.result):
+            return
+        if playback is not None:
+            playback.toggle()
 
     def step(self, frames: int) -> None:
-        page_playback.step(self, frames)
+        """The arrows: a frame back or on, on the page on top."""
+        playback = self.workspace.playback_on_top()
+        if playback is not None:
+            playback.step(frames)
 
     # ================================================================== model events
     def _dataset_opened(self, dataset) -> None:
@@ -412,9 +433,6 @@ class MainWindow(QMainWindow):
         self.recent.remember(dataset.root)
         self._recent_changed()
         self._dataset_refresh.start()
-        for view in (self.recognition_view, self.compare_view):
-            if view is not None:
-                self.guarded(lambda v=view: v.set_dataset_root(dataset.root))
 
     def _group_selected(self, group: str | None) -> None:
         if group is not None:
@@ -459,6 +477,8 @@ class MainWindow(QMainWindow):
         result = workspace.latest_result(group) if group else None
         if result is None:
             self.plots.show_message(nothing_to_draw(workspace, group, self.averaging_status.preparing))
+        else:
+            view.select_channel(channel_to_show(result, view.channel))  # the group may lack the one chosen before
         if result is not self._shown_result:
             self._shown_result = result
             if result is not None:
@@ -471,10 +491,8 @@ class MainWindow(QMainWindow):
             self.plots.refresh()
             if self.viewer is not None and result is not None:
                 self.guarded(self.viewer.refresh_templates)
-        if result is not None and self.plots.channel() != view.channel:
-            view.select_channel(self.plots.channel())  # the group lacks the channel chosen before
         self.flags_pane.set_result(result, workspace.can_redo(group) if group else False)
-        self.flags_pane.set_current_channel(self.plots.channel())
+        self.flags_pane.set_current_channel(view.channel)
         self.metrics_pane.set_result(result)
         if group is not None and workspace.session is not None:
             self.notes_pane.set_review(group, workspace.status(group), workspace.note(group))

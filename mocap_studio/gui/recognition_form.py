@@ -1,6 +1,7 @@
 """The Recognition tab's form: training and test sets, roles, protocol, feature set, template
-method and mode (and k), sets and classes; it reads itself into a Qt-free
-:class:`~mocap_studio.recognition.settings.RecognitionSettings` and holds nothing else."""
+method and mode (and k), sets and classes. It shows a Qt-free
+:class:`~mocap_studio.recognition.settings.RecognitionSettings` (``show_settings``) and sends
+each edit as the settings it makes (``settingsEdited``); it holds nothing else."""
 
 from __future__ import annotations
 
@@ -24,6 +25,7 @@ from PySide6.QtWidgets import (
 from ..core.methods import METHOD_LABELS
 from ..recognition.options import FEATURE_SET_LABELS, TEMPLATE_METHODS, TEMPLATE_MODE_LABELS
 from ..recognition.settings import RecognitionSettings
+from .observe import quietly
 
 PROTOCOL_CHOICES = (
     ("Leave-one-out within the training set", "loo"),
@@ -64,6 +66,7 @@ def choose(box: QComboBox, value) -> None:
 
 class RecognitionForm(QWidget):
     editRolesRequested = Signal()
+    settingsEdited = Signal(object)  # the RecognitionSettings the form shows after an edit
 
     def __init__(self, parent: QWidget | None = None):
         super().__init__(parent)
@@ -85,7 +88,45 @@ class RecognitionForm(QWidget):
         roles.addWidget(self.edit_roles_button)
         form.addRow("Roles", roles)
         form.addRow(self._create_choices())
+        for edit in (self.train_edit, self.test_edit, self.roles_edit, self.classes_edit):
+            edit.textChanged.connect(self._edited)
+        for box in (self.protocol_box, self.features_box, self.method_box, self.mode_box):
+            box.currentIndexChanged.connect(self._edited)
+        self.sets_box.currentTextChanged.connect(self._edited)
+        self.k_spin.valueChanged.connect(self._edited)
         self.set_busy(False)
+
+    def _edited(self, *_) -> None:
+        self.settingsEdited.emit(self.settings())
+
+    def show_settings(self, settings: RecognitionSettings) -> None:
+        """Show ``settings`` (the model's), sending nothing back; a field already showing its
+        value is left alone (typing goes on where it was)."""
+        for edit, text in (
+            (self.train_edit, settings.train),
+            (self.test_edit, settings.test),
+            (self.roles_edit, settings.roles),
+            (self.classes_edit, settings.classes),
+        ):
+            if edit.text().strip() != text:
+                quietly(edit, lambda edit=edit, text=text: edit.setText(text))
+        for box, value in (
+            (self.protocol_box, settings.protocol),
+            (self.features_box, settings.features),
+            (self.method_box, settings.method),
+            (self.mode_box, settings.templates),
+        ):
+            if box.currentData() != value:
+                quietly(box, lambda box=box, value=value: choose(box, value))
+        if (self.sets_box.currentText().strip() or "folder") != settings.sets:
+            quietly(self.sets_box, lambda: self.sets_box.setEditText(settings.sets))
+        if self.k_spin.value() != settings.k:
+            quietly(self.k_spin, lambda: self.k_spin.setValue(settings.k))
+        self.set_busy(self._busy)  # the test set and k follow the protocol and mode
+
+    def set_start_folder(self, folder) -> None:
+        """Where the dialogs open when a field is empty (the open dataset)."""
+        self.start_folder = str(folder) if folder else ""
 
     def _path_row(self, edit: QLineEdit, ask) -> QHBoxLayout:
         row = QHBoxLayout()

@@ -31,10 +31,9 @@ class ReviewCommands:
         self.window = window
         w, view, g = window, window.view, window.guarded
         w.plots.recordingClicked.connect(lambda k: g(lambda: self.toggle_focus(k)))
-        bar = w.plots.recording_bar
-        bar.focusChosen.connect(lambda k: g(lambda: view.focus_recording(None if k == NO_FOCUS else k)))
-        bar.soloToggled.connect(lambda solo: g(lambda: view.set_solo(solo)))
-        bar.excludeRequested.connect(lambda k: g(lambda: self.exclude_recording(k)))
+        w.plots.focusChosen.connect(lambda k: g(lambda: view.focus_recording(None if k == NO_FOCUS else k)))
+        w.plots.soloToggled.connect(lambda solo: g(lambda: view.set_solo(solo)))
+        w.plots.excludeRequested.connect(lambda k: g(lambda: self.exclude_recording(k)))
         w.flags_pane.recordingFocused.connect(lambda k: g(lambda: view.focus_recording(k)))
         w.flags_pane.resolveRequested.connect(lambda channels, resolved: g(lambda: self.resolve(channels, resolved)))
         observe(w, view.events.focus, lambda _focus: w.plots.set_focus(view.focus, view.solo))

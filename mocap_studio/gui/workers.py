@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 from PySide6.QtCore import QObject, QThread, Signal, Slot
 
 from ..core.errors import MocapInputError
+from ..review.background import Ticket
 from ..review.workspace import describe_exception
 from . import runtime
 
@@ -35,6 +36,17 @@ Work = Callable[[Progress, Callable[[], bool]], object]
 class _Job:
     work: Work
     cancel: threading.Event = field(default_factory=threading.Event)
+
+
+@dataclass
+class _Answer:
+    """Where a job started through ``JobRunner.start`` answers."""
+
+    ticket: Ticket
+    finished: Callable[[object], None]
+    failed: Callable[[str, str], None]
+    cancelled: Callable[[], None] | None
+    progress: Callable[[int, int, str], None] | None
 
 
 class _Book:
@@ -61,6 +73,39 @@ class _Book:
             del self.jobs[number]
             if result is not None:
                 self.results[number] = result
+
+    def start(self, work: Work, *, finished, failed, cancelled=None, progress=None) -> Ticket:
+        """``review.background.Background``: ``work`` on the thread, its answer to the callbacks here."""
+        number = self.submit(work)
+        ticket = Ticket(lambda: self.cancel(number))
+        self._answers[number] = _Answer(ticket, finished, failed, cancelled, progress)
+        return ticket
+
+    def _progress_answer(self, number: int, done: int, total: int, message: str) -> None:
+        answer = self._answers.get(number)
+        if answer is not None and answer.progress is not None:
+            answer.progress(done, total, message)
+
+    def _answer(self, number: int) -> _Answer | None:
+        answer = self._answers.pop(number, None)
+        if answer is not None:
+            answer.ticket.open = False
+        return answer
+
+    def _finished_answer(self, number: int) -> None:
+        answer = self._answer(number)
+        if answer is not None:
+            answer.finished(self.take(number))
+
+    def _failed_answer(self, number: int, message: str, details: str) -> None:
+        answer = self._answer(number)
+        if answer is not None:
+            answer.failed(message, details)
+
+    def _cancelled_answer(self, number: int) -> None:
+        answer = self._answer(number)
+        if answer is not None and answer.cancelled is not None:
+            answer.cancelled()
 
     def take(self, number: int):
         with self.lock:
@@ -147,6 +192,7 @@ class JobRunner(QObject):
         runtime.start()  # the work-arounds exist for threads like this one
         self._book = _Book()
         self._open: set[int] = set()  # submitted, not yet answered
+        self._answers: dict[int, _Answer] = {}  # the callbacks of the jobs started with ``start``
         self._thread = QThread()
         self._thread.setObjectName(name)
         self.worker = _Worker(self._book)
@@ -163,6 +209,10 @@ class JobRunner(QObject):
         # a running QThread must never be destroyed (Qt aborts the process): stop it with its owner
         self.destroyed.connect(lambda *_, book=self._book, thread=self._thread: _stop(book, thread))
         _threads[:] = [(b, t) for b, t in _threads if _running(t)] + [(self._book, self._thread)]
+        self.progress.connect(self._progress_answer)
+        self.finished.connect(self._finished_answer)
+        self.failed.connect(self._failed_answer)
+        self.cancelled.connect(self._cancelled_answer)
         self._thread.start()
 
     @property
@@ -175,6 +225,39 @@ class JobRunner(QObject):
         self._open.add(number)
         self._start.emit(number)
         return number
+
+    def start(self, work: Work, *, finished, failed, cancelled=None, progress=None) -> Ticket:
+        """``review.background.Background``: ``work`` on the thread, its answer to the callbacks here."""
+        number = self.submit(work)
+        ticket = Ticket(lambda: self.cancel(number))
+        self._answers[number] = _Answer(ticket, finished, failed, cancelled, progress)
+        return ticket
+
+    def _progress_answer(self, number: int, done: int, total: int, message: str) -> None:
+        answer = self._answers.get(number)
+        if answer is not None and answer.progress is not None:
+            answer.progress(done, total, message)
+
+    def _answer(self, number: int) -> _Answer | None:
+        answer = self._answers.pop(number, None)
+        if answer is not None:
+            answer.ticket.open = False
+        return answer
+
+    def _finished_answer(self, number: int) -> None:
+        answer = self._answer(number)
+        if answer is not None:
+            answer.finished(self.take(number))
+
+    def _failed_answer(self, number: int, message: str, details: str) -> None:
+        answer = self._answer(number)
+        if answer is not None:
+            answer.failed(message, details)
+
+    def _cancelled_answer(self, number: int) -> None:
+        answer = self._answer(number)
+        if answer is not None and answer.cancelled is not None:
+            answer.cancelled()
 
     def take(self, number: int):
         """The result of a finished job (once)."""

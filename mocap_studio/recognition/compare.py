@@ -30,7 +30,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.spatial.distance import cdist
 
 from ..core.channels import PAPER16_JOINTS
 from ..core.errors import MocapInputError
@@ -165,6 +164,8 @@ def align_to_template(recording: np.ndarray, template: np.ndarray) -> tuple[np.n
 
     Returns (warp, cost per recording frame). Among equal costs the diagonal step wins.
     """
+    from scipy.spatial.distance import cdist  # here, not at import: scipy.spatial costs ~1 s to load
+
     cost = cdist(recording, template)  # (N, M) Euclidean
     n, m = cost.shape
     if n == 1:

@@ -14,6 +14,7 @@ Qt-free, so that it is tested without a screen; ``mocap_studio.gui.compare_view`
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import StrEnum
 
 import numpy as np
 
@@ -21,7 +22,14 @@ from ..core.kinematics import Pose, forward_kinematics
 from ..core.recording import Recording
 from .compare import Comparison, compare_recordings
 
-VIEWS = ("front", "side")
+
+class Viewpoint(StrEnum):
+    """Where the two figures are seen from: facing them, or from their side."""
+
+    FRONT = "front"
+    SIDE = "side"
+
+
 GAP = 0.35  # space between the two figures, in body heights
 
 
@@ -38,14 +46,13 @@ def facing_direction(pose: Pose) -> np.ndarray:
     return np.array([0.0, 0.0, 1.0])
 
 
-def projection_axes(pose: Pose, view: str) -> tuple[np.ndarray, np.ndarray]:
-    """(horizontal, vertical) unit axes of the drawing plane for ``front`` or ``side``."""
-    if view not in VIEWS:
-        raise ValueError(f"view must be one of {', '.join(VIEWS)}")
+def projection_axes(pose: Pose, view: Viewpoint) -> tuple[np.ndarray, np.ndarray]:
+    """(horizontal, vertical) unit axes of the drawing plane seen from ``view``."""
+    view = Viewpoint(view)
     forward = facing_direction(pose)
     up = np.array([0.0, 1.0, 0.0])
     right = np.cross(forward, up)  # the viewer's right when facing the body
-    horizontal = -right if view == "front" else forward
+    horizontal = -right if view is Viewpoint.FRONT else forward
     return horizontal, up
 
 
@@ -54,7 +61,7 @@ class CompareScene:
     comparison: Comparison
     template: Recording
     recording: Recording
-    view: str = "front"
+    view: Viewpoint = Viewpoint.FRONT
 
     def __post_init__(self):
         self.template_pose = forward_kinematics(self.template.skeleton, self.template.motion)
@@ -68,15 +75,17 @@ class CompareScene:
         self.limits = (0.0, max(10.0, float(np.percentile(self.comparison.deviation, 99))))
 
     @classmethod
-    def build(cls, template: Recording, recording: Recording, view: str = "front", **options) -> CompareScene:
+    def build(
+        cls, template: Recording, recording: Recording, view: Viewpoint = Viewpoint.FRONT, **options
+    ) -> CompareScene:
         return cls(compare_recordings(template, recording, **options), template, recording, view)
 
     @property
     def frames(self) -> int:
         return self.recording.frames
 
-    def set_view(self, view: str) -> None:
-        self.view = view
+    def set_view(self, view: Viewpoint) -> None:
+        self.view = view = Viewpoint(view)
         self._template_axes = projection_axes(self.template_pose, view)
         self._student_axes = projection_axes(self.student_pose, view)
         template = self._project(self.template_pose.positions, self._template_axes)
@@ -108,7 +117,7 @@ class CompareScene:
         template = (self.template_pose.positions - root_t) @ self._template_turn.T
         self.forward = f_s
         self.right = np.cross(f_s, up)
-        axis = self.right if self.view == "front" else -f_s
+        axis = self.right if self.view is Viewpoint.FRONT else -f_s
         height = float(np.ptp(np.concatenate([student[..., 1].ravel(), template[..., 1].ravel()]))) or 1.0
         gap = GAP * height
         shift = float((student @ axis).max() - (template @ axis).min()) + gap

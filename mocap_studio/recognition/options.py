@@ -18,7 +18,6 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, fields, replace
 
 import numpy as np
-from scipy.ndimage import gaussian_filter1d
 
 from ..kernels.dtw import dtw_normalized_distance
 from .feature_sets import BASES
@@ -178,6 +177,8 @@ def sequence_features(
     The last ``motion_columns`` measure travel rather than posture: they are resampled and
     smoothed like the rest but neither centred nor differentiated.
     """
+    from scipy.ndimage import gaussian_filter1d  # here, not at import: scipy.ndimage costs ~0.9 s to load
+
     measured = np.asarray(measured, dtype=np.float64)
     if options.rate is not None and frame_time is not None:
         measured = resample_sequence(measured, frame_time, options.rate)

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pyvista as pv
 
-from ..recognition.compare_scene import CompareScene
+from ..recognition.compare_scene import CompareScene, Viewpoint
 from .meshes import SkeletonMesh
 from .palette import (
     BACKGROUND_BOTTOM,
@@ -95,7 +95,7 @@ class CompareFigures:
         low, high = scene.space_bounds()
         centre = (low + high) / 2
         width = float(np.max(high - low))
-        direction = scene.forward + 0.25 * up if scene.view == "front" else scene.right + 0.25 * up
+        direction = scene.forward + 0.25 * up if scene.view is Viewpoint.FRONT else scene.right + 0.25 * up
         direction = direction / np.linalg.norm(direction)
         self.plotter.camera_position = [tuple(centre + direction * width * 1.9), tuple(centre), tuple(up)]
         top = high[1] + 0.16 * (high[1] - low[1])  # room for the labels above the heads

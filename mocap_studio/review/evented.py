@@ -12,6 +12,7 @@ choice a command takes is an enum, read with :func:`choose`.
 
 from __future__ import annotations
 
+import operator
 from enum import Enum
 from typing import TypeVar
 
@@ -21,9 +22,20 @@ Choice = TypeVar("Choice", bound=Enum)
 
 
 class EventedModel:
-    """Base of the Qt-free models (subclasses are dataclasses): one event per field, read-only from outside."""
+    """Base of the Qt-free models (subclasses are dataclasses): one event per field, read-only from outside.
+
+    A field holding a computed object (a result, a scene) is named in ``BY_IDENTITY``: a new
+    object is a change even when it compares equal, and no comparison looks into its arrays.
+    """
 
     events = SignalGroupDescriptor()
+    BY_IDENTITY: tuple[str, ...] = ()
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        if "BY_IDENTITY" in cls.__dict__:
+            cls.events = SignalGroupDescriptor(equality_operators=dict.fromkeys(cls.BY_IDENTITY, operator.is_))
+            cls.events.__set_name__(cls, "events")
 
     def __setattr__(self, name: str, value) -> None:
         if (
@@ -38,7 +50,7 @@ class EventedModel:
 
     def _set(self, name: str, value) -> bool:
         """Store ``value`` and emit the field's event; False (and no event) when nothing changed."""
-        if getattr(self, name) == value:
+        if self._same(name, getattr(self, name), value):
             return False
         depth = self.__dict__.get("_commanding", 0)
         object.__setattr__(self, "_commanding", depth + 1)  # a callback may run another command
@@ -47,6 +59,15 @@ class EventedModel:
         finally:
             object.__setattr__(self, "_commanding", depth)
         return True
+
+    @classmethod
+    def _same(cls, name: str, old, new) -> bool:
+        if old is new or name in cls.BY_IDENTITY:
+            return old is new
+        try:
+            return bool(old == new)
+        except Exception:  # noqa: BLE001 - e.g. arrays inside: a new object is a change
+            return False
 
 
 def choose(kind: type[Choice], value, what: str) -> Choice:

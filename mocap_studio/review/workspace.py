@@ -36,14 +36,19 @@ from ..core.group_input import GroupInput
 from ..core.methods import METHODS
 from ..core.parameters import AveragingParameters
 from ..core.results import FlagChoice, GroupResult
+from ..recognition.compare_scene import CompareScene
+from ..recognition.comparison_template import ComparisonPair
 from . import dataset_metrics, export
 from .averaging_jobs import AveragingJob, describe_exception, result_key, run_job
+from .compare_model import CompareModel
 from .evented import choose
 from .log import LogLevel
+from .playback import Playback
+from .recognition_model import RecognitionModel
 from .result_cache import ResultCache, session_cache_folder
 from .session import DEFAULT_STATUS, ReviewStatus, Session
 from .tree import TreeNode, build_tree
-from .view_state import ReviewView
+from .view_state import Page, ReviewView
 from .workspace_session import WorkspaceSession
 
 __all__ = ["AveragingJob", "GroupState", "TreeNode", "Workspace", "WorkspaceEvents", "describe_exception"]
@@ -85,6 +90,9 @@ class Workspace(WorkspaceSession):
         self._errors: dict[str, str] = {}
         self._cache: ResultCache | None = None  # results on disk beside the session
         self.view = ReviewView()
+        self.compare = CompareModel()
+        self.recognition = RecognitionModel()
+        self.recognition.show_pairs_with(self._show_pair)
 
     @property
     def current_group(self) -> str | None:
@@ -130,9 +138,22 @@ class Workspace(WorkspaceSession):
         self._report_session()
         if restored:
             self.log(f"{len(restored)} averaged group(s) shown from {self._cache.folder}, without averaging again")
+        self.compare.open_dataset(dataset.root)
+        self.recognition.open_dataset(dataset.root)
         self.events.dataset_opened.emit(dataset)
         self.view.open(self.group_paths(), session.ui, self._save)
         return dataset
+
+    def _show_pair(self, pair: ComparisonPair, scene: CompareScene) -> None:
+        """A recording the Recognition page chose, beside its template on the Compare page."""
+        self.compare.show(
+            scene, template_name=pair.template_name, recording_name=pair.recording_name, method=pair.method
+        )
+        self.view.set_page(Page.COMPARE)
+
+    def playback_on_top(self) -> Playback | None:
+        """The playback of the page on top (Space and the arrows act on it); None on a page without one."""
+        return {Page.REVIEW: self.view.playback, Page.COMPARE: self.compare.playback}.get(self.view.page)
 
     def group_paths(self) -> list[str]:
         return [g.path for g in self.dataset.groups] if self.dataset else []

@@ -42,7 +42,7 @@ def test_the_legend_is_beside_the_curves_not_over_them(qtbot):
     master = kick(100)
     bent = master.motion.copy()
     bent[20:70, master.skeleton.channel_index("LeftLeg.Rx")] -= 35.0  # the student bends the other knee
-    view.show_scene(
+    view.model.show(
         CompareScene.build(master, master.with_motion(bent)), template_name="master", recording_name="student"
     )
     qtbot.wait(50)

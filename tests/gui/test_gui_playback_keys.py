@@ -26,7 +26,7 @@ def compare_page_with_a_pair(qtbot, window):
 
     template, recording = synthetic_recordings(2, 40, seed=1)
     click_tab(qtbot, window, "Compare")
-    window.compare_view.show_scene(
+    window.workspace.compare.show(
         CompareScene.build(template, recording), template_name="master", recording_name="student"
     )
     window.activateWindow()

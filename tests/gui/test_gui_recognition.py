@@ -79,7 +79,7 @@ def fill_form(
 
 def run_and_wait(qtbot, view, timeout=60000):
     with qtbot.waitSignal(view.busyChanged, timeout=timeout, check_params_cb=lambda busy: not busy):
-        view.run()
+        view.run_button.click()
 
 
 def drop_file(qtbot, view, path, timeout=60000) -> bool:
@@ -102,12 +102,12 @@ def drop_file(qtbot, view, path, timeout=60000) -> bool:
 
 
 def test_leave_one_out_fills_the_heatmap(qtbot, view, leg_sets):
-    view.set_dataset_root(leg_sets[0])
+    view.model.open_dataset(leg_sets[0])
     assert view.form.train_edit.text() == str(leg_sets[0])
     fill_form(view, protocol="loo", method="la", features="paper")
     assert not view.form.test_edit.isEnabled()
     run_and_wait(qtbot, view)
-    run = view.current_run
+    run = view.model.run
     assert run is not None and run.evaluation.accuracy == 1.0
     n = len(run.evaluation.classes)
     assert view.heatmap.rowCount() == view.heatmap.columnCount() == n == 3
@@ -121,7 +121,7 @@ def test_leave_one_out_fills_the_heatmap(qtbot, view, leg_sets):
 def test_every_setting_of_the_form_reaches_the_run(qtbot, view, leg_sets):
     fill_form(view, train=leg_sets[0], protocol="loso", features="legs", mode="knn", k=3, sets="none")
     assert view.form.k_spin.isEnabled() and not view.form.method_box.isEnabled()  # knn averages nothing
-    settings = view.settings()
+    settings = view.model.settings
     assert (settings.protocol, settings.features, settings.templates, settings.k, settings.sets) == (
         "loso",
         "legs",
@@ -133,7 +133,7 @@ def test_every_setting_of_the_form_reaches_the_run(qtbot, view, leg_sets):
     assert "leave-one-set-out needs recordings in at least two sets" in view.status.text()  # one set: said, not raised
     fill_form(view, protocol="loo")
     run_and_wait(qtbot, view)
-    options = view.current_run.evaluation.options
+    options = view.model.run.evaluation.options
     assert (options.base, options.templates, options.k) == ("legs", "knn", 3)
     assert "3 nearest recordings" in view.accuracy_label.text()
 
@@ -142,35 +142,35 @@ def test_cross_set_and_a_second_run_reuses_templates(qtbot, view, leg_sets):
     fill_form(view, train=leg_sets[0], test=leg_sets[1], protocol="cross-set", features="improved", classes="kick")
     assert view.form.test_edit.isEnabled()
     run_and_wait(qtbot, view)
-    evaluation = view.current_run.evaluation
+    evaluation = view.model.run.evaluation
     assert evaluation.protocol == "cross-set" and evaluation.classes == ["front_kick", "side_kick"]
     assert view.heatmap.rowCount() == 2
-    cached = len(view.template_cache)
+    cached = len(view.model.template_cache)
     run_and_wait(qtbot, view)
-    assert len(view.template_cache) == cached  # same templates, nothing averaged again
+    assert len(view.model.template_cache) == cached  # same templates, nothing averaged again
 
 
 def test_bad_input_is_a_message_not_a_crash(qtbot, view, tmp_path):
     fill_form(view, train=tmp_path / "missing", protocol="loo")
     run_and_wait(qtbot, view)
-    assert "no such folder" in view.status.text() and not view.busy
+    assert "no such folder" in view.status.text() and not view.model.busy
     fill_form(view, train=tmp_path, protocol="cross-set", test="")
-    view.run()
-    assert "test set" in view.status.text() and not view.busy
+    view.run_button.click()
+    assert "test set" in view.status.text() and not view.model.busy
     broken = tmp_path / "broken.bvh"
     broken.write_text("HIERARCHY\nROOT Hips\n")
     fill_form(view, train=tmp_path / "missing", protocol="loo")
     assert drop_file(qtbot, view, broken)
-    assert "Could not classify the recording" in view.status.text() and view.verdict is None
+    assert "Could not classify the recording" in view.status.text() and view.model.verdict is None
 
 
 def test_cancel_leaves_the_view_usable(qtbot, view, leg_sets):
     fill_form(view, train=leg_sets[0], test="", protocol="loo", method="na", features="paper", mode="set", classes="")
     with qtbot.waitSignal(view.busyChanged, timeout=60000, check_params_cb=lambda busy: not busy):
-        view.run()
-        view.cancel()
-    assert not view.busy and view.run_button.isEnabled()
-    assert "Cancelled" in view.status.text() or view.current_run is not None
+        view.run_button.click()
+        view.cancel_button.click()
+    assert not view.model.busy and view.run_button.isEnabled()
+    assert "Cancelled" in view.status.text() or view.model.run is not None
 
 
 def test_a_folder_dropped_on_the_tab_is_left_to_the_window(qtbot, view, leg_sets):
@@ -195,7 +195,7 @@ def test_a_dropped_recording_is_ranked_and_compared_with_the_winner_in_the_compa
     run_and_wait(qtbot, view)
     probe = leg_sets[1] / "side_kick" / "sample2.bvh"
     assert drop_file(qtbot, view, probe)
-    verdict = view.verdict
+    verdict = view.model.verdict
     assert verdict.decision.predicted == "side_kick"
     panel = view.recording_panel
     assert panel.table.rowCount() == 3 and panel.table.item(0, 0).text() == "side kick"
@@ -235,7 +235,7 @@ def test_roles_editor_changes_a_role_saves_the_file_and_the_next_run_uses_it(
     from mocap_studio.recognition.roles import read_roles_file
 
     fill_form(view, train=leg_sets[0], protocol="loo", features="paper")
-    view.edit_roles()
+    view.form.edit_roles_button.click()
     qtbot.waitUntil(lambda: getattr(view, "roles_editor", None) is not None, timeout=30000)
     editor = view.roles_editor
     assert editor.combo("left_knee").currentText() == "LeftLeg"
@@ -252,7 +252,7 @@ def test_roles_editor_changes_a_role_saves_the_file_and_the_next_run_uses_it(
     assert read_roles_file(path).roles == {"chest": ("SpineMid",)}  # only what differs from the naming
     assert view.form.roles_edit.text() == str(path)
     run_and_wait(qtbot, view)
-    assert view.current_run.train.items[0].roles.joints["chest"] == "SpineMid"
+    assert view.model.run.train.items[0].roles.joints["chest"] == "SpineMid"
 
 
 def test_compare_view_on_its_own(qtbot, tmp_path):
@@ -262,12 +262,12 @@ def test_compare_view_on_its_own(qtbot, tmp_path):
 
     widget = CompareView(parent=None)
     qtbot.addWidget(widget)
-    widget.set_dataset_root(tmp_path)
+    widget.model.open_dataset(tmp_path)
     template = kick(100)
     student = template.motion.copy()
     student[30:60, template.skeleton.channel_index("RightLeg.Rx")] += 40.0
     with qtbot.waitSignal(widget.comparisonShown, timeout=30000):
-        widget.compare(template, template.with_motion(student), template_name="master", recording_name="student")
+        widget.model.compare(template, template.with_motion(student), template_name="master", recording_name="student")
     assert widget.ranking_table.item(0, 0).text() == "RightLeg"
     assert "student" in widget.title.text() and "master" in widget.title.text()
     widget.playback.set_frame(45)
@@ -283,7 +283,7 @@ def test_compare_view_on_its_own(qtbot, tmp_path):
     widget.transport.play_button.click()
     assert not widget.playback.playing
     other = Recording(legs_skeleton(with_arm=False), 0.01, np.zeros((10, legs_skeleton(False).channel_count)))
-    widget.compare(template, other)
+    widget.model.compare(template, other)
     qtbot.waitUntil(lambda: "cannot compare" in widget.status.text(), timeout=30000)
     assert widget.scene.recording.frames == 100  # what was shown stays
 
@@ -298,7 +298,7 @@ def test_the_tab_fits_a_laptop_screen_and_every_class_name_is_whole(qtbot, view,
     form = view.form
     for box in (form.protocol_box, form.features_box, form.method_box, form.mode_box, form.sets_box):
         assert isinstance(box, ShrinkingComboBox) and box.minimumSizeHint().width() < box.sizeHint().width()
-    view.set_dataset_root(leg_sets[0])
+    view.model.open_dataset(leg_sets[0])
     fill_form(view, protocol="loo", method="la", features="paper")
     run_and_wait(qtbot, view)
     header = view.heatmap.horizontalHeader()
