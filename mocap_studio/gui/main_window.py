@@ -37,6 +37,7 @@ from . import runtime, window_layout
 from .averaging_queue import AveragingController
 from .averaging_status import AveragingStatus, EngineWarmUp
 from .channel_plots import ChannelPlots
+from .close_guard import CloseGuard
 from .flags_pane import FlagsPane
 from .gl_canvas import keep_opengl_to_itself
 from .log_pane import LogPane
@@ -111,6 +112,7 @@ class MainWindow(QMainWindow):
         self.averaging_status = AveragingStatus(self.controller, self.statusBar(), self.warm_up)
         self.exports = WindowExports(self)
         self.review_commands = ReviewCommands(self)
+        self.close_guard = CloseGuard(self)
         self.actions_ = build_menus(self)
         self._connect_panes()
         self._observe_models()
@@ -262,6 +264,7 @@ class MainWindow(QMainWindow):
             observe(
                 self, events.session_saved, lambda path: self.statusBar().showMessage(f"session saved to {path}", 3000)
             ),
+            observe(self, events.session_notice, self._session_notice),
         ]
         observe(self, self.view.events.group, lambda group: self.guarded(lambda: self._group_selected(group)))
         observe(self, self.view.events.channel, self._channel_selected)
@@ -423,6 +426,10 @@ class MainWindow(QMainWindow):
             playback.step(frames)
 
     # ================================================================== model events
+    def _session_notice(self, level: str, message: str) -> None:
+        if level == "error":  # a failed save replaces the last "session saved" at once
+            self.statusBar().showMessage(message, 10000)
+
     def _dataset_opened(self, dataset) -> None:
         self._shown_result = None
         self.review_commands.clear_review(dataset)  # nothing of the dataset before stays on screen
@@ -547,9 +554,10 @@ class MainWindow(QMainWindow):
 
     def closeEvent(self, event):
         self.notes_pane.flush()
+        if not self.close_guard.may_close():  # nowhere to save an edit: the window asks first
+            event.ignore()
+            return
         self.save_layout()
-        if self.workspace.session is not None and not self.workspace.read_only:
-            self.guarded(self.workspace.save_session)
         self.workspace.close_session()  # the lock: another window may edit the dataset now
         # the worker threads must stop before the widgets go, or Qt aborts the process
         for view in (self.viewer, self.recognition_view, self.compare_view):

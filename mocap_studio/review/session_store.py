@@ -23,7 +23,9 @@ read-only or full disks. This docstring is the design (the README says the same 
   full disk, a folder turned read-only), the session is saved in the user's config folder; the
   next opening compares the copies by their counters, so the newer one wins wherever it is. The
   older place gets a ``….stale`` note saying where the newest is, when it can be written; the log
-  says it in any case.
+  says it in any case. Where a save went is said only once it worked: when neither place takes
+  it, the window says so (the edits are then only in the window, and closing it asks where to
+  save them: ``unsaved``).
 - **A renamed or moved read-only dataset**: a session stores its dataset's fingerprint (the
   recordings' names and sizes); when no session is found for a folder, a config-folder session
   with the same fingerprint is adopted, and the window says from where.
@@ -101,6 +103,8 @@ class SessionStore:
         self._primary_writable = False
         self._changes = Changes()
         self._told: Path | None = None  # the place the other one was last told is the newest
+        self._saved_decisions: dict = {}  # those of the copy last read or written
+        self._unsaved_said = False  # a failed save was said, and no save worked since
 
     @property
     def places(self) -> tuple[Path, Path]:
@@ -136,11 +140,13 @@ class SessionStore:
         if not copies:
             session = Session(dataset=str(self.root), path=None)
             session.writer = self.writer
+            self._saved_decisions = session.decisions()
             return session
         newest = max(copies, key=_Copy.order)
         self._report_copies(newest, copies)
         session = newest.session
         self._remember(session)
+        self._saved_decisions = session.decisions()
         self._highest = max(c.session.saves for c in copies)
         session.dataset, session.path = str(self.root), newest.place
         return session
@@ -253,17 +259,42 @@ class SessionStore:
             raise MocapInputError(self.read_only)
         if session.path is not None and session.path not in self.places:
             return self._save_at(session.path, session)  # pinned to a file of its own (tests, the smoke run)
-        if self._primary_writable:
+        failed = []  # (where, why) of each place that refused it
+        for place in (self.primary, self.fallback) if self._primary_writable else (self.fallback,):
             try:
-                return self._save_at(self.primary, session)
+                saved = self._save_at(place, session)
             except OSError as exc:
-                self._say(
-                    "warning",
-                    f"cannot save beside the dataset ({exc.strerror or exc}): the session is saved "
-                    f"in {printable(self.fallback)} until a save there works again",
-                    once=True,
-                )
-        return self._save_at(self.fallback, session)
+                failed.append((place, _reason(exc)))
+                continue
+            self._said_saved(saved, failed)
+            return saved
+        where = " nor ".join(f"in {printable(place)} ({why})" for place, why in failed)
+        self._unsaved_said = True
+        self._say(
+            "error",
+            f"the session could not be saved {where}: the edits since the last save are only in this "
+            "window (closing it asks where to save them)",
+            once=True,
+        )
+        raise OSError("; ".join(dict.fromkeys(why for _, why in failed)))
+
+    def _said_saved(self, place: Path, failed: list[tuple[Path, str]]) -> None:
+        """Where a save went, said only once it worked (and again after a save that failed)."""
+        if failed:
+            self._say(
+                "warning",
+                f"cannot save beside the dataset ({failed[0][1]}): the session is saved in "
+                f"{printable(place)} until a save there works again",
+                once=True,
+            )
+        if self._unsaved_said:
+            self._unsaved_said = False
+            self._said.clear()  # a later failure is said again
+            self._say("warning", f"the session is saved again, in {printable(place)}")
+
+    def unsaved(self, session: Session) -> bool:
+        """Whether the session holds decisions that no file has (the last save failed since they were made)."""
+        return session.decisions() != self._saved_decisions
 
     def _save_at(self, place: Path, session: Session) -> Path:
         disk, raw = self._read_for_save(place)
@@ -280,6 +311,7 @@ class SessionStore:
                 self._say("warning", f"could not keep a backup of {printable(place)}: {problem}", once=True)
         atomic_write_text(place, session.to_text())
         self._on_disk[place] = session.stamp
+        self._saved_decisions = session.decisions()
         self._highest = session.saves
         session.path = place
         self._remember(session)
@@ -349,6 +381,10 @@ class SessionStore:
     def close(self) -> None:
         if self.lock is not None:
             self.lock.release()
+
+
+def _reason(exc: OSError) -> str:
+    return printable(exc.strerror or str(exc))
 
 
 def _when(session: Session) -> str:

@@ -51,9 +51,19 @@ class WorkspaceSession:
             raise MocapInputError(self.read_only)
         return session
 
+    @property
+    def unsaved_changes(self) -> bool:
+        """Decisions of this window that no session file holds (its saves failed since)."""
+        return self._store is not None and self.session is not None and self._store.unsaved(self.session)
+
     def _save(self) -> None:
+        """The autosave after every change: a failure is said in the log and the window (the
+        store's notice), never raised into the command that changed something."""
         if self.autosave and self.session is not None and not self.read_only:
-            self.save_session()
+            try:
+                self.save_session()
+            except MocapInputError:
+                pass
 
     def save_session(self, path: str | Path | None = None) -> Path:
         """Save now: to the dataset's own place, or (``path``) a copy elsewhere, after which the
