@@ -8,6 +8,7 @@ and writing are iterative, so a hierarchy of any depth round-trips.
 
 from __future__ import annotations
 
+import hashlib
 import io
 import re
 from pathlib import Path
@@ -19,7 +20,7 @@ from .bvh_hierarchy import parse_hierarchy
 from .errors import BvhError
 from .recording import DEFAULT_FRAME_TIME, VALUE_LIMIT, Recording, first_value_beyond_limit
 from .skeleton import SHORT_TO_BVH, Skeleton
-from .textfile import read_text_file
+from .textfile import decode_text, read_file_bytes
 
 _FRAMES_RE = re.compile(r"^Frames\s*:\s*(\S+)\s*$", re.IGNORECASE)
 _FRAME_TIME_RE = re.compile(r"^Frame\s+Time\s*:\s*(\S*)\s*$", re.IGNORECASE)
@@ -28,7 +29,10 @@ _FRAME_TIME_RE = re.compile(r"^Frame\s+Time\s*:\s*(\S*)\s*$", re.IGNORECASE)
 def read_bvh(path: str | Path) -> Recording:
     """Read a BVH file; raise :class:`BvhError` naming the file and line for anything malformed."""
     path = Path(path)
-    return parse_bvh(read_text_file(path, BvhError, "BVH"), source=path)
+    data = read_file_bytes(path, BvhError)
+    recording = parse_bvh(decode_text(data, path, BvhError, "BVH"), source=path)
+    recording.source_sha256 = hashlib.sha256(data).hexdigest()
+    return recording
 
 
 def parse_bvh(text: str, source: str | Path | None = None) -> Recording:

@@ -36,6 +36,9 @@ class Recording:
     motion: np.ndarray  # (frames, channels), degrees and file lengths
     source: Path | None = None
     warnings: list[str] = field(default_factory=list)
+    # the SHA-256 of the bytes it was read from ("" when not read from a file): what a result
+    # averaged from it was made from, whatever the file's size and time say later
+    source_sha256: str = ""
 
     def __post_init__(self):
         self.motion = np.asarray(self.motion, dtype=np.float64)

@@ -12,11 +12,15 @@ def read_text_file(path: Path, error: type[MocapInputError], kind: str) -> str:
 
     ``kind`` names the expected format in the message ("BVH", "CSV").
     """
+    return decode_text(read_file_bytes(path, error), path, error, kind)
+
+
+def read_file_bytes(path: Path, error: type[MocapInputError]) -> bytes:
+    """The bytes of ``path``; ``error`` naming the file when it cannot be read."""
     try:
-        data = path.read_bytes()
+        return path.read_bytes()
     except OSError as exc:
         raise error(f"cannot read file: {exc.strerror or exc}", path) from None
-    return decode_text(data, path, error, kind)
 
 
 def decode_text(data: bytes, where, error: type[MocapInputError], kind: str) -> str:

@@ -3,7 +3,7 @@ state, flags, edits, plots and metrics at once, without averaging again.
 
 One file per group, parameter set and pre-averaging edits (a recording left out): a NumPy
 ``.npz`` whose ``meta`` member is the JSON description (format version, group, parameters, the
-edits that change the input, each recording's size, modification time and content hash, the
+edits that change the input, each recording's content hash with its size and time, the
 flags, names, channels, ...) and whose other members are the arrays of the result as averaged
 (the corrected and rescaled stages, the templates, the LA variance, the metrics, the base motion
 of the templates). The raw stage and the resampled sources are not stored: they are the
@@ -12,8 +12,10 @@ they are the session's, and are replayed on the loaded result as on a fresh one.
 
 An entry is used only when everything it was computed from is still what it was: the format
 version and the program version, the parameters, the edits that change the input, the names of
-the recordings and of the files left out, and the content of every recording (size and time
-first; a file whose time changed but whose content hash is the same still matches). Anything
+the recordings and of the files left out, and the content of every recording: the SHA-256 of
+the bytes the reader parsed (hashed once, as the file is read), so a file whose time changed but
+whose content is the same still matches, and a file changed under the same size and time (a
+copy tool that keeps times, a restored backup) never gets the old result. Anything
 else, a damaged or foreign file included, is ignored (and replaced at the next averaging);
 the cache is never needed and never fatal. Files are written atomically (``core/atomic.py``);
 a group keeps its most recent few entries.
@@ -38,10 +40,13 @@ from ..core.group_input import GroupInput
 from ..core.parameters import AveragingParameters
 from ..core.pose_inputs import pose_inputs
 from ..core.preprocessing import ChannelStages, resample_motion
+from ..core.recording import Recording
 from ..core.results import ChannelMetrics, Flag, GroupResult
 from .session_places import config_session_path, dataset_session_path, folder_is_writable
 
-CACHE_VERSION = 2  # 2: the rotation-space templates and their details (3D measures computed on loading)
+# 2: the rotation-space templates and their details (3D measures computed on loading);
+# 3: the recordings known by the SHA-256 of the bytes averaged (size and time no longer decide)
+CACHE_VERSION = 3
 ENTRIES_PER_GROUP = 4  # parameter sets / exclusions remembered per group
 _META = "meta"
 _HASH_CHUNK = 1 << 20
@@ -65,32 +70,38 @@ def _digest(text: str) -> str:
     return hashlib.sha256(text.encode("utf-8", "surrogateescape")).hexdigest()[:24]
 
 
-def file_hash(path: Path) -> str:
-    digest = hashlib.blake2b(digest_size=16)
+def file_sha256(path: Path) -> str:
+    digest = hashlib.sha256()
     with open(path, "rb") as fh:
         while chunk := fh.read(_HASH_CHUNK):
             digest.update(chunk)
     return digest.hexdigest()
 
 
+def content_sha256(recording: Recording) -> str:
+    """The hash of the bytes a recording was read from (hashed once, by the reader); of its file
+    now for one made otherwise."""
+    return recording.source_sha256 or file_sha256(Path(recording.source))
+
+
 @dataclass(frozen=True)
 class RecordingStamp:
+    """A recording as an entry was averaged from: the content hash decides; size and time are
+    kept beside it for a reader of the file."""
+
     name: str
     size: int
     mtime_ns: int
-    hash: str
+    sha256: str
 
     @classmethod
-    def of(cls, name: str, path: Path) -> RecordingStamp:
-        status = path.stat()
-        return cls(name, status.st_size, status.st_mtime_ns, file_hash(path))
+    def of(cls, name: str, recording: Recording) -> RecordingStamp:
+        status = Path(recording.source).stat()
+        return cls(name, status.st_size, status.st_mtime_ns, content_sha256(recording))
 
-    def matches(self, path: Path) -> bool:
+    def matches(self, recording: Recording) -> bool:
         try:
-            status = path.stat()
-            if status.st_size != self.size:
-                return False
-            return status.st_mtime_ns == self.mtime_ns or file_hash(path) == self.hash
+            return content_sha256(recording) == self.sha256
         except OSError:
             return False
 
@@ -128,9 +139,7 @@ class ResultCache:
         """Write the result as averaged (OSError when the folder cannot be written)."""
         ident = identity(group_input, parameters, edits)
         stamps = [
-            RecordingStamp.of(n, r.source)
-            for n, r in zip(group_input.names, group_input.recordings)
-            if r.source is not None
+            RecordingStamp.of(n, r) for n, r in zip(group_input.names, group_input.recordings) if r.source is not None
         ]
         arrays = _result_arrays(result)
         meta = {**ident, "stamps": [vars(s) for s in stamps], **_result_meta(result)}
@@ -178,7 +187,7 @@ def _recordings_unchanged(meta: dict, group_input: GroupInput) -> bool:
     stamps = {s["name"]: RecordingStamp(**s) for s in meta["stamps"]}
     for name, recording in zip(group_input.names, group_input.recordings):
         stamp = stamps.get(name)
-        if recording.source is None or stamp is None or not stamp.matches(Path(recording.source)):
+        if recording.source is None or stamp is None or not stamp.matches(recording):
             return False
     return True
 

@@ -148,3 +148,21 @@ def test_parameters_and_left_out_recordings_have_entries_of_their_own(dataset):
     reopened.events.group_changed.connect(changed.append)
     reopened.set_parameters(replace(reopened.parameters, outlier_factor=3.0))
     assert reopened.result(GROUP) is not None and GROUP in changed
+
+
+def test_a_changed_recording_with_the_same_size_and_time_is_averaged_again(dataset):
+    """A copy tool that keeps modification times, a restored backup: the size and the time say
+    nothing changed; the content does, and the content decides."""
+    first = _averaged(dataset)
+    recording = first.group(GROUP).recordings[0].source
+    stat = recording.stat()
+    text = recording.read_text()
+    digit = next(i for i in range(len(text) - 1, 0, -1) if text[i] in "12345678")
+    recording.write_text(text[:digit] + str(int(text[digit]) + 1) + text[digit + 1 :])  # one digit, same length
+    os.utime(recording, ns=(stat.st_atime_ns, stat.st_mtime_ns))
+    assert (recording.stat().st_size, recording.stat().st_mtime_ns) == (stat.st_size, stat.st_mtime_ns)
+    reopened = _reopened(dataset, after=first)
+    assert reopened.result(GROUP) is None and reopened.group_state(GROUP) is GroupState.NOT_AVERAGED
+    assert reopened.average_now(GROUP) is not None
+    again = _reopened(dataset, after=reopened)
+    assert again.result(GROUP) is not None  # the new content's result is kept in its turn
