@@ -18,7 +18,7 @@ import numpy as np
 from .atomic import atomic_write_text
 from .bvh_hierarchy import parse_hierarchy
 from .errors import BvhError
-from .recording import DEFAULT_FRAME_TIME, VALUE_LIMIT, Recording, first_value_beyond_limit
+from .recording import DEFAULT_FRAME_TIME, FRAME_TIME_RANGE, VALUE_LIMIT, Recording, first_value_beyond_limit
 from .skeleton import SHORT_TO_BVH, Skeleton
 from .textfile import decode_text, read_file_bytes
 
@@ -146,6 +146,14 @@ def _parse_frame_time(text: str, where, line: int) -> float:
         raise BvhError(f"Frame Time {raw!r} is not a number", where, line) from None
     if not np.isfinite(frame_time):
         raise BvhError(f"Frame Time {raw!r} is not finite", where, line)
+    low, high = FRAME_TIME_RANGE
+    if frame_time > 0 and not low <= frame_time <= high:  # zero or less: said, and the default used
+        raise BvhError(
+            f"Frame Time {raw} s is beyond the sane range of {low:g} to {high:g} s ({1 / low:g} to {1 / high:g} "
+            "frames a second)",
+            where,
+            line,
+        )
     return frame_time
 
 

@@ -28,6 +28,7 @@ from pathlib import Path
 
 from .bvh import read_bvh
 from .errors import MocapInputError, printable
+from .majority import frame_time_outlier_line, skeleton_clusters, skeleton_outlier_line
 from .recording import Recording
 
 RECORDING_SUFFIXES = (".bvh",)
@@ -196,11 +197,12 @@ def _broken_link(file: Path) -> str | None:
 
 
 def load_group(directory: str | Path, root: str | Path | None = None) -> TechniqueGroup:
-    """Read every recording of one folder; unreadable or mismatched files become errors, not stops."""
+    """Read every recording of one folder; unreadable files and those of another skeleton than the
+    majority's (``majority``) become errors, not stops."""
     directory = Path(directory)
     root = Path(root) if root is not None else directory
     group = TechniqueGroup(root=root, directory=directory, files=recording_files(directory))
-    digests: dict[str, str] = {}
+    read: list[Recording] = []
     for file in group.files:
         rel = group.relative(file)
         broken = _broken_link(file)
@@ -208,23 +210,45 @@ def load_group(directory: str | Path, root: str | Path | None = None) -> Techniq
             group.errors.append(FileError(rel, broken))
             continue
         try:
-            recording = read_bvh(file)
+            read.append(read_bvh(file))
         except MocapInputError as exc:
             group.errors.append(FileError(rel, exc.message, exc.line))
-            continue
-        if group.recordings:
-            difference = group.recordings[0].skeleton.first_difference(recording.skeleton)
-            if difference is not None:
-                reference = group.relative(group.recordings[0].source)
-                group.errors.append(FileError(rel, f"does not match {reference}: {difference}"))
-                continue
+    group.recordings = _of_the_majority_skeleton(group, read)
+    _say_duplicates(group)
+    line = frame_time_outlier_line(group.recordings, [group.relative(r.source) for r in group.recordings])
+    if line is not None:
+        group.warnings.append(line)
+    group.errors.sort(key=lambda error: natural_key(error.file))
+    return group
+
+
+def _of_the_majority_skeleton(group: TechniqueGroup, read: list[Recording]) -> list[Recording]:
+    if not read:
+        return []
+    majority, *others = skeleton_clusters(read)
+    reference = read[majority[0]]
+    outliers = sorted(i for cluster in others for i in cluster)
+    for i in outliers:
+        difference = reference.skeleton.first_difference(read[i].skeleton)
+        message = (
+            f"another skeleton than the group's majority ({len(majority)} of {len(read)} recordings, "
+            f"as {group.relative(reference.source)}): {difference}"
+        )
+        group.errors.append(FileError(group.relative(read[i].source), message))
+    if outliers:
+        group.warnings.append(skeleton_outlier_line([group.relative(read[i].source) for i in outliers], len(read)))
+    return [read[i] for i in sorted(majority)]
+
+
+def _say_duplicates(group: TechniqueGroup) -> None:
+    digests: dict[str, str] = {}
+    for recording in group.recordings:
+        rel = group.relative(recording.source)
         digest = hashlib.sha1(recording.motion.tobytes()).hexdigest()
         if digest in digests:
             group.warnings.append(f"{rel} has the same motion data as {digests[digest]} (duplicate recording)")
         else:
             digests[digest] = rel
-        group.recordings.append(recording)
-    return group
 
 
 def scan_dataset(root: str | Path) -> Dataset:

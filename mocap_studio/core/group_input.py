@@ -15,6 +15,7 @@ import numpy as np
 
 from .dataset import TechniqueGroup
 from .errors import GroupError
+from .majority import at_frame_time, frame_time_outlier_line, majority_frame_time
 from .recording import Recording
 
 
@@ -36,10 +37,12 @@ class GroupInput:
 
     @classmethod
     def from_group(cls, group: TechniqueGroup) -> GroupInput:
-        """The readable recordings of a group; its unreadable or mismatched files are left out."""
+        """The readable recordings of a group, at the majority's frame time (``majority``); its
+        unreadable or mismatched files are left out."""
+        frame_time = majority_frame_time(group.recordings) if group.recordings else None
         return cls(
             path=group.path,
-            recordings=tuple(group.recordings),
+            recordings=tuple(at_frame_time(r, frame_time) for r in group.recordings),
             names=tuple(group.relative(r.source) for r in group.recordings),
             left_out=tuple(
                 LeftOut(e.file, e.message if e.line is None else f"line {e.line}: {e.message}") for e in group.errors
@@ -76,10 +79,7 @@ class GroupInput:
         warnings = [left.describe() for left in self.left_out]
         for recording, name in zip(self.recordings, self.names):
             warnings += [f"{name}: {w}" for w in recording.warnings if "Frame Time" not in w]
-        frame_times = {r.frame_time for r in self.recordings}
-        if len(frame_times) > 1:
-            warnings.append(
-                f"recordings have different frame times ({', '.join(f'{t:g}' for t in sorted(frame_times))}); "
-                f"the template uses the first's"
-            )
+        line = frame_time_outlier_line(self.recordings, self.names)
+        if line is not None:  # given as they are (from_group picks every recording's frames at one rate)
+            warnings.append(line)
         return warnings

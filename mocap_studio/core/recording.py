@@ -18,6 +18,9 @@ DEFAULT_FRAME_TIME = 0.01  # the suit records at 100 Hz
 # and throws the 3D view off, so the readers reject the file, naming line, frame and channel:
 # the error belongs to that recording, not to the group or the run that averages it.
 VALUE_LIMIT = 1e6
+# The sane frame times, seconds: 100 kHz to one frame in 10 s. A file's frame time outside them
+# (1e300, a denormal 1e-320) cannot be a capture's; the reader refuses it, naming the line.
+FRAME_TIME_RANGE = (1e-5, 10.0)
 
 
 def first_value_beyond_limit(values: np.ndarray) -> tuple[int, int] | None:

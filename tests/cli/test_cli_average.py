@@ -162,3 +162,42 @@ def test_interrupted_run_leaves_no_half_written_file_and_says_what_finished(tmp_
     assert not list(out.rglob("*.part"))
     for template in out.rglob("*.bvh"):
         read_bvh(template)  # every file there is complete
+
+
+def test_a_group_of_mixed_skeletons_blames_the_minority_in_one_line(tmp_path):
+    """Ten takes and two walks of another skeleton named first: the walks are the bad files, and
+    with --skip-bad-files the ten takes are averaged, the two walks named on one line."""
+    from dataclasses import replace
+
+    import numpy as np
+
+    from support.review_datasets import small_skeleton, synthetic_recording
+
+    rng = np.random.default_rng(1)
+    skeleton = small_skeleton()
+    other = replace(skeleton, joints=(*skeleton.joints[:-1], replace(skeleton.joints[-1], name="LeftShin")))
+    group = tmp_path / "ds" / "kicks"
+    for k in range(10):
+        write_bvh(synthetic_recording(skeleton, 50 + k, rng), group / f"take{k}.bvh")
+    for k in range(2):
+        walk = synthetic_recording(skeleton, 50, rng)
+        write_bvh(walk.with_motion(walk.motion, skeleton=other), group / f"a_walk{k}.bvh")
+    refused = cli("average", tmp_path / "ds", "--out", tmp_path / "out1", "--methods", "la")
+    assert refused.returncode == 1
+    assert "a_walk0.bvh" in refused.stderr and "take3.bvh" not in refused.stderr, refused.stderr
+    report = tmp_path / "report.json"
+    done = cli(
+        "average",
+        tmp_path / "ds",
+        "--out",
+        tmp_path / "out2",
+        "--methods",
+        "la",
+        "--skip-bad-files",
+        "--report",
+        report,
+    )
+    assert done.returncode == 0, done.stderr
+    (line,) = [s for s in done.stderr.splitlines() if "another skeleton" in s]
+    assert "2 of 12 recordings" in line and "kicks/a_walk0.bvh" in line and "kicks/a_walk1.bvh" in line
+    assert len(json.loads(report.read_text())["groups"][0]["recordings"]) == 10

@@ -272,7 +272,7 @@ def test_real_file_facts(real_session1):
     assert rec.skeleton.joints[-1].end_sites == ((0.0, 0.0, 14.157303),)
 
 
-@pytest.mark.parametrize("frame_time", [1 / 120, 1e-12, 0.01, 1 / 30])
+@pytest.mark.parametrize("frame_time", [1 / 120, 1e-5, 0.01, 1 / 30, 10.0])
 def test_frame_time_round_trips_exactly(frame_time):
     rec = parse_bvh(VALID.replace("Frame Time: 0.02", f"Frame Time: {frame_time!r}"))
     assert rec.frame_time == frame_time

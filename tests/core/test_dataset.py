@@ -8,6 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from mocap_studio.core.dataset import dataset_summary, load_group, scan_dataset
@@ -332,3 +333,61 @@ def test_review_tree_lists_the_folders_not_scanned(tmp_path):
     assert set(skipped) == {"alias", "punch/again"}
     assert skipped["punch/again"] in next(n for n in tree.walk() if n.kind == "group").children
     assert skipped["alias"] in tree.children and "already scanned" in skipped["alias"].errors[0]
+
+
+# ---- the majority decides a group's skeleton and frame time --------------------------------------
+
+
+def write_mixed_group(folder, takes=10, walks=2):
+    """Ten takes of one skeleton and two of another, the two named first (``a_walk*``)."""
+    for i in range(takes):
+        write(folder / f"take{i}.bvh", other_motion(i))
+    for i in range(walks):
+        write(folder / f"a_walk{i}.bvh", other_motion(0.5 + i).replace("JOINT Leg", "JOINT Arm"))
+
+
+def test_the_majority_skeleton_decides_and_the_outliers_are_named_in_one_line(tmp_path):
+    write_mixed_group(tmp_path / "g")
+    group = load_group(tmp_path / "g", tmp_path)
+    assert sorted(r.source.name for r in group.recordings) == sorted(f"take{i}.bvh" for i in range(10))
+    assert sorted(e.file for e in group.errors) == ["g/a_walk0.bvh", "g/a_walk1.bvh"]
+    assert all("joint 3 is 'Arm', expected 'Leg'" in e.message and "10 of 12" in e.message for e in group.errors)
+    (line,) = [w for w in group.warnings if "skeleton" in w]
+    assert "2 of 12 recordings" in line and "g/a_walk0.bvh" in line and "g/a_walk1.bvh" in line
+    assert "\n" not in line
+
+
+def test_the_majority_frame_time_makes_the_template_and_the_outlier_is_named(tmp_path):
+    from mocap_studio.core.bvh import write_bvh
+    from mocap_studio.core.engine import average_group
+    from mocap_studio.core.group_input import GroupInput
+    from mocap_studio.core.recording import Recording
+    from support.review_datasets import small_skeleton, synthetic_recording
+
+    rng = np.random.default_rng(0)
+    skeleton = small_skeleton()
+    for k in range(4):  # 1.4 s kicks at 100 Hz
+        write_bvh(synthetic_recording(skeleton, 140 + k, rng), tmp_path / "g" / f"kick{k}.bvh")
+    slow = synthetic_recording(skeleton, 42, rng)  # one 1.4 s kick at 30 Hz, listed first
+    write_bvh(Recording(skeleton, 1 / 30, slow.motion), tmp_path / "g" / "a_30hz.bvh")
+    group = load_group(tmp_path / "g", tmp_path)
+    (line,) = [w for w in group.warnings if "frame time" in w]
+    assert "1 of 5 recordings" in line and "g/a_30hz.bvh" in line and "100 Hz" in line
+    group_input = GroupInput.from_group(group)
+    assert {r.frame_time for r in group_input.recordings} == {0.01}
+    result = average_group(group_input)
+    assert result.frame_time == 0.01
+    assert 1.3 < result.frames * result.frame_time < 1.5  # not a 4.7 s template of 1.4 s kicks
+
+
+@pytest.mark.parametrize("value", ["1e300", "1e-320", "1e-9", "86400"])
+def test_an_absurd_frame_time_is_refused_naming_file_and_line(tmp_path, value):
+    from mocap_studio.core.bvh import read_bvh
+    from mocap_studio.core.errors import BvhError
+
+    path = tmp_path / "absurd.bvh"
+    write(path, VALID.replace("Frame Time: 0.02", f"Frame Time: {value}"))
+    with pytest.raises(BvhError) as caught:
+        read_bvh(path)
+    line = VALID.splitlines().index("Frame Time: 0.02") + 1
+    assert caught.value.describe().startswith(f"{path}:{line}: Frame Time {value}")
