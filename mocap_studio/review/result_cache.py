@@ -34,6 +34,7 @@ import numpy as np
 
 from .. import __version__
 from ..core.atomic import atomic_write_bytes
+from ..core.content_hash import recording_sha256
 from ..core.edits import edit_from_json
 from ..core.engine import measure_3d
 from ..core.group_input import GroupInput
@@ -49,7 +50,6 @@ from .session_places import config_session_path, dataset_session_path, folder_is
 CACHE_VERSION = 3
 ENTRIES_PER_GROUP = 4  # parameter sets / exclusions remembered per group
 _META = "meta"
-_HASH_CHUNK = 1 << 20
 
 
 def cache_folder_for(session_path: Path) -> Path:
@@ -70,20 +70,6 @@ def _digest(text: str) -> str:
     return hashlib.sha256(text.encode("utf-8", "surrogateescape")).hexdigest()[:24]
 
 
-def file_sha256(path: Path) -> str:
-    digest = hashlib.sha256()
-    with open(path, "rb") as fh:
-        while chunk := fh.read(_HASH_CHUNK):
-            digest.update(chunk)
-    return digest.hexdigest()
-
-
-def content_sha256(recording: Recording) -> str:
-    """The hash of the bytes a recording was read from (hashed once, by the reader); of its file
-    now for one made otherwise."""
-    return recording.source_sha256 or file_sha256(Path(recording.source))
-
-
 @dataclass(frozen=True)
 class RecordingStamp:
     """A recording as an entry was averaged from: the content hash decides; size and time are
@@ -97,11 +83,11 @@ class RecordingStamp:
     @classmethod
     def of(cls, name: str, recording: Recording) -> RecordingStamp:
         status = Path(recording.source).stat()
-        return cls(name, status.st_size, status.st_mtime_ns, content_sha256(recording))
+        return cls(name, status.st_size, status.st_mtime_ns, recording_sha256(recording))
 
     def matches(self, recording: Recording) -> bool:
         try:
-            return content_sha256(recording) == self.sha256
+            return recording_sha256(recording) == self.sha256
         except OSError:
             return False
 

@@ -74,7 +74,7 @@ class Session:
     saves: int = 0  # how many times this session was saved, over every place it lived in
     saved_at: float = 0.0  # when (time.time()) that last save was made
     writer: str = ""  # who made it: host, process and a random part, one per opening
-    fingerprint: str = ""  # the dataset's recordings (names and sizes) it was made for
+    fingerprint: str = ""  # the dataset's recordings (names and contents) it was made for
     based_on: str = ""  # the save it was made from ("writer#saves"): the base of a three-way merge
 
     def review(self, group_path: str) -> GroupReview:

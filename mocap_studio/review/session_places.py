@@ -20,6 +20,7 @@ import time
 from pathlib import Path
 
 from ..core.atomic import atomic_write_bytes, atomic_write_text
+from ..core.content_hash import file_sha256, recording_sha256
 from ..core.dataset import Dataset
 from ..core.errors import printable
 from .session import SESSION_FILENAME
@@ -151,16 +152,18 @@ def untell_stale(place: Path) -> None:
 
 
 def dataset_fingerprint(dataset: Dataset) -> str:
-    """The recordings' dataset-relative names and sizes: the same after the folder is renamed or
-    moved, different once a recording is added, removed or changed in length."""
+    """The recordings' dataset-relative names and contents (``core/content_hash``, the hashes the
+    result cache keys by): the same after the folder is renamed, moved or copied, different once a
+    recording is added, removed or changed in any byte."""
     lines = []
     for group in dataset.groups:
+        read = {r.source: r for r in group.recordings}
         for file in group.files:
             try:
-                size = os.lstat(file).st_size
+                digest = recording_sha256(read[file]) if file in read else file_sha256(file)
             except OSError:
-                size = -1
-            lines.append(f"{group.relative(file)}\t{size}")
+                digest = "unreadable"
+            lines.append(f"{group.relative(file)}\t{digest}")
     if not lines:
         return ""
-    return hashlib.sha1("\n".join(sorted(lines)).encode("utf-8", "surrogateescape")).hexdigest()
+    return hashlib.sha256("\n".join(sorted(lines)).encode("utf-8", "surrogateescape")).hexdigest()

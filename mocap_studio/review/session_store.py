@@ -27,8 +27,10 @@ read-only or full disks. This docstring is the design (the README says the same 
   it, the window says so (the edits are then only in the window, and closing it asks where to
   save them: ``unsaved``).
 - **A renamed or moved read-only dataset**: a session stores its dataset's fingerprint (the
-  recordings' names and sizes); when no session is found for a folder, a config-folder session
-  with the same fingerprint is adopted, and the window says from where.
+  recordings' names and content hashes, ``session_places.dataset_fingerprint``); when no session
+  is found for a folder, a config-folder session with the same fingerprint is adopted, and the
+  window says from where. Names and sizes alone never decide: another dataset with the same file
+  names and sizes but other bytes keeps its own (empty) session.
 """
 
 from __future__ import annotations

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import errno
 import json
+import os
 import stat
 from pathlib import Path
 
@@ -245,7 +246,7 @@ def test_a_renamed_read_only_dataset_adopts_its_session_by_fingerprint(dataset, 
         renamed.chmod(stat.S_IRWXU)
 
 
-def test_the_fingerprint_follows_names_and_sizes_not_the_folder(tmp_path):
+def test_the_fingerprint_follows_names_and_contents_not_the_folder(tmp_path):
     from mocap_studio.core.dataset import scan_dataset
     from mocap_studio.review.session_places import dataset_fingerprint
     from support.review_datasets import write_small_dataset
@@ -334,3 +335,48 @@ def test_a_session_pinned_to_a_file_of_its_own_is_saved_there(dataset, tmp_path)
         assert not (dataset / SESSION_FILENAME).exists() and not config_session_path(dataset).exists()
     finally:
         store.close()
+
+
+def _one_digit_changed(file: Path) -> None:
+    """Another content under the same name and size (and modification time)."""
+    before = file.stat()
+    text = file.read_text()
+    digit = next(i for i in range(len(text) - 1, 0, -1) if text[i] in "12345678")
+    file.write_text(text[:digit] + str(int(text[digit]) + 1) + text[digit + 1 :])
+    os.utime(file, ns=(before.st_atime_ns, before.st_mtime_ns))
+
+
+def test_another_datasets_session_is_adopted_only_when_the_contents_match(tmp_path):
+    """Two read-only datasets with the same file names and sizes: the second takes over the first's
+    session only when its recordings hold the same bytes (a renamed, moved or copied dataset)."""
+    import shutil
+
+    from mocap_studio.review.workspace import Workspace
+    from support.review_datasets import write_small_dataset
+
+    group = "session1/kick_left"
+    first = write_small_dataset(tmp_path / "first")
+    same, changed = tmp_path / "copy", tmp_path / "other"
+    shutil.copytree(first, same)
+    shutil.copytree(first, changed)
+    _one_digit_changed(changed / group / "sample2.bvh")
+    for folder in (first, same, changed):
+        folder.chmod(stat.S_IRUSR | stat.S_IXUSR)
+    try:
+        workspace = Workspace()
+        workspace.open_dataset(first)
+        workspace.set_note("the expert's work on the first", group)
+        workspace.close_session()
+        log = []
+        other = Workspace()
+        other.events.log.connect(lambda level, message: log.append(message))
+        other.open_dataset(changed)
+        assert other.note(group) == "" and not any("same recordings" in m for m in log), log
+        other.close_session()
+        copy = Workspace()
+        copy.open_dataset(same)
+        assert copy.note(group) == "the expert's work on the first"
+        copy.close_session()
+    finally:
+        for folder in (first, same, changed):
+            folder.chmod(stat.S_IRWXU)
