@@ -10,6 +10,7 @@ from pathlib import Path
 
 from ..core.dataset import recording_files
 from ..core.errors import printable
+from ..core.regular_files import open_regular
 
 CHUNK = 1 << 20
 
@@ -19,7 +20,7 @@ def file_fingerprint(file: Path, root: Path) -> dict:
     entry = {"file": printable(file.relative_to(root).as_posix()), "size": None, "mtime_ns": None, "sha256": None}
     try:
         digest = hashlib.sha256()
-        with open(file, "rb") as fh:
+        with open_regular(file) as fh:  # a FIFO named .bvh would block the run for good
             info = os.fstat(fh.fileno())
             while chunk := fh.read(CHUNK):
                 digest.update(chunk)

@@ -9,6 +9,7 @@ import hashlib
 from pathlib import Path
 
 from .recording import Recording
+from .regular_files import open_regular
 
 _CHUNK = 1 << 20
 
@@ -16,7 +17,7 @@ _CHUNK = 1 << 20
 def file_sha256(path: Path) -> str:
     """The hash of a file's bytes (OSError when it cannot be read)."""
     digest = hashlib.sha256()
-    with open(path, "rb") as fh:
+    with open_regular(path) as fh:
         while chunk := fh.read(_CHUNK):
             digest.update(chunk)
     return digest.hexdigest()

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from .errors import MocapInputError
+from .regular_files import read_regular
 
 
 def read_text_file(path: Path, error: type[MocapInputError], kind: str) -> str:
@@ -18,7 +19,7 @@ def read_text_file(path: Path, error: type[MocapInputError], kind: str) -> str:
 def read_file_bytes(path: Path, error: type[MocapInputError]) -> bytes:
     """The bytes of ``path``; ``error`` naming the file when it cannot be read."""
     try:
-        return path.read_bytes()
+        return read_regular(path)
     except OSError as exc:
         raise error(f"cannot read file: {exc.strerror or exc}", path) from None
 

@@ -35,6 +35,7 @@ from PySide6.QtWidgets import (
 from ..core.edits import resolution_of
 from ..core.results import FlagChoice, GroupResult
 from ..render.palette import HINT_TEXT, recording_color
+from ..review.folding import TOOLTIP_CHARACTERS, shown_start
 
 DEFAULT_COMPANION = ""  # the companion combo's data for "the default of each channel"
 TARGET_CHOICES = (("LA and NA", ("la", "na")), ("LA only", ("la",)), ("NA only", ("na",)))
@@ -197,7 +198,13 @@ class FlagsPane(QWidget):
                 if resolved:
                     item.setForeground(0, Qt.darkGray)
                     item.setForeground(1, Qt.darkGray)
-                    reasons.append(("resolved", "resolved" + (f": {resolved.note}" if resolved.note else "")))
+                    reasons.append(
+                        (
+                            "resolved",
+                            "resolved"
+                            + (f": {shown_start(resolved.note, TOOLTIP_CHARACTERS)}" if resolved.note else ""),
+                        )
+                    )
                 item.setData(0, Qt.UserRole, channel)
                 item.setToolTip(1, "\n".join(r for _, r in reasons))
                 item.setToolTip(0, "\n".join(r for _, r in reasons))
@@ -364,7 +371,10 @@ class FlagsPane(QWidget):
             lines.append("flagged by hand")
         resolved = resolution_of(result.edits, channel)
         if resolved is not None:
-            lines.append(f"{RESOLVED_MARK} resolved" + (f": {resolved.note}" if resolved.note else ""))
+            lines.append(
+                f"{RESOLVED_MARK} resolved"
+                + (f": {shown_start(resolved.note, TOOLTIP_CHARACTERS)}" if resolved.note else "")
+            )
         count = len(result.recording_names)
 
         def link(match):

@@ -12,6 +12,7 @@ from __future__ import annotations
 from PySide6.QtCore import QTimer, Signal
 from PySide6.QtWidgets import QButtonGroup, QHBoxLayout, QLabel, QPlainTextEdit, QRadioButton, QVBoxLayout, QWidget
 
+from ..review.folding import SHOWN_WHEN_FOLDED, fold_explanation, is_folded, shown_start
 from ..review.session import ReviewStatus
 
 NOTE_SAVE_DELAY_MS = 400  # typing is saved this long after the last key, and on leaving the field
@@ -43,6 +44,11 @@ class ReviewNotesPane(QWidget):
         layout.addWidget(self.group_label)
         layout.addLayout(row)
         layout.addWidget(self.note, 1)
+        self.fold_label = QLabel()  # a note too long to show whole (review/folding.py)
+        self.fold_label.setWordWrap(True)
+        self.fold_label.hide()
+        layout.addWidget(self.fold_label)
+        self._folded = False
         self._timer = QTimer(self, singleShot=True, interval=NOTE_SAVE_DELAY_MS)
         self._timer.timeout.connect(self.flush)
         self._loading = False
@@ -64,14 +70,20 @@ class ReviewNotesPane(QWidget):
         button = self.status_buttons.get(status)
         if button is not None:
             button.setChecked(True)
-        if not typed and self.note.toPlainText() != note:
+        self._folded = is_folded(note)
+        self.fold_label.setVisible(self._folded)
+        self.fold_label.setText(fold_explanation(note) if self._folded else "")
+        if self._folded:
+            self.note.setPlainText(shown_start(note, SHOWN_WHEN_FOLDED))
+        elif not typed and self.note.toPlainText() != note:
             self.note.setPlainText(note)
+        self.note.setReadOnly(self._read_only is not None or self._folded)
         self._loading = False
 
     def set_read_only(self, reason: str | None) -> None:
         """Show the note without taking typing (``reason``: why), or take it again (None)."""
         self._read_only = reason
-        self.note.setReadOnly(reason is not None)
+        self.note.setReadOnly(reason is not None or self._folded)
         self.note.setToolTip(reason or "")
         for button in self.status_buttons.values():
             button.setEnabled(reason is None)

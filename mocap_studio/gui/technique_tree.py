@@ -7,6 +7,7 @@ from PySide6.QtGui import QBrush, QColor
 from PySide6.QtWidgets import QHeaderView, QStyle, QTreeWidget, QTreeWidgetItem, QWidget
 
 from ..render.palette import FLAGGED_COLOR, REVIEW_STATUS_COLORS, STATE_COLORS
+from ..review.folding import TOOLTIP_CHARACTERS, shown_start
 from ..review.workspace import GroupState, TreeNode, Workspace
 
 NAME, SIZE, STATE, REVIEW = range(4)
@@ -126,7 +127,7 @@ class TechniqueTree(QTreeWidget):
         item.setText(REVIEW, status)
         item.setForeground(REVIEW, QBrush(QColor(REVIEW_STATUS_COLORS.get(status, REVIEW_STATUS_COLORS["to review"]))))
         note = workspace.note(group_path) if workspace.session else ""
-        item.setToolTip(REVIEW, note or "no note")
+        item.setToolTip(REVIEW, shown_start(note, TOOLTIP_CHARACTERS) or "no note")
 
     def select_group(self, group_path: str) -> None:
         item = self.group_items.get(group_path)

@@ -23,6 +23,7 @@ from ..core.atomic import atomic_write_bytes, atomic_write_text
 from ..core.content_hash import file_sha256, recording_sha256
 from ..core.dataset import Dataset
 from ..core.errors import printable
+from ..core.regular_files import read_regular
 from .session import SESSION_FILENAME
 
 BACKUPS = 5  # good versions kept of each copy
@@ -110,7 +111,7 @@ def keep_aside(place: Path, why: str, *, move: bool) -> Path | None:
         if move:
             os.rename(place, target)
         else:
-            atomic_write_bytes(target, place.read_bytes())
+            atomic_write_bytes(target, read_regular(place))
     except OSError:
         return None
     return target
@@ -120,7 +121,7 @@ def already_kept(place: Path, why: str, data: bytes) -> Path | None:
     """A copy of these bytes kept aside before (so a file is not copied again at every opening)."""
     for kept in sorted(place.parent.glob(f"{place.name}.{why}-*")):
         try:
-            if kept.stat().st_size == len(data) and kept.read_bytes() == data:
+            if kept.stat().st_size == len(data) and read_regular(kept) == data:
                 return kept
         except OSError:
             continue

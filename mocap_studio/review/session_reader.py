@@ -24,6 +24,7 @@ from pathlib import Path
 from ..core.edits import Edit, EditHistory, FlagEdit, LcacEdit, edit_from_json
 from ..core.errors import MocapInputError
 from ..core.parameters import AveragingParameters, parameter_fields
+from ..core.regular_files import read_regular
 from ..core.results import FlagChoice
 from .session import (
     DEFAULT_STATUS,
@@ -47,8 +48,7 @@ def read_session_file(path: str | Path) -> ReadSession:
     """The session in a file; MocapInputError when the file is not a session at all."""
     path = Path(path)
     try:
-        with open(path, "rb") as fh:
-            raw = fh.read(MAX_SESSION_BYTES + 1)
+        raw = read_regular(path, MAX_SESSION_BYTES)
     except OSError as exc:
         raise MocapInputError(f"cannot read the session file: {exc.strerror or exc}", path) from None
     return parse_session_bytes(raw, path)
@@ -127,13 +127,17 @@ def _text(value) -> str:
     return value if isinstance(value, str) else ""
 
 
+MAX_SAVES = 2**53  # a save counter beyond it was not counted (JSON's exact integers end there)
+LATEST_SAVE_TIME = 253402300799.0  # 9999-12-31 23:59:59 UTC: the last moment a clock can show
+
+
 def _count(value) -> int:
-    return value if type(value) is int and value >= 0 else 0
+    return value if type(value) is int and 0 <= value <= MAX_SAVES else 0
 
 
 def _time(value) -> float:
-    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value) and value >= 0
-    return float(value) if ok else 0.0
+    number = isinstance(value, (int, float)) and not isinstance(value, bool)
+    return float(value) if number and 0 <= value <= LATEST_SAVE_TIME else 0.0
 
 
 def _ui(value) -> dict:

@@ -45,6 +45,7 @@ from pathlib import Path
 
 from ..core.atomic import atomic_write_text
 from ..core.errors import MocapInputError, printable
+from ..core.regular_files import read_regular
 from . import session_places as places
 from .session import Session
 from .session_lock import LockRefused, SessionLock
@@ -323,7 +324,7 @@ class SessionStore:
     def _read_for_save(self, place: Path) -> tuple[Session | None, bytes | None]:
         """The copy a save would replace; an unreadable one is kept aside first (OSError if it cannot be)."""
         try:
-            raw = place.read_bytes()
+            raw = read_regular(place)
         except FileNotFoundError:
             return None, None
         except OSError:

@@ -201,3 +201,15 @@ def test_a_group_of_mixed_skeletons_blames_the_minority_in_one_line(tmp_path):
     (line,) = [s for s in done.stderr.splitlines() if "another skeleton" in s]
     assert "2 of 12 recordings" in line and "kicks/a_walk0.bvh" in line and "kicks/a_walk1.bvh" in line
     assert len(json.loads(report.read_text())["groups"][0]["recordings"]) == 10
+
+
+def test_a_fifo_named_like_a_recording_fails_its_file_not_the_run(dataset, tmp_path):
+    import os
+
+    os.mkfifo(dataset / "kicks" / "clean" / "sample9.bvh")
+    run = [sys.executable, "-m", "mocap_studio", "average", str(dataset), "--out", str(tmp_path / "out")]
+    refused = subprocess.run([*run, "--methods", "la"], capture_output=True, text=True, timeout=300)
+    assert refused.returncode == 1
+    assert "sample9.bvh: cannot read file: a FIFO, not a regular file" in refused.stderr, refused.stderr
+    done = subprocess.run([*run, "--methods", "la", "--skip-bad-files"], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr

@@ -391,3 +391,19 @@ def test_an_absurd_frame_time_is_refused_naming_file_and_line(tmp_path, value):
         read_bvh(path)
     line = VALID.splitlines().index("Frame Time: 0.02") + 1
     assert caught.value.describe().startswith(f"{path}:{line}: Frame Time {value}")
+
+
+def test_a_fifo_named_like_a_recording_is_an_error_of_its_group_not_a_hang(tmp_path):
+    import threading
+
+    write(tmp_path / "g" / "take0.bvh", VALID)
+    write(tmp_path / "g" / "take1.bvh", other_motion(1))
+    os.mkfifo(tmp_path / "g" / "take2.bvh")
+    found = []
+    thread = threading.Thread(target=lambda: found.append(scan_dataset(tmp_path)), daemon=True)
+    thread.start()
+    thread.join(30)
+    assert not thread.is_alive(), "the scan blocked on the FIFO"
+    (group,) = found[0].groups
+    (error,) = group.errors
+    assert error.file == "g/take2.bvh" and "not a regular file" in error.message

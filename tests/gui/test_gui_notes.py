@@ -195,3 +195,47 @@ def test_a_broken_session_file_is_said_in_the_window(qtbot, tmp_path, dataset):
     screenshot(window, "session_unreadable.png")
     banner.dismiss.click()
     assert not banner.isVisible()
+
+
+def test_a_megabyte_one_line_note_is_kept_whole_and_shown_folded(qtbot, tmp_path, dataset):
+    """A note pasted by accident (1 MB on one line) would freeze the note field for minutes: it
+    is shown folded and read-only, and the session keeps every character of it."""
+    import json
+
+    from mocap_studio.review.folding import NOTE_FOLD_CHARACTERS
+
+    huge = "x" * 2**20
+    session = {"format": "mocap-studio-session", "version": 2, "groups": {GROUP: {"note": huge}}}
+    (dataset / SESSION_FILENAME).write_text(json.dumps(session))
+    window = make_window(qtbot, tmp_path)
+    window.open_dataset(dataset)
+    click_group(qtbot, window, GROUP)
+    pane = window.notes_pane
+    assert len(pane.note.toPlainText()) <= NOTE_FOLD_CHARACTERS and pane.note.isReadOnly()
+    assert pane.fold_label.isVisible() and "1,048,576 characters" in pane.fold_label.text()
+    assert len(window.tree.group_items[GROUP].toolTip(3)) < 1000
+    qtbot.keyClicks(start_typing(qtbot, window), "typed")
+    window.notes_pane.status_buttons["approved"].click()
+    assert load_session(dataset / SESSION_FILENAME).review(GROUP).note == huge  # kept whole
+    click_group(qtbot, window, OTHER)
+    assert not pane.fold_label.isVisible() and not pane.note.isReadOnly()
+
+
+def test_an_lcac_window_beyond_reason_in_the_session_does_not_empty_the_window(qtbot, tmp_path, dataset):
+    import json
+
+    edit = {
+        "kind": "lcac",
+        "channel": "Chest.Rz",
+        "companion": "Chest.Ry",
+        "targets": ["la"],
+        "median_window": 10**9 + 1,
+    }
+    session = {"format": "mocap-studio-session", "version": 2, "groups": {GROUP: {"edits": [edit]}}}
+    (dataset / SESSION_FILENAME).write_text(json.dumps(session))
+    window = make_window(qtbot, tmp_path, auto_average=True)
+    window.open_dataset(dataset)
+    (line,) = window.session_banner.lines()
+    assert str(dataset / SESSION_FILENAME) in line and "median window must be an odd number from 1 to 99" in line
+    click_group(qtbot, window, GROUP)
+    qtbot.waitUntil(lambda: window.workspace.result(GROUP) is not None, timeout=60000)

@@ -268,3 +268,66 @@ def test_a_group_folder_that_is_not_utf8_autosaves(tmp_path):
     workspace.set_note("a note on a group whose folder name is not UTF-8", group)
     workspace.set_status("approved", group)
     assert load_session(dataset / SESSION_FILENAME).review(group).status == "approved"
+
+
+# ---- numbers beyond reason and files that are no files ------------------------------------------
+
+
+def _session_text(**parts) -> str:
+    return json.dumps({"format": "mocap-studio-session", "version": 2, **parts})
+
+
+@pytest.mark.parametrize("window", [10**9 + 1, 10**30 + 1, 1e300, 101, 7.5])
+def test_an_lcac_window_beyond_reason_is_set_aside_at_once(tmp_path, window):
+    """A hand-edited odd but huge median window would average for minutes and run out of memory."""
+    edit = {"kind": "lcac", "channel": "Hips.Rz", "companion": "Hips.Rx", "targets": ["la"], "median_window": window}
+    path = tmp_path / "session.json"
+    path.write_text(_session_text(groups={"g": {"edits": [edit]}}))
+    read = read_session_file(path)
+    assert read.session.review("g").edits == []
+    (said,) = read.set_aside
+    assert "odd number from 1 to 99" in said and len(said) < 300, said
+
+
+@pytest.mark.parametrize("saved_at", [1e300, 1e18, 253402300800.0])
+@pytest.mark.parametrize("saves", [3, 10**30])
+def test_a_save_time_or_counter_beyond_reason_opens(tmp_path, saved_at, saves):
+    dataset = tmp_path / "data"
+    dataset.mkdir()
+    (dataset / SESSION_FILENAME).write_text(
+        _session_text(saved_at=saved_at, saves=saves, groups={"g": {"note": "kept"}})
+    )
+    session, store = reopen(dataset)
+    try:
+        assert session.review("g").note == "kept" and session.saved_at == 0.0 and session.saves <= 3
+        store.save(session)
+    finally:
+        store.close()
+
+
+def _finishes(work, seconds: float = 30.0):
+    """The value of ``work()``, which must not block (a daemon thread, abandoned if it does)."""
+    import threading
+
+    outcome = []
+    thread = threading.Thread(target=lambda: outcome.append(work()), daemon=True)
+    thread.start()
+    thread.join(seconds)
+    assert not thread.is_alive(), "blocked"
+    return outcome[0]
+
+
+def test_a_fifo_as_the_session_file_is_refused_at_once_and_kept_aside(tmp_path):
+    dataset = tmp_path / "data"
+    dataset.mkdir()
+    os.mkfifo(dataset / SESSION_FILENAME)
+    store = SessionStore(dataset)
+    session = _finishes(store.open)
+    try:
+        said = [n.message for n in store.take_notices()]
+        assert any("not a regular file" in m and "kept aside" in m for m in said), said
+        session.review("g").note = "saved where the FIFO was"
+        _finishes(lambda: store.save(session))
+        assert load_session(dataset / SESSION_FILENAME).review("g").note == "saved where the FIFO was"
+    finally:
+        store.close()

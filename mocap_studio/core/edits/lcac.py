@@ -17,6 +17,7 @@ from ..errors import GroupError
 from ..lcac import companion_by_sine_variance, last_chance_correction
 from ..methods import PAPER_METHODS
 from ..metrics import channel_metrics
+from ..parameters import parameter_field
 from ..results import GroupResult
 from .base import Edit, edit_kind
 
@@ -33,11 +34,9 @@ class LcacEdit(Edit):
 
     def __post_init__(self):
         object.__setattr__(self, "targets", tuple(self.targets))
-        object.__setattr__(self, "median_window", int(self.median_window))
+        object.__setattr__(self, "median_window", _odd_window(self.median_window))
         if not self.targets or any(t not in PAPER_METHODS for t in self.targets):
             raise ValueError(f"LCAC targets must be among {', '.join(PAPER_METHODS)}, got {list(self.targets)}")
-        if self.median_window < 1 or self.median_window % 2 == 0:
-            raise ValueError(f"median window must be a positive odd number, got {self.median_window}")
 
     @classmethod
     def on(
@@ -94,6 +93,17 @@ class LcacEdit(Edit):
 
     def describe(self) -> str:
         return f"LCAC on {self.channel} (companion {self.companion}, {'+'.join(t.upper() for t in self.targets)})"
+
+
+def _odd_window(value) -> int:
+    """The median window as the parameter bounds it (a hand-edited 10⁹ + 1 would average for
+    minutes, then run out of memory): an odd whole number from 1 to the parameter's maximum."""
+    highest = int(parameter_field("median_window").option.maximum)
+    number = isinstance(value, (int, float)) and not isinstance(value, bool)
+    if not number or not 1 <= value <= highest or value != int(value) or int(value) % 2 == 0:
+        shown = f"{value:g}" if number else repr(value)[:40]
+        raise ValueError(f"median window must be an odd number from 1 to {highest}, got {shown}")
+    return int(value)
 
 
 def companion_candidates(result: GroupResult, channel: str) -> list[str]:
