@@ -9,9 +9,7 @@ gives an uncertainty band.
 
 Numerical choices:
 - the objective is -loglik / L (statsmodels also scales by the number of observations); its
-  gradient is analytic (forward-mode through the filter, checked against finite differences in
-  the tests) and the whole BFGS runs inside one numba kernel: scipy's optimiser loop cost
-  several times more than the likelihood itself;
+  gradient is analytic and the whole BFGS runs inside one numba kernel (``kernels.kalman``);
 - observation variances are parameterised as h = floor + exp(theta) with
   floor = 1e-10 x the data's variance scale, so that identical recordings (they occur in the
   real data) do not drive h to 0 and the likelihood to infinity; the floor is far below any
@@ -33,7 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mocap_studio.kernels.kalman import local_level_bfgs_kernel, local_level_smooth_kernel
+from mocap_studio.kernels.kalman import as_observations, local_level_bfgs_kernel, local_level_smooth_kernel
 from mocap_studio.kernels.parallel import parallel_map
 
 __all__ = ["LocalLevelFit", "fit_local_level", "la_average", "la_average_many"]
@@ -52,16 +50,10 @@ class LocalLevelFit:
 
 
 def _as_obs(z) -> np.ndarray:
-    z = np.asarray(z, dtype=np.float64)
-    if z.ndim == 1:
-        z = z[:, None]
-    if z.ndim != 2 or z.shape[0] < 1 or z.shape[1] < 1:
-        raise ValueError(f"z must be (L, K) with L, K >= 1; got shape {z.shape}")
-    if np.any(np.isinf(z)):
-        raise ValueError("z contains infinite values")
+    z = as_observations(z)
     if np.all(np.isnan(z)):
         raise ValueError("z holds no observed values")
-    return np.ascontiguousarray(z)
+    return z
 
 
 def _start_values(z: np.ndarray, shared: bool):

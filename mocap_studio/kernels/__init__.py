@@ -5,7 +5,8 @@ validating Python functions that callers import.
 The Python functions:
 - ``dtw``      dtw_distance, dtw_normalized_distance, dtw_distances_to, dtw_path (docs/method.md §5, §8)
 - ``dba``      dba, dba_many, medoid_index (docs/method.md §5)
-- ``kalman``   local_level_filter, _smooth, _loglik, _score, and the kernels ``core.la`` runs
+- ``kalman``   local_level_filter, _smooth, _loglik, _score, and the kernels ``core.la`` runs:
+              the whole Kalman family (filter, smoother, score, BFGS fit) in one module
 - ``pose_dtw`` pose_dtw, pose_dtw_distance, pairwise_pose_dtw, pose_cost_matrix
 - ``parallel`` the process-wide thread pool the nogil kernels run on
 
@@ -20,8 +21,6 @@ The kernels, one concept a module:
 - ``dba_passes``    DBA's batched, pruned alignments of the average against its K series
 - ``dba_update``    the mean update and the upper bounds the next pass prunes with
 - ``dba_kernel``    the DBA iterations: the method's run, tslearn's replay, the multivariate run
-- ``kalman_filter`` the exact-diffuse local-level filter (and its derivatives), the smoother
-- ``kalman_fit``    the analytic score and the BFGS maximum-likelihood fit
 - ``pose_dtw``      DTW of pose sequences (NA-rot, docs/method.md §12; the 3D measures, §13)
 - ``pose_dba``      NA-rot's alignment sums and chordal mean update
 - ``take_lags``     a take's lag profile (how unlike itself it is ℓ frames later), for its period
