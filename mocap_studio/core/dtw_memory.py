@@ -27,7 +27,7 @@ def dba_lanes_bytes(n: int, m: int, series: int) -> int:
 
 
 def pose_dtw_bytes(n: int, m: int) -> int:
-    """kernels/pose_dtw.py ``dtw_path_kernel`` and kernels/pose_dba.py ``accumulate_alignments``
+    """kernels/pose.py ``dtw_path_kernel`` and ``accumulate_alignments``
     (one recording at a time): the N × M float64 products and one uint8 step per cell of the
     anti-diagonal layout, (N + M − 1) × N."""
     return 8 * n * m + (n + m - 1) * n

@@ -6,7 +6,7 @@ quaternions they came from. The joints are the skeleton's joints; the root's pos
 0 by construction and it counts in the mean over joints as every joint does.
 
 - Aligned: symmetric1 DTW between the template's and the recording's pose sequences, local cost
-  the sum over joints of squared distances (``kernels.pose_dtw``). For each template frame i,
+  the sum over joints of squared distances (``kernels.pose``). For each template frame i,
   the mean over the path pairs (i, j) of ‖p_i − p_j‖ per joint; then the mean over template
   frames. The geodesic error of a joint, 2·acos|⟨q_i, q_j⟩| in degrees, is averaged the same way.
 - Plain (linear time): the same with the identity path, between sequences already time-normalised
@@ -28,8 +28,7 @@ import numpy as np
 
 from mocap_studio.kernels.blas_threads import single_threaded_blas
 from mocap_studio.kernels.parallel import parallel_map
-from mocap_studio.kernels.pose_dtw import dtw_path_kernel, row_norms, window_code
-from mocap_studio.kernels.pose_errors import frame_errors_kernel
+from mocap_studio.kernels.pose import dtw_path_kernel, frame_errors_kernel, row_norms, window_code
 
 from .pose_positions import check_quaternions
 

@@ -34,9 +34,14 @@ import numpy as np
 
 from mocap_studio.kernels.blas_threads import single_threaded_blas
 from mocap_studio.kernels.parallel import parallel_map
-from mocap_studio.kernels.pose_dba import accumulate_alignments, chordal_mean_update
-from mocap_studio.kernels.pose_dtw import pairwise_pose_dtw, row_norms, window_code
-from mocap_studio.kernels.pose_kinematics import root_relative_positions_kernel
+from mocap_studio.kernels.pose import (
+    accumulate_alignments,
+    chordal_mean_update,
+    pairwise_pose_dtw,
+    root_relative_positions_kernel,
+    row_norms,
+    window_code,
+)
 
 from .pose_positions import check_quaternions, check_skeleton, skeleton_arrays
 from .quaternions import make_continuous

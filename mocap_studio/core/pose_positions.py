@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from mocap_studio.kernels.pose_kinematics import root_relative_positions_kernel
+from mocap_studio.kernels.pose import root_relative_positions_kernel
 
 from .skeleton import Skeleton
 

@@ -6,7 +6,7 @@ R = Rz(a0)·Ry(a1)·Rx(a2) with the angles in that column order (docs/method.md 
 convention ``Rotation.from_euler("ZYX", angles)``.
 
 - :func:`euler_to_quaternion` composes any axis sequence; :func:`quaternion_to_euler` inverts the
-  six Tait–Bryan orders, each frame on the branch nearest the previous one (``kernels/euler``),
+  six Tait–Bryan orders, each frame on the branch nearest the previous one (``kernels/pose``),
   then unwrapped by whole turns for display (Alg. 2's aim) or wrapped for files (§11).
 - :func:`rotation_joints` says which joints of a skeleton have a full Tait–Bryan triple; only
   those can be averaged as rotations and written back (the others are averaged per channel as in
@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..kernels.euler import GIMBAL_LOCK_TOLERANCE, tait_bryan_tracks_kernel
+from ..kernels.pose import GIMBAL_LOCK_TOLERANCE, tait_bryan_tracks_kernel
 from .angles import wrap
 from .quaternions import IDENTITY, make_continuous, normalise, quaternion_multiply
 from .recording import Recording
@@ -106,7 +106,7 @@ def quaternion_to_euler(
     |middle| ≤ 90°, or with ``start`` — angles (J, 3) or (3,) in degrees, e.g. a source
     recording's first frame, so that channel plots compare like with like — the branch and (when
     unwrapped) the whole turn nearest them. At gimbal lock the undetermined split of the outer
-    angles is the one nearest the previous frame (see ``kernels/euler``). ``unwrapped=False``: wrapped into
+    angles is the one nearest the previous frame (see ``kernels/pose``). ``unwrapped=False``: wrapped into
     [−180, 180), as written to files (§11). ``unwrapped=True`` (the curves for display and
     averaging, in ℝ): then Alg. 2's unwrapping — a whole turn added or taken at every wrap-around —
     with the turn nearest the previous frame instead of Alg. 2's ±120° test. The two agree while

@@ -2,9 +2,9 @@
 
 numba keys a cached function on its own source file only (its time stamp and size), but a
 kernel's machine code also holds every helper it calls or inlines from the other modules here
-(``band``, ``local_cost``, ``step_pattern``, ``lanes``, the DTW kernels inside DBA's, the
-filter inside the Kalman fit). Edit ``step_pattern.py`` and, without this, every DTW and DBA
-kernel would go on running the old recursion from the cache, silently. So on import the
+(the band, the local costs, the step patterns and the lanes of ``dtw`` inside every DBA and pose
+kernel). Edit the symmetric2 step in ``dtw.py`` and, without this, every DBA kernel would go on
+running the old recursion from the cache, silently. So on import the
 package compares a hash of all its sources with the one the cache was built from and, when
 they differ, deletes the cache files (the next call compiles again, about 20 s for all).
 

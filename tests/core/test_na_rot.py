@@ -9,7 +9,7 @@ from mocap_studio.core.bvh import read_bvh
 from mocap_studio.core.na_rot import na_rot_average, na_rot_recordings, pose_medoid
 from mocap_studio.core.pose_positions import root_relative_positions, skeleton_arrays
 from mocap_studio.core.rotations import linear_resample, slerp_resample, translation_columns
-from mocap_studio.kernels.pose_dtw import pose_dtw_distance
+from mocap_studio.kernels.pose import pose_dtw_distance
 from support.naive_pose import naive_alignment, naive_medoid, naive_na_rot, scipy_positions
 from support.rotation_support import motion_quaternions, random_motion, random_skeleton, recording_quaternions
 

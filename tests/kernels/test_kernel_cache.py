@@ -21,23 +21,23 @@ PACKAGE = Path(__file__).resolve().parents[2] / "mocap_studio"
 # Runs in this process and, against a copy of the package, in fresh interpreters.
 RESULTS = """
 import numpy as np
-from mocap_studio.kernels.dba import dba, dba_many
+from mocap_studio.kernels.dba import dba, dba_batch_kernel, dba_many
 from mocap_studio.kernels.dtw import dtw_distance, dtw_distances_to, dtw_path
-from mocap_studio.kernels.dtw_distance import dtw_distance_1d_kernel
 from mocap_studio.kernels.kalman import local_level_score, local_level_smooth
 
 rng = np.random.default_rng(5)
 x, y = rng.normal(size=(2, 30)).cumsum(axis=1)
 group = rng.normal(size=(3, 5, 25)).cumsum(axis=2) * 20
-values = [dtw_distance(x, y), dtw_distance(x, y, window=4, metric="angle")]
+values = [dba(group[2], group[2][0], max_iter=0, refine=False)[1]]  # distances in dba.py's lanes
 if FULL:
     d, path = dtw_path(x, y)
     averages, costs, _ = dba_many(group, n_jobs=1)
     mean, var = local_level_smooth(group[0].T, 0.8, 1.5)
     ll, grad = local_level_score(group[1].T, 0.8, np.linspace(1, 2, 5))
-    values += [d, *path.ravel(), *averages.ravel(), *costs, *dtw_distances_to(x, group[0], metric="angle"),
+    values += [dtw_distance(x, y), dtw_distance(x, y, window=4, metric="angle"), d, *path.ravel(),
+               *averages.ravel(), *costs, *dtw_distances_to(x, group[0], metric="angle"),
                *dba(group[2], group[2][0], refine=False)[0], *mean, *var, ll, *grad]
-hits = sum(dtw_distance_1d_kernel.stats.cache_hits.values())
+hits = sum(dba_batch_kernel.stats.cache_hits.values())
 """
 
 
@@ -89,17 +89,20 @@ def test_cold_and_warm_cache_give_this_process_results_and_an_edited_helper_is_c
     assert cold_hits == 0 and warm_hits > 0  # the second run really loaded machine code
     assert cold == here and warm == here
 
-    # step_pattern.py holds no cached kernel of its own, only the recursion every DTW kernel
-    # inlines: weigh the diagonal step 3 instead of 2 there
-    step_pattern = copy / "kernels" / "step_pattern.py"
-    source = step_pattern.read_text()
+    # dtw.py holds the recursion that DBA's kernels in dba.py inline, and numba would notice an
+    # edit of dtw.py in dtw.py's kernels only: weigh the diagonal step 3 instead of 2 there
+    dtw_source = copy / "kernels" / "dtw.py"
+    source = dtw_source.read_text()
     assert source.count("diagonal + 2.0 * cost") == 1
-    step_pattern.write_text(source.replace("diagonal + 2.0 * cost", "diagonal + 3.0 * cost"))
+    dtw_source.write_text(source.replace("diagonal + 2.0 * cost", "diagonal + 3.0 * cost"))
     edited, edited_hits = _run_in_fresh_interpreter(tmp_path, full=False)
     rng = np.random.default_rng(5)
-    x, y = rng.normal(size=(2, 30)).cumsum(axis=1)
+    rng.normal(size=(2, 30))  # x and y of RESULTS
+    group = rng.normal(size=(3, 5, 25)).cumsum(axis=2) * 20
     assert edited_hits == 0
-    assert float.fromhex(edited[0]) == _symmetric_dtw(x, y, 3.0) != _symmetric_dtw(x, y, 2.0)
+    weighed = [sum(_symmetric_dtw(group[2][0], series, weight) for series in group[2]) for weight in (3.0, 2.0)]
+    assert float.fromhex(edited[0]) == pytest.approx(weighed[0], rel=1e-12)
+    assert weighed[0] != pytest.approx(weighed[1], rel=1e-6)
 
 
 def test_drop_stale_cache_deletes_machine_code_only_when_a_source_changed(tmp_path):

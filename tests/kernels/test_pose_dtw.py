@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.spatial.distance import cdist
 
-from mocap_studio.kernels.pose_dtw import pairwise_pose_dtw, pose_cost_matrix, pose_dtw, pose_dtw_distance
+from mocap_studio.kernels.pose import pairwise_pose_dtw, pose_cost_matrix, pose_dtw, pose_dtw_distance
 from support.naive_pose import naive_symmetric1
 
 dtw_ref = pytest.importorskip("dtw")

@@ -82,7 +82,13 @@ DESELECT = ["tests/test_parallel.py::test_workers_in_background_run_at_a_lower_p
 # SPEC algorithms (issue 10, item 9): every mutant runs; elsewhere a seeded sample
 FULL = {"core/angles.py", "core/preprocessing.py", "core/lcac.py", "core/flagging.py", "core/metrics.py", "core/na.py"}
 # numba caches a kernel with the kernels it calls compiled in: a mutant of dtw.py also stales dba's
-NUMBA_DEPENDENTS = {"kernels/dtw.py": ("dtw", "dba"), "kernels/dba.py": ("dba",), "kernels/kalman.py": ("kalman",)}
+# and pose's
+NUMBA_DEPENDENTS = {
+    "kernels/dtw.py": ("dtw", "dba", "pose"),
+    "kernels/dba.py": ("dba",),
+    "kernels/kalman.py": ("kalman",),
+    "kernels/pose.py": ("pose",),
+}
 STARTUP_SECONDS = 10  # pytest, numpy, scipy and numba imported, caches loaded
 COPIED = ("mocap_studio", "tests", "pyproject.toml", "README.md")
 

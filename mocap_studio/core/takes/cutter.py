@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...kernels.pose_dtw import pose_dtw_distance
+from ...kernels.pose import pose_dtw_distance
 from ..recording import Recording
 from .cuts import Repetition, TakeCuts, TakeError
 from .discovery import discover_template, repeated_structure

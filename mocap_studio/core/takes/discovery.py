@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...kernels.pose_dtw import pose_dtw_distance
+from ...kernels.pose import pose_dtw_distance
 from ...kernels.take_lags import lag_profile
 from .occurrences import Segmentation, find_occurrences
 from .parameters import CutParameters
