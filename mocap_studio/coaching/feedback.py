@@ -27,7 +27,7 @@ from ..core.errors import MocapInputError
 from ..core.methods import short_label
 from ..core.results import GroupResult
 from ..core.rotations import joint_quaternions
-from ..kernels.pose_dtw import pose_dtw
+from ..kernels.pose import pose_dtw
 from .anatomy import Body, body_of
 from .departures import departures_within, facing_as_the_template, posture
 from .moments import MIN_LAG, Moment, best_lag, describe, held, matched_frames, pick_moments

@@ -21,7 +21,7 @@ from mocap_studio.core.errors import MocapInputError
 from mocap_studio.core.parameters import AveragingParameters
 from mocap_studio.core.pose_positions import root_relative_positions, skeleton_arrays
 from mocap_studio.core.rotations import joint_quaternions
-from mocap_studio.kernels.pose_dtw import pose_dtw
+from mocap_studio.kernels.pose import pose_dtw
 from support.demo import manifest_of
 from support.naive_feedback import naive_departure, naive_matched_frames, naive_pick_moments
 from support.producer_skeletons import producer_recording
