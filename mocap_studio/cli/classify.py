@@ -23,10 +23,11 @@ from ..recognition.report import text_report
 from ..recognition.selection import choose_options, default_candidates, nested_leave_one_set_out
 
 FEATURE_HELP = (
-    "paper: the paper's twelve leg angles (default); improved: those smoothed, centred and with their rates; "
+    "auto (default): the feature set and template mode that do best on --train alone, by leave-one-(set-)out "
+    "(with --loso, chosen again for each held-out set on the others); paper: the paper's twelve leg angles (its "
+    "protocol: --features paper --templates set); improved: those smoothed, centred and with their rates; "
     "legs: trunk, thigh and shin directions in the pelvis's heading frame; body: the whole body's directions "
-    "and the pelvis's travel (for techniques that are not kicks); auto: chosen on --train alone by "
-    "leave-one-(set-)out"
+    "and the pelvis's travel (for techniques that are not kicks)"
 )
 
 
@@ -39,12 +40,13 @@ def add_arguments(parser):
     parser.add_argument(
         "--method", choices=TEMPLATE_METHODS, default="la", help="averaging that makes the templates (default la)"
     )
-    parser.add_argument("--features", choices=tuple(FEATURE_SETS) + ("auto",), default="paper", help=FEATURE_HELP)
+    parser.add_argument("--features", choices=tuple(FEATURE_SETS) + ("auto",), default="auto", help=FEATURE_HELP)
     parser.add_argument(
         "--templates",
         choices=TEMPLATE_MODES,
-        help="class: one template per class; set: one per class and set, nearest wins (default); "
-        "knn: no averaging, the --k nearest training recordings vote",
+        help="class: one template per class; set: one per class and set, nearest wins (the default with a named "
+        "--features); knn: no averaging, the --k nearest training recordings vote; with --features auto, set "
+        "and knn are both tried unless this is given",
     )
     parser.add_argument(
         "--k", type=int, default=1, metavar="N", help="neighbours that vote with --templates knn (default 1)"
@@ -118,7 +120,7 @@ def run(args) -> int:
             options = selection.options
             if args.loo:
                 note = (
-                    "\n(these recordings chose the settings, so this accuracy is optimistic; --loso --features auto "
+                    "\n(these recordings chose the settings, so this accuracy is optimistic; --loso "
                     "chooses them on the other sets for each held-out set)"
                 )
         evaluation = _evaluate(args, train, options, roles, cache)

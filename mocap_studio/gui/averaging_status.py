@@ -13,7 +13,7 @@ import time
 from PySide6.QtCore import QObject, QTimer, Signal
 from PySide6.QtWidgets import QLabel, QProgressBar, QPushButton, QStatusBar
 
-from ..review.warm_up import warm_up_engine
+from ..review.warm_up import STEPS, describe_progress, warm_up_engine
 from . import runtime
 from .averaging_queue import AveragingController
 
@@ -34,6 +34,8 @@ class _WarmUpThread:
         self.done = threading.Event()
         self.seconds: float | None = None
         self.problem: str | None = None
+        self.share_done = 0.0  # of the warm-up's steps (review/warm_up.py)
+        self.step = STEPS[0].label
         self._lock = threading.Lock()
 
     def start(self) -> None:
@@ -45,11 +47,18 @@ class _WarmUpThread:
     def _run(self) -> None:
         runtime.prepare_worker_thread()
         try:
-            self.seconds = warm_up_engine()
+            self.seconds = warm_up_engine(progress=self._progressed)
         except Exception as exc:  # noqa: BLE001 - the real averaging will report the same, clearly
             self.problem = f"{type(exc).__name__}: {exc}"
         finally:
             self.done.set()
+
+    def _progressed(self, share_done: float, step: str) -> None:
+        self.share_done, self.step = share_done, step
+
+    def describe(self) -> str:
+        elapsed = 0.0 if self.started_at is None else time.monotonic() - self.started_at
+        return describe_progress(self.share_done, self.step, elapsed)
 
 
 WARM_UP = _WarmUpThread()
@@ -59,10 +68,12 @@ class EngineWarmUp(QObject):
     """The window's view of the warm-up: ``preparing`` once it has taken a moment, ``ready`` when done."""
 
     changed = Signal(bool)  # preparing
+    progressed = Signal(int, str)  # percent done, what compiles now and the time left
 
     def __init__(self, parent: QObject | None = None):
         super().__init__(parent)
         self.preparing = False
+        self._progress: tuple[int, str] | None = None
         WARM_UP.start()
         self._timer = QTimer(self, interval=100)
         self._timer.timeout.connect(self._poll)
@@ -78,6 +89,11 @@ class EngineWarmUp(QObject):
         if preparing != self.preparing:
             self.preparing = preparing
             self.changed.emit(preparing)
+        if preparing:
+            progress = (round(100 * WARM_UP.share_done), WARM_UP.describe())
+            if progress != self._progress:
+                self._progress = progress
+                self.progressed.emit(*progress)
 
 
 class AveragingStatus:

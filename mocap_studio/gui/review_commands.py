@@ -39,6 +39,7 @@ class ReviewCommands:
         observe(w, view.events.focus, lambda _focus: w.plots.set_focus(view.focus, view.solo))
         observe(w, view.events.solo, lambda _solo: w.plots.set_focus(view.focus, view.solo))
         w.warm_up.changed.connect(self._preparing_changed)
+        w.warm_up.progressed.connect(w.welcome.set_progress)
 
     def clear_review(self, dataset) -> None:
         """Another dataset: its message in place of the plots, an empty 3D view; an empty folder says so."""

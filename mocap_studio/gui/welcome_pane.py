@@ -16,7 +16,7 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
-PREPARING = "Preparing the averaging engine (first run only; about 20 s on a small machine)…"
+PREPARING = "Preparing the averaging engine (first run only)"
 
 
 class WelcomePane(QWidget):
@@ -52,9 +52,10 @@ class WelcomePane(QWidget):
         self.recent_label = QLabel("<b>Recent datasets</b>")
         self.preparing_label = QLabel(PREPARING)
         self.preparing_bar = QProgressBar()
-        self.preparing_bar.setRange(0, 0)  # moving: how long it takes is not known
+        self.preparing_label.setWordWrap(True)
+        self.preparing_label.setMaximumWidth(620)
+        self.preparing_bar.setRange(0, 100)
         self.preparing_bar.setMaximumWidth(620)
-        self.preparing_bar.setTextVisible(False)
 
         column = QVBoxLayout()
         column.addStretch(1)
@@ -77,12 +78,31 @@ class WelcomePane(QWidget):
         self.open_button.clicked.connect(self.openFolderRequested)
         self.demo_button.clicked.connect(self.openDemoRequested)
         self.recent.itemActivated.connect(lambda item: self.openPathRequested.emit(item.data(Qt.UserRole)))
+        self._progress: tuple[int, str] | None = None
         self.set_preparing(False)
 
     def set_preparing(self, preparing: bool) -> None:
         """The numba kernels compile (first start after an install); a dataset can be opened meanwhile."""
         self.preparing_label.setVisible(preparing)
         self.preparing_bar.setVisible(preparing)
+
+    def set_progress(self, percent: int, text: str) -> None:
+        """How far the warm-up is (review/warm_up.py): its steps done and the time left. Shown
+        only while the pane is: a new line of text in a hidden page would lay the window out
+        again under the review's plots."""
+        self._progress = (percent, text)
+        if self.isVisible():
+            self._show_progress()
+
+    def _show_progress(self) -> None:
+        percent, text = self._progress
+        self.preparing_bar.setValue(percent)
+        self.preparing_label.setText(f"{PREPARING}: {text}.")
+
+    def showEvent(self, event) -> None:  # noqa: N802 - Qt's name
+        super().showEvent(event)
+        if self._progress is not None:
+            self._show_progress()
 
     def set_recent(self, paths: list[str]) -> None:
         self.recent.clear()

@@ -233,10 +233,18 @@ def test_no_silent_waits_first_run_empty_folder_and_a_single_recording(qtbot, tm
 
     release = threading.Event()
     monkeypatch.setattr(averaging_status, "WARM_UP", averaging_status._WarmUpThread())
-    monkeypatch.setattr(averaging_status, "warm_up_engine", lambda: release.wait(20) and 0.0)
+
+    def slow_warm_up(progress):
+        progress(0.25, "NA (DTW barycenter averaging)")
+        return release.wait(20) and 0.0
+
+    monkeypatch.setattr(averaging_status, "warm_up_engine", slow_warm_up)
     window = make_window(qtbot, tmp_path)
     qtbot.waitUntil(lambda: window.welcome.preparing_label.isVisible(), timeout=5000)
-    assert "first run only" in window.welcome.preparing_label.text()
+    qtbot.waitUntil(lambda: window.welcome.preparing_bar.value() == 25, timeout=5000)
+    text = window.welcome.preparing_label.text()
+    assert "first run only" in text and "compiling NA (DTW barycenter averaging) (step 2 of 4)" in text
+    assert " left." in text
     release.set()
     qtbot.waitUntil(lambda: not window.welcome.preparing_label.isVisible(), timeout=5000)
 

@@ -301,7 +301,8 @@ def test_confusion_table_layout_as_table_2():
 def test_demo_dataset_leave_one_out_gets_every_leg_technique_right(demo_dataset, capsys):
     # kicks and the stance are told apart by the leg features; arm techniques are not (the
     # twelve angles see only the legs), so they are left out with --classes
-    assert main(["classify", "--train", str(demo_dataset), "--loo", "--classes", "geri|dachi", "--json"]) == 0
+    args = ["classify", "--train", str(demo_dataset), "--loo", "--classes", "geri|dachi", "--features", "paper"]
+    assert main([*args, "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert set(data) >= {
         "protocol",

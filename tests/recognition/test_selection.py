@@ -75,8 +75,8 @@ def test_runs_sharing_a_cache_share_their_distances_and_get_the_same_figures(thr
 
 
 @pytest.mark.slow
-def test_classify_leave_one_set_out_with_auto_settings_chooses_per_held_out_set(three_sessions, capsys):
-    args = ["classify", "--train", str(three_sessions), "--loso", "--features", "auto", "--templates", "knn"]
+def test_classify_by_default_chooses_the_settings_on_the_training_data_per_held_out_set(three_sessions, capsys):
+    args = ["classify", "--train", str(three_sessions), "--loso", "--templates", "knn"]  # --features auto
     assert main(args) == 0
     out = capsys.readouterr().out
     assert "Leave-one-set-out" in out and "chosen by loso on the other sets" in out
