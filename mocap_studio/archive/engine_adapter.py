@@ -8,11 +8,13 @@ groups. When the engine's API changes, only this module does.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..coaching.feedback import feedback_report
 from ..core.dataset import TechniqueGroup
+from ..core.edits import Edit
 from ..core.engine import average_group
 from ..core.errors import MocapInputError, printable
 from ..core.group_input import GroupInput
@@ -38,18 +40,19 @@ def average_one(
     parameters: AveragingParameters,
     *,
     skip_bad_files: bool,
+    edits: Sequence[Edit] = (),
     progress=None,
     feedback: str | None = FEEDBACK_AUTO,
 ) -> GroupProduct:
-    """Average a group; a user's mistake (bad file, too few recordings) becomes the part's errors.
-    A group with unreadable or mismatched files fails unless ``skip_bad_files``, when they are
-    left out (GroupInput names them in the warnings)."""
+    """Average a group with ``edits`` (the reviewer's); a user's mistake (bad file, too few
+    recordings) becomes the part's errors. A group with unreadable or mismatched files fails
+    unless ``skip_bad_files``, when they are left out (GroupInput names them in the warnings)."""
     try:
         if group.errors and not skip_bad_files:
             raise MocapInputError(
                 f"{len(group.errors)} unreadable or mismatched file(s); fix them or use --skip-bad-files"
             )
-        result = average_group(GroupInput.from_group(group), parameters, progress=progress)
+        result = average_group(GroupInput.from_group(group), parameters, edits=edits, progress=progress)
     except MocapInputError as exc:
         # the report is per group already: the message need not repeat the group's path
         message = exc.message if exc.file in (None, group.path) else exc.describe()

@@ -17,6 +17,7 @@ import numpy as np
 from ..core.bvh import format_bvh
 from ..core.csvio import format_csv
 from ..core.dataset import TechniqueGroup, load_group
+from ..core.edits import Edit
 from ..core.methods import TEMPLATE_DECIMALS, template_file_name
 from ..core.parameters import AveragingParameters
 from ..core.recording import Recording
@@ -35,6 +36,7 @@ class GroupTask:
     skip_bad_files: bool = False
     threads: int | None = None  # kernel and BLAS threads in the worker; None: as the worker decides
     feedback: str | None = FEEDBACK_AUTO  # the template the report's feedback is against; None: none
+    edits: tuple[Edit, ...] = ()  # the review session's edits and exclusions of this group
 
     @property
     def path(self) -> str:
@@ -68,7 +70,12 @@ def run_group_task(task: GroupTask, progress=None) -> GroupOutcome:
     inputs = group_fingerprint(task.directory, task.root)
     group = load_group(task.directory, task.root)
     product = average_one(
-        group, task.parameters, skip_bad_files=task.skip_bad_files, progress=progress, feedback=task.feedback
+        group,
+        task.parameters,
+        skip_bad_files=task.skip_bad_files,
+        edits=task.edits,
+        progress=progress,
+        feedback=task.feedback,
     )
     files = {}
     for method, template in product.templates.items():

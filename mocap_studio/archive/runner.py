@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..core.dataset import find_group_directories
+from ..core.edits import Edit
 from ..core.errors import MocapInputError
 from ..core.parameters import AveragingParameters
 from .engine_adapter import FEEDBACK_AUTO
@@ -31,11 +32,17 @@ class ArchiveOptions:
     skip_bad_files: bool = False
     resume: bool = False
     feedback: str | None = FEEDBACK_AUTO  # the template to give feedback against; None: no feedback
+    # the reviewer's edits and exclusions of a group, by its folder (the review session's; the
+    # CLI finds it); a group with edits records them, so --resume keeps it only while they hold
+    edits_of: Callable[[Path], list[Edit]] | None = None
 
     def settings(self) -> dict:
         return output_settings(
             self.parameters, csv=self.csv, skip_bad_files=self.skip_bad_files, feedback=self.feedback
         )
+
+    def group_settings(self, settings: dict, edits: tuple[Edit, ...]) -> dict:
+        return {**settings, "edits": [edit.to_json() for edit in edits]} if edits else settings
 
 
 class ArchiveRun:
@@ -95,10 +102,12 @@ def average_archive(
     if executor.workers > 1:  # the largest groups first, so no worker is left with a big one at the end
         tasks.sort(key=lambda task: -input_bytes(task.directory))
 
+    edits = {task.index: task.edits for task in tasks}
+
     def finished(outcome: GroupOutcome):
         nonlocal done
         if options.out is not None:
-            write_group(options.out, outcome, settings)
+            write_group(options.out, outcome, options.group_settings(settings, edits[outcome.index]))
         run.parts.add(outcome.index, outcome.part)
         if not outcome.failed:
             run.written.append(outcome.path)
@@ -134,9 +143,11 @@ def _keep_or_queue(root: Path, options: ArchiveOptions, settings: dict, run: Arc
     for index, directory in enumerate(directories):
         directory = absolute / directory.relative_to(root)
         path = group_path(directory, absolute)
+        edits = tuple(options.edits_of(directory)) if options.edits_of is not None else ()
         part = None
         if options.resume and options.out is not None:
-            part = kept_part(options.out, path, group_fingerprint(directory, absolute), settings)
+            inputs = group_fingerprint(directory, absolute)
+            part = kept_part(options.out, path, inputs, options.group_settings(settings, edits))
         if part is None:
             tasks.append(
                 GroupTask(
@@ -147,6 +158,7 @@ def _keep_or_queue(root: Path, options: ArchiveOptions, settings: dict, run: Arc
                     options.csv,
                     options.skip_bad_files,
                     feedback=options.feedback,
+                    edits=edits,
                 )
             )
             continue

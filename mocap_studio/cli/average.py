@@ -11,6 +11,7 @@ import argparse
 import json
 import sys
 import tempfile
+from functools import partial
 from pathlib import Path
 
 from ..archive.engine_adapter import FEEDBACK_AUTO, report_frame
@@ -22,8 +23,9 @@ from ..core.errors import MocapInputError, printable
 from ..core.metrics import format_table1
 from ..core.parameters import AveragingParameters
 from .feedback_option import add_feedback_argument, feedback_from_args
-from .parameter_options import add_parameter_options, parameters_from_args
+from .parameter_options import add_parameter_options, parameters_from_args, parameters_over
 from .progress import ProgressBar
+from .session_option import add_session_option, session_to_follow
 
 
 def add_arguments(parser):
@@ -46,6 +48,7 @@ def add_arguments(parser):
     parser.add_argument("--quiet", action="store_true", help="print nothing but errors")
     add_feedback_argument(parser)
     add_archive_arguments(parser)
+    add_session_option(parser)
     add_parameter_options(parser)
 
 
@@ -81,10 +84,17 @@ def _positive(text: str) -> int:
 
 
 def average_dataset(
-    path: Path, parameters: AveragingParameters, *, skip_bad_files=False, progress=None, feedback=FEEDBACK_AUTO
+    path: Path,
+    parameters: AveragingParameters,
+    *,
+    skip_bad_files=False,
+    progress=None,
+    feedback=FEEDBACK_AUTO,
+    edits_of=None,
 ) -> tuple[list[dict], dict]:
-    """Average every group in this process and write nothing: (group reports in order, timing)."""
-    options = ArchiveOptions(parameters, out=None, skip_bad_files=skip_bad_files, feedback=feedback)
+    """Average every group in this process and write nothing: (group reports in order, timing);
+    ``edits_of(group folder)``: the reviewer's edits of a group (ArchiveOptions)."""
+    options = ArchiveOptions(parameters, out=None, skip_bad_files=skip_bad_files, feedback=feedback, edits_of=edits_of)
     run = average_archive(path, options, lambda tasks: SerialExecutor(), progress=progress)
     try:
         return [run.parts.part(index) for index in range(run.groups)], run.timing
@@ -99,11 +109,20 @@ def run(args) -> int:
     if args.scheduler not in (None, "local") and args.jobs is not None:
         raise MocapInputError("--jobs is for this machine; with --scheduler ADDRESS the cluster's workers decide")
     parameters = parameters_from_args(args)
+    reviewed = session_to_follow(args, path, quiet=args.quiet)
+    if reviewed is not None:
+        parameters = parameters_over(reviewed.parameters, args)
     feedback = feedback_from_args(args, parameters)
     out = Path(args.out)
     prepare_outputs(out, args.report, path)
     options = ArchiveOptions(
-        parameters, out, csv=args.csv, skip_bad_files=args.skip_bad_files, resume=args.resume, feedback=feedback
+        parameters,
+        out,
+        csv=args.csv,
+        skip_bad_files=args.skip_bad_files,
+        resume=args.resume,
+        feedback=feedback,
+        edits_of=None if reviewed is None else partial(reviewed.edits, root=path),
     )
     run = ArchiveRun(path, options)
     bar = ProgressBar("averaging")

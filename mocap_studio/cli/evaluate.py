@@ -4,6 +4,8 @@ group the feedback on every repetition (ranking, the moments it departs, consist
 
 from __future__ import annotations
 
+from dataclasses import replace
+from functools import partial
 from pathlib import Path
 
 from ..coaching.report_text import format_feedback
@@ -14,13 +16,14 @@ from ..core.report import format_summary_3d, read_report, summary, summary_3d
 from .average import average_dataset
 from .feedback_option import NONE, add_feedback_argument, feedback_from_args
 from .parameter_options import add_parameter_options, parameters_from_args
+from .session_option import add_session_option, session_to_follow
 
 
 def add_arguments(parser):
     parser.add_argument(
         "source",
         help="a report JSON written by `average --report`, or a dataset folder "
-        "(averaged here with the paper's channels, both methods)",
+        "(averaged here with the paper's channels, both methods, and its review session's edits)",
     )
     parser.add_argument(
         "--figures",
@@ -31,6 +34,7 @@ def add_arguments(parser):
     add_feedback_argument(parser)
     # when SOURCE is a folder; its channels are the paper's by default, as Table 1 is
     add_parameter_options(parser, names=("channel_set",), defaults={"channel_set": "paper16"})
+    add_session_option(parser)
 
 
 def run(args) -> int:
@@ -39,7 +43,13 @@ def run(args) -> int:
         groups = read_report(source)["groups"]
     elif source.is_dir():
         parameters = parameters_from_args(args, names=("channel_set",))
-        groups, _ = average_dataset(source, parameters, feedback=feedback_from_args(args, parameters))
+        reviewed = session_to_follow(args, source)
+        edits_of = None
+        if reviewed is not None:  # the session's parameters on the channels Table 1 is made of
+            parameters = replace(reviewed.parameters, channel_set=parameters.channel_set)
+            edits_of = partial(reviewed.edits, root=source)
+        feedback = feedback_from_args(args, parameters)
+        groups, _ = average_dataset(source, parameters, feedback=feedback, edits_of=edits_of)
     else:
         raise MocapInputError("no such report or folder", source)
     averaged = [g for g in groups if g["channels"]]

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Iterable
+from dataclasses import replace
 
 from ..core.errors import MocapInputError
 from ..core.methods import method_group_name, parse_methods
@@ -28,9 +29,12 @@ def _fields(names: Iterable[str] | None) -> list[ParameterField]:
 def add_parameter_options(parser, names: Iterable[str] | None = None, defaults: dict | None = None) -> None:
     """Add the options of the named fields (all by default); ``defaults`` overrides the schema's."""
     group = parser.add_argument_group("averaging parameters")
+    shown = {}
     for spec in _fields(names):
         default = (defaults or {}).get(spec.name, spec.default)
         _add_option(group, spec, default)
+        shown[spec.name] = default if spec.kind is bool else _shown_default(spec, default)
+    parser.set_defaults(parameter_defaults=shown)  # what parameters_over compares with
 
 
 def _add_option(group, spec: ParameterField, default) -> None:
@@ -112,3 +116,16 @@ def parameters_from_args(args, names: Iterable[str] | None = None) -> AveragingP
             raise MocapInputError(str(exc) if str(exc).startswith("--") else f"{flag_of(spec)}: {exc}") from None
         values[spec.name] = value
     return AveragingParameters(**values)
+
+
+def parameters_over(base: AveragingParameters, args, names: Iterable[str] | None = None) -> AveragingParameters:
+    """``base`` (a review session's parameters) with every option given a value other than its
+    default on the command line: a session's settings hold unless the user says otherwise."""
+    given = parameters_from_args(args, names)
+    defaults = getattr(args, "parameter_defaults", {})
+    changed = {
+        spec.name: getattr(given, spec.name)
+        for spec in _fields(names)
+        if getattr(args, spec.name) != defaults.get(spec.name)
+    }
+    return replace(base, **changed)

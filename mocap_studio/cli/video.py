@@ -1,6 +1,8 @@
 """`mocap-studio video GROUP_PATH --out FILE.mp4 [--speed 0.25] [--fps 30] [--methods la|na|both] [--size 800x600]`.
 
-Averages one technique group and renders its sources and templates off screen, without a window.
+Averages one technique group and renders its sources and templates off screen, without a window:
+the reviewed result when the dataset has a review session (its parameters, edits and exclusions,
+as the window's Export video shows it), unless ``--ignore-session``.
 """
 
 from __future__ import annotations
@@ -13,7 +15,8 @@ from ..review.camera import FRAMED_PRESETS, CameraPreset
 from ..review.playback import DEFAULT_SPEED
 from ..review.scene import Arrangement, ColourMode
 from ..review.view_state import TemplateLayout
-from .parameter_options import add_parameter_options, parameters_from_args
+from .parameter_options import add_parameter_options, parameters_from_args, parameters_over
+from .session_option import add_session_option, session_to_follow
 
 
 def add_arguments(parser):
@@ -47,6 +50,7 @@ def add_arguments(parser):
         help="colour template joints by their deviation from the sources",
     )
     parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    add_session_option(parser)
 
 
 def run(args) -> int:
@@ -63,14 +67,22 @@ def run(args) -> int:
     size = parse_size(args.size)
     check_size(size, suffix)
     parameters = parameters_from_args(args, names=("methods",))
+    reviewed = session_to_follow(args, group_dir, quiet=args.quiet)
+    edits = []
+    if reviewed is not None:
+        parameters = parameters_over(reviewed.parameters, args, names=("methods",))
+        edits = reviewed.edits(group_dir)
 
-    group = load_group(group_dir)
+    group = load_group(group_dir, root=reviewed.dataset if reviewed is not None else None)
     if not group.recordings:
         raise MocapInputError("no readable BVH recording in this folder", group_dir)
     for warning in group.warnings:
         _say(args, f"warning: {warning}")
     _say(args, f"averaging {len(group.recordings)} recordings ({', '.join(m.upper() for m in parameters.methods)}) …")
-    result = average_group(group, parameters)  # refused when a file is unreadable, as `average` does
+    # refused when a file is unreadable, as `average` does
+    result = average_group(group, parameters, edits=edits)
+    for warning in result.warnings:
+        _say(args, f"warning: {warning}")
     scene = ReviewScene.from_result(
         result,
         methods=parameters.methods,

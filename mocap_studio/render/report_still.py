@@ -8,7 +8,7 @@ import io
 
 import numpy as np
 
-from ..core.figures import HEATMAPS, heatmap_png
+from ..core.figures import HEATMAPS, heatmap_page_pngs
 from ..core.report import group_report
 from ..core.results import GroupResult
 from ..review.scene import ReviewScene
@@ -41,11 +41,11 @@ def template_still_png(result: GroupResult, size: tuple[int, int] = STILL_SIZE, 
 
 def report_pictures(
     results: dict[str, GroupResult], stills: bool = True, on_problem=None
-) -> tuple[dict[str, bytes], dict[str, bytes]]:
-    """(group -> still, heatmap key -> PNG) for the averaged groups; a still that cannot be
-    rendered (no OpenGL) is left out and ``on_problem(message)`` told once."""
+) -> tuple[dict[str, bytes], dict[str, list[bytes]]]:
+    """(group -> still, heatmap key -> its PNGs for an A4 page) for the averaged groups; a still
+    that cannot be rendered (no OpenGL) is left out and ``on_problem(message)`` told once."""
     reports = [group_report(r) for r in results.values()]
-    heatmaps = {key: png for key in HEATMAPS if (png := heatmap_png(reports, key)) is not None}
+    heatmaps = {key: pngs for key in HEATMAPS if (pngs := heatmap_page_pngs(reports, key))}
     pictures = {}
     for group, result in results.items() if stills else ():
         try:

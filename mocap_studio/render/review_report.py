@@ -71,7 +71,10 @@ def gather(workspace, stills: dict[str, bytes] | None = None) -> list[GroupRevie
 
 
 def _image(png: bytes, alt: str) -> str:
-    return f"<img alt='{html.escape(alt)}' src='data:image/png;base64,{base64.b64encode(png).decode('ascii')}'>"
+    # a block of its own, so that a printed heading can be kept on the page of its picture
+    return (
+        f"<div><img alt='{html.escape(alt)}' src='data:image/png;base64,{base64.b64encode(png).decode('ascii')}'></div>"
+    )
 
 
 def _e(text) -> str:
@@ -161,7 +164,7 @@ def table1_section(table1: dict) -> str:
 
 
 def review_report_html(
-    root: str, parameters, groups: list[GroupReview], table1: dict, heatmaps: dict[str, bytes]
+    root: str, parameters, groups: list[GroupReview], table1: dict, heatmaps: dict[str, list[bytes]]
 ) -> str:
     approved = sum(g.status == "approved" for g in groups)
     when = datetime.datetime.now().strftime("%Y-%m-%d %H:%M")
@@ -170,7 +173,11 @@ def review_report_html(
         f"<td>{_e(g.state)}</td></tr>"
         for g in groups
     )
-    pictures = "".join(f"<h3>{_e(HEATMAPS[k])}</h3>{_image(png, HEATMAPS[k])}" for k, png in heatmaps.items() if png)
+    pictures = "".join(
+        f"<h3>{_e(HEATMAPS[k])}</h3>" + "".join(_image(png, HEATMAPS[k]) for png in pngs)
+        for k, pngs in heatmaps.items()
+        if pngs
+    )
     methods = ", ".join(METHOD_LABELS.get(m, m) for m in parameters.methods)
     return (
         f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>Review report — {_e(root)}</title>"

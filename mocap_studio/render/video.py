@@ -75,6 +75,7 @@ def render_video(
     """
     import pyvista as pv
 
+    from .offscreen import prefer_headless_gl
     from .scene_renderer import SceneRenderer
 
     out = Path(out)
@@ -86,6 +87,7 @@ def render_video(
         raise MocapInputError(f"fps {fps:g} is outside 1 … 120")
     schedule = output_frame_schedule(scene.frames, scene.frame_time, fps, speed)
 
+    prefer_headless_gl()
     plotter = pv.Plotter(off_screen=True, window_size=list(size))
     out.parent.mkdir(parents=True, exist_ok=True)
     fd, temp_name = tempfile.mkstemp(prefix=f".{out.stem}.", suffix=f".part{suffix}", dir=out.parent)

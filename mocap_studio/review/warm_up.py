@@ -63,25 +63,27 @@ def tiny_group(count: int = 3) -> list[Recording]:
 class WarmUpStep:
     label: str
     parameters: AveragingParameters
-    share: float  # of a cold warm-up's time, as measured on two cores (docs/development.md)
+    share: float  # of a cold warm-up's time, as measured (COLD_SECONDS_IDLE)
 
 
 # One method at a time, so that the progress is real: each step compiles what its method needs
 # (the first also the metrics, the last the 3D measures, the flags and LCAC).
 STEPS = (
-    WarmUpStep("LA (Kalman filter)", AveragingParameters(methods=("la",), geodesic_threshold=None), 0.25),
-    WarmUpStep("NA (DTW barycenter averaging)", AveragingParameters(methods=("na",), geodesic_threshold=None), 0.25),
+    WarmUpStep("LA (Kalman filter)", AveragingParameters(methods=("la",), geodesic_threshold=None), 0.31),
+    WarmUpStep("NA (DTW barycenter averaging)", AveragingParameters(methods=("na",), geodesic_threshold=None), 0.54),
     WarmUpStep(
         "LA-rot and NA-rot",
         AveragingParameters(methods=("la-rot", "na-rot"), geodesic_threshold=None),
-        0.25,
+        0.11,
     ),
-    WarmUpStep("3D measures, flags and LCAC", AveragingParameters(), 0.25),
+    WarmUpStep("3D measures, flags and LCAC", AveragingParameters(), 0.04),
 )
 
 # The whole of a cold warm-up on two idle cores, what the first estimate says before a step has
-# finished (measured: docs/development.md, "numba caches").
-COLD_SECONDS_IDLE = 60.0
+# finished: measured 382 s under a load of 16-18 on two cores (118 s LA, 208 s NA, 42 s LA-rot
+# and NA-rot, 13 s the rest: the shares above) and 189 s under 8-11, about 45 s of two cores'
+# whole time (docs/development.md, "numba caches").
+COLD_SECONDS_IDLE = 50.0
 
 WarmUpProgress = Callable[[float, str], None]  # (share done 0..1, the step now running)
 

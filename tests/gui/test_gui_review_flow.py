@@ -235,13 +235,13 @@ def test_no_silent_waits_first_run_empty_folder_and_a_single_recording(qtbot, tm
     monkeypatch.setattr(averaging_status, "WARM_UP", averaging_status._WarmUpThread())
 
     def slow_warm_up(progress):
-        progress(0.25, "NA (DTW barycenter averaging)")
+        progress(0.31, "NA (DTW barycenter averaging)")
         return release.wait(20) and 0.0
 
     monkeypatch.setattr(averaging_status, "warm_up_engine", slow_warm_up)
     window = make_window(qtbot, tmp_path)
     qtbot.waitUntil(lambda: window.welcome.preparing_label.isVisible(), timeout=5000)
-    qtbot.waitUntil(lambda: window.welcome.preparing_bar.value() == 25, timeout=5000)
+    qtbot.waitUntil(lambda: window.welcome.preparing_bar.value() == 31, timeout=5000)
     text = window.welcome.preparing_label.text()
     assert "first run only" in text and "compiling NA (DTW barycenter averaging) (step 2 of 4)" in text
     assert " left." in text

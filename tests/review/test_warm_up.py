@@ -36,7 +36,7 @@ def test_progress_is_heard_before_each_step_and_at_the_end(monkeypatch):
 
 def test_the_time_left_follows_the_pace_so_far():
     assert warm_up.seconds_left(0.0, 12.0) is None
-    assert warm_up.seconds_left(0.25, 30.0) == 90.0
+    assert warm_up.seconds_left(0.25, 30.0) == 90.0 and warm_up.seconds_left(0.5, 30.0) == 30.0
     assert warm_up.seconds_left(1.0, 30.0) == 0.0
     first = warm_up.describe_progress(0.0, warm_up.STEPS[0].label, 3.0)
     assert f"step 1 of {len(warm_up.STEPS)}" in first and "on two idle cores" in first
