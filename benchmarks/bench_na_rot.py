@@ -7,7 +7,7 @@
     free; ours finds it in the timed run) and the same cap of 10 updates, tol = 0 for both, both
     under one BLAS thread (``kernels.blas_threads``; without it both suffer on a loaded
     machine). Also the default run (max_iter 50, tol 1e-5), the 3D measures of one template, and
-    LA-rot + NA-rot from the recordings (the issue's aim for both: under 0.3 s).
+    LA-rot + NA-rot from the recordings (the aim for both: under 0.3 s).
 (b) Size: NA-rot of 100 suit recordings (both sessions, ten techniques, time-normalised
     together: a size test, not a technique; the medoid among a seeded 30).
 (c) Memory: 100 recordings of 500 frames (the suit's resampled by slerp): NA-rot, then aligned
@@ -134,7 +134,7 @@ def bench_speed(repeat: int):
     t_both = median_time(both_methods, repeat)
     print(
         f"LA-rot + NA-rot from the recordings (Euler → quaternions and slerp included): {t_both * 1e3:.1f} ms "
-        f"(the issue's aim: under 300 ms)"
+        f"(the aim: under 300 ms)"
     )
 
 

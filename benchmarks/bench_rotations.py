@@ -36,7 +36,7 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 DATA = REPO.parent / "shared" / "data"
 DATASETS = ("shorin_ryu", "bandai_namco_1")
-MPJPE_LIMIT = 18.0  # the bound on any joint of any group (cm)
+MPJPE_LIMIT = 18.0  # the aim's bound on any joint of any group (cm)
 
 
 def median_time(function, repeat: int) -> float:

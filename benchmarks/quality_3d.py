@@ -7,7 +7,7 @@ Per dataset (a report): the mean over groups of each template's group figures (p
 MPJPE, in the files' units), on how many groups LA-rot's plain MPJPE is below LA's and NA-rot's
 aligned MPJPE below the medoid recording's and below NA's (with the mean reduction per group),
 and the worst joint of each template (its per-joint plain MPJPE, the mean over frames and
-recordings). For a worst joint above the issue's 18 cm, the floor any template without time warp
+recordings). For a worst joint above the aim's 18 cm, the floor any template without time warp
 has there: the plain error of the per-frame mean of the sources' positions (no valid pose, but
 no template that keeps one time axis for all recordings gets closer), read from the data.
 """

@@ -1,4 +1,4 @@
-"""How much memory a DTW of an averaging needs, checked before it runs (issue 14).
+"""How much memory a DTW of an averaging needs, checked before it runs.
 
 A DTW that keeps its warping path stores something for every cell of the N × M matrix, so two
 recordings of 200,000 frames would need hundreds of GB and end in an out-of-memory crash after

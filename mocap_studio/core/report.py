@@ -1,4 +1,4 @@
-"""The JSON report of averaged groups (issue 3's shape), and the matrices behind Figs. 11–14.
+"""The JSON report of averaged groups, and the matrices behind Figs. 11–14.
 
 Version 2 adds the 3D measures (docs/method.md §13) beside the per-channel ones: per group
 ``errors_3d`` (every template measured, and the medoid recording: group figures), ``joints``

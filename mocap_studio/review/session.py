@@ -9,9 +9,9 @@ Where it lives, how two windows share it, what happens to a broken or stale copy
 survives a read-only folder or a full disk is ``session_store.py`` (its docstring is the design);
 how a file is read, with its bad parts set aside, is ``session_reader.py``.
 
-Version 2 keeps one list of edits per group, each with its ``kind``. Version 1 (until issue 10)
-kept the manual flags and unflags as two lists and the LCAC edits without a kind; it is read and
-turned into the list, and written back as version 2. Since issue 14 a file also carries its save
+Version 2 keeps one list of edits per group, each with its ``kind``. Version 1 (the first
+releases) kept the manual flags and unflags as two lists and the LCAC edits without a kind; it is read and
+turned into the list, and written back as version 2. A later release added to a file its save
 counter, the time and writer of that save and the dataset's fingerprint: keys a version-2 reader
 of before ignores, so the version stayed 2.
 """

@@ -28,7 +28,7 @@ from .session import SESSION_FILENAME
 
 BACKUPS = 5  # good versions kept of each copy
 LOCK_FILENAME = ".mocap-studio-session.lock"
-LEGACY_SUFFIX = ".new"  # where versions before issue 14 saved after finding an unreadable session
+LEGACY_SUFFIX = ".new"  # where releases before the save counters saved after finding an unreadable session
 
 
 def user_config_dir() -> Path:

@@ -125,4 +125,4 @@ def describe_progress(share_done: float, step: str, elapsed: float) -> str:
     else:
         estimate = f"about {left / 60:.0f} min left"
     number = next((k for k, s in enumerate(STEPS, 1) if s.label == step), len(STEPS))
-    return f"compiling {step} (step {number} of {len(STEPS)}), {estimate}"
+    return f"step {number} of {len(STEPS)}, compiling {step}; {estimate}"

@@ -1,4 +1,4 @@
-"""Whole archives (issue 15): `average --jobs N` and `--resume` against `--jobs 1`, a run killed
+"""Whole archives: `average --jobs N` and `--resume` against `--jobs 1`, a run killed
 with SIGKILL and resumed, bad files on a worker, the record check, the streamed report."""
 
 from __future__ import annotations

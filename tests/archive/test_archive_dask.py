@@ -1,4 +1,4 @@
-"""`average --scheduler` (issue 15): groups on a dask.distributed cluster give the templates and
+"""`average --scheduler`: groups on a dask.distributed cluster give the templates and
 report of `--jobs 1`; a bad file fails its group on a worker and the others finish. One cluster
 (two worker processes) serves the module; `--scheduler local` starts its own once."""
 

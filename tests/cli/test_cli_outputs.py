@@ -1,4 +1,4 @@
-"""`mocap-studio average` and its outputs (issue 14): an unwritable --out or --report or a full
+"""`mocap-studio average` and its outputs: an unwritable --out or --report or a full
 disk is one line naming the path, exit 2, and what was finished is kept and listed; the scan's
 warnings (a duplicate recording) are printed and reported; templates written inside a dataset
 are never averaged again."""

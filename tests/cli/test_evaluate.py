@@ -7,7 +7,7 @@ import json
 
 import pytest
 
-from mocap_studio.archive.record import RECORD_NAME  # beside every group's templates (issue 15)
+from mocap_studio.archive.record import RECORD_NAME  # beside every group's templates
 from mocap_studio.core.figures import HEATMAPS_3D, heatmap_3d_png
 from mocap_studio.core.report import format_summary_3d, summary_3d
 from support.cli_support import cli

@@ -236,7 +236,7 @@ def test_average_a_skeleton_nested_a_thousand_joints_deep(tmp_path, capsys):
     assert len(read_bvh(out / "template_la.bvh").skeleton.joints) == 1000
 
 
-# ---- names that are not UTF-8 through the CLI and the review tree (issue 14) ---------------------
+# ---- names that are not UTF-8 through the CLI and the review tree ---------------------
 
 STRICT_STDOUT = {**os.environ, "PYTHONIOENCODING": "utf-8"}
 

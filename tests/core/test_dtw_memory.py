@@ -1,4 +1,4 @@
-"""The memory guard before NA (issue 14): a group whose DTW would not fit the budget is one clear
+"""The memory guard before NA: a group whose DTW would not fit the budget is one clear
 error of that group at once, never an out-of-memory crash; the estimate is the kernel's real
 allocation (checked against an address-space limit, not by allocating gigabytes)."""
 

@@ -1,4 +1,4 @@
-"""The review edits of issue 13: leave a recording out of the average (with a reason), and mark
+"""The review edits: leave a recording out of the average (with a reason), and mark
 a flag resolved. Oracles: averaging the other recordings directly; the edit list itself."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Issue 13 item 6: the Compare view's legend never covers its curves.
+"""The Compare view's legend never covers its curves.
 
 Before, pyqtgraph's legend box sat in the top right corner of the deviation plot, on top of the
 curves. Now the legend is a row above the plot: no part of it lies over the plot's data area, and

@@ -1,4 +1,4 @@
-"""Issue 11 item 5: another producer's skeleton works like the suit's in every view of the window.
+"""Another producer's skeleton works like the suit's in every view of the window.
 
 Bandai Namco's run takes (22 joints named ``Hips``, ``UpperArm_L``…, six channels each, ZXY order,
 30 fps, the rest pose lying along +X) are opened and averaged as a user does, then: the channel

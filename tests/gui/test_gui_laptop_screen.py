@@ -1,4 +1,4 @@
-"""Issue 13 item 2: the window fits a 1366×768 laptop and every control can be reached there.
+"""The window fits a 1366×768 laptop and every control can be reached there.
 
 The window is opened at 1366×700 (a 768-pixel screen less a task bar and a title bar), a group is
 averaged, and then every control of every page and dock (buttons, boxes, sliders, lists, plots,

@@ -1,4 +1,4 @@
-"""Issue 11 item 3 in the window: the metrics pane shows the 3D measures of docs/method.md §13 (aligned and
+"""In the window: the metrics pane shows the 3D measures of docs/method.md §13 (aligned and
 plain MPJPE, geodesic error per joint, per template; a techniques × joints heatmap) and a click
 on a joint opens that group and joint in the review. The numbers must be the JSON report's."""
 

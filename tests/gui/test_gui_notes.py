@@ -1,4 +1,4 @@
-"""Review notes are never lost (issue 14, items 1 and 2), driven as a user does: type, pause,
+"""Review notes are never lost, driven as a user does: type, pause,
 click another group; type while the group averages; kill the window and open it again. And
 the window says what happened to the session: read-only beside another window, a broken file."""
 

@@ -1,4 +1,4 @@
-"""Issue 13 item 7: the playback keys act on the page on top, as a user presses them.
+"""The playback keys act on the page on top, as a user presses them.
 
 Before, Space on the Compare tab played the hidden Review tab's 3D view and the arrows moved
 nothing the user could see.

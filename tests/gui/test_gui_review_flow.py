@@ -1,4 +1,4 @@
-"""Issue 13, driven as a coach drives the window (clicks and keys, pytest-qt under Xvfb): LCAC on
+"""Driven as a coach drives the window (clicks and keys, pytest-qt under Xvfb): LCAC on
 the channel on screen, a reopened dataset at a glance, the culprit recording found, honest
 legends, no silent waits, triage keys, and the printable report."""
 
@@ -243,7 +243,7 @@ def test_no_silent_waits_first_run_empty_folder_and_a_single_recording(qtbot, tm
     qtbot.waitUntil(lambda: window.welcome.preparing_label.isVisible(), timeout=5000)
     qtbot.waitUntil(lambda: window.welcome.preparing_bar.value() == 31, timeout=5000)
     text = window.welcome.preparing_label.text()
-    assert "first run only" in text and "compiling NA (DTW barycenter averaging) (step 2 of 4)" in text
+    assert "first run only" in text and "step 2 of 4, compiling NA (DTW barycenter averaging); about" in text
     assert " left." in text
     release.set()
     qtbot.waitUntil(lambda: not window.welcome.preparing_label.isVisible(), timeout=5000)

@@ -259,7 +259,7 @@ def in_view_fraction(viewer) -> float:
 @needs_gl
 @pytest.mark.parametrize("preset", ["Front", "Side", "Top"])
 def test_a_pressed_preset_frames_every_new_group(viewer, preset):
-    """Issue 13: "Front" stayed pressed but kept the last group's framing; a wider group fell off."""
+    """ "Front" stayed pressed but kept the last group's framing; a wider group fell off."""
     from support.review_synthetic import synthetic_result
 
     button = next(b for b in viewer.options.camera_buttons.buttons() if b.text() == preset)

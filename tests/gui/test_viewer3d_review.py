@@ -1,4 +1,4 @@
-"""Issue 13 in the 3D view, driven as a user does: slow motion, a crowd of 30, another producer's
+"""The 3D view driven as a user does: slow motion, a crowd of 30, another producer's
 skeleton, the side camera and the recording in focus.
 
 Each test fails on the pane as it was: at 0.25× it stepped frame by frame; thirty sources stood
@@ -224,7 +224,7 @@ def test_a_focus_set_elsewhere_shows_in_3d_and_survives_a_hover(viewer, qtbot):
     assert viewer.view.focus == 3  # back to where it was
 
 
-# ----- issue 11: the four templates -------------------------------------------------------------
+# ----- the four templates ----------------------------------------------------------------------
 @needs_gl
 def test_any_two_of_the_four_templates_one_click_away_with_3d_colours(viewer, result):
     if "la-rot" not in getattr(result, "rotation_motion", {}):

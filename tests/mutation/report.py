@@ -8,7 +8,7 @@ from collections import Counter
 from pathlib import Path
 
 KILLED = ("killed", "timeout")
-# the mutants issue 10 (item 9) found the old suite letting through, by id
+# the mutants the first review found the old suite letting through, by id
 NAMED = [
     ("LCAC: its DTW alignment loop deleted", ["core/lcac.py:last_chance_correction:delete:428bebea"]),
     (
@@ -106,7 +106,7 @@ def _killing_test(result: dict) -> str:
 
 
 def _named_table(latest: dict) -> list[str]:
-    lines = ["| named in issue 10 | mutant | status | first failing test |", "|---|---|---|---|"]
+    lines = ["| named by the first review | mutant | status | first failing test |", "|---|---|---|---|"]
     for label, ids in NAMED:
         for number, mutant_id in enumerate(ids):
             r = latest.get(mutant_id)
@@ -153,7 +153,7 @@ def write_report(path: Path, chosen, generated, results, triage, args) -> None:
         "",
         *_module_table(chosen, generated, by_module, triage),
         "",
-        "## The mutants issue 10 named",
+        "## The mutants the first review named",
         "",
         *_named_table(latest),
         "",

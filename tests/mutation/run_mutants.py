@@ -79,7 +79,7 @@ TESTS = {
 }
 # the run is niced, so the caller of this test is already below the workers' priority
 DESELECT = ["tests/test_parallel.py::test_workers_in_background_run_at_a_lower_priority_than_the_caller"]
-# SPEC algorithms (issue 10, item 9): every mutant runs; elsewhere a seeded sample
+# the method's algorithms: every mutant runs; elsewhere a seeded sample
 FULL = {"core/angles.py", "core/preprocessing.py", "core/lcac.py", "core/flagging.py", "core/metrics.py", "core/na.py"}
 # numba caches a kernel with the kernels it calls compiled in: a mutant of dtw.py also stales dba's
 # and pose's

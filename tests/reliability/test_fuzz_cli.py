@@ -1,4 +1,4 @@
-"""Fuzz the command line on mutated real files (issue 14): `info`, `average` and `compare`, run
+"""Fuzz the command line on mutated real files: `info`, `average` and `compare`, run
 in-process, end with exit 0, 1 or 2 and clear one-line messages, never a traceback; what `average`
 writes is complete and readable."""
 

@@ -1,4 +1,4 @@
-"""Kill `mocap-studio average` with SIGKILL at random moments (issue 14): every output it leaves is
+"""Kill `mocap-studio average` with SIGKILL at random moments: every output it leaves is
 absent or complete (identical to an uninterrupted run's), and the next run cleans the temporaries
 the killed ones left and finishes."""
 

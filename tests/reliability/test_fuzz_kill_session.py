@@ -1,4 +1,4 @@
-"""Kill a window's autosave with SIGKILL at random moments (issue 14): the session file is always
+"""Kill a window's autosave with SIGKILL at random moments: the session file is always
 a complete, readable version, the last one saved or the one being saved; no edit reported as
 saved is lost; the next window opens it without a word of trouble, and the lock of the killed
 process never blocks it."""

@@ -1,4 +1,4 @@
-"""DBA (NA) never raises for finite input: hypothesis over arbitrary finite series (issue 14)."""
+"""DBA (NA) never raises for finite input: hypothesis over arbitrary finite series."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Fuzz the BVH and CSV readers (issue 14): any bytes, and mutated real files, either parse or raise
+"""Fuzz the BVH and CSV readers: any bytes, and mutated real files, either parse or raise
 our one error type naming the file and the line; what parses is in range and round-trips."""
 
 from __future__ import annotations

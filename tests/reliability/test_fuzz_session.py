@@ -1,4 +1,4 @@
-"""Fuzz the session reader and the session store (issue 14): any JSON structure, any bytes and
+"""Fuzz the session reader and the session store: any JSON structure, any bytes and
 mutated real session files either open (the bad parts set aside, each said) or are one clear
 error naming the file, never a traceback; what opens saves and reads back as it opened; a store
 on a folder holding such a file always opens and saves."""

@@ -1,4 +1,4 @@
-"""Issue 11 item 5: the channel plots draw the rotation-space templates' Euler channels too."""
+"""The channel plots draw the rotation-space templates' Euler channels too."""
 
 from __future__ import annotations
 

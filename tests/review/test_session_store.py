@@ -1,4 +1,4 @@
-"""Session safety (issue 14): broken, stale and fallback copies, backups, renamed datasets.
+"""Session safety: broken, stale and fallback copies, backups, renamed datasets.
 
 Tests run as root here, where a folder without write permission is still writable: a folder
 "turning read-only" or a full disk is simulated by making the write to one place raise
@@ -88,7 +88,7 @@ def test_an_unreadable_session_is_kept_aside_and_the_last_good_copy_used(dataset
 
 
 def test_work_saved_by_an_older_version_beside_a_broken_file_is_restored(dataset):
-    """Versions before issue 14 saved to ….json.new after finding an unreadable file, and lost it next time."""
+    """Versions before the save counters saved to ….json.new after finding an unreadable file, and lost it next time."""
     (dataset / SESSION_FILENAME).write_text("{broken")
     older = Session(dataset=str(dataset))
     older.review("g").note = "work of the run after the breakage"

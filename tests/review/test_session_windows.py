@@ -1,4 +1,4 @@
-"""Two windows on one dataset (issue 14, item 5): the second is read-only and says so; a dead
+"""Two windows on one dataset: the second is read-only and says so; a dead
 window's lock never blocks; where locks do not work, saves merge instead of discarding."""
 
 from __future__ import annotations

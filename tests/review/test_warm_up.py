@@ -39,6 +39,6 @@ def test_the_time_left_follows_the_pace_so_far():
     assert warm_up.seconds_left(0.25, 30.0) == 90.0 and warm_up.seconds_left(0.5, 30.0) == 30.0
     assert warm_up.seconds_left(1.0, 30.0) == 0.0
     first = warm_up.describe_progress(0.0, warm_up.STEPS[0].label, 3.0)
-    assert f"step 1 of {len(warm_up.STEPS)}" in first and "on two idle cores" in first
+    assert first.startswith(f"step 1 of {len(warm_up.STEPS)}, compiling LA") and "on two idle cores" in first
     assert warm_up.describe_progress(0.5, warm_up.STEPS[2].label, 40.0).endswith("about 40 s left")
     assert warm_up.describe_progress(0.25, warm_up.STEPS[1].label, 60.0).endswith("about 3 min left")
