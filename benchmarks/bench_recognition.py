@@ -12,7 +12,7 @@
   leave-one-style-out, with the confusion matrix. These recordings chose the travel weight and
   the template mode of ``body``: figures on data used to choose settings.
 - demo: leave-one-out on the generated demo dataset (six techniques, three with the arms).
-- methods: every template method (``TEMPLATE_METHODS``: LA, NA and the rotation-space LA-rot,
+- methods: every template method (every registered method: LA, NA and the rotation-space LA-rot,
   NA-rot) with every feature set: across sessions both ways, and Bandai Namco leave-one-style-out
   with one template per class and style (``set``: most styles hold one take, so mostly the take
   itself) and per class (``class``: the other 14 styles averaged). For reference: read on the
@@ -36,6 +36,7 @@ from collections import Counter
 from pathlib import Path
 
 from mocap_studio.core.bvh import read_bvh
+from mocap_studio.core.methods import method_keys
 from mocap_studio.recognition.classifier import (
     Recogniser,
     TemplateCache,
@@ -45,7 +46,7 @@ from mocap_studio.recognition.classifier import (
     leave_one_set_out,
     load_labelled_set,
 )
-from mocap_studio.recognition.options import FEATURE_SETS, TEMPLATE_METHODS
+from mocap_studio.recognition.options import FEATURE_SETS
 from mocap_studio.recognition.report import confusion_table
 from mocap_studio.recognition.selection import choose_options, default_candidates, nested_leave_one_set_out
 
@@ -142,13 +143,13 @@ def _sessions():
     return [load_labelled_set(SHORIN / f"session{i}", "geri") for i in (1, 2)]
 
 
-def methods(method: str, which: tuple[str, ...] = TEMPLATE_METHODS, with_bandai: bool = True) -> None:
+def methods(method: str, which: tuple[str, ...] | None = None, with_bandai: bool = True) -> None:
     sessions, styles = _sessions(), load_labelled_set(BANDAI, TEN_ACTIONS, sets=BANDAI_STYLE)
     cache = TemplateCache()
     print("\n### Every template method with every feature set (reference only: read on the test data)\n")
     print("| method | features | 1 → 2 % | 2 → 1 % | Bandai, per class and style % | Bandai, per class % | seconds |")
     print("|---|---|---|---|---|---|---|")
-    for m in which:
+    for m in which or method_keys():
         for name in FEATURE_SETS:
             t0 = time.perf_counter()
             across = [
@@ -167,7 +168,7 @@ def methods(method: str, which: tuple[str, ...] = TEMPLATE_METHODS, with_bandai:
 
 def chosen(method: str) -> None:
     """Settings chosen without the test data, every method among the candidates."""
-    candidates = default_candidates(methods=TEMPLATE_METHODS)
+    candidates = default_candidates(methods=method_keys())
     cache = TemplateCache(share_distances=True)
     sessions = _sessions()
     print(f"\n### Settings chosen without the test data ({len(candidates)} candidates: {', '.join(candidates)})\n")
@@ -258,7 +259,7 @@ def main() -> int:
     )
     parser.add_argument("--method", default="la", help="the averaging method of the templates")
     parser.add_argument(
-        "--methods", default=",".join(TEMPLATE_METHODS), help="methods part: the template methods, comma-separated"
+        "--methods", default=",".join(method_keys()), help="methods part: the template methods, comma-separated"
     )
     parser.add_argument(
         "--sessions-only", action="store_true", help="methods part: across sessions only, no Bandai Namco"

@@ -99,3 +99,13 @@ def demo_average(demo_dataset, tmp_path_factory):
     out = tmp_path_factory.mktemp("jobs1") / "out"
     proc = average(demo_dataset, out, "--jobs", "1")
     return demo_dataset, out, proc.stdout
+
+
+@pytest.fixture
+def toy_method(monkeypatch):
+    """The per-frame median (``support/toy_method.py``) registered for one test."""
+    from mocap_studio.core import methods
+    from support.toy_method import MEDIAN
+
+    monkeypatch.setattr(methods, "_METHODS", list(methods._METHODS))
+    return methods.register(MEDIAN)

@@ -100,14 +100,3 @@ class ProcessExecutor:
 
 def with_threads(task: GroupTask, threads: int | None) -> GroupTask:
     return replace(task, threads=threads)
-
-
-def choose_executor(tasks: int, *, jobs: int | None = None, scheduler: str | None = None):
-    """``--scheduler``: a dask cluster (``local``: ``jobs`` workers, default one per core); else
-    ``jobs`` worker processes (default one per core), none for a single group."""
-    if scheduler is not None:
-        from .dask_executor import DaskExecutor
-
-        return DaskExecutor(scheduler, workers=jobs or core_count())
-    workers = min(jobs or core_count(), tasks)
-    return ProcessExecutor(workers) if workers > 1 else SerialExecutor()

@@ -13,7 +13,9 @@ from ..core.dataset import find_group_directories
 from ..core.edits import Edit
 from ..core.errors import MocapInputError
 from ..core.parameters import AveragingParameters
+from ..kernels.parallel import core_count
 from .engine_adapter import FEEDBACK_AUTO
+from .executors import ProcessExecutor, SerialExecutor
 from .fingerprint import group_fingerprint, input_bytes
 from .group_task import GroupOutcome, GroupTask, group_path
 from .record import kept_part, output_settings, write_group
@@ -198,3 +200,14 @@ class OrderedLines:
             if self.sink is not None:
                 self.sink(text)
             self.next += 1
+
+
+def choose_executor(tasks: int, *, jobs: int | None = None, scheduler: str | None = None):
+    """``--scheduler``: a dask cluster (``local``: ``jobs`` workers, default one per core); else
+    ``jobs`` worker processes (default one per core), none for a single group."""
+    if scheduler is not None:
+        from .dask_executor import DaskExecutor
+
+        return DaskExecutor(scheduler, workers=jobs or core_count())
+    workers = min(jobs or core_count(), tasks)
+    return ProcessExecutor(workers) if workers > 1 else SerialExecutor()

@@ -10,7 +10,7 @@ from pathlib import Path
 
 from ..core.atomic import atomic_write_text
 from ..core.errors import MocapInputError
-from ..core.methods import METHODS
+from ..core.methods import method_keys
 
 FORMATS = (".html", ".htm")
 
@@ -26,7 +26,7 @@ def add_arguments(parser) -> None:
     parser.add_argument(
         "--template",
         default="na-rot",
-        choices=METHODS,
+        choices=method_keys(),
         help="the method of every session's templates (default: na-rot)",
     )
     parser.add_argument("--no-stills", action="store_true", help="leave out the 3D stills (no OpenGL needed)")

@@ -15,8 +15,8 @@ from functools import partial
 from pathlib import Path
 
 from ..archive.engine_adapter import FEEDBACK_AUTO, report_frame
-from ..archive.executors import SerialExecutor, choose_executor
-from ..archive.runner import ArchiveOptions, ArchiveRun, average_archive
+from ..archive.executors import SerialExecutor
+from ..archive.runner import ArchiveOptions, ArchiveRun, average_archive, choose_executor
 from ..core.atomic import atomic_write_text
 from ..core.dataset import OUTPUT_MARKER
 from ..core.errors import MocapInputError, printable

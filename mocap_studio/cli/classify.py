@@ -7,9 +7,9 @@ import sys
 from dataclasses import replace
 
 from ..core.errors import MocapInputError
+from ..core.methods import method_keys
 from ..recognition.classifier import (
     FEATURE_SETS,
-    TEMPLATE_METHODS,
     TEMPLATE_MODES,
     ClassifierOptions,
     TemplateCache,
@@ -38,7 +38,7 @@ def add_arguments(parser):
     protocol.add_argument("--loso", action="store_true", help="leave-one-set-out within --train (see --sets)")
     protocol.add_argument("--test", metavar="PATH", help="classify every recording there with the templates of --train")
     parser.add_argument(
-        "--method", choices=TEMPLATE_METHODS, default="la", help="averaging that makes the templates (default la)"
+        "--method", choices=method_keys(), default="la", help="averaging that makes the templates (default la)"
     )
     parser.add_argument("--features", choices=tuple(FEATURE_SETS) + ("auto",), default="auto", help=FEATURE_HELP)
     parser.add_argument(

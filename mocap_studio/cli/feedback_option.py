@@ -6,11 +6,11 @@ from __future__ import annotations
 from ..archive.engine_adapter import FEEDBACK_AUTO
 from ..core.engine import methods_to_run
 from ..core.errors import MocapInputError
-from ..core.methods import METHODS, short_label
+from ..core.methods import method_keys, short_label
 from ..core.parameters import AveragingParameters
 
 NONE = "none"
-CHOICES = (FEEDBACK_AUTO, NONE, *METHODS)
+CHOICES = (FEEDBACK_AUTO, NONE, *method_keys())
 
 
 def add_feedback_argument(parser) -> None:

@@ -32,7 +32,7 @@ from .edits.automatic import automatic_edits
 from .errors import GroupError
 from .flagging import flag_channel, geodesic_3d_flags
 from .group_input import GroupInput
-from .methods import PAPER_METHODS, ROTATION_METHOD_OF, MethodOutput, Task, get_method
+from .methods import MethodOutput, Task, get_method, short_label
 from .metrics import channel_metrics_many
 from .parameters import AveragingParameters
 from .pose_measures import TemplateErrors, measure_templates
@@ -80,7 +80,7 @@ def _average_group(group, parameters, edits, group_path, progress, cancel, templ
             group_input = edit.apply_to_input(group_input)
     if templates_only:  # no 3D flag, so no rotation-space twin to compare with
         parameters = replace(parameters, geodesic_threshold=None)
-    with_poses = not templates_only or any(m not in PAPER_METHODS for m in parameters.methods)
+    with_poses = not templates_only or any(get_method(m).rotation_space for m in parameters.methods)
     prepared = preprocess_group(group_input, parameters, with_poses)
     timings = {"preprocessing": time.perf_counter() - started}
     averages = average(prepared, parameters, progress=progress, cancel=cancel)
@@ -148,7 +148,7 @@ def methods_to_run(parameters: AveragingParameters) -> tuple[str, ...]:
     3D flag is on (see the module's docstring)."""
     twins = ()
     if parameters.geodesic_threshold is not None:
-        twins = tuple(ROTATION_METHOD_OF[m] for m in parameters.methods if m in PAPER_METHODS)
+        twins = tuple(get_method(m).twin for m in parameters.methods if get_method(m).paper)
     return tuple(dict.fromkeys(parameters.methods + twins))
 
 
@@ -180,7 +180,7 @@ def average(
                 done += len(planned[i].task.channels)
             if progress is not None:
                 last = planned[block[-1]]
-                progress(done, total, f"{last.method.upper()} {last.task.channels[-1]}")
+                progress(done, total, f"{short_label(last.method)} {last.task.channels[-1]}")
     finally:
         for future in futures:
             future.cancel()
@@ -253,7 +253,7 @@ def flag(
     """The channels where preprocessing probably went wrong (docs/method.md §7), in channel order: the
     channel rules judge the paper templates (a per-channel rule cannot judge a rotation-space
     template's Euler branch); with ``pose_errors`` and the 3D flag on, the fourth rule too."""
-    paper = [m for m in curves if m in PAPER_METHODS]
+    paper = [m for m in curves if get_method(m).paper]
     flags = []
     for c in prepared.channels:
         flags += flag_channel(

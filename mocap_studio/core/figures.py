@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from .atomic import atomic_write_bytes
-from .methods import METHOD_LABELS
+from .methods import label as method_label
 from .report import MEDOID, joint_matrix, metric_matrix, templates_3d
 
 HEATMAPS = {
@@ -43,7 +43,7 @@ def heatmap_3d_png(groups: list[dict], template: str, figure: str, vmax: float |
     """Techniques × joints of one 3D position figure of one template, or None without values.
     ``vmax``: the top of the colour scale (shared by the templates, so their maps compare)."""
     rows, columns, matrix = joint_matrix(groups, template, figure)
-    label = "the medoid recording" if template == MEDOID else METHOD_LABELS.get(template, template)
+    label = "the medoid recording" if template == MEDOID else method_label(template)
     title = f"{HEATMAPS_3D[figure]}, {label} (file units: cm on the suit)"
     return _heatmap_png(rows, columns, matrix, title, "file units", _clip(matrix) if vmax is None else vmax)
 

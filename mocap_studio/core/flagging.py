@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .metrics3d import NATURAL_MEASURE, ROTATION_METHOD_OF, geodesic_flags, rotation_channels_by_joint
+from .methods import methods, short_label
+from .metrics3d import geodesic_flags, rotation_channels_by_joint
 from .pose_measures import TemplateErrors
 from .preprocessing import ChannelStages
 from .results import ChannelMetrics, Flag
@@ -61,7 +62,7 @@ def residual_jump_flags(
                 Flag(
                     channel,
                     "residual_jump",
-                    f"the {method.upper()} template jumps by {steps[t]:.0f}° between {frame_words(t, frame_time)}",
+                    f"the {short_label(method)} template jumps by {steps[t]:.0f}° between {frame_words(t, frame_time)}",
                     (),
                     method,
                 )
@@ -107,7 +108,7 @@ def outlier_flags(channel: str, metrics: dict[str, ChannelMetrics], factor: floa
                 Flag(
                     channel,
                     "outlier",
-                    f"RMSD to the {method.upper()} template of {names} exceeds {factor:g}× the group median ({median:.1f}°)",
+                    f"RMSD to the {short_label(method)} template of {names} exceeds {factor:g}× the group median ({median:.1f}°)",
                     bad,
                     method,
                 )
@@ -144,13 +145,13 @@ def geodesic_3d_flags(
         (name, tuple(c for c in own if c in averaged)) for name, own in rotation_channels_by_joint(skeleton)
     ]
     flags = []
-    for method, twin in ROTATION_METHOD_OF.items():
-        if method not in pose_errors or twin not in pose_errors:
+    for method in (m for m in methods() if m.paper):
+        if method.key not in pose_errors or method.twin not in pose_errors:
             continue
-        measure = NATURAL_MEASURE[method]
-        paper, rotation = pose_errors[method].by(measure), pose_errors[twin].by(measure)
+        measure = method.natural_measure
+        paper, rotation = pose_errors[method.key].by(measure), pose_errors[method.twin].by(measure)
         for found in geodesic_flags(
-            method, paper.geodesic_per_joint, rotation.geodesic_per_joint, joint_channels, threshold=threshold
+            method.key, paper.geodesic_per_joint, rotation.geodesic_per_joint, joint_channels, threshold=threshold
         ):
             flags += [Flag(**fields) for fields in found.flag_fields()]
     return flags

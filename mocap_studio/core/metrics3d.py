@@ -30,12 +30,11 @@ from mocap_studio.kernels.blas_threads import single_threaded_blas
 from mocap_studio.kernels.parallel import parallel_map
 from mocap_studio.kernels.pose import dtw_path_kernel, frame_errors_kernel, row_norms, window_code
 
+from .methods import get_method
 from .pose_positions import check_quaternions
 
 __all__ = [
     "GEODESIC_FLAG_DEGREES",
-    "NATURAL_MEASURE",
-    "ROTATION_METHOD_OF",
     "GeodesicFlag",
     "PoseErrors",
     "aligned_errors",
@@ -45,9 +44,6 @@ __all__ = [
 ]
 
 GEODESIC_FLAG_DEGREES = 15.0
-ROTATION_METHOD_OF = {"la": "la-rot", "na": "na-rot"}  # paper method -> its rotation-space twin
-NATURAL_MEASURE = {"la": "plain", "la-rot": "plain", "na": "aligned", "na-rot": "aligned"}
-_LABELS = {"la": "LA", "na": "NA", "la-rot": "LA-rot", "na-rot": "NA-rot"}
 
 
 @dataclass(frozen=True)
@@ -181,7 +177,8 @@ class GeodesicFlag:
 
     @property
     def reason(self) -> str:
-        paper, rot = _LABELS[self.method], _LABELS[ROTATION_METHOD_OF[self.method]]
+        method = get_method(self.method)
+        paper, rot = method.short_label, get_method(method.twin).short_label
         return (
             f"in 3D the {paper} template's {self.joint} lies {self.paper_degrees:.1f}° (geodesic, mean over "
             f"recordings) from the recordings, {self.excess:.1f}° further than the {rot} template's "
@@ -210,11 +207,11 @@ def geodesic_flags(
 
     paper_geodesic, rotation_geodesic (K, J): per recording and joint geodesic errors (degrees)
     of the paper template and of the same method's rotation-space template, both by the same
-    measure (``NATURAL_MEASURE``: plain for LA, aligned for NA); joint_channels: per joint its
+    measure (the method's natural one: plain for LA, aligned for NA); joint_channels: per joint its
     name and rotation channel names, [(name, (channel, …)), …]. Joints without rotation
     channels are never flagged (nothing to name)."""
-    if method not in ROTATION_METHOD_OF:
-        raise ValueError(f"method must be one of {tuple(ROTATION_METHOD_OF)}; got {method!r}")
+    if not get_method(method).paper:
+        raise ValueError(f"the 3D flag rule compares a paper method with its twin; {method!r} is none")
     paper = np.asarray(paper_geodesic, dtype=np.float64)
     rotation = np.asarray(rotation_geodesic, dtype=np.float64)
     if paper.ndim != 2 or paper.shape != rotation.shape or paper.shape[1] != len(joint_channels):

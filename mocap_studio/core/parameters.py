@@ -18,7 +18,7 @@ from dataclasses import asdict, dataclass, field, fields
 from .angles import CORRECTION_TOLERANCE, RESCALING_TOLERANCE
 from .channels import CHANNEL_SETS
 from .dtw_memory import DEFAULT_BUDGET_GB
-from .methods.base import registered as registered_methods
+from .methods import method_keys
 from .metrics3d import GEODESIC_FLAG_DEGREES
 
 
@@ -76,7 +76,7 @@ class AveragingParameters:
     methods: tuple[str, ...] = _option(
         ("la", "na"),
         label="Methods",
-        choices=lambda: tuple(registered_methods()),
+        choices=method_keys,
         old_flags=("--method",),
         description="the templates to compute: a comma-separated list of methods (la, na: the paper's; la-rot, "
         "na-rot: in rotation space), both (la,na) or all",

@@ -22,7 +22,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..kernels.blas_threads import single_threaded_blas
-from .metrics3d import NATURAL_MEASURE, PoseErrors, aligned_errors, plain_errors
+from .methods import get_method, is_method
+from .metrics3d import PoseErrors, aligned_errors, plain_errors
 from .pose_inputs import PoseInputs
 from .rotations import joint_quaternions
 from .skeleton import Skeleton
@@ -47,7 +48,7 @@ class TemplateErrors:
 
     def natural(self, method: str) -> PoseErrors:
         """LA's and LA-rot's plain figure, NA's and NA-rot's aligned one (the medoid: aligned)."""
-        return self.by(NATURAL_MEASURE.get(method, "aligned"))
+        return self.by(natural_measure(method))
 
     def group_json(self) -> dict:
         """The group figures: MPJPE and geodesic error (mean over joints), both ways."""
@@ -59,6 +60,11 @@ class TemplateErrors:
             for m in MEASURES
             for figure in ("mpjpe", "geodesic")
         }
+
+
+def natural_measure(template: str) -> str:
+    """The measure a template is judged by: its method's (the medoid recording: aligned)."""
+    return get_method(template).natural_measure if is_method(template) else "aligned"
 
 
 def _mean(errors: PoseErrors, figure: str) -> float:
@@ -97,7 +103,7 @@ def descendants(parents: np.ndarray, joint: int) -> list[int]:
 
 
 def joint_error(errors: TemplateErrors, method: str, joint: int, names: list[str], parents: np.ndarray) -> Joint3D:
-    measure = NATURAL_MEASURE.get(method, "aligned")
+    measure = natural_measure(method)
     figures = errors.by(measure)
     below = descendants(parents, joint)
     limb = float(figures.mpjpe_per_joint[:, below].mean()) if below else None

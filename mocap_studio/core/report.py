@@ -19,10 +19,10 @@ import numpy as np
 
 from .atomic import atomic_write_text
 from .dataset import TechniqueGroup
-from .methods import method_group_name, short_label
+from .methods import method_group_name, method_keys, short_label
 from .metrics import METRIC_KEYS, summarize, table1
 from .parameters import AveragingParameters
-from .results import METHODS, FlagChoice, GroupResult
+from .results import FlagChoice, GroupResult
 
 REPORT_VERSION = 2
 FIGURES_3D = ("mpjpe_aligned", "mpjpe_plain", "geodesic_aligned", "geodesic_plain")
@@ -31,7 +31,7 @@ MEDOID = "medoid"  # the floor an average must beat: NA-rot's medoid recording t
 
 def channel_report(result: GroupResult, channel: str) -> dict:
     entry = {"name": channel}
-    for method in METHODS:
+    for method in method_keys():
         m = result.metrics.get(method, {}).get(channel)
         entry[f"rmsd_{method}"] = m.rmsd if m is not None else None
         entry[f"dtwn_{method}"] = m.dtwn if m is not None else None
@@ -136,7 +136,7 @@ def _matrix(groups: list[dict], part: str, value) -> tuple[list[str], list[str],
 def templates_3d(groups: list[dict]) -> list[str]:
     """The templates measured in 3D in any group, methods in their order, the medoid last."""
     names = {t for g in groups for t in g.get("errors_3d", {})}
-    return [m for m in METHODS if m in names] + ([MEDOID] if MEDOID in names else [])
+    return [m for m in method_keys() if m in names] + ([MEDOID] if MEDOID in names else [])
 
 
 def summary_3d(groups: list[dict]) -> dict[str, dict[str, dict | None]]:

@@ -23,7 +23,6 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .angles import wrap
-from .methods import METHOD_LABELS, METHODS
 from .parameters import AveragingParameters
 from .pose_inputs import PoseInputs
 from .pose_measures import TemplateErrors, measure_templates
@@ -35,9 +34,7 @@ from .skeleton import ROTATION_SUFFIXES
 if TYPE_CHECKING:
     from .edits import Edit, EditRecord
 
-# AveragingParameters and the method names have their own homes (parameters.py, methods/);
-# they are re-exported here because every reader of a result needs them
-__all__ = ["METHODS", "METHOD_LABELS", "AveragingParameters", "ChannelMetrics", "Flag", "FlagChoice", "GroupResult"]
+__all__ = ["AveragingParameters", "ChannelMetrics", "Flag", "FlagChoice", "GroupResult"]
 
 
 @dataclass(frozen=True)

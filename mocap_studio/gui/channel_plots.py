@@ -34,7 +34,8 @@ from PySide6.QtWidgets import (
 
 from ..core.channels import axis_of, joint_of
 from ..core.flagging import recording_label
-from ..core.results import METHOD_LABELS, GroupResult
+from ..core.methods import method_keys
+from ..core.results import GroupResult
 from ..render.palette import CURSOR_COLOR, CURSOR_HOVER_COLOR, FLAGGED_COLOR, HINT_TEXT, method_color, rgb255
 from ..review.plot_data import (
     STAGE_TITLES,
@@ -205,7 +206,7 @@ class ChannelPlots(QWidget):
         plot.addItem(self.band)
         self.band.setZValue(5)
         self._band_sample = pg.BarGraphItem(x=[0], height=[0], width=0, brush=pg.mkBrush(*la_color, 90))
-        for method in METHOD_LABELS:
+        for method in method_keys():
             color = method_color(method)
             item = pg.PlotDataItem(pen=pg.mkPen(color, width=3.2))
             item.setZValue(20)

@@ -33,12 +33,12 @@ from PySide6.QtWidgets import (
 )
 
 from ..core.edits import resolution_of
+from ..core.methods import paper_methods, short_label
 from ..core.results import FlagChoice, GroupResult
 from ..render.palette import HINT_TEXT, recording_color
 from ..review.folding import TOOLTIP_CHARACTERS, shown_start
 
 DEFAULT_COMPANION = ""  # the companion combo's data for "the default of each channel"
-TARGET_CHOICES = (("LA and NA", ("la", "na")), ("LA only", ("la",)), ("NA only", ("na",)))
 KIND_LABELS = {
     "residual_jump": "jump",
     "period_disagreement": "period",
@@ -47,6 +47,13 @@ KIND_LABELS = {
 }
 RESOLVED_MARK = "✓"
 RECORDING_IN_REASON = re.compile(r"\bX(\d+)\b")
+
+
+def lcac_target_choices() -> list[tuple[str, tuple[str, ...]]]:
+    """The paper templates together ("LA and NA"), then each alone ("LA only")."""
+    paper = paper_methods()
+    together = (" and ".join(map(short_label, paper)), paper)
+    return [together, *((f"{short_label(m)} only", (m,)) for m in paper)]
 
 
 class FlagsPane(QWidget):
@@ -135,7 +142,7 @@ class FlagsPane(QWidget):
         self.companion = QComboBox()
         self.companion.setToolTip("the other rotation channel of the joint that LCAC aligns with (docs/method.md §6)")
         self.targets = QComboBox()
-        for label, targets in TARGET_CHOICES:
+        for label, targets in lcac_target_choices():
             self.targets.addItem(label, targets)
         self.median_window = QSpinBox(minimum=1, maximum=99, singleStep=2, value=5)
         self.apply_button = QPushButton("Apply LCAC")

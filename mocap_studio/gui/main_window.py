@@ -394,7 +394,7 @@ class MainWindow(QMainWindow):
         for channel in channels:
             self.workspace.set_flag_choice(channel, choice)
 
-    def apply_lcac(self, channels, *, companion=None, targets=("la", "na"), median_window=None):
+    def apply_lcac(self, channels, *, companion=None, targets=None, median_window=None):
         edits = self.workspace.apply_lcac(channels, companion=companion, targets=targets, median_window=median_window)
         self.statusBar().showMessage(f"LCAC applied to {', '.join(e.channel for e in edits)}", 5000)
         return edits

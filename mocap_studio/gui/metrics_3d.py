@@ -21,6 +21,8 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
+from ..core.methods import methods, short_label
+from ..core.report import MEDOID
 from ..core.results import GroupResult
 from ..render.palette import BEST_CELL_BACKGROUND
 from ..review import dataset_metrics
@@ -32,12 +34,12 @@ FIGURE_CHOICES = (
     ("aligned geodesic (°)", "geodesic_aligned"),
     ("plain geodesic (°)", "geodesic_plain"),
 )
-TEMPLATE_TITLES = {"la": "LA", "na": "NA", "la-rot": "LA-rot", "na-rot": "NA-rot", "medoid": "medoid"}
 WHOLE_BODY = "whole body"  # the group figure: the mean over joints
 
 
-def template_title(name: str) -> str:
-    return TEMPLATE_TITLES.get(name, name)
+def template_titles() -> dict[str, str]:
+    """Every template a 3D figure can judge: the methods, then the medoid recording."""
+    return {**{m.key: m.short_label for m in methods()}, MEDOID: MEDOID}
 
 
 def number_item(value: float, digits: int = 2) -> QTableWidgetItem:
@@ -98,7 +100,7 @@ class Joints3DTable(QWidget):
             f"{result.group_path}: 3D error per joint, mean over the {len(result.recording_names)} recordings"
         )
         self.table.setColumnCount(1 + len(templates))
-        self.table.setHorizontalHeaderLabels(["Joint"] + [template_title(t) for t in templates])
+        self.table.setHorizontalHeaderLabels(["Joint"] + [short_label(t) for t in templates])
         self.table.setRowCount(1 + len(joints))
         bold = QFont(self.table.font())
         bold.setBold(True)
@@ -140,7 +142,7 @@ class Summary3DTable(QTableWidget):
 
     def fill(self, summary: dict[str, dict[str, dict | None]]) -> None:
         self.setRowCount(len(summary))
-        self.setVerticalHeaderLabels([template_title(t) for t in summary])
+        self.setVerticalHeaderLabels([short_label(t) for t in summary])
         for row, figures in enumerate(summary.values()):
             for column, (_text, figure) in enumerate(FIGURE_CHOICES):
                 cell = figures.get(figure)

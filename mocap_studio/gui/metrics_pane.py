@@ -24,15 +24,15 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
+from ..core.methods import paper_methods
 from ..core.metrics import PAPER_TABLE1
 from ..core.results import GroupResult
 from ..render.palette import FLAGGED_COLOR, METRIC_COLORMAP
-from .metrics_3d import FIGURE_CHOICES, TEMPLATE_TITLES, Joints3DTable, Summary3DTable
+from .metrics_3d import FIGURE_CHOICES, Joints3DTable, Summary3DTable, template_titles
 from .table_items import NumberItem, VerticalHeader
 
-METRIC_COLUMNS = (("rmsd", "la"), ("rmsd", "na"), ("dtwn", "la"), ("dtwn", "na"))
+METRIC_COLUMNS = tuple((metric, method) for metric in ("rmsd", "dtwn") for method in paper_methods())  # Table 1's
 HEATMAP_METRICS = (("RMSD", "rmsd"), ("DTWn", "dtwn")) + FIGURE_CHOICES  # channels for the first two, joints in 3D
-PAPER_TEMPLATES = ("la", "na")  # what RMSD and DTWn judge (docs/method.md §8)
 STATISTICS = (("max", "max"), ("min", "min"), ("mean", "mean ± SD"), ("median", "median"))
 
 
@@ -105,7 +105,7 @@ class MetricsPane(QWidget):
         for text, key in HEATMAP_METRICS:
             self.heatmap_choice.addItem(text, key)
         self.heatmap_template = QComboBox(toolTip="The template judged")
-        for key, text in TEMPLATE_TITLES.items():
+        for key, text in template_titles().items():
             self.heatmap_template.addItem(text, key)
         self.summary_3d = Summary3DTable()
         self.summary_3d.setMaximumHeight(150)
@@ -149,8 +149,8 @@ class MetricsPane(QWidget):
         in_3d = self.heatmap_choice.currentData() not in ("rmsd", "dtwn")
         model = self.heatmap_template.model()
         for i in range(self.heatmap_template.count()):
-            model.item(i).setEnabled(in_3d or self.heatmap_template.itemData(i) in PAPER_TEMPLATES)
-        if not in_3d and self.heatmap_template.currentData() not in PAPER_TEMPLATES:
+            model.item(i).setEnabled(in_3d or self.heatmap_template.itemData(i) in paper_methods())
+        if not in_3d and self.heatmap_template.currentData() not in paper_methods():
             self.heatmap_template.setCurrentIndex(0)  # refreshes
             return
         self.refresh_dataset()

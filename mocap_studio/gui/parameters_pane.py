@@ -22,7 +22,7 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
-from ..core.methods import METHOD_LABELS
+from ..core.methods import label as method_label
 from ..core.parameters import AveragingParameters, ParameterField, parameter_fields
 
 
@@ -33,7 +33,7 @@ class _MethodChecks(QWidget):
         super().__init__()
         layout = QHBoxLayout(self)
         layout.setContentsMargins(0, 0, 0, 0)
-        self.boxes = {name: QCheckBox(METHOD_LABELS.get(name, name)) for name in spec.choices}
+        self.boxes = {name: QCheckBox(method_label(name)) for name in spec.choices}
         for box in self.boxes.values():
             layout.addWidget(box)
 

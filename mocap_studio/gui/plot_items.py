@@ -9,7 +9,8 @@ import pyqtgraph as pg
 from pyqtgraph.graphicsItems.LegendItem import ItemSample
 from PySide6.QtCore import Qt
 
-from ..core.results import METHOD_LABELS
+from ..core.methods import label as method_label
+from ..core.methods import short_label
 from ..render.palette import recording_color, recording_line_style, rgb255
 from ..review.plot_data import BAND_SD
 
@@ -97,8 +98,8 @@ def fill_template_legend(legend: pg.LegendItem, data, templates: dict, band_samp
     legend.clear()
     for method, item in templates.items():
         if method in data.templates:
-            legend.addItem(LegendSample(item), METHOD_LABELS[method])
+            legend.addItem(LegendSample(item), method_label(method))
     if data.band is not None:
         legend.addItem(LegendSample(band_sample), f"LA ±{BAND_SD:g} sd")
     for method in data.before_edit:
-        legend.addItem(LegendSample(before[method]), f"{method.upper()} before LCAC")
+        legend.addItem(LegendSample(before[method]), f"{short_label(method)} before LCAC")

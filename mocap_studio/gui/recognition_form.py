@@ -22,8 +22,9 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
-from ..core.methods import METHOD_LABELS
-from ..recognition.options import FEATURE_SET_LABELS, TEMPLATE_METHODS, TEMPLATE_MODE_LABELS
+from ..core.methods import label as method_label
+from ..core.methods import method_keys
+from ..recognition.options import FEATURE_SET_LABELS, TEMPLATE_MODE_LABELS
 from ..recognition.settings import RecognitionSettings
 from .observe import quietly
 
@@ -139,9 +140,7 @@ class RecognitionForm(QWidget):
     def _create_choices(self) -> QVBoxLayout:
         self.protocol_box = combo(PROTOCOL_CHOICES)
         self.features_box = combo([(text, name) for name, text in FEATURE_SET_LABELS.items()], "What the DTW compares")
-        self.method_box = combo(
-            [(METHOD_LABELS.get(m, m.upper()), m) for m in TEMPLATE_METHODS], "Averaging that makes each template"
-        )
+        self.method_box = combo([(method_label(m), m) for m in method_keys()], "Averaging that makes each template")
         self.mode_box = combo([(text, mode) for mode, text in TEMPLATE_MODE_LABELS.items()], "Templates per class")
         self.k_spin = QSpinBox(minimum=1, maximum=25, value=1, toolTip="Neighbours that vote")
         self.sets_box = ShrinkingComboBox(

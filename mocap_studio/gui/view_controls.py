@@ -3,36 +3,44 @@ show a field and change it through the model's command, nothing else."""
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Callable
 
 from PySide6.QtGui import QAction
 from PySide6.QtWidgets import QButtonGroup, QComboBox, QHBoxLayout, QLabel, QMenu, QPushButton, QToolButton, QWidget
 
+from ..core.methods import get_method, method_keys, paper_methods, short_label
 from ..review.camera import CameraPreset
 from ..review.scene import Arrangement, ColourMode
 from ..review.view_state import ReviewView, TemplateLayout
 from .observe import observe, quietly
 
 CAMERA_CHOICES = tuple((preset.value.capitalize(), preset) for preset in CameraPreset)
-LABELS = {"la": "LA", "na": "NA", "la-rot": "LA-rot", "na-rot": "NA-rot"}
 
 
-def _template_choices():
-    """Every pair of the four templates side by side, the two natural pairs (LA and NA, LA-rot and
-    NA-rot) also overlaid and in two views, and each template alone: (text, (shown, layout))."""
+def template_choices() -> tuple:
+    """Every pair of templates side by side, the two natural pairs (the paper's LA and NA, and
+    their rotation-space twins) also overlaid and in two views, and each template alone:
+    (text, (shown, layout)). After the natural pairs: each paper method with its twin, with the
+    other's twin, then any other pair."""
+    paper = paper_methods()
+    twins = tuple(get_method(m).twin for m in paper)
+    pairs = [*zip(paper, twins), *(p for p in itertools.product(paper, twins) if p not in zip(paper, twins))]
+    pairs += [p for p in itertools.combinations(method_keys(), 2) if {*p} not in [{*q} for q in (paper, twins, *pairs)]]
     choices = []
-    for a, b in (("la", "na"), ("la-rot", "na-rot")):
+    for a, b in (paper, twins):
+        both = f"{short_label(a)} and {short_label(b)}"
         choices += [
-            (f"{LABELS[a]} and {LABELS[b]} side by side", ((a, b), TemplateLayout.SIDE)),
-            (f"{LABELS[a]} and {LABELS[b]} overlaid", ((a, b), TemplateLayout.OVERLAID)),
-            (f"{LABELS[a]} | {LABELS[b]} in two views", ((a, b), TemplateLayout.SPLIT)),
+            (f"{both} side by side", ((a, b), TemplateLayout.SIDE)),
+            (f"{both} overlaid", ((a, b), TemplateLayout.OVERLAID)),
+            (f"{short_label(a)} | {short_label(b)} in two views", ((a, b), TemplateLayout.SPLIT)),
         ]
-    for a, b in (("la", "la-rot"), ("na", "na-rot"), ("la", "na-rot"), ("na", "la-rot")):
-        choices.append((f"{LABELS[a]} and {LABELS[b]} side by side", ((a, b), TemplateLayout.SIDE)))
-    return tuple(choices) + tuple((f"{LABELS[m]} only", ((m,), TemplateLayout.SIDE)) for m in LABELS)
+    choices += [
+        (f"{short_label(a)} and {short_label(b)} side by side", ((a, b), TemplateLayout.SIDE)) for a, b in pairs
+    ]
+    return tuple(choices) + tuple((f"{short_label(m)} only", ((m,), TemplateLayout.SIDE)) for m in method_keys())
 
 
-TEMPLATE_CHOICES = _template_choices()  # text, (templates shown, layout)
 ARRANGEMENT_CHOICES = (
     ("Sources: automatic", Arrangement.AUTO),
     ("Sources in a row", Arrangement.ROW),
@@ -154,7 +162,7 @@ class ViewOptionsBar(QWidget):
         row.addSpacing(6)
         events = view.events
         self.template_box = ModelChoiceBox(
-            TEMPLATE_CHOICES,
+            template_choices(),
             lambda: (view.templates, view.template_layout),
             lambda data: view.show_templates(*data),
             (events.templates, events.template_layout),

@@ -2,7 +2,7 @@
 and the GUI use.
 
 A class is a technique group's folder name. Its template(s) are averaged recordings (a method of
-the engine, :data:`.options.TEMPLATE_METHODS`) turned into features through forward kinematics
+the engine, ``core/methods``) turned into features through forward kinematics
 and body roles; a recording goes to the class whose nearest template has the smallest DTWn to it
 (symmetric2, Euclidean local cost over the feature vector).
 
@@ -31,7 +31,6 @@ from .options import (
     FEATURE_SETS,
     IMPROVED_OPTIONS,
     PAPER_OPTIONS,
-    TEMPLATE_METHODS,
     TEMPLATE_MODES,
     ClassifierOptions,
     feature_set,
@@ -56,7 +55,6 @@ __all__ = [
     "IMPROVED_OPTIONS",
     "PAPER_OPTIONS",
     "PROTOCOLS",
-    "TEMPLATE_METHODS",
     "TEMPLATE_MODES",
     "ClassificationCancelled",
     "ClassifiedItem",

@@ -19,12 +19,10 @@ from dataclasses import asdict, dataclass, fields, replace
 
 import numpy as np
 
+from ..core.methods import method_keys
 from ..kernels.dtw import dtw_normalized_distance
 from .feature_sets import BASES
 
-# The averaging methods a template can be made with (registered engine methods): the paper's, and
-# the rotation-space ones of docs/method.md §12
-TEMPLATE_METHODS = ("la", "na", "la-rot", "na-rot")
 TEMPLATE_MODES = ("class", "set", "knn")
 FEATURE_SET_LABELS = {
     "paper": "Paper: the twelve leg angles",
@@ -44,7 +42,7 @@ SHORT_BASE_NAMES = {"angles": "12 angles", "legs": "leg directions", "body": "bo
 class ClassifierOptions:
     """How templates are made and sequences compared.
 
-    method: the averaging that makes each template (:data:`TEMPLATE_METHODS`).
+    method: the averaging that makes each template (a registered method's key).
     base: what is measured per frame (:data:`.feature_sets.BASES`).
     rate: resample the measured sequences to this many frames per second before anything else
         (None: as recorded). Recordings of 100 Hz and 30 fps then compare frame for frame, and
@@ -74,8 +72,8 @@ class ClassifierOptions:
     k: int = 1
 
     def __post_init__(self):
-        if self.method not in TEMPLATE_METHODS:
-            raise ValueError(f"method must be one of {', '.join(TEMPLATE_METHODS)}, got {self.method!r}")
+        if self.method not in method_keys():
+            raise ValueError(f"method must be one of {', '.join(method_keys())}, got {self.method!r}")
         if self.base not in BASES:
             raise ValueError(f"base must be one of {', '.join(BASES)}, got {self.base!r}")
         if self.templates not in TEMPLATE_MODES:

@@ -4,15 +4,16 @@ Recordings X1..XK take Paul Tol's *muted* qualitative scheme and black: ten colo
 apart under the common colour-vision deficiencies (a group of ten repetitions, the usual session,
 gets ten different ones); beyond ten the colours come round again with a dashed, then a dotted
 line (``recording_line_style``), and the names on the curves tell them apart. Each
-averaging method has one fixed colour from the Okabe–Ito set, the same in the channel plots, the
-3D view, the compare view and the legends: LA warm (vermillion, its rotation-space variant
-orange), NA cool (sky blue, its rotation-space variant blue). Continuous values use perceptually
+averaging method carries its own colour (``core/methods``: from the Okabe–Ito set, LA warm and NA
+cool), the same in the channel plots, the 3D view, the compare view and the legends. Continuous values use perceptually
 uniform colormaps (matplotlib names), data states a few fixed status colours.
 
 Colours are ``#rrggbb`` strings; ``rgb`` and ``rgb255`` give the tuples VTK and Qt take.
 """
 
 from __future__ import annotations
+
+from ..core.methods import get_method, is_method
 
 # Paul Tol, "muted" (https://personal.sron.nl/~pault/#sec:qualitative), in his order
 RECORDING_COLORS = (
@@ -28,8 +29,6 @@ RECORDING_COLORS = (
     "#000000",
 )
 RECORDING_LINE_STYLES = ("solid", "dash", "dot")  # the 1st, 2nd and 3rd round of the colours
-# Okabe & Ito (2008): vermillion, orange, sky blue, blue (NA's sky blue reads on the 3D view's dark floor too)
-METHOD_COLORS = {"la": "#D55E00", "la-rot": "#E69F00", "na": "#56B4E9", "na-rot": "#0072B2"}
 UNKNOWN_METHOD_COLOR = "#F0E442"  # Okabe–Ito yellow: a method this palette does not know yet
 SOURCE_3D_COLOR = "#B8C2CC"  # the 3D view's source skeletons: thin and half transparent behind the templates
 STUDENT_COLOR = "#C8CDD4"  # the compare view's recording, whose joints carry the deviation colours
@@ -131,7 +130,8 @@ def recording_line_style(index: int) -> str:
 
 
 def method_color(method: str) -> str:
-    return METHOD_COLORS.get(method, UNKNOWN_METHOD_COLOR)
+    """The method's own colour (``AveragingMethod.colour``)."""
+    return get_method(method).colour if is_method(method) else UNKNOWN_METHOD_COLOR
 
 
 def colormap_rgb(name: str, fractions) -> list[tuple[float, float, float]]:

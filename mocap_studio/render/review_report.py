@@ -19,7 +19,8 @@ from dataclasses import dataclass, field
 from ..coaching.feedback import feedback_report
 from ..core.edits import excluded_recordings, resolution_of
 from ..core.figures import HEATMAPS
-from ..core.results import METHOD_LABELS, FlagChoice, GroupResult
+from ..core.methods import label as method_label
+from ..core.results import FlagChoice, GroupResult
 from .feedback_html import feedback_section
 from .palette import DARK_TEXT, HINT_TEXT, REPORT_LINES, REPORT_NOTE_BACKGROUND, REPORT_SHADE, REVIEW_STATUS_COLORS
 
@@ -136,7 +137,7 @@ def group_section(group: GroupReview) -> str:
         return "".join(parts)
     parts.append(
         f"<p>{len(result.recording_names)} recordings, {result.frames} frames, {len(result.channels)} channels; "
-        f"templates {', '.join(METHOD_LABELS.get(m, m) for m in result.methods)}.</p>"
+        f"templates {', '.join(method_label(m) for m in result.methods)}.</p>"
     )
     parts += ["<h3>Flagged channels</h3>", flags_table(result), "<h3>Edits</h3>", edits_table(result)]
     if group.still_png:
@@ -178,7 +179,7 @@ def review_report_html(
         for k, pngs in heatmaps.items()
         if pngs
     )
-    methods = ", ".join(METHOD_LABELS.get(m, m) for m in parameters.methods)
+    methods = ", ".join(method_label(m) for m in parameters.methods)
     return (
         f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>Review report — {_e(root)}</title>"
         f"<style>{STYLE}</style></head><body>"

@@ -8,7 +8,7 @@ import math
 import numpy as np
 
 from ..core import report
-from ..core.methods import PAPER_METHODS
+from ..core.methods import paper_methods
 from ..core.metrics import table1
 from ..core.results import GroupResult
 
@@ -34,7 +34,7 @@ def dataset_table1(results: dict[str, GroupResult]) -> dict[str, dict | None]:
     """Table 1 over every averaged group × channel cell (the paper's methods)."""
     cells = {}
     for metric in ("rmsd", "dtwn"):
-        for method in PAPER_METHODS:
+        for method in paper_methods():
             _, _, matrix = metric_matrix(results, metric, method)
             cells[f"{metric}_{method}"] = [v for v in matrix.ravel() if math.isfinite(v)]
     return table1(cells)

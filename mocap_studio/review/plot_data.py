@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from ..core.flagging import recording_label
+from ..core.methods import methods
 from ..core.results import GroupResult
 
 STAGES = ("raw", "corrected", "rescaled")
@@ -65,10 +66,8 @@ def rotation_template_curves(result: GroupResult, channel: str, shown: dict) -> 
     """The Euler channel of every rotation-space template the result computed but was not asked
     for (docs/method.md §12, for the 3D flag rule), a whole number of turns from the paper template it
     stands beside (the same angle, drawn where the eye compares it)."""
-    from ..core.metrics3d import ROTATION_METHOD_OF
-
     out = {}
-    for paper, method in ROTATION_METHOD_OF.items():
+    for paper, method in ((m.key, m.twin) for m in methods() if m.paper):
         if method in shown or method not in (getattr(result, "rotation_motion", None) or {}):
             continue
         curve = np.asarray(result.template_curve(method, channel), dtype=np.float64)

@@ -27,8 +27,10 @@ import numpy as np
 from ..core.angles import angular_difference
 from ..core.flagging import recording_label
 from ..core.kinematics import Pose, forward_kinematics
+from ..core.methods import label as method_label
+from ..core.methods import method_keys, short_label
 from ..core.recording import Recording
-from ..core.results import METHOD_LABELS, GroupResult
+from ..core.results import GroupResult
 from ..core.skeleton import ROTATION_SUFFIXES
 from . import scene_layout as layout
 from .pose_interpolation import PoseTracks, split_position
@@ -180,8 +182,8 @@ class ReviewScene:
             self.skeletons.append(
                 SceneSkeleton(
                     key=method,
-                    label=template_label(method),
-                    legend_label=METHOD_LABELS.get(method, template_label(method)),
+                    label=short_label(method),
+                    legend_label=method_label(method),
                     role="template",
                     recording=recording,
                     pose=poses[k],
@@ -433,14 +435,11 @@ def compose_scene(
     return scene
 
 
-TEMPLATE_ORDER = ("la", "na", "la-rot", "na-rot")
-
-
 def available_templates(result: GroupResult) -> tuple[str, ...]:
     """The templates a result can show: its methods, and the rotation-space templates it computed
     beside LA and NA for the 3D flag rule (docs/method.md §13) though they were not asked for."""
     have = set(result.methods) | set(getattr(result, "rotation_motion", None) or {})
-    return tuple(m for m in TEMPLATE_ORDER if m in have) + tuple(m for m in result.methods if m not in TEMPLATE_ORDER)
+    return tuple(m for m in method_keys() if m in have)
 
 
 def template_errors(result: GroupResult, methods) -> dict[str, np.ndarray]:
@@ -450,11 +449,6 @@ def template_errors(result: GroupResult, methods) -> dict[str, np.ndarray]:
     would light the joints below it."""
     measured = getattr(result, "pose_errors", None) or {}
     return {m: measured[m].natural(m).geodesic_per_frame for m in methods if m in measured}
-
-
-def template_label(method: str) -> str:
-    """The short name above a template's head: LA, NA, LA-rot, NA-rot."""
-    return method.upper().replace("-ROT", "-rot")
 
 
 def _batched_tracks(recordings: list[Recording]) -> list[tuple[list[int], PoseTracks]]:

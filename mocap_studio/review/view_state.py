@@ -19,12 +19,11 @@ from enum import Enum, StrEnum
 
 from psygnal import EmissionInfo
 
+from ..core.methods import method_keys
 from .camera import CameraPreset
 from .evented import EventedModel, choose
 from .playback import DEFAULT_SPEED, Playback
 from .scene import Arrangement, ColourMode
-
-TEMPLATE_METHODS = ("la", "na", "la-rot", "na-rot")  # what the 3D view can stand in front
 
 
 class TemplateLayout(StrEnum):
@@ -49,7 +48,7 @@ SAVED_AT_ONCE = ("group", "channel", "camera", "templates", "template_layout", "
 
 def _valid_templates(value) -> tuple[str, ...] | None:
     methods = tuple(value) if isinstance(value, (list, tuple)) else ()
-    if not 1 <= len(methods) <= 2 or len(set(methods)) != len(methods) or not set(methods) <= set(TEMPLATE_METHODS):
+    if not 1 <= len(methods) <= 2 or len(set(methods)) != len(methods) or not set(methods) <= set(method_keys()):
         return None
     return methods
 
@@ -130,11 +129,11 @@ class ReviewView(EventedModel):
         self._set("camera", choose(CameraPreset, preset, "camera preset"))
 
     def show_templates(self, methods, layout: TemplateLayout = TemplateLayout.SIDE) -> None:
-        """One or two of TEMPLATE_METHODS in front, side by side, overlaid or in two viewports
+        """One or two methods' templates in front, side by side, overlaid or in two viewports
         (one template is always side by side)."""
         methods = _valid_templates(methods)
         if methods is None:
-            raise ValueError(f"show one or two of {', '.join(TEMPLATE_METHODS)}")
+            raise ValueError(f"show one or two of {', '.join(method_keys())}")
         layout = choose(TemplateLayout, layout, "template layout")
         self._set("templates", methods)
         self._set("template_layout", layout if len(methods) == 2 else TemplateLayout.SIDE)

@@ -33,7 +33,7 @@ from ..core.edits import (
 )
 from ..core.errors import MocapInputError, printable
 from ..core.group_input import GroupInput
-from ..core.methods import METHODS
+from ..core.methods import paper_methods
 from ..core.parameters import AveragingParameters
 from ..core.results import FlagChoice, GroupResult
 from ..recognition.compare_scene import CompareScene
@@ -421,7 +421,7 @@ class Workspace(WorkspaceSession):
         channels: list[str] | str,
         *,
         companion: str | None = None,
-        targets: tuple[str, ...] = METHODS,
+        targets: tuple[str, ...] | None = None,
         median_window: int | None = None,
         group_path: str | None = None,
     ) -> list[LcacEdit]:
@@ -429,6 +429,7 @@ class Workspace(WorkspaceSession):
         docs/method.md §6); one undoable edit each."""
         result = self._require_result(group_path)
         channels = [channels] if isinstance(channels, str) else list(channels)
+        targets = targets or paper_methods()
         if not any(t in result.methods for t in targets):
             raise MocapInputError("choose LA, NA or both as the target of LCAC")
         edits = []

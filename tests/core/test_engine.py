@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from mocap_studio.core import methods
 from mocap_studio.core.angles import angular_difference, correct, rescale, wrap
 from mocap_studio.core.dataset import load_group
 from mocap_studio.core.edits import FlagEdit, LcacEdit, apply_edit, apply_edits
@@ -16,7 +17,6 @@ from mocap_studio.core.group_input import GroupInput
 from mocap_studio.core.la import fit_local_level
 from mocap_studio.core.lcac import last_chance_correction, warp_onto_reference
 from mocap_studio.core.methods import AveragingMethod, MethodOutput, Task
-from mocap_studio.core.methods import base as method_base
 from mocap_studio.core.metrics import channel_metrics, rmsd_per_recording
 from mocap_studio.core.na import na_average
 from mocap_studio.core.parameters import AveragingParameters
@@ -259,9 +259,13 @@ def _whole_body_mean(prepared):
 
 def test_a_whole_body_method_is_one_registered_planner(monkeypatch):
     method = AveragingMethod(
-        "mean", "Mean", lambda prepared, _parameters: [Task(tuple(prepared.channels), _whole_body_mean, (prepared,))]
+        "mean",
+        "Mean",
+        "Mean",
+        "#009E73",
+        lambda prepared, _parameters: [Task(tuple(prepared.channels), _whole_body_mean, (prepared,))],
     )
-    monkeypatch.setitem(method_base._REGISTRY, method.name, method)
+    monkeypatch.setattr(methods, "_METHODS", [*methods.methods(), method])
     calls = []
     recordings = synthetic_group(4)
     result = average_group(
@@ -276,7 +280,7 @@ def test_a_whole_body_method_is_one_registered_planner(monkeypatch):
             float(rmsd_per_recording(result.curves["mean"][c], result.stages[c].rescaled).mean())
         )
     assert result.template("mean").motion.shape == (result.frames, 9)
-    assert calls[-1][:2] == (12, 12) and calls[-1][2].startswith("MEAN")
+    assert calls[-1][:2] == (12, 12) and calls[-1][2].startswith("Mean")
 
 
 def test_group_input_from_a_group_with_broken_files_names_what_is_left_out(tmp_path):

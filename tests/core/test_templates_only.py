@@ -9,12 +9,12 @@ import pytest
 
 from mocap_studio.core.edits import FlagEdit
 from mocap_studio.core.engine import average_group
-from mocap_studio.core.methods import METHODS
+from mocap_studio.core.methods import method_keys
 from mocap_studio.core.parameters import AveragingParameters
 from support.synthetic import synthetic_group
 
 
-@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("method", method_keys())
 def test_the_templates_are_the_full_engines_bit_for_bit(method):
     recordings = synthetic_group(k=5, seed=3, flip=(2,))  # a flipped branch: the full run flags it
     parameters = AveragingParameters(methods=(method,))
@@ -30,7 +30,7 @@ def test_real_templates_bit_for_bit(real_session1):
     from mocap_studio.core.dataset import load_group
 
     group = load_group(real_session1 / "yoko_geri_left")
-    for method in METHODS:
+    for method in method_keys():
         parameters = AveragingParameters(methods=(method,))
         full, lean = average_group(group, parameters), average_group(group, parameters, templates_only=True)
         assert np.array_equal(lean.template(method).motion, full.template(method).motion), method
@@ -54,7 +54,7 @@ def test_the_classifiers_templates_are_the_full_engines_on_another_producer(shar
     items = load_labelled_set(shared_data / "bandai_namco_1", "^bow$").items[:5]
     for base in BASES:
         reduced = [item.reduced(base) for item in items]
-        for method in METHODS:
+        for method in method_keys():
             full = average_group(reduced, AveragingParameters(methods=(method,)), group_path="bow")
             template = averaged_template("bow", None, items, method, base)
             assert np.array_equal(template.recording.motion, full.template(method).motion), (base, method)

@@ -429,11 +429,12 @@ def test_real_sessions_across_improved_beats_the_paper_protocol(real_session1, r
     assert improved.accuracy > paper.accuracy
 
 
-def test_the_template_methods_are_registered_averaging_methods():
-    from mocap_studio.core.methods import METHODS
-    from mocap_studio.recognition.classifier import TEMPLATE_METHODS
+def test_a_template_is_made_by_any_registered_averaging_method(toy_method):
+    from mocap_studio.core.methods import method_keys
 
-    assert set(TEMPLATE_METHODS) <= set(METHODS) and TEMPLATE_METHODS == ("la", "na", "la-rot", "na-rot")
+    assert [ClassifierOptions(method=m).method for m in method_keys()] == ["la", "na", "la-rot", "na-rot", "median"]
+    with pytest.raises(ValueError, match="method must be one of la, na, la-rot, na-rot, median"):
+        ClassifierOptions(method="mean")
 
 
 def test_run_recognition_offers_every_protocol_roles_and_sets(two_sessions, tmp_path):

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from mocap_studio.core.methods import method_keys, methods
 from mocap_studio.render import palette
 
 # Machado, Oliveira & Fernandes (2009), severity 1.0, on linear RGB
@@ -42,7 +43,7 @@ def lab(hex_colors, simulation):
 
 @pytest.mark.parametrize("simulation", list(SIMULATIONS))
 @pytest.mark.parametrize(
-    "colors", [palette.RECORDING_COLORS, tuple(palette.METHOD_COLORS.values())], ids=["recordings", "methods"]
+    "colors", [palette.RECORDING_COLORS, tuple(m.colour for m in methods())], ids=["recordings", "methods"]
 )
 def test_every_pair_stays_distinguishable(colors, simulation):
     points = lab(colors, SIMULATIONS[simulation])
@@ -51,8 +52,8 @@ def test_every_pair_stays_distinguishable(colors, simulation):
 
 
 def test_each_averaging_method_has_its_own_colour_and_recordings_cycle():
-    assert set(palette.METHOD_COLORS) == {"la", "na", "la-rot", "na-rot"}
-    assert len(set(palette.METHOD_COLORS.values())) == 4
+    assert [palette.method_color(m) for m in method_keys()] == [m.colour for m in methods()]
+    assert len({m.colour for m in methods()}) == len(methods()) == 4
     assert palette.method_color("something-new") == palette.UNKNOWN_METHOD_COLOR
     nine = len(palette.RECORDING_COLORS)
     assert palette.recording_colors(nine + 2) == list(palette.RECORDING_COLORS) + list(palette.RECORDING_COLORS[:2])

@@ -9,10 +9,11 @@ import sys
 
 import pytest
 
+from mocap_studio.core.methods import method_keys
 from mocap_studio.review.camera import CameraPreset
 from mocap_studio.review.playback import DEFAULT_SPEED, MAX_SPEED, Playback
 from mocap_studio.review.session import SESSION_FILENAME
-from mocap_studio.review.view_state import TEMPLATE_METHODS, ReviewView
+from mocap_studio.review.view_state import ReviewView
 from mocap_studio.review.workspace import Workspace
 from support.review_datasets import write_small_dataset
 
@@ -75,7 +76,7 @@ def test_commands_refuse_what_the_views_cannot_show():
 
 def test_any_two_of_the_four_templates_and_what_a_result_has():
     view = opened()
-    pairs = [(a, b) for a in TEMPLATE_METHODS for b in TEMPLATE_METHODS if a != b]
+    pairs = [(a, b) for a in method_keys() for b in method_keys() if a != b]
     assert len(pairs) == 12
     for pair in pairs:
         view.show_templates(pair)

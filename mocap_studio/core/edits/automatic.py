@@ -17,7 +17,7 @@ from dataclasses import dataclass, replace
 
 from ..channels import joint_of
 from ..errors import GroupError
-from ..methods import PAPER_METHODS
+from ..methods import paper_methods, short_label
 from ..pose_measures import Joint3D
 from ..results import GroupResult
 from .base import apply_edit, apply_edits
@@ -41,7 +41,7 @@ class RejectedLcac:
 
     def describe(self) -> str:
         return (
-            f"LCAC on {', '.join(self.channels)} not kept for {self.method.upper()}: "
+            f"LCAC on {', '.join(self.channels)} not kept for {short_label(self.method)}: "
             f"3D {self.after.describe(self.before)}"
         )
 
@@ -57,7 +57,7 @@ class RejectedLcac:
 def automatic_edits(result: GroupResult, mode: str) -> None:
     """Set ``result.automatic_edits`` (and for ``auto`` ``result.rejected_edits``) for the LCAC
     mode of the parameters; a flagged channel without a companion is named in the warnings."""
-    targets = tuple(m for m in PAPER_METHODS if m in result.methods)
+    targets = tuple(m for m in paper_methods() if m in result.methods)
     if mode == "off" or not targets:
         return
     edits = []

@@ -28,6 +28,7 @@ from typing import ClassVar
 from ..channels import joint_of
 from ..errors import GroupError
 from ..group_input import GroupInput
+from ..methods import short_label
 from ..pose_measures import Joint3D, joint_error
 from ..results import ChannelMetrics, GroupResult
 
@@ -121,9 +122,9 @@ class EditRecord:
             for channel, after in channels.items():
                 before = self.before[method][channel]
                 where = f" {channel}" if len(self.edit.channels) > 1 else ""
-                changes.append(f"{method.upper()}{where} RMSD {before.rmsd:.2f}° → {after.rmsd:.2f}°")
+                changes.append(f"{short_label(method)}{where} RMSD {before.rmsd:.2f}° → {after.rmsd:.2f}°")
             for joint, after in self.after_3d.get(method, {}).items():
-                changes.append(f"{method.upper()} 3D {after.describe(self.before_3d[method][joint])}")
+                changes.append(f"{short_label(method)} 3D {after.describe(self.before_3d[method][joint])}")
         return self.edit.describe() + (": " + ", ".join(changes) if changes else "")
 
     def lowers_3d_error(self, method: str, joint: str) -> bool:

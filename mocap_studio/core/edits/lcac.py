@@ -15,7 +15,7 @@ from ..angles import correct
 from ..channels import joint_of, sibling_rotation_channels
 from ..errors import GroupError
 from ..lcac import companion_by_sine_variance, last_chance_correction
-from ..methods import PAPER_METHODS
+from ..methods import paper_methods, short_label
 from ..metrics import channel_metrics
 from ..parameters import parameter_field
 from ..results import GroupResult
@@ -35,8 +35,8 @@ class LcacEdit(Edit):
     def __post_init__(self):
         object.__setattr__(self, "targets", tuple(self.targets))
         object.__setattr__(self, "median_window", _odd_window(self.median_window))
-        if not self.targets or any(t not in PAPER_METHODS for t in self.targets):
-            raise ValueError(f"LCAC targets must be among {', '.join(PAPER_METHODS)}, got {list(self.targets)}")
+        if not self.targets or any(t not in paper_methods() for t in self.targets):
+            raise ValueError(f"LCAC targets must be among {', '.join(paper_methods())}, got {list(self.targets)}")
 
     @classmethod
     def on(
@@ -50,7 +50,7 @@ class LcacEdit(Edit):
     ) -> LcacEdit:
         """The edit of a channel with docs/method.md §6's defaults filled in: the companion whose sine varies
         most, every paper template computed (LA, NA), the parameters' median window."""
-        targets = tuple(t for t in (targets or result.methods) if t in result.methods and t in PAPER_METHODS)
+        targets = tuple(t for t in (targets or result.methods) if t in result.methods and t in paper_methods())
         if not targets:
             raise GroupError("LCAC needs a target template (LA or NA) that was computed", result.group_path)
         return cls(
@@ -66,7 +66,7 @@ class LcacEdit(Edit):
 
     def problem(self, result: GroupResult) -> str | None:
         if not any(t in result.curves for t in self.targets):
-            return f"none of the templates {'+'.join(t.upper() for t in self.targets)} was computed"
+            return f"none of the templates {'+'.join(map(short_label, self.targets))} was computed"
         if self.companion == self.channel or self.companion not in companion_candidates(result, self.channel):
             return f"the companion {self.companion} is not another rotation channel of {joint_of(self.channel)}"
         return None
@@ -92,7 +92,7 @@ class LcacEdit(Edit):
         return curve, channel_metrics(curve, result.stages[self.channel].rescaled)
 
     def describe(self) -> str:
-        return f"LCAC on {self.channel} (companion {self.companion}, {'+'.join(t.upper() for t in self.targets)})"
+        return f"LCAC on {self.channel} (companion {self.companion}, {'+'.join(map(short_label, self.targets))})"
 
 
 def _odd_window(value) -> int:

@@ -13,9 +13,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from ..errors import GroupError
-from ..methods import PAPER_METHODS, short_label
+from ..methods import get_method, paper_methods, short_label
 from ..metrics import channel_metrics
-from ..metrics3d import ROTATION_METHOD_OF
 from ..results import GroupResult
 from .base import Edit, edit_kind
 
@@ -31,15 +30,15 @@ class RotationJointEdit(Edit):
     def __post_init__(self):
         object.__setattr__(self, "joint_channels", tuple(self.joint_channels))
         object.__setattr__(self, "targets", tuple(self.targets))
-        if not self.targets or any(t not in PAPER_METHODS for t in self.targets):
-            raise ValueError(f"targets must be among {', '.join(PAPER_METHODS)}, got {list(self.targets)}")
+        if not self.targets or any(t not in paper_methods() for t in self.targets):
+            raise ValueError(f"targets must be among {', '.join(paper_methods())}, got {list(self.targets)}")
         if not self.joint_channels or any(c.rsplit(".", 1)[0] != self.joint for c in self.joint_channels):
             raise ValueError(f"the channels of {self.joint} are needed, got {list(self.joint_channels)}")
 
     @classmethod
     def on(cls, result: GroupResult, joint: str, *, targets: tuple[str, ...] | None = None) -> RotationJointEdit:
         """The edit of a joint's channels averaged in this result, for every paper template computed."""
-        targets = tuple(t for t in (targets or result.methods) if t in result.methods and t in PAPER_METHODS)
+        targets = tuple(t for t in (targets or result.methods) if t in result.methods and t in paper_methods())
         if not targets:
             raise GroupError(
                 "the rotation-space repair needs a paper template (LA or NA) that was computed", result.group_path
@@ -54,7 +53,7 @@ class RotationJointEdit(Edit):
         return self.joint_channels
 
     def problem(self, result: GroupResult) -> str | None:
-        missing = [ROTATION_METHOD_OF[t] for t in self.targets if ROTATION_METHOD_OF[t] not in result.rotation_motion]
+        missing = [twin for twin in map(_twin, self.targets) if twin not in result.rotation_motion]
         if missing:
             return f"the {' and '.join(map(short_label, missing))} template was not computed (the 3D flag is off)"
         for joint in result.per_channel_joints:
@@ -65,7 +64,7 @@ class RotationJointEdit(Edit):
     def apply(self, result: GroupResult) -> None:
         skeleton = result.skeleton_template.skeleton
         for method in self.targets:
-            twin = ROTATION_METHOD_OF[method]
+            twin = _twin(method)
             for channel in self.joint_channels:
                 curve, metrics = result.memo(
                     ("rotation_joint", twin, channel),
@@ -81,5 +80,9 @@ class RotationJointEdit(Edit):
         return curve, channel_metrics(curve, result.stages[channel].rescaled)
 
     def describe(self) -> str:
-        sources = ", ".join(f"{short_label(t)} ← {short_label(ROTATION_METHOD_OF[t])}" for t in self.targets)
+        sources = ", ".join(f"{short_label(t)} ← {short_label(_twin(t))}" for t in self.targets)
         return f"rotation-space template for {self.joint} ({sources})"
+
+
+def _twin(method: str) -> str:
+    return get_method(method).twin

@@ -1,30 +1,70 @@
-"""Averaging methods, registered by name (see ``base.py`` for what a method is).
+"""The averaging methods: one object each (``base.AveragingMethod``), listed below.
 
-A new method is one new module here that calls :func:`register`, plus its module name in
-``_BUILT_IN`` below, which fixes the order templates are listed in: the paper's LA and NA, then
-the rotation-space LA-rot and NA-rot (docs/method.md §12, ``rotation.py``).
+A new method is one module here that defines its ``METHOD`` and one line in ``_METHODS``, whose
+order is the order templates are listed in: the paper's LA and NA, then the rotation-space
+LA-rot and NA-rot (docs/method.md §12, ``rotation.py``). Every layer reads a method's facts
+(labels, colour, twin, natural 3D measure) from its object; :func:`register` adds a method from
+outside the package.
 """
 
 from __future__ import annotations
 
-import importlib
+from . import la, la_rot, na, na_rot
+from .base import AveragingMethod, MethodOutput, Task, per_channel
 
-from ..metrics3d import ROTATION_METHOD_OF  # a paper method -> its rotation-space twin
-from .base import AveragingMethod, MethodOutput, Task, per_channel, register, registered
-
-_BUILT_IN = ("la", "na", "la_rot", "na_rot")  # module names
-for _module in _BUILT_IN:
-    importlib.import_module(f"{__name__}.{_module}")
-
-METHODS: tuple[str, ...] = tuple(registered())
-METHOD_LABELS: dict[str, str] = {name: method.label for name, method in registered().items()}
-METHOD_GROUPS: dict[str, tuple[str, ...]] = {"both": ("la", "na"), "all": METHODS}
-PAPER_METHODS = tuple(ROTATION_METHOD_OF)  # la, na: what LCAC repairs and docs/method.md §7's channel rules judge
-
+_METHODS: list[AveragingMethod] = [la.METHOD, na.METHOD, la_rot.METHOD, na_rot.METHOD]
 
 # Decimals of template files: with 6, a rotation-space template read back differed from its
 # rotations by up to 1.1e-6° (Bandai Namco's walk); docs/method.md §12 asks for 1e-6°.
 TEMPLATE_DECIMALS = 7
+
+
+def register(method: AveragingMethod) -> AveragingMethod:
+    """Add a method after the built-in ones (its twin, if any, must be known)."""
+    if method.key in method_keys():
+        raise ValueError(f"an averaging method {method.key!r} is registered already")
+    if method.twin is not None and method.twin not in method_keys():
+        raise ValueError(f"{method.key}: its twin {method.twin!r} is no registered method")
+    _METHODS.append(method)
+    return method
+
+
+def methods() -> tuple[AveragingMethod, ...]:
+    return tuple(_METHODS)
+
+
+def method_keys() -> tuple[str, ...]:
+    return tuple(m.key for m in _METHODS)
+
+
+def paper_methods() -> tuple[str, ...]:
+    """la, na: what LCAC repairs and docs/method.md §7's channel rules judge."""
+    return tuple(m.key for m in _METHODS if m.paper)
+
+
+def get_method(key: str) -> AveragingMethod:
+    for method in _METHODS:
+        if method.key == key:
+            return method
+    raise ValueError(f"unknown averaging method {key!r}; choose from {', '.join(method_keys())}")
+
+
+def is_method(key: str) -> bool:
+    return key in method_keys()
+
+
+def short_label(name: str) -> str:
+    """ "LA", "NA-rot": a method's short label (a template that is no method, the medoid: its name)."""
+    return get_method(name).short_label if is_method(name) else name
+
+
+def label(name: str) -> str:
+    """ "LA (Kalman)": a method's label (a template that is no method: its name)."""
+    return get_method(name).label if is_method(name) else name
+
+
+def method_groups() -> dict[str, tuple[str, ...]]:
+    return {"both": paper_methods(), "all": method_keys()}
 
 
 def template_file_name(method: str, extension: str) -> str:
@@ -32,22 +72,11 @@ def template_file_name(method: str, extension: str) -> str:
     return f"template_{method.replace('-', '_')}.{extension}"
 
 
-def short_label(method: str) -> str:
-    """ "LA", "NA-rot": a method's label without its explanation (a name that is no method, as is)."""
-    return METHOD_LABELS[method].split(" (")[0] if method in METHOD_LABELS else method
-
-
-def get_method(name: str) -> AveragingMethod:
-    try:
-        return registered()[name]
-    except KeyError:
-        raise ValueError(f"unknown averaging method {name!r}; choose from {', '.join(METHODS)}") from None
-
-
 def parse_methods(text: str) -> tuple[str, ...]:
-    """ "la,na" or a group name ("both" = la,na; "all") -> the method names, in the order given."""
-    if text in METHOD_GROUPS:
-        return METHOD_GROUPS[text]
+    """ "la,na" or a group name ("both" = la,na; "all") -> the method keys, in the order given."""
+    groups = method_groups()
+    if text in groups:
+        return groups[text]
     names = tuple(dict.fromkeys(n.strip() for n in text.split(",") if n.strip()))
     for name in names:
         get_method(name)
@@ -56,26 +85,27 @@ def parse_methods(text: str) -> tuple[str, ...]:
     return names
 
 
-def method_group_name(methods: tuple[str, ...]) -> str:
+def method_group_name(keys: tuple[str, ...]) -> str:
     """The shortest way to name these methods on the command line: "both", "la", "la,na-rot"."""
-    for name, group in METHOD_GROUPS.items():
-        if tuple(methods) == group:
+    for name, group in method_groups().items():
+        if tuple(keys) == group:
             return name
-    return ",".join(methods)
+    return ",".join(keys)
 
 
 __all__ = [
-    "METHODS",
-    "METHOD_GROUPS",
-    "METHOD_LABELS",
-    "PAPER_METHODS",
-    "ROTATION_METHOD_OF",
+    "TEMPLATE_DECIMALS",
     "AveragingMethod",
     "MethodOutput",
-    "TEMPLATE_DECIMALS",
     "Task",
     "get_method",
+    "is_method",
+    "label",
     "method_group_name",
+    "method_groups",
+    "method_keys",
+    "methods",
+    "paper_methods",
     "parse_methods",
     "per_channel",
     "register",

@@ -1,25 +1,24 @@
-"""What an averaging method is, and the registry that knows them by name.
+"""What an averaging method is: one object that every layer reads its facts from.
 
-A method turns a preprocessed group (:class:`~mocap_studio.core.preprocessing.PreparedGroup`)
-into template curves. It does not run anything itself: it *plans* independent tasks, and the
-engine queues the tasks of every chosen method on the shared pool at once, so both cores stay
-busy to the end. The paper's methods plan one task per channel (:func:`per_channel`); a method
-that averages whole joints or the whole body (one time warp for every joint) plans one task that
-yields the curves of many channels at once, and may give the whole template's motion with them
-(the rotation-space methods average every joint, whatever the channel set).
+An :class:`AveragingMethod` carries its key, its labels, its colour, its twin in the other space,
+its natural 3D measure (docs/method.md §13) and its implementation, a *planner*: it turns a
+preprocessed group (:class:`~mocap_studio.core.preprocessing.PreparedGroup`) and the averaging
+parameters into independent tasks, and the engine queues the tasks of every chosen method on
+the shared pool at once, so both cores stay busy to the end. The paper's methods plan one task
+per channel (:func:`per_channel`); a method that averages whole joints or the whole body (one
+time warp for every joint) plans one task that yields the curves of many channels at once, and
+may give the whole template's motion with them (the rotation-space methods average every joint,
+whatever the channel set).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
 
 import numpy as np
 
-if TYPE_CHECKING:
-    from ..parameters import AveragingParameters
-    from ..preprocessing import PreparedGroup
+MEASURES_3D = ("aligned", "plain")  # docs/method.md §13: along the pose DTW path, or frame against frame
 
 
 @dataclass
@@ -45,35 +44,35 @@ class Task:
     arguments: tuple
 
 
-Planner = Callable[["PreparedGroup", "AveragingParameters"], list[Task]]
+Planner = Callable[..., list[Task]]  # (PreparedGroup, AveragingParameters) -> the tasks
 
 
 @dataclass(frozen=True)
 class AveragingMethod:
-    name: str  # as typed on the command line and saved in sessions: "la"
-    label: str  # as shown in legends: "LA (Kalman)"
+    key: str  # as typed on the command line and saved in sessions: "la"
+    label: str  # legends and forms: "LA (Kalman)"
+    short_label: str  # table heads and the name above a template in 3D: "LA"
+    colour: str  # "#rrggbb", the same in the plots, the 3D view and every legend
     plan: Planner
+    natural_measure: str = "aligned"  # the 3D measure it is judged by: "plain" without a time warp
+    twin: str | None = None  # the method that averages the same way in the other space (la <-> la-rot)
+    paper: bool = False  # the paper's: docs/method.md §7's channel rules judge it, LCAC repairs it,
+    # Table 1 reports it, and its twin stands beside it for the 3D flag rule
+    rotation_space: bool = False  # averages whole joint rotations (docs/method.md §12): it needs the
+    # recordings as rotations and writes every joint of the template
+
+    def __post_init__(self):
+        if self.natural_measure not in MEASURES_3D:
+            raise ValueError(f"{self.key}: a natural 3D measure is one of {', '.join(MEASURES_3D)}")
+        if self.paper and self.twin is None:
+            raise ValueError(f"{self.key}: a paper method has a rotation-space twin")
 
 
-_REGISTRY: dict[str, AveragingMethod] = {}
-
-
-def register(method: AveragingMethod) -> AveragingMethod:
-    if method.name in _REGISTRY:
-        raise ValueError(f"an averaging method {method.name!r} is registered already")
-    _REGISTRY[method.name] = method
-    return method
-
-
-def registered() -> dict[str, AveragingMethod]:
-    return dict(_REGISTRY)
-
-
-def per_channel(average_channel: Callable[[np.ndarray, AveragingParameters], tuple]) -> Planner:
+def per_channel(average_channel: Callable[..., tuple]) -> Planner:
     """A planner for a method that averages each channel on its own: ``average_channel(rescaled
     (K, L), parameters) -> (curve, variance or None)``, one task per channel."""
 
-    def plan(prepared: PreparedGroup, parameters: AveragingParameters) -> list[Task]:
+    def plan(prepared, parameters) -> list[Task]:
         return [
             Task((channel,), _one_channel, (average_channel, channel, prepared.stages[channel].rescaled, parameters))
             for channel in prepared.channels

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from ..la import fit_local_level
-from .base import AveragingMethod, per_channel, register
+from .base import AveragingMethod, per_channel
 
 
 def average_channel(rescaled, parameters):
@@ -11,4 +11,13 @@ def average_channel(rescaled, parameters):
     return fit.mean, fit.var
 
 
-register(AveragingMethod("la", "LA (Kalman)", per_channel(average_channel)))
+METHOD = AveragingMethod(
+    "la",
+    "LA (Kalman)",
+    "LA",
+    "#D55E00",
+    per_channel(average_channel),  # Okabe–Ito vermillion: LA warm
+    natural_measure="plain",
+    twin="la-rot",
+    paper=True,
+)

@@ -4,7 +4,7 @@ components, smoothed and renormalised (docs/method.md §12; ``core/la_rot.py``).
 from __future__ import annotations
 
 from ..la_rot import la_rot_average
-from .base import AveragingMethod, register
+from .base import AveragingMethod
 from .la import average_channel
 from .rotation import whole_body
 
@@ -19,4 +19,13 @@ def _average_body(poses, parameters):
     return fit.quaternions, fit.translations, {"converged": bool(fit.converged.all())}
 
 
-register(AveragingMethod("la-rot", "LA-rot (Kalman, rotations)", whole_body(_average_body, average_channel)))
+METHOD = AveragingMethod(
+    "la-rot",
+    "LA-rot (Kalman, rotations)",
+    "LA-rot",
+    "#E69F00",
+    whole_body(_average_body, average_channel),  # orange
+    natural_measure="plain",
+    twin="la",
+    rotation_space=True,
+)

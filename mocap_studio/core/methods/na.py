@@ -5,7 +5,7 @@ from __future__ import annotations
 from ...kernels.parallel import core_count
 from ..dtw_memory import dba_lanes_bytes, require_dtw_memory
 from ..na import na_average
-from .base import AveragingMethod, per_channel, register
+from .base import AveragingMethod, per_channel
 
 
 def average_channel(rescaled, parameters):
@@ -34,4 +34,13 @@ def _plan(prepared, parameters):
     return _plan_channels(prepared, parameters)
 
 
-register(AveragingMethod("na", "NA (DBA)", _plan))
+METHOD = AveragingMethod(
+    "na",
+    "NA (DBA)",
+    "NA",
+    "#56B4E9",
+    _plan,  # Okabe–Ito sky blue: NA cool, and it reads on the 3D floor
+    natural_measure="aligned",
+    twin="na-rot",
+    paper=True,
+)

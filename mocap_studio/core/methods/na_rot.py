@@ -4,7 +4,7 @@ of the aligned rotations (docs/method.md §12; ``core/na_rot.py``)."""
 from __future__ import annotations
 
 from ..na_rot import na_rot_average
-from .base import AveragingMethod, register
+from .base import AveragingMethod
 from .na import average_channel
 from .rotation import whole_body
 
@@ -28,4 +28,13 @@ def _average_body(poses, parameters):
     return result.quaternions, result.translations, details
 
 
-register(AveragingMethod("na-rot", "NA-rot (DBA, whole poses)", whole_body(_average_body, average_channel)))
+METHOD = AveragingMethod(
+    "na-rot",
+    "NA-rot (DBA, whole poses)",
+    "NA-rot",
+    "#0072B2",
+    whole_body(_average_body, average_channel),  # blue
+    natural_measure="aligned",
+    twin="na",
+    rotation_space=True,
+)
