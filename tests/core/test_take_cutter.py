@@ -99,6 +99,7 @@ def test_a_still_pose_and_a_take_with_nothing_repeated(demo_dataset):
     wander[:, 3:] += 400.0 * gaussian_filter1d(rng.normal(size=(600, still.shape[1] - 3)), 15, axis=0)
     with pytest.raises(TakeError, match=r"no repeated movement in the take: .* 0\.\d\d of the unrelated distance"):
         cut_take(_suit_take(wander))
+    assert len(cut_take(_suit_take(wander), count=4).repetitions) == 4  # a count says how often, whatever repeats
 
 
 def test_a_template_of_another_skeleton(demo_dataset):

@@ -55,9 +55,10 @@ def read_group(folder: Path) -> list[Recording]:
     return [read_bvh(f) for f in group_files(folder)]
 
 
-def shorin_take(session: str, group: str) -> JoinedTake:
-    """One group's take with the lab's cuts (module docstring)."""
-    return join_with_blends(read_group(SHORIN / session / group))
+def shorin_take(session: str, group: str, **join) -> JoinedTake:
+    """One group's take with the lab's cuts (module docstring); ``join``: other hold and return
+    settings for ``join_with_blends``."""
+    return join_with_blends(read_group(SHORIN / session / group), **join)
 
 
 def shorin_take_text(session: str, group: str) -> str:

@@ -30,7 +30,7 @@ import numpy as np
 from ...kernels.pose import pose_dtw_distance
 from ..recording import Recording
 from .cuts import Repetition, TakeCuts, TakeError
-from .discovery import discover_template, repeated_structure
+from .discovery import counted_structure, discover_template, repeated_structure
 from .features import TakeSignals, reduce_rate, search_factor, take_signals
 from .occurrences import Segmentation, find_occurrences, occurrences_with_count
 from .parameters import CutParameters
@@ -176,12 +176,16 @@ def _search_template(
     x: np.ndarray,
     factor: int,
     template: TakeTemplate | None,
+    count: int | None,
     parameters: CutParameters,
 ) -> tuple[np.ndarray, float]:
     """The template to cut with, at the search rate, and the filler cost that goes with it."""
     rate = 1.0 / (take.frame_time * factor)
     if template is None:
-        structure = repeated_structure(x, rate, parameters)
+        if count is not None and count >= 1:
+            structure = counted_structure(x, count, parameters)
+        else:
+            structure = repeated_structure(x, rate, parameters)
         if structure.period is None:
             raise _no_structure(take, signals, structure, rate, parameters)
         discovery = discover_template(x, reduce_rate(signals.speed, factor), structure, parameters)
@@ -197,14 +201,21 @@ def _search_template(
     return tau, parameters.template_level**2 * extent2
 
 
-def _check_count(count: int, take: Recording, x: np.ndarray, tau: np.ndarray, rate: float) -> None:
-    capacity = len(x) // max(1, -(-len(tau) // 2))
+def _check_count(count: int, take: Recording, x: np.ndarray, typical: int | None, rate: float,
+                 parameters: CutParameters) -> None:  # fmt: skip
+    """A count the take can hold: repetitions at least half as long as the typical one (the
+    template's, or the period the take repeats at), or than the shortest looked for."""
     if count < 1:
         raise TakeError(f"--count must be 1 or more; got {count}", take.source)
+    if typical:
+        capacity, why = len(x) // max(1, -(-typical // 2)), f"with repetitions of about {typical / rate:.2f} s"
+    else:
+        shortest = max(1, int(np.ceil(parameters.shortest_repetition * rate)))
+        capacity, why = len(x) // shortest, f"with none shorter than {parameters.shortest_repetition:g} s"
     if count > capacity:
         raise TakeError(
-            f"--count {count} is more than the take holds: {take.duration:.1f} s with repetitions of about "
-            f"{len(tau) / rate:.2f} s holds at most {capacity} (each at least half as long as the typical one)",
+            f"--count {count} is more than the take holds: {take.duration:.1f} s {why} holds at most {capacity}"
+            + (" (each at least half as long as the typical one)" if typical else ""),
             take.source,
         )
 
@@ -223,9 +234,11 @@ def cut_take(
     rate = 1.0 / (take.frame_time * factor)
     x = reduce_rate(signals.features, factor)
     background = 2.0 * float(x.var(axis=0).sum())
-    tau, filler = _search_template(take, signals, x, factor, template, parameters)
     if count is not None:
-        _check_count(count, take, x, tau, rate)
+        typical = len(_template_features(template, take, parameters)) if template is not None else None
+        _check_count(count, take, x, typical or repeated_structure(x, rate, parameters).period, rate, parameters)
+    tau, filler = _search_template(take, signals, x, factor, template, count, parameters)
+    if count is not None:
         cut = occurrences_with_count(x, tau, count, filler=filler, scale=background)
     else:
         cut = find_occurrences(x, tau, filler=filler)

@@ -4,6 +4,9 @@
    the take is to itself ℓ frames later, for every ℓ up to the longest repetition) dips where the
    take repeats; its depth (÷ the distance between unrelated frames) says whether anything
    repeats at all, and the period is the first dip deep enough (the deepest may be two periods).
+   With the count given, the period is the deepest dip near the take's length ÷ count, or that
+   length itself (``counted_structure``): the count says how often the repetitions come even
+   when they differ too much for the profile to dip.
 2. **Seed**: the stretch of one period that is most like the stretch one period later (a
    matrix-profile motif at the period's lag).
 3. **Refinement**: cut the take into occurrences of the template (``occurrences``), take the
@@ -29,7 +32,7 @@ from ...kernels.take_lags import lag_profile
 from .occurrences import Segmentation, find_occurrences
 from .parameters import CutParameters
 
-__all__ = ["Discovery", "Structure", "discover_template", "repeated_structure"]
+__all__ = ["Discovery", "Structure", "counted_structure", "discover_template", "repeated_structure"]
 
 _MEDOID_CANDIDATES = 15  # occurrences nearest the median length that the medoid is chosen among
 
@@ -66,6 +69,23 @@ def repeated_structure(x: np.ndarray, rate: float, parameters: CutParameters) ->
         return Structure(None, dip, dip_lag, background)
     period = int(minima[a[minima] <= parameters.structure_level][0])
     return Structure(period, float(a[period]), dip_lag, background)
+
+
+def counted_structure(x: np.ndarray, count: int, parameters: CutParameters) -> Structure:
+    """The period when the count is given: the deepest dip of the lag profile within ±40 % of
+    the take's length ÷ count, or that length itself where the profile has no dip there (the
+    repetitions differ too much for it: the count says how often they come)."""
+    n = len(x)
+    background = 2.0 * float(x.var(axis=0).sum())
+    expected = n / max(1, count)
+    low, high = max(2, int(0.6 * expected)), min(n - 2, int(np.ceil(1.4 * expected)))
+    if high <= low or background <= 0.0:
+        return Structure(max(2, min(n - 1, int(round(expected)))), 1.0, 0, background)
+    a = lag_profile(x, high + 1) / background
+    lags = np.arange(low, high + 1)
+    minima = lags[(a[lags] <= a[lags - 1]) & (a[lags] < a[lags + 1])]
+    period = int(minima[np.argmin(a[minima])]) if minima.size else max(2, int(round(expected)))
+    return Structure(period, float(a[period]), period, background)
 
 
 def _seed(x: np.ndarray, period: int) -> np.ndarray:
