@@ -148,3 +148,22 @@ def test_bad_input_is_one_line_and_exit_2(demo_dataset, tmp_path, capsys, case):
     assert code == 2 and stdout == "" and err.startswith("mocap-studio: error: ") and err.count("\n") == 1
     assert message in err and "Traceback" not in err
     assert not out.exists()
+
+
+@pytest.mark.real_data
+def test_a_rebuilt_lab_take_gives_back_the_labs_own_files_where_the_cut_matches(tmp_path, capsys):
+    from support import real_takes
+
+    if not real_takes.available():
+        pytest.skip(f"real recordings not found at {real_takes.SHORIN}")
+    take = tmp_path / "mae_geri_right.take.bvh"
+    take.write_text(real_takes.shorin_take_text("session1", "mae_geri_right"))
+    assert split(capsys, take)[0] == 0
+    lab = real_takes.group_files(real_takes.SHORIN / "session1" / "mae_geri_right")
+    cuts = real_takes.join_with_blends([read_bvh(f) for f in lab]).cuts
+    document = json.loads((tmp_path / "mae_geri_right" / "cuts.json").read_text())
+    same = [(entry["file"], lab[cuts.index((entry["first_frame"], entry["last_frame"]))])
+            for entry in document["repetitions"] if (entry["first_frame"], entry["last_frame"]) in cuts]  # fmt: skip
+    assert same  # the first repetition at least: the take starts where the lab's first file does
+    for written, original in same:  # header, blank line and frame lines: the lab's file byte for byte
+        assert (tmp_path / "mae_geri_right" / written).read_bytes() == original.read_bytes()

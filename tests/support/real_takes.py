@@ -63,14 +63,16 @@ def shorin_take(session: str, group: str, **join) -> JoinedTake:
 
 def shorin_take_text(session: str, group: str) -> str:
     """A consecutive group's take as BVH text made of the files' own lines: the first file's
-    header with the take's frame count, then every file's frame lines, each shared one once."""
-    files = group_files(SHORIN / session / group)
+    header (up to its first frame line) with the take's frame count, then every file's frame
+    lines, each shared one once."""
     header, rows = None, []
-    for k, file in enumerate(files):
+    for k, file in enumerate(group_files(SHORIN / session / group)):
         lines = file.read_text().splitlines()
         start = next(i for i, line in enumerate(lines) if line.strip().lower().startswith("frame time")) + 1
+        while not lines[start].split():
+            start += 1
         header = header or lines[:start]
-        rows += lines[start + (1 if k else 0) :]
+        rows += [line for line in lines[start:] if line.split()][1 if k else 0 :]
     frames_line = next(i for i, line in enumerate(header) if line.strip().lower().startswith("frames"))
     header = header[:frames_line] + [f"Frames: {len(rows)}"] + header[frames_line + 1 :]
     return "\n".join(header + rows) + "\n"

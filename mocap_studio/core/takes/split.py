@@ -53,6 +53,8 @@ class TakeText:
             raise BvhError(f"cannot read file: {exc.strerror or exc}", path) from None
         lines = decode_text(data, path, BvhError, "BVH").splitlines(keepends=True)
         frames_line, first = motion_layout([line.rstrip("\r\n") for line in lines], path)
+        while first < len(lines) and not lines[first].split():
+            first += 1  # blank lines before the first frame belong to the header
         rows = tuple(line for line in lines[first:] if line.split())
         return cls(tuple(lines[:first]), frames_line, rows, data)
 
