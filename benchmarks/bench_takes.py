@@ -6,7 +6,7 @@ memory, beside a plain baseline and stumpy's matrix profile.
     and a slerp return). Per group: the repetitions found without a count; the share of the lab's
     boundaries (every repetition's first and last frame) within 0.1 s, and of the inner ones (the
     take's own first and last frame left out); the same with the count given; and the baseline
-    of the issue (the count given, the deepest minima of the smoothed whole-body angular speed).
+    of a plain baseline (the count given, the deepest minima of the smoothed whole-body angular speed).
     The settings were chosen on session 1; session 2 is data they did not see.
 (b) The NA-rot template (the engine's, core/engine.py average_group) of the found repetitions
     beside the one of the lab's files: the aligned MPJPE between the two (core/metrics3d.py).
@@ -46,7 +46,7 @@ KICKS = ("mae_geri_left", "mae_geri_right", "hiza_geri_left", "hiza_geri_right",
 
 
 def baseline_cuts(recording, count):
-    """The issue's plain baseline: with the count given, the count − 1 deepest local minima of the
+    """A plain baseline: with the count given, the count − 1 deepest local minima of the
     smoothed whole-body angular speed (at least 0.3 s apart) cut the take back to back."""
     from scipy.ndimage import gaussian_filter1d
 
@@ -118,13 +118,25 @@ def bench_accuracy(sessions):
                 if group not in rt.BLOCKS:
                     totals.setdefault((session, key + " (no blocks)"), []).extend(value)
             totals.setdefault((session, "counts"), []).append(len(found) == len(take.cuts))
-            print(f"| {session} | {group} | {len(found)}/{len(take.cuts)} | {ours[0]:.0%} | {ours[1]:.0%} | "
-                  f"{ours[2]:.3f} s | {with_count[0]:.0%} | {plain[0]:.0%} | {plain[1]:.0%} | {np.mean(ceiling <= TOLERANCE):.0%} |")  # fmt: skip
+            print(
+                f"| {session} | {group} | {len(found)}/{len(take.cuts)} | {ours[0]:.0%} | {ours[1]:.0%} | "
+                f"{ours[2]:.3f} s | {with_count[0]:.0%} | {plain[0]:.0%} | {plain[1]:.0%} | {np.mean(ceiling <= TOLERANCE):.0%} |"
+            )
     for session in sessions:
         seen = "settings chosen here" if session == "session1" else "not seen by the settings"
-        parts = [f"{k}: {np.mean(np.array(totals[session, k]) <= TOLERANCE):.1%}"
-                 for k in ("ours", "ours (no blocks)", "count", "count (no blocks)", "baseline", "baseline (no blocks)",
-                           "ceiling", "ceiling (no blocks)")]  # fmt: skip
+        parts = [
+            f"{k}: {np.mean(np.array(totals[session, k]) <= TOLERANCE):.1%}"
+            for k in (
+                "ours",
+                "ours (no blocks)",
+                "count",
+                "count (no blocks)",
+                "baseline",
+                "baseline (no blocks)",
+                "ceiling",
+                "ceiling (no blocks)",
+            )
+        ]
         print(f"{session} ({seen}): counts right {sum(totals[session, 'counts'])}/12; " + ", ".join(parts))
     return found_cuts
 

@@ -1,5 +1,5 @@
 """`mocap-studio split TAKE.bvh [--count N] [--template T.bvh | --like GROUP] [--out FOLDER] [--force]`:
-cut a continuous take into its repetitions (docs/takes.md)."""
+cut a continuous take into its repetitions (docs/user-guide.md, Takes)."""
 
 from __future__ import annotations
 

@@ -162,8 +162,11 @@ def test_a_rebuilt_lab_take_gives_back_the_labs_own_files_where_the_cut_matches(
     lab = real_takes.group_files(real_takes.SHORIN / "session1" / "mae_geri_right")
     cuts = real_takes.join_with_blends([read_bvh(f) for f in lab]).cuts
     document = json.loads((tmp_path / "mae_geri_right" / "cuts.json").read_text())
-    same = [(entry["file"], lab[cuts.index((entry["first_frame"], entry["last_frame"]))])
-            for entry in document["repetitions"] if (entry["first_frame"], entry["last_frame"]) in cuts]  # fmt: skip
+    same = [
+        (entry["file"], lab[cuts.index((entry["first_frame"], entry["last_frame"]))])
+        for entry in document["repetitions"]
+        if (entry["first_frame"], entry["last_frame"]) in cuts
+    ]
     assert same  # the first repetition at least: the take starts where the lab's first file does
     for written, original in same:  # header, blank line and frame lines: the lab's file byte for byte
         assert (tmp_path / "mae_geri_right" / written).read_bytes() == original.read_bytes()

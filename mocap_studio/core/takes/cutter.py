@@ -1,4 +1,4 @@
-"""Cut a continuous take into its repetitions (docs/takes.md, the method).
+"""Cut a continuous take into its repetitions (docs/method.md, Cutting takes into repetitions).
 
 ``cut_take(take)`` finds how many repetitions of one technique the take holds and where each
 starts and ends; ``count=N`` fixes their number; ``template=`` (a recording of the technique, or
@@ -201,8 +201,9 @@ def _search_template(
     return tau, parameters.template_level**2 * extent2
 
 
-def _check_count(count: int, take: Recording, x: np.ndarray, typical: int | None, rate: float,
-                 parameters: CutParameters) -> None:  # fmt: skip
+def _check_count(
+    count: int, take: Recording, x: np.ndarray, typical: int | None, rate: float, parameters: CutParameters
+) -> None:
     """A count the take can hold: repetitions at least half as long as the typical one (the
     template's, or the period the take repeats at), or than the shortest looked for."""
     if count < 1:

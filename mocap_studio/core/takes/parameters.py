@@ -1,4 +1,4 @@
-"""The cutter's settings, each with its unit and why it has its default (docs/takes.md)."""
+"""The cutter's settings, each with its unit and why it has its default (docs/method.md, Cutting takes into repetitions)."""
 
 from __future__ import annotations
 
