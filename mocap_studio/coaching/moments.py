@@ -50,7 +50,7 @@ class Moment:
     joint: str  # the file's joint name
     part: str  # words for what departs: "left knee", "left thigh", "hips"
     kind: str  # "bend" | "direction" | "turn" | "tilt": what departs
-    degrees: float  # its size at its worst, on time
+    degrees: float  # its size where largest (held over the template frames either side), on time
     direction: str  # "more bent", "higher and more forward", "more to the left"; "later" or "earlier" for timing
     template_frame: int
     frame: int  # the repetition's frame aligned with template_frame
