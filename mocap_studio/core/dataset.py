@@ -9,7 +9,8 @@ folder below the root holding ``OUTPUT_MARKER`` is templates written by ``mocap-
 (``average .`` inside a dataset puts them there): it is listed in ``skipped``, never averaged again.
 A file whose name ends in ``TAKE_SUFFIX`` (``.take.bvh``) is a continuous take of many repetitions,
 waiting to be cut (``core/takes``): it is no recording of its folder's group, so a folder of takes
-of several techniques is no group of mixed techniques.
+of several techniques is no group of mixed techniques. The takes found are listed in
+``Dataset.takes`` (the review opens each as a group of its own, cut in memory).
 
 Names: ``TechniqueGroup.path``, ``TechniqueGroup.relative()`` and every ``FileError.file`` are
 relative to the dataset root, "/"-separated and always valid Unicode: bytes of a name that are not
@@ -86,6 +87,7 @@ class Dataset:
     root: Path
     groups: list[TechniqueGroup]
     skipped: list[FileError] = field(default_factory=list)  # folders not scanned, with the reason
+    takes: list[Path] = field(default_factory=list)  # the continuous takes (``TAKE_SUFFIX``) found, in order
 
     def group(self, path: str) -> TechniqueGroup:
         for group in self.groups:
@@ -98,10 +100,12 @@ def find_group_directories(root: Path) -> list[Path]:
     return _scan_folders(Path(root))[0]
 
 
-def _scan_folders(root: Path) -> tuple[list[Path], list[FileError]]:
-    """The folders holding recordings, and the folders not scanned with why (module docstring)."""
+def _scan_folders(root: Path) -> tuple[list[Path], list[FileError], list[Path]]:
+    """The folders holding recordings, the folders not scanned with why, and the takes found
+    (module docstring)."""
     groups: list[Path] = []
     skipped: list[FileError] = []
+    takes: list[Path] = []
     seen: dict[tuple[int, int], Path] = {}
     links: list[Path] = []  # symlinked folders, followed once every real folder is scanned
     queue = [root]
@@ -121,14 +125,16 @@ def _scan_folders(root: Path) -> tuple[list[Path], list[FileError]]:
         if folder != root and any(entry.name == OUTPUT_MARKER for entry in entries):
             skipped.append(FileError(_relative(folder, root), "templates written by mocap-studio average: not scanned"))
             continue
-        if _sort_entries(entries, queue, links, seen, skipped, root):
+        if _sort_entries(entries, queue, links, seen, skipped, root, takes):
             groups.append(folder)
     groups.sort(key=lambda folder: natural_key(folder.relative_to(root).as_posix()))
-    return groups, sorted(skipped, key=lambda error: natural_key(error.file))
+    takes.sort(key=lambda file: natural_key(file.relative_to(root).as_posix()))
+    return groups, sorted(skipped, key=lambda error: natural_key(error.file)), takes
 
 
-def _sort_entries(entries, queue: list[Path], links: list[Path], seen, skipped, root: Path) -> bool:
-    """Queue a folder's subfolders (symlinked ones for later); True if it holds recordings."""
+def _sort_entries(entries, queue: list[Path], links: list[Path], seen, skipped, root: Path, takes) -> bool:
+    """Queue a folder's subfolders (symlinked ones for later) and list its takes; True if it
+    holds recordings."""
     holds_recordings = False
     for entry in entries:
         if _is_folder(entry):
@@ -140,6 +146,8 @@ def _sort_entries(entries, queue: list[Path], links: list[Path], seen, skipped, 
                 queue.append(Path(entry.path))
         elif is_recording_name(entry.name):
             holds_recordings = True
+        elif is_take_name(entry.name):
+            takes.append(Path(entry.path))
     return holds_recordings
 
 
@@ -255,8 +263,8 @@ def scan_dataset(root: str | Path) -> Dataset:
     root = Path(root)
     if not root.is_dir():
         raise MocapInputError("not a folder", root)
-    directories, skipped = _scan_folders(root)
-    return Dataset(root=root, groups=[load_group(d, root) for d in directories], skipped=skipped)
+    directories, skipped, takes = _scan_folders(root)
+    return Dataset(root=root, groups=[load_group(d, root) for d in directories], skipped=skipped, takes=takes)
 
 
 def recording_summary(recording: Recording, name: str) -> dict:

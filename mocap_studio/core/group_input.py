@@ -4,6 +4,10 @@ The CLI and the review workspace both build it with :meth:`GroupInput.from_group
 with unreadable or mismatched files is handled one way: those files are left out, by name and
 with the reader's reason, and the result says so. (The CLI refuses such a group unless
 ``--skip-bad-files`` is given; that is its policy, not another path.)
+
+A take's group (:meth:`GroupInput.from_take`) averages slices of the take (``takes/slices.py``)
+and keeps them in ``take``, so an edit of its cuts (``edits/take_cuts.py``) makes the slices again
+(:meth:`GroupInput.with_spans`); a repetition the reviewer left out stays out.
 """
 
 from __future__ import annotations
@@ -17,6 +21,7 @@ from .dataset import TechniqueGroup
 from .errors import GroupError
 from .majority import at_frame_time, frame_time_outlier_line, majority_frame_time
 from .recording import Recording
+from .takes.slices import Span, TakeSlices
 
 
 @dataclass(frozen=True)
@@ -34,6 +39,7 @@ class GroupInput:
     recordings: tuple[Recording, ...]  # X1..XK
     names: tuple[str, ...]  # their dataset-relative file names, in the same order
     left_out: tuple[LeftOut, ...] = ()
+    take: TakeSlices | None = None  # a take's group: the take and its cuts, which the slices come from
 
     @classmethod
     def from_group(cls, group: TechniqueGroup) -> GroupInput:
@@ -48,6 +54,25 @@ class GroupInput:
                 LeftOut(e.file, e.message if e.line is None else f"line {e.line}: {e.message}") for e in group.errors
             ),
         )
+
+    @classmethod
+    def from_take(cls, path: str, slices: TakeSlices, left_out: tuple[LeftOut, ...] = ()) -> GroupInput:
+        """The repetitions of a take, each a slice of it; those named in ``left_out`` stay out."""
+        out = {left.name for left in left_out}
+        kept = [(name, span) for name, span in zip(slices.names(), slices.spans) if name not in out]
+        return cls(
+            path=path,
+            recordings=tuple(slices.recording(span) for _, span in kept),
+            names=tuple(name for name, _ in kept),
+            left_out=tuple(left_out),
+            take=slices,
+        )
+
+    def with_spans(self, spans: tuple[Span, ...]) -> GroupInput:
+        """A take's group cut otherwise (ValueError for a group that is no take's)."""
+        if self.take is None:
+            raise ValueError(f"{self.path} is no take: it has no cuts to change")
+        return GroupInput.from_take(self.path, self.take.with_spans(spans), self.left_out)
 
     @classmethod
     def from_recordings(cls, recordings: Sequence[Recording], path: str = ".") -> GroupInput:

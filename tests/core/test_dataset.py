@@ -44,6 +44,23 @@ def test_tree_of_groups_with_errors_and_warnings(tmp_path):
     assert any("sample10.bvh" in w and "sample0.bvh" in w for w in mae.warnings)
 
 
+def test_takes_are_listed_apart_and_are_no_recording_of_their_folder(tmp_path):
+    write(tmp_path / "kicks" / "mae" / "sample0.bvh", VALID)
+    write(tmp_path / "kicks" / "mae.take.bvh", VALID)  # beside the group: the folder holds no recording
+    write(tmp_path / "kicks" / "mae" / "again.TAKE.bvh", VALID)  # in it: not one of its recordings
+    write(tmp_path / "sessions" / "b2.take.bvh", VALID)
+    write(tmp_path / "sessions" / "b10.take.bvh", VALID)
+    dataset = scan_dataset(tmp_path)
+    assert [g.path for g in dataset.groups] == ["kicks/mae"]
+    assert [r.source.name for r in dataset.groups[0].recordings] == ["sample0.bvh"]
+    assert [p.relative_to(tmp_path).as_posix() for p in dataset.takes] == [
+        "kicks/mae.take.bvh",
+        "kicks/mae/again.TAKE.bvh",
+        "sessions/b2.take.bvh",
+        "sessions/b10.take.bvh",
+    ]
+
+
 def test_group_folder_itself(tmp_path):
     write(tmp_path / "sample0.bvh", VALID)
     group = load_group(tmp_path)
